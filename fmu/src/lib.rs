@@ -1,0 +1,29 @@
+//! # stewart-bumper
+//!
+//! The shock-isolation model of a shipborne Stewart-platform bumper (Tu et al., J. Mar. Sci.
+//! Eng. 2025, 13, 1007) as a plain Rust library: a hexapod of six spring-damper struts carrying
+//! a rigid load, driven by the motion of its base.
+//!
+//! - [`params`]: the parameters (paper Tables 1–2) and their validation;
+//! - [`geometry`]: hinge layout and the strut Jacobian (eq. 8–10);
+//! - [`matrices`]: stiffness, damping and mass (eq. 16–20);
+//! - [`modes`]: natural frequencies, mode shapes, modal damping;
+//! - [`model`]: the assembled equations of motion (eq. 31);
+//! - [`excitation`]: the double half-sine impact (eq. 21–22) and sampled records;
+//! - [`solver`]: RK4, Dormand–Prince 5(4) and the exact discretization;
+//! - [`simulation`]: the three-stage solution (4.2) and the peaks behind the SAR (eq. 33).
+
+pub mod excitation;
+pub mod geometry;
+pub mod matrices;
+pub mod model;
+pub mod modes;
+pub mod params;
+pub mod simulation;
+pub mod solver;
+
+pub use excitation::{Axis, Excitation, HalfSinePulse, Interpolation, SampledRecord};
+pub use model::{BumperModel, State};
+pub use params::{MassModel, ModelError, Parameters, STANDARD_GRAVITY};
+pub use simulation::{simulate, Peaks, RunResult, RunSettings, Sample, StageThree};
+pub use solver::{InputInterpolation, Method, Solver, SolverError, SolverSettings};

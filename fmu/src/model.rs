@@ -1,0 +1,120 @@
+//! The bumper model assembled from its parameters: the equations of motion in one place
+//! (paper 3.3, eq. 28–32; SPEC §4).
+
+use crate::geometry::{self, Hexapod};
+use crate::matrices;
+use crate::modes::{self, Modes};
+use crate::params::{ModelError, Parameters};
+use nalgebra::{Matrix6, SMatrix, SVector, Vector3, Vector6};
+
+/// State of the 12-state linear system: (q, q̇), q = (x, y, z, α, β, γ) of C.
+pub type State = SVector<f64, 12>;
+/// Row block [−M⁻¹K, −M⁻¹C]: the load's acceleration is this matrix times the state.
+pub type AccelerationMap = SMatrix<f64, 6, 12>;
+
+/// A validated bumper model: geometry, matrices and modes, ready to integrate.
+#[derive(Clone, Debug)]
+pub struct BumperModel {
+    pub parameters: Parameters,
+    pub hexapod: Hexapod,
+    /// J_q (eq. 8–10).
+    pub jacobian: Matrix6<f64>,
+    /// K (eq. 16).
+    pub stiffness: Matrix6<f64>,
+    /// C (eq. 17).
+    pub damping: Matrix6<f64>,
+    /// M (eq. 18–20 or rigid-body, per `parameters.mass_model`).
+    pub mass: Matrix6<f64>,
+    pub modes: Modes,
+    /// [−M⁻¹K, −M⁻¹C], the whole of the dynamics apart from the input.
+    pub acceleration_map: AccelerationMap,
+}
+
+impl BumperModel {
+    /// Validates the parameters and builds the model. Fails with an error naming the parameter.
+    pub fn new(parameters: Parameters) -> Result<Self, ModelError> {
+        parameters.validate()?;
+        let hexapod = Hexapod::new(&parameters.geometry);
+        let jacobian = hexapod.jacobian(&parameters.load.com);
+        let length = parameters.geometry.ra.max(parameters.geometry.rb);
+        geometry::check_conditioning(&jacobian, length)?;
+        let stiffness = matrices::stiffness(&jacobian, &parameters.strut);
+        let damping = matrices::damping(&jacobian, &parameters.strut);
+        let mass = matrices::mass(&parameters.load, parameters.mass_model);
+        let c_over_k = parameters.strut.c / parameters.strut.k;
+        // M is positive definite after validation (m > 0, I_C SPD, the parallel-axis term is PSD)
+        // and K is after the conditioning check; a failure here is a rounding-level degeneracy.
+        let modes = modes::solve(&stiffness, &mass, c_over_k).ok_or(
+            ModelError::IllConditionedGeometry {
+                condition_number: f64::INFINITY,
+                limit: geometry::JACOBIAN_CONDITION_LIMIT,
+            },
+        )?;
+        let mass_inv = mass
+            .try_inverse()
+            .expect("M is symmetric positive definite after validation");
+        let mut acceleration_map = AccelerationMap::zeros();
+        acceleration_map
+            .fixed_view_mut::<6, 6>(0, 0)
+            .copy_from(&(-mass_inv * stiffness));
+        acceleration_map
+            .fixed_view_mut::<6, 6>(0, 6)
+            .copy_from(&(-mass_inv * damping));
+        Ok(BumperModel {
+            parameters,
+            hexapod,
+            jacobian,
+            stiffness,
+            damping,
+            mass,
+            modes,
+            acceleration_map,
+        })
+    }
+
+    /// Carries a base quantity (linear; angular) from O to C (SPEC §4): ü = [a_O + ε × p ; ε].
+    /// The same linear map carries base velocity and displacement (small rotations).
+    pub fn carry_to_com(&self, at_o: &Vector6<f64>) -> Vector6<f64> {
+        let p = self.parameters.load.com;
+        let angular: Vector3<f64> = at_o.fixed_rows::<3>(3).into();
+        let linear = at_o.fixed_rows::<3>(0) + angular.cross(&p);
+        Vector6::new(
+            linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
+        )
+    }
+
+    /// Time derivative of the relative state (eq. 31): M q̈_u + C q̇_u + K q_u = −M ü,
+    /// i.e. q̈_u = −M⁻¹(K q_u + C q̇_u) − ü. `input` is ü at C.
+    #[inline]
+    pub fn derivative(&self, x: &State, input: &Vector6<f64>) -> State {
+        let acc = self.acceleration_map * x - input;
+        let mut dx = State::zeros();
+        dx.fixed_rows_mut::<6>(0).copy_from(&x.fixed_rows::<6>(6));
+        dx.fixed_rows_mut::<6>(6).copy_from(&acc);
+        dx
+    }
+
+    /// Absolute acceleration of the load at C: q̈ = q̈_u + ü = −M⁻¹(C q̇_u + K q_u).
+    #[inline]
+    pub fn load_acceleration(&self, x: &State) -> Vector6<f64> {
+        self.acceleration_map * x
+    }
+
+    /// Strut elongations Δl = J_q q_u [m] (positive = extension).
+    pub fn strut_elongation(&self, x: &State) -> Vector6<f64> {
+        self.jacobian * x.fixed_rows::<6>(0)
+    }
+
+    /// Strut forces f = k Δl + c Δl̇ [N] (positive = tension).
+    pub fn strut_force(&self, x: &State) -> Vector6<f64> {
+        let s = &self.parameters.strut;
+        self.jacobian * (x.fixed_rows::<6>(0) * s.k + x.fixed_rows::<6>(6) * s.c)
+    }
+
+    /// Mechanical energy ½ q̇ᵀ M q̇ + ½ qᵀ K q of the relative motion [J].
+    pub fn energy(&self, x: &State) -> f64 {
+        let q = x.fixed_rows::<6>(0);
+        let v = x.fixed_rows::<6>(6);
+        0.5 * (v.transpose() * self.mass * v)[0] + 0.5 * (q.transpose() * self.stiffness * q)[0]
+    }
+}

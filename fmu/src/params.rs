@@ -1,0 +1,248 @@
+//! The model's parameters (paper Tables 1–2, SPEC §1) and their validation.
+//!
+//! Everything a user can set is checked here, once, before any matrix is built, so that the
+//! rest of the core can assume finite, physically meaningful values.
+
+use nalgebra::{Matrix3, Vector3};
+use std::fmt;
+
+/// Standard gravity, used to convert the paper's g to SI (SPEC §1).
+pub const STANDARD_GRAVITY: f64 = 9.80665;
+
+/// Which mass matrix to use (SPEC §3): the paper's eq. 18–20 or the rigid-body form.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum MassModel {
+    /// M = diag(m I₃, I_O), I_O = I_C + m(|p|² I₃ − p pᵀ): what the paper writes (eq. 18–20).
+    Paper,
+    /// M = diag(m I₃, I_C): consistent with coordinates taken about C.
+    RigidBody,
+}
+
+impl MassModel {
+    pub const ALL: [MassModel; 2] = [MassModel::Paper, MassModel::RigidBody];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            MassModel::Paper => "paper",
+            MassModel::RigidBody => "rigid-body",
+        }
+    }
+}
+
+/// Hinge layout of the hexapod (paper Table 1, SPEC §2). Lengths in m, angles in rad.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Geometry {
+    /// Height between the lower and upper hinge planes.
+    pub h: f64,
+    /// Radius of the mobile (top) hinge circle.
+    pub ra: f64,
+    /// Radius of the static (base) hinge circle.
+    pub rb: f64,
+    /// Half-flare angle of the hinge pairs on the mobile platform.
+    pub alpha_m: f64,
+    /// Half-flare angle of the hinge pairs on the base.
+    pub beta_s: f64,
+}
+
+/// One buffer bar: linear spring and viscous damper along the strut (paper Table 2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Strut {
+    /// Axial stiffness k [N/m].
+    pub k: f64,
+    /// Axial damping c [N·s/m].
+    pub c: f64,
+}
+
+/// The carried load: navigation unit plus mobile platform (paper Table 2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Load {
+    /// Mass m [kg].
+    pub mass: f64,
+    /// Inertia tensor about C in Cxyz [kg·m²], used exactly as printed (SPEC §1).
+    pub inertia: Matrix3<f64>,
+    /// Centre of mass C in the base frame OXYZ [m].
+    pub com: Vector3<f64>,
+}
+
+/// All parameters of the bumper model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Parameters {
+    pub geometry: Geometry,
+    pub strut: Strut,
+    pub load: Load,
+    pub mass_model: MassModel,
+}
+
+impl Parameters {
+    /// The paper's bumper (Tables 1–2 as decoded in SPEC §1), with the paper's mass model.
+    pub fn paper() -> Self {
+        Parameters {
+            geometry: Geometry {
+                h: 0.17402,
+                ra: 0.250,
+                rb: 0.250,
+                alpha_m: 14.58_f64.to_radians(),
+                beta_s: 14.58_f64.to_radians(),
+            },
+            strut: Strut {
+                k: 44_000.0,
+                c: 200.0,
+            },
+            load: Load {
+                mass: 30.78,
+                inertia: Matrix3::new(
+                    0.2612, 0.0002, 0.0011, //
+                    0.0002, 0.3210, 0.0028, //
+                    0.0011, 0.0028, 0.2554,
+                ),
+                com: Vector3::new(0.308e-3, 0.794e-3, 299.404e-3),
+            },
+            mass_model: MassModel::Paper,
+        }
+    }
+
+    /// Checks every parameter; the first violation is returned, naming the parameter.
+    /// Geometric well-posedness (the Jacobian's conditioning) is checked when the model is built.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        let g = &self.geometry;
+        for (name, value) in [
+            ("geometry.h", g.h),
+            ("geometry.Ra", g.ra),
+            ("geometry.Rb", g.rb),
+            ("geometry.alpha_m", g.alpha_m),
+            ("geometry.beta_s", g.beta_s),
+            ("strut.k", self.strut.k),
+            ("strut.c", self.strut.c),
+            ("load.m", self.load.mass),
+            ("load.p.x", self.load.com.x),
+            ("load.p.y", self.load.com.y),
+            ("load.p.z", self.load.com.z),
+        ] {
+            finite(name, value)?;
+        }
+        for (i, row) in ["x", "y", "z"].iter().enumerate() {
+            for (j, col) in ["x", "y", "z"].iter().enumerate() {
+                let value = self.load.inertia[(i, j)];
+                if !value.is_finite() {
+                    return Err(ModelError::NonFinite {
+                        parameter: format!("load.I.{row}{col}"),
+                        value,
+                    });
+                }
+            }
+        }
+        positive("geometry.h", g.h)?;
+        positive("geometry.Ra", g.ra)?;
+        positive("geometry.Rb", g.rb)?;
+        positive("strut.k", self.strut.k)?;
+        positive("load.m", self.load.mass)?;
+        if self.strut.c < 0.0 {
+            return Err(ModelError::OutOfRange {
+                parameter: "strut.c".into(),
+                value: self.strut.c,
+                reason: "damping must not be negative (c ≥ 0)",
+            });
+        }
+        check_inertia(&self.load.inertia)
+    }
+}
+
+fn finite(name: &str, value: f64) -> Result<(), ModelError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(ModelError::NonFinite {
+            parameter: name.into(),
+            value,
+        })
+    }
+}
+
+fn positive(name: &str, value: f64) -> Result<(), ModelError> {
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err(ModelError::OutOfRange {
+            parameter: name.into(),
+            value,
+            reason: "must be strictly positive",
+        })
+    }
+}
+
+/// The inertia tensor must be symmetric (to a relative 1e-9) and positive definite.
+fn check_inertia(inertia: &Matrix3<f64>) -> Result<(), ModelError> {
+    let scale = inertia.abs().max().max(f64::MIN_POSITIVE);
+    let asymmetry = (inertia - inertia.transpose()).abs().max();
+    if asymmetry > 1e-9 * scale {
+        return Err(ModelError::InertiaNotSpd {
+            reason: format!("not symmetric (largest |I_ij − I_ji| = {asymmetry:e} kg·m²)"),
+        });
+    }
+    let eigenvalues = inertia.symmetric_eigenvalues();
+    let smallest = eigenvalues.min();
+    if smallest <= 0.0 {
+        return Err(ModelError::InertiaNotSpd {
+            reason: format!("not positive definite (smallest eigenvalue {smallest:e} kg·m²)"),
+        });
+    }
+    Ok(())
+}
+
+/// Why a model, an excitation or a record could not be built. Every variant names what is wrong.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ModelError {
+    /// A parameter is NaN or infinite.
+    NonFinite { parameter: String, value: f64 },
+    /// A parameter is outside its physical range.
+    OutOfRange {
+        parameter: String,
+        value: f64,
+        reason: &'static str,
+    },
+    /// The load's inertia tensor (`load.I.*`) is not symmetric positive definite.
+    InertiaNotSpd { reason: String },
+    /// The strut Jacobian is singular or too ill-conditioned for the linear model to be trusted.
+    IllConditionedGeometry { condition_number: f64, limit: f64 },
+    /// Pulse times of the double half-sine are not strictly increasing.
+    PulseTimes { t0: f64, t1: f64, t2: f64 },
+    /// A sampled base-acceleration record is malformed.
+    Record { line: usize, reason: String },
+}
+
+impl fmt::Display for ModelError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ModelError::NonFinite { parameter, value } => {
+                write!(f, "parameter {parameter} is not finite ({value})")
+            }
+            ModelError::OutOfRange {
+                parameter,
+                value,
+                reason,
+            } => write!(f, "parameter {parameter} = {value}: {reason}"),
+            ModelError::InertiaNotSpd { reason } => {
+                write!(f, "parameter load.I (inertia tensor about C) is {reason}")
+            }
+            ModelError::IllConditionedGeometry {
+                condition_number,
+                limit,
+            } => write!(
+                f,
+                "geometry (geometry.h, geometry.Ra, geometry.Rb, geometry.alpha_m, geometry.beta_s, \
+                 load.p) gives a singular or ill-conditioned strut Jacobian: condition number \
+                 {condition_number:.3e} exceeds the limit {limit:.0e}"
+            ),
+            ModelError::PulseTimes { t0, t1, t2 } => write!(
+                f,
+                "pulse times must be finite and strictly increasing (t0 < t1 < t2), got \
+                 t0 = {t0}, t1 = {t1}, t2 = {t2}"
+            ),
+            ModelError::Record { line, reason } => {
+                write!(f, "acceleration record, line {line}: {reason}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for ModelError {}

@@ -1,0 +1,193 @@
+//! The paper's three-stage solution (4.2; SPEC §6) and the peaks it is judged by (eq. 33).
+
+use crate::excitation::Excitation;
+use crate::model::{BumperModel, State};
+use crate::solver::{Input, Solver, SolverError, SolverSettings, SolverStats};
+use nalgebra::Vector6;
+
+/// What happens after the impact ends (stage III, t ≥ t₂).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum StageThree {
+    /// Eq. 32, 37: free vibration M q̈ + C q̇ + K q = 0 from q = q_u + u, q̇ = q̇_u + u̇, i.e. the
+    /// base is taken to stop at its initial position when the impact ends (the paper's
+    /// assumption).
+    Paper,
+    /// The relative equation goes on with ü = 0: the base coasts at the velocity the impact left
+    /// (physically consistent).
+    Continuous,
+}
+
+impl StageThree {
+    pub const ALL: [StageThree; 2] = [StageThree::Paper, StageThree::Continuous];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            StageThree::Paper => "paper",
+            StageThree::Continuous => "continuous",
+        }
+    }
+}
+
+/// Settings of one run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunSettings {
+    /// End time [s].
+    pub duration: f64,
+    pub stage_three: StageThree,
+    pub solver: SolverSettings,
+    /// Spacing of the recorded samples [s]; peaks use every internal step regardless.
+    pub record_interval: f64,
+}
+
+impl Default for RunSettings {
+    fn default() -> Self {
+        RunSettings {
+            duration: 0.3,
+            stage_three: StageThree::Paper,
+            solver: SolverSettings::default(),
+            record_interval: 1e-4,
+        }
+    }
+}
+
+/// One recorded instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    pub t: f64,
+    /// Base acceleration applied at O (linear; angular).
+    pub base_acceleration: Vector6<f64>,
+    /// Absolute acceleration of the load at C (linear; angular).
+    pub load_acceleration: Vector6<f64>,
+    /// Pose of the load relative to the base (x, y, z, α, β, γ).
+    pub pose: Vector6<f64>,
+    /// Rate of the relative pose.
+    pub velocity: Vector6<f64>,
+    pub strut_elongation: Vector6<f64>,
+    pub strut_force: Vector6<f64>,
+}
+
+/// Peaks over the whole run (all stages), each the largest absolute value.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Peaks {
+    /// |q̈| per component at C.
+    pub load_acceleration: Vector6<f64>,
+    /// |base acceleration| per component at O, as applied (at every solver evaluation point
+    /// that ends a step).
+    pub base_acceleration: Vector6<f64>,
+    /// Largest |Δl| of any strut [m].
+    pub stroke: f64,
+    /// Largest |f| of any strut [N].
+    pub strut_force: f64,
+}
+
+impl Peaks {
+    fn update(&mut self, base: &Vector6<f64>, sample: &Sample) {
+        for i in 0..6 {
+            self.load_acceleration[i] =
+                self.load_acceleration[i].max(sample.load_acceleration[i].abs());
+            self.base_acceleration[i] = self.base_acceleration[i].max(base[i].abs());
+        }
+        self.stroke = self.stroke.max(sample.strut_elongation.amax());
+        self.strut_force = self.strut_force.max(sample.strut_force.amax());
+    }
+}
+
+/// The result of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunResult {
+    pub samples: Vec<Sample>,
+    pub peaks: Peaks,
+    pub stats: SolverStats,
+}
+
+/// The excitation carried to C as the solver's input.
+struct AtCom<'a> {
+    model: &'a BumperModel,
+    excitation: &'a dyn Excitation,
+}
+
+impl Input for AtCom<'_> {
+    fn at(&self, t: f64) -> Vector6<f64> {
+        self.model.carry_to_com(&self.excitation.acceleration(t))
+    }
+
+    fn next_breakpoint(&self, t: f64) -> Option<f64> {
+        self.excitation.next_breakpoint(t)
+    }
+}
+
+impl BumperModel {
+    /// The sample of state x at time t under base acceleration `base` (at O).
+    pub fn sample(&self, t: f64, x: &State, base: Vector6<f64>) -> Sample {
+        Sample {
+            t,
+            base_acceleration: base,
+            load_acceleration: self.load_acceleration(x),
+            pose: x.fixed_rows::<6>(0).into(),
+            velocity: x.fixed_rows::<6>(6).into(),
+            strut_elongation: self.strut_elongation(x),
+            strut_force: self.strut_force(x),
+        }
+    }
+}
+
+/// Runs the three stages from rest: stages I and II (t < t₂, the impact) with the relative
+/// equation (eq. 31), stage III as `settings.stage_three` says.
+pub fn simulate(
+    model: &BumperModel,
+    excitation: &dyn Excitation,
+    settings: &RunSettings,
+) -> Result<RunResult, SolverError> {
+    if !(settings.duration.is_finite() && settings.duration > 0.0)
+        || !(settings.record_interval.is_finite() && settings.record_interval > 0.0)
+    {
+        return Err(SolverError::Settings {
+            reason: format!(
+                "duration ({}) and record interval ({}) must be positive and finite",
+                settings.duration, settings.record_interval
+            ),
+        });
+    }
+    let mut solver = Solver::new(settings.solver)?;
+    let input = AtCom { model, excitation };
+    let mut x = State::zeros();
+    let mut peaks = Peaks::default();
+    let mut samples =
+        Vec::with_capacity((settings.duration / settings.record_interval) as usize + 2);
+    let mut next_record = 0.0;
+    let mut observe = |t: f64, x: &State| {
+        let base = excitation.acceleration(t);
+        let sample = model.sample(t, x, base);
+        peaks.update(&base, &sample);
+        if t >= next_record - 1e-9 * settings.record_interval {
+            samples.push(sample);
+            next_record += settings.record_interval;
+        }
+    };
+    observe(0.0, &x);
+    let impact_end = excitation.end_time().min(settings.duration);
+    solver.advance(model, &mut x, 0.0, impact_end, &input, &mut observe)?;
+    if settings.stage_three == StageThree::Paper {
+        // Eq. 37: stage III starts from the absolute state q = q_u + u, q̇ = q̇_u + u̇.
+        let (v, d) = excitation.motion(impact_end);
+        let (v, d) = (model.carry_to_com(&v), model.carry_to_com(&d));
+        for i in 0..6 {
+            x[i] += d[i];
+            x[6 + i] += v[i];
+        }
+        observe(impact_end, &x);
+    }
+    solver.advance(
+        model,
+        &mut x,
+        impact_end,
+        settings.duration,
+        &input,
+        &mut observe,
+    )?;
+    Ok(RunResult {
+        samples,
+        peaks,
+        stats: solver.stats,
+    })
+}

@@ -1,0 +1,91 @@
+//! Exact discretization of the linear system ẋ = A x + B u (matrix exponential).
+//!
+//! With u(t + s) = u₀ + u̇ s over a step, x(t + h) = Φ x + Γ₁ u₀ + Γ₂ u̇, where
+//! Φ = e^{Ah}, Γ₁ = ∫₀ʰ e^{Aσ} dσ B and Γ₂ = ∫₀ʰ e^{Aσ}(h − σ) dσ B. All three are blocks of the
+//! exponential of the augmented matrix [[A, B, 0], [0, 0, I], [0, 0, 0]] h (Van Loan).
+
+use super::Input;
+use crate::model::{BumperModel, State};
+use nalgebra::{DMatrix, SMatrix};
+
+/// How the input is read over one step of the exact method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum InputInterpolation {
+    /// Held at its value at the start of the step (zero-order hold).
+    Hold,
+    /// Linear between its values at the two ends of the step (first-order hold).
+    Linear,
+}
+
+/// Φ, Γ₁, Γ₂ for one step size.
+#[derive(Clone, Debug)]
+pub struct Matrices {
+    h: f64,
+    phi: SMatrix<f64, 12, 12>,
+    gamma1: SMatrix<f64, 12, 6>,
+    gamma2: SMatrix<f64, 12, 6>,
+}
+
+impl Matrices {
+    fn new(model: &BumperModel, h: f64) -> Self {
+        let mut aug = DMatrix::<f64>::zeros(24, 24);
+        for i in 0..6 {
+            aug[(i, 6 + i)] = 1.0; // q̇
+            aug[(6 + i, 12 + i)] = -1.0; // B = [0; −I]
+            aug[(12 + i, 18 + i)] = 1.0; // u̇
+        }
+        for r in 0..6 {
+            for c in 0..12 {
+                aug[(6 + r, c)] = model.acceleration_map[(r, c)];
+            }
+        }
+        let e = (aug * h).exp();
+        Matrices {
+            h,
+            phi: e.fixed_view::<12, 12>(0, 0).into(),
+            gamma1: e.fixed_view::<12, 6>(0, 12).into(),
+            gamma2: e.fixed_view::<12, 6>(0, 18).into(),
+        }
+    }
+}
+
+/// Matrices per step size, for the few step sizes a run uses (the regular step, the last step
+/// before a breakpoint or a communication point). Bounded, so that a master with ever-changing
+/// communication steps cannot grow it without limit.
+#[derive(Clone, Debug, Default)]
+pub struct Cache {
+    entries: Vec<Matrices>,
+}
+
+const CACHE_CAPACITY: usize = 8;
+
+impl Cache {
+    pub fn get(&mut self, model: &BumperModel, h: f64) -> &Matrices {
+        if let Some(i) = self.entries.iter().position(|m| m.h == h) {
+            return &self.entries[i];
+        }
+        if self.entries.len() == CACHE_CAPACITY {
+            self.entries.remove(0);
+        }
+        self.entries.push(Matrices::new(model, h));
+        self.entries.last().expect("just pushed")
+    }
+}
+
+/// One exact step of size h from (t, x).
+pub fn step(
+    m: &Matrices,
+    x: &State,
+    t: f64,
+    h: f64,
+    input: &dyn Input,
+    interpolation: InputInterpolation,
+) -> State {
+    let u0 = input.at(t);
+    let mut next = m.phi * x + m.gamma1 * u0;
+    if interpolation == InputInterpolation::Linear {
+        let slope = (input.at(t + h) - u0) / h;
+        next += m.gamma2 * slope;
+    }
+    next
+}

@@ -1,0 +1,209 @@
+//! Time integration of the relative equation of motion (eq. 31) behind one interface:
+//! classical RK4 with a fixed step (the paper's method), Dormand–Prince 5(4) with step-size
+//! control, and the exact discretization of the linear system (matrix exponential).
+
+mod dopri;
+mod exact;
+mod rk4;
+
+use crate::model::{BumperModel, State};
+use nalgebra::Vector6;
+use std::fmt;
+
+pub use exact::InputInterpolation;
+
+/// Which integrator advances the state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// Classical fourth-order Runge–Kutta with the fixed step `max_step` (paper 4.2).
+    Rk4,
+    /// Embedded Dormand–Prince 5(4) with error control to `tolerance`, steps ≤ `max_step`.
+    DormandPrince45,
+    /// x(t+h) = Φ x(t) + Γ₁ u(t) + Γ₂ u̇: exact for an input held or linear over each step.
+    Exact,
+}
+
+impl Method {
+    pub const ALL: [Method; 3] = [Method::Rk4, Method::DormandPrince45, Method::Exact];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Rk4 => "rk4",
+            Method::DormandPrince45 => "dopri45",
+            Method::Exact => "exact",
+        }
+    }
+}
+
+/// Solver settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolverSettings {
+    pub method: Method,
+    /// Largest internal step [s] (the fixed step of RK4).
+    pub max_step: f64,
+    /// Dormand–Prince: bound on the local error of each step, relative to the largest magnitude
+    /// the pose (resp. velocity) components have reached so far, so that a state leaving rest
+    /// is not held to a relative error of zero.
+    pub tolerance: f64,
+    /// Exact discretization: how the input is read over a step.
+    pub interpolation: InputInterpolation,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        SolverSettings {
+            method: Method::Rk4,
+            max_step: 1e-5,
+            tolerance: 1e-8,
+            interpolation: InputInterpolation::Linear,
+        }
+    }
+}
+
+/// The input seen by the solver: ü at C as a function of time, and where it has kinks.
+pub trait Input {
+    fn at(&self, t: f64) -> Vector6<f64>;
+    /// First time strictly after t where the input or its slope jumps.
+    fn next_breakpoint(&self, t: f64) -> Option<f64>;
+}
+
+/// Why an integration stopped.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SolverError {
+    /// The state became NaN or infinite: the step is far beyond the method's stability limit or
+    /// the input is not finite.
+    NonFinite { time: f64 },
+    /// Dormand–Prince could not meet the tolerance with a step above the floor.
+    StepTooSmall { time: f64, step: f64 },
+    /// Settings that cannot work (non-positive or non-finite step or tolerance).
+    Settings { reason: String },
+}
+
+impl fmt::Display for SolverError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SolverError::NonFinite { time } => write!(
+                f,
+                "the state became non-finite at t = {time} s (step beyond the stability limit of \
+                 the method, or a non-finite input)"
+            ),
+            SolverError::StepTooSmall { time, step } => write!(
+                f,
+                "dopri45 could not meet its tolerance at t = {time} s with a step of {step:e} s"
+            ),
+            SolverError::Settings { reason } => write!(f, "solver settings: {reason}"),
+        }
+    }
+}
+
+impl std::error::Error for SolverError {}
+
+/// Work done by a solver, for reports and benchmarks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SolverStats {
+    pub steps: u64,
+    pub rejected: u64,
+}
+
+/// An integrator with its caches (the exact method's matrices per step size, the adaptive
+/// method's next step). Cloning copies the caches; results do not depend on them.
+#[derive(Clone, Debug)]
+pub struct Solver {
+    settings: SolverSettings,
+    exact: exact::Cache,
+    dopri: dopri::Control,
+    pub stats: SolverStats,
+}
+
+/// Steps that differ from the remaining interval by less than this fraction of the step are
+/// stretched to end exactly on the interval's end (no sliver steps from rounding).
+const SNAP: f64 = 1e-9;
+
+impl Solver {
+    pub fn new(settings: SolverSettings) -> Result<Self, SolverError> {
+        if !(settings.max_step.is_finite() && settings.max_step > 0.0) {
+            return Err(SolverError::Settings {
+                reason: format!(
+                    "max_step must be positive and finite, got {}",
+                    settings.max_step
+                ),
+            });
+        }
+        if settings.method == Method::DormandPrince45
+            && !(settings.tolerance.is_finite()
+                && settings.tolerance > 0.0
+                && settings.tolerance < 1.0)
+        {
+            return Err(SolverError::Settings {
+                reason: format!("tolerance must lie in (0, 1), got {}", settings.tolerance),
+            });
+        }
+        Ok(Solver {
+            settings,
+            exact: exact::Cache::default(),
+            dopri: dopri::Control::new(settings.max_step),
+            stats: SolverStats::default(),
+        })
+    }
+
+    pub fn settings(&self) -> &SolverSettings {
+        &self.settings
+    }
+
+    /// Advances `x` from `t` to `t_end`, ending steps on the input's breakpoints, and calls
+    /// `observe(t, x)` after every internal step. On error `x` holds the last good state.
+    pub fn advance(
+        &mut self,
+        model: &BumperModel,
+        x: &mut State,
+        t: f64,
+        t_end: f64,
+        input: &dyn Input,
+        observe: &mut dyn FnMut(f64, &State),
+    ) -> Result<(), SolverError> {
+        let mut t = t;
+        while t < t_end {
+            let mut limit = t_end;
+            if let Some(b) = input.next_breakpoint(t) {
+                if b < limit {
+                    limit = b;
+                }
+            }
+            let remaining = limit - t;
+            let proposal = match self.settings.method {
+                Method::DormandPrince45 => self.dopri.proposal().min(self.settings.max_step),
+                _ => self.settings.max_step,
+            };
+            let h = if proposal >= remaining * (1.0 - SNAP) {
+                remaining
+            } else {
+                proposal
+            };
+            let (next, taken) = match self.settings.method {
+                Method::Rk4 => (rk4::step(model, x, t, h, input), h),
+                Method::Exact => {
+                    let m = self.exact.get(model, h);
+                    (
+                        exact::step(m, x, t, h, input, self.settings.interpolation),
+                        h,
+                    )
+                }
+                Method::DormandPrince45 => {
+                    let (next, taken, rejected) =
+                        self.dopri
+                            .step(model, x, t, h, input, self.settings.tolerance)?;
+                    self.stats.rejected += rejected;
+                    (next, taken)
+                }
+            };
+            if next.iter().any(|v| !v.is_finite()) {
+                return Err(SolverError::NonFinite { time: t + taken });
+            }
+            *x = next;
+            t = if taken == remaining { limit } else { t + taken };
+            self.stats.steps += 1;
+            observe(t, x);
+        }
+        Ok(())
+    }
+}
