@@ -12,18 +12,33 @@
 //! - [`excitation`]: the double half-sine impact (eq. 21–22) and sampled records;
 //! - [`solver`]: RK4, Dormand–Prince 5(4) and the exact discretization;
 //! - [`simulation`]: the three-stage solution (4.2) and the peaks behind the SAR (eq. 33).
+//!
+//! The FMU side, kept apart from the physics:
+//! - [`variables`]: the vocabulary of a variable table (causality, units, the token);
+//! - [`bumper_fmu`]: the bumper's variable table and its binding to the core;
+//! - [`instance`]: the life cycle shared by both APIs;
+//! - `fmi2`, `fmi3`: the C ABI glue.
 
+pub mod bumper_fmu;
 pub mod excitation;
 pub mod geometry;
+pub mod instance;
 pub mod matrices;
 pub mod model;
 pub mod modes;
 pub mod params;
 pub mod simulation;
 pub mod solver;
+pub mod variables;
 
 pub use excitation::{Axis, Excitation, HalfSinePulse, Interpolation, SampledRecord};
 pub use model::{BumperModel, State};
 pub use params::{MassModel, ModelError, Parameters, STANDARD_GRAVITY};
 pub use simulation::{simulate, Peaks, RunResult, RunSettings, Sample, StageThree};
 pub use solver::{InputInterpolation, Method, Solver, SolverError, SolverSettings};
+
+#[doc(hidden)]
+pub mod ffi;
+pub mod fmi2;
+
+export_fmi2!(bumper_fmu::BumperFmu);

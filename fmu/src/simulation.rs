@@ -81,7 +81,8 @@ pub struct Peaks {
 }
 
 impl Peaks {
-    fn update(&mut self, base: &Vector6<f64>, sample: &Sample) {
+    /// Takes the applied base acceleration and a sample into the running peaks.
+    pub fn update(&mut self, base: &Vector6<f64>, sample: &Sample) {
         for i in 0..6 {
             self.load_acceleration[i] =
                 self.load_acceleration[i].max(sample.load_acceleration[i].abs());
@@ -138,9 +139,8 @@ pub fn simulate(
     excitation: &dyn Excitation,
     settings: &RunSettings,
 ) -> Result<RunResult, SolverError> {
-    if !(settings.duration.is_finite() && settings.duration > 0.0)
-        || !(settings.record_interval.is_finite() && settings.record_interval > 0.0)
-    {
+    let positive = |v: f64| v.is_finite() && v > 0.0;
+    if !positive(settings.duration) || !positive(settings.record_interval) {
         return Err(SolverError::Settings {
             reason: format!(
                 "duration ({}) and record interval ({}) must be positive and finite",

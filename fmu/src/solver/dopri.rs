@@ -65,6 +65,20 @@ impl Control {
         }
     }
 
+    pub fn to_f64s(&self) -> Vec<f64> {
+        std::iter::once(self.h).chain(self.peak.iter().copied()).collect()
+    }
+
+    pub fn from_f64s(values: &[f64]) -> Result<Self, String> {
+        if values.len() != 13 {
+            return Err(format!("solver state has {} values, expected 13", values.len()));
+        }
+        Ok(Control {
+            h: values[0],
+            peak: State::from_column_slice(&values[1..]),
+        })
+    }
+
     pub fn proposal(&self) -> f64 {
         self.h
     }

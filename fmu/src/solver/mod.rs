@@ -150,9 +150,47 @@ impl Solver {
         &self.settings
     }
 
+    /// The part of the solver's state that affects future results (the adaptive controller),
+    /// as little-endian f64s; the exact method's cache is recomputed identically on demand.
+    pub fn encode(&self) -> Vec<u8> {
+        self.dopri.to_f64s().iter().flat_map(|v| v.to_le_bytes()).collect()
+    }
+
+    /// Restores what [`encode`](Self::encode) wrote.
+    pub fn decode(&mut self, bytes: &[u8]) -> Result<(), String> {
+        let values: Vec<f64> = bytes
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().expect("chunks of 8")))
+            .collect();
+        if !bytes.len().is_multiple_of(8) {
+            return Err("solver state is truncated".into());
+        }
+        self.dopri = dopri::Control::from_f64s(&values)?;
+        Ok(())
+    }
+
     /// Advances `x` from `t` to `t_end`, ending steps on the input's breakpoints, and calls
     /// `observe(t, x)` after every internal step. On error `x` holds the last good state.
     pub fn advance(
+        &mut self,
+        model: &BumperModel,
+        x: &mut State,
+        t: f64,
+        t_end: f64,
+        input: &dyn Input,
+        observe: &mut dyn FnMut(f64, &State),
+    ) -> Result<(), SolverError> {
+        let control = self.dopri.clone();
+        let result = self.advance_steps(model, x, t, t_end, input, observe);
+        if result.is_err() {
+            // A failed advance leaves the controller as it was, so that a retry (or a
+            // restored FMU state) continues exactly as if the failed call had not happened.
+            self.dopri = control;
+        }
+        result
+    }
+
+    fn advance_steps(
         &mut self,
         model: &BumperModel,
         x: &mut State,

@@ -1,0 +1,573 @@
+//! The bumper as a co-simulation model: its variable table (the one source of every name,
+//! value reference, unit and start value) and the mapping between the table and the core.
+//!
+//! In co-simulation the base acceleration is an input that the master sets before each
+//! communication step; the relative equation (eq. 31) is integrated throughout (the FMU cannot
+//! know when an impact ends, so it does not switch to the paper's stage III).
+
+use crate::instance::{FmuModel, ModelFailure, StepOutcome};
+use crate::model::{BumperModel, State};
+use crate::params::{MassModel, Parameters};
+use crate::simulation::Peaks;
+use crate::solver::{Input, InputInterpolation, Method, Solver, SolverSettings};
+use crate::variables::{Causality, Initial, ModelInfo, Value, Variability, Variable};
+use nalgebra::Vector6;
+use std::sync::OnceLock;
+
+/// Where a variable's value lives in [`BumperFmu`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Slot {
+    Time,
+    /// Base acceleration at O, component 0..6 (linear x, y, z; angular x, y, z).
+    Base(usize),
+    /// Absolute load acceleration at C, 0..6.
+    LoadAcceleration(usize),
+    /// Relative pose, 0..6.
+    Pose(usize),
+    /// Relative pose rate, 0..6.
+    Velocity(usize),
+    StrutElongation(usize),
+    StrutForce(usize),
+    Sar(usize),
+    PeakLoad(usize),
+    PeakBase(usize),
+    PeakStroke,
+    ValidityExceeded,
+    H,
+    Ra,
+    Rb,
+    AlphaM,
+    BetaS,
+    K,
+    C,
+    Mass,
+    Inertia(usize, usize),
+    Com(usize),
+    MassModel,
+    SolverMethod,
+    SolverStep,
+    SolverTolerance,
+    StrokeLimit,
+    ModeFrequency(usize),
+    ModeDamping(usize),
+}
+
+/// Model metadata shared by both modelDescriptions.
+pub const INFO: ModelInfo = ModelInfo {
+    model_name: "StewartBumper",
+    model_identifier: "StewartBumper",
+    description: "Shipborne Stewart-platform shock isolator (bumper) carrying a strap-down \
+                  inertial navigation unit: six spring-damper struts, linear 6-DOF model of \
+                  Tu et al., J. Mar. Sci. Eng. 2025, 13, 1007",
+    version: env!("CARGO_PKG_VERSION"),
+    default_start_time: 0.0,
+    default_stop_time: 0.3,
+    default_step: 1e-5,
+    default_tolerance: 1e-6,
+};
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+const ROTATIONS: [&str; 3] = ["rx", "ry", "rz"];
+
+/// Builder of table rows; value references are the row positions.
+struct Table {
+    rows: Vec<(Variable, Slot)>,
+}
+
+struct Row {
+    name: String,
+    description: String,
+    causality: Causality,
+    unit: Option<&'static str>,
+    display_unit: Option<&'static str>,
+    min: Option<f64>,
+    max: Option<f64>,
+    slot: Slot,
+}
+
+fn row(name: impl Into<String>, description: impl Into<String>, causality: Causality, slot: Slot) -> Row {
+    Row {
+        name: name.into(),
+        description: description.into(),
+        causality,
+        unit: None,
+        display_unit: None,
+        min: None,
+        max: None,
+        slot,
+    }
+}
+
+impl Row {
+    fn unit(mut self, unit: &'static str, display: Option<&'static str>) -> Self {
+        self.unit = Some(unit);
+        self.display_unit = display;
+        self
+    }
+
+    fn range(mut self, min: Option<f64>, max: Option<f64>) -> Self {
+        self.min = min;
+        self.max = max;
+        self
+    }
+}
+
+impl Table {
+    fn push(&mut self, defaults: &BumperFmu, r: Row) {
+        let (variability, initial, has_start) = match r.causality {
+            Causality::Independent => (Variability::Continuous, None, false),
+            Causality::Parameter => (Variability::Fixed, Some(Initial::Exact), true),
+            Causality::CalculatedParameter => (Variability::Fixed, Some(Initial::Calculated), false),
+            Causality::Input => (Variability::Continuous, None, true),
+            Causality::Output => (Variability::Continuous, Some(Initial::Calculated), false),
+        };
+        let start = defaults.read(r.slot);
+        let variability = match start {
+            Value::Real(_) => variability,
+            _ if variability == Variability::Continuous => Variability::Discrete,
+            _ => variability,
+        };
+        let variable = Variable {
+            name: r.name,
+            value_reference: self.rows.len() as u32,
+            description: r.description,
+            causality: r.causality,
+            variability,
+            initial,
+            start,
+            has_start,
+            unit: r.unit,
+            display_unit: r.display_unit,
+            min: r.min,
+            max: r.max,
+        };
+        self.rows.push((variable, r.slot));
+    }
+}
+
+fn build_table() -> Vec<(Variable, Slot)> {
+    use Causality::*;
+    let d = BumperFmu::new();
+    let mut t = Table { rows: Vec::new() };
+    t.push(&d, row("time", "Simulation time", Independent, Slot::Time).unit("s", None));
+    for (i, a) in AXES.iter().enumerate() {
+        t.push(&d, row(format!("base.a.{a}"), format!("Base linear acceleration at O along {a} (hull side, absolute)"), Input, Slot::Base(i)).unit("m/s2", Some("g")));
+    }
+    for (i, a) in AXES.iter().enumerate() {
+        t.push(&d, row(format!("base.alpha.{a}"), format!("Base angular acceleration about {a} (small rotation)"), Input, Slot::Base(3 + i)).unit("rad/s2", None));
+    }
+    for (i, a) in AXES.iter().enumerate() {
+        t.push(&d, row(format!("load.a.{a}"), format!("Absolute linear acceleration of the load at its centre of mass C along {a}"), Output, Slot::LoadAcceleration(i)).unit("m/s2", Some("g")));
+    }
+    for (i, a) in AXES.iter().enumerate() {
+        t.push(&d, row(format!("load.alpha.{a}"), format!("Absolute angular acceleration of the load about {a}"), Output, Slot::LoadAcceleration(3 + i)).unit("rad/s2", None));
+    }
+    for (i, a) in AXES.iter().enumerate() {
+        t.push(&d, row(format!("load.pose.{a}"), format!("Displacement of C relative to the base along {a}"), Output, Slot::Pose(i)).unit("m", Some("mm")));
+    }
+    for (i, a) in ROTATIONS.iter().enumerate() {
+        t.push(&d, row(format!("load.pose.{a}"), format!("Small rotation of the load relative to the base about {}", AXES[i]), Output, Slot::Pose(3 + i)).unit("rad", Some("deg")));
+    }
+    for (i, a) in AXES.iter().enumerate() {
+        t.push(&d, row(format!("load.v.{a}"), format!("Velocity of C relative to the base along {a}"), Output, Slot::Velocity(i)).unit("m/s", None));
+    }
+    for (i, a) in AXES.iter().enumerate() {
+        t.push(&d, row(format!("load.omega.{a}"), format!("Angular velocity of the load relative to the base about {a}"), Output, Slot::Velocity(3 + i)).unit("rad/s", None));
+    }
+    for i in 0..6 {
+        t.push(&d, row(format!("strut[{}].elongation", i + 1), format!("Elongation of strut {} from its static length (positive = extension)", i + 1), Output, Slot::StrutElongation(i)).unit("m", Some("mm")));
+    }
+    for i in 0..6 {
+        t.push(&d, row(format!("strut[{}].force", i + 1), format!("Axial force of strut {}, k·Δl + c·Δl' (positive = tension)", i + 1), Output, Slot::StrutForce(i)).unit("N", None));
+    }
+    for (i, a) in AXES.iter().enumerate() {
+        t.push(&d, row(format!("sar.{a}"), format!("Shock acceleration ratio on {a} (eq. 33): running peak of |load.a.{a}| over running peak of |base.a.{a}|; 0 while base.a.{a} has been 0"), Output, Slot::Sar(i)).unit("1", Some("%")));
+    }
+    for (i, a) in AXES.iter().enumerate() {
+        t.push(&d, row(format!("peak.load.a.{a}"), format!("Running peak of |load.a.{a}|"), Output, Slot::PeakLoad(i)).unit("m/s2", Some("g")));
+    }
+    for (i, a) in AXES.iter().enumerate() {
+        t.push(&d, row(format!("peak.base.a.{a}"), format!("Running peak of |base.a.{a}| as applied"), Output, Slot::PeakBase(i)).unit("m/s2", Some("g")));
+    }
+    t.push(&d, row("peak.stroke", "Largest |strut elongation| of any strut so far (rattle space used)", Output, Slot::PeakStroke).unit("m", Some("mm")));
+    t.push(&d, row("validity.exceeded", "True once any strut's |elongation| has exceeded validity.strokeLimit times its static length: the small-motion (constant Jacobian) assumption no longer holds", Output, Slot::ValidityExceeded));
+    t.push(&d, row("geometry.h", "Height between the lower and upper hinge planes (Table 1)", Parameter, Slot::H).unit("m", Some("mm")).range(Some(0.0), None));
+    t.push(&d, row("geometry.Ra", "Radius of the mobile (top) hinge circle (Table 1)", Parameter, Slot::Ra).unit("m", Some("mm")).range(Some(0.0), None));
+    t.push(&d, row("geometry.Rb", "Radius of the static (base) hinge circle (Table 1)", Parameter, Slot::Rb).unit("m", Some("mm")).range(Some(0.0), None));
+    t.push(&d, row("geometry.alpha_m", "Half-flare angle of the hinge pairs on the mobile platform (Table 1)", Parameter, Slot::AlphaM).unit("rad", Some("deg")));
+    t.push(&d, row("geometry.beta_s", "Half-flare angle of the hinge pairs on the base (Table 1)", Parameter, Slot::BetaS).unit("rad", Some("deg")));
+    t.push(&d, row("strut.k", "Axial stiffness of one buffer bar (Table 2)", Parameter, Slot::K).unit("N/m", None).range(Some(0.0), None));
+    t.push(&d, row("strut.c", "Axial damping of one buffer bar (Table 2)", Parameter, Slot::C).unit("N.s/m", None).range(Some(0.0), None));
+    t.push(&d, row("load.m", "Mass of the load: navigation unit plus mobile platform (Table 2)", Parameter, Slot::Mass).unit("kg", None).range(Some(0.0), None));
+    for (name, i, j) in [("xx", 0, 0), ("yy", 1, 1), ("zz", 2, 2), ("xy", 0, 1), ("xz", 0, 2), ("yz", 1, 2)] {
+        t.push(&d, row(format!("load.I.{name}"), format!("Element ({}, {}) of the load's inertia tensor about C in Cxyz, as printed in Table 2 (not a product of inertia to negate)", AXES[i], AXES[j]), Parameter, Slot::Inertia(i, j)).unit("kg.m2", None));
+    }
+    for (i, a) in AXES.iter().enumerate() {
+        t.push(&d, row(format!("load.p.{a}"), format!("Position of the load's centre of mass C in the base frame OXYZ, {a} (Table 2)"), Parameter, Slot::Com(i)).unit("m", Some("mm")));
+    }
+    t.push(&d, row("massModel", "Mass matrix: 1 = paper (eq. 18-20, I_O with the parallel-axis term), 2 = rigidBody (I_C, consistent with coordinates about C)", Parameter, Slot::MassModel).range(Some(1.0), Some(2.0)));
+    t.push(&d, row("solver.method", "Integrator: 1 = rk4 (classical Runge-Kutta, fixed step solver.step, the paper's method), 2 = dopri45 (Dormand-Prince 5(4), error control to solver.tolerance, steps <= solver.step), 3 = exact (matrix exponential; exact for the input held or linear over a step)", Parameter, Slot::SolverMethod).range(Some(1.0), Some(3.0)));
+    t.push(&d, row("solver.step", "Largest internal step (the fixed step of rk4)", Parameter, Slot::SolverStep).unit("s", Some("ms")).range(Some(0.0), None));
+    t.push(&d, row("solver.tolerance", "dopri45: bound on the local error relative to the size of the motion so far", Parameter, Slot::SolverTolerance).unit("1", None).range(Some(0.0), Some(1.0)));
+    t.push(&d, row("validity.strokeLimit", "Fraction of a strut's static length beyond which the small-motion assumption is taken as violated (SPEC 7.7): logStatusWarning once and validity.exceeded", Parameter, Slot::StrokeLimit).unit("1", Some("%")).range(Some(0.0), None));
+    for i in 0..6 {
+        t.push(&d, row(format!("mode[{}].frequency", i + 1), format!("Natural frequency of mode {} (K phi = w^2 M phi, ascending)", i + 1), CalculatedParameter, Slot::ModeFrequency(i)).unit("Hz", None));
+    }
+    for i in 0..6 {
+        t.push(&d, row(format!("mode[{}].damping", i + 1), format!("Modal damping ratio of mode {}, (c/k) w / 2", i + 1), CalculatedParameter, Slot::ModeDamping(i)).unit("1", None));
+    }
+    t.rows
+}
+
+fn table() -> &'static [(Variable, Slot)] {
+    static TABLE: OnceLock<Vec<(Variable, Slot)>> = OnceLock::new();
+    TABLE.get_or_init(build_table)
+}
+
+/// The variables of the bumper FMU, in value-reference order.
+pub fn variables() -> &'static [Variable] {
+    static VARIABLES: OnceLock<Vec<Variable>> = OnceLock::new();
+    VARIABLES.get_or_init(|| table().iter().map(|(v, _)| v.clone()).collect())
+}
+
+/// The co-simulation model of the bumper.
+#[derive(Clone, Debug)]
+pub struct BumperFmu {
+    parameters: Parameters,
+    method: i32,
+    max_step: f64,
+    tolerance: f64,
+    stroke_limit: f64,
+    time: f64,
+    /// Base acceleration at O set by the master for the current step, and its time derivative.
+    input: Vector6<f64>,
+    input_derivative: Vector6<f64>,
+    state: State,
+    peaks: Peaks,
+    exceeded: bool,
+    /// Built at initialization.
+    model: Option<BumperModel>,
+    solver: Option<Solver>,
+}
+
+/// The input over one communication step: the value set by the master, extrapolated with the
+/// derivative it gave (zero unless fmi2SetRealInputDerivatives was called).
+struct HeldInput<'a> {
+    model: &'a BumperModel,
+    start: f64,
+    value: Vector6<f64>,
+    slope: Vector6<f64>,
+}
+
+impl Input for HeldInput<'_> {
+    fn at(&self, t: f64) -> Vector6<f64> {
+        self.model
+            .carry_to_com(&(self.value + self.slope * (t - self.start)))
+    }
+
+    fn next_breakpoint(&self, _t: f64) -> Option<f64> {
+        None
+    }
+}
+
+fn method_of(code: i32) -> Option<Method> {
+    match code {
+        1 => Some(Method::Rk4),
+        2 => Some(Method::DormandPrince45),
+        3 => Some(Method::Exact),
+        _ => None,
+    }
+}
+
+impl BumperFmu {
+    fn read(&self, slot: Slot) -> Value {
+        let p = &self.parameters;
+        let real = Value::Real;
+        let outputs = || self.model.as_ref();
+        let modes = || self.model.as_ref().map(|m| &m.modes);
+        match slot {
+            Slot::Time => real(self.time),
+            Slot::Base(i) => real(self.input[i]),
+            Slot::LoadAcceleration(i) => real(outputs().map_or(0.0, |m| m.load_acceleration(&self.state)[i])),
+            Slot::Pose(i) => real(self.state[i]),
+            Slot::Velocity(i) => real(self.state[6 + i]),
+            Slot::StrutElongation(i) => real(outputs().map_or(0.0, |m| m.strut_elongation(&self.state)[i])),
+            Slot::StrutForce(i) => real(outputs().map_or(0.0, |m| m.strut_force(&self.state)[i])),
+            Slot::Sar(i) => {
+                let base = self.peaks.base_acceleration[i];
+                real(if base > 0.0 { self.peaks.load_acceleration[i] / base } else { 0.0 })
+            }
+            Slot::PeakLoad(i) => real(self.peaks.load_acceleration[i]),
+            Slot::PeakBase(i) => real(self.peaks.base_acceleration[i]),
+            Slot::PeakStroke => real(self.peaks.stroke),
+            Slot::ValidityExceeded => Value::Boolean(self.exceeded),
+            Slot::H => real(p.geometry.h),
+            Slot::Ra => real(p.geometry.ra),
+            Slot::Rb => real(p.geometry.rb),
+            Slot::AlphaM => real(p.geometry.alpha_m),
+            Slot::BetaS => real(p.geometry.beta_s),
+            Slot::K => real(p.strut.k),
+            Slot::C => real(p.strut.c),
+            Slot::Mass => real(p.load.mass),
+            Slot::Inertia(i, j) => real(p.load.inertia[(i, j)]),
+            Slot::Com(i) => real(p.load.com[i]),
+            Slot::MassModel => Value::Integer(match p.mass_model {
+                MassModel::Paper => 1,
+                MassModel::RigidBody => 2,
+            }),
+            Slot::SolverMethod => Value::Integer(self.method),
+            Slot::SolverStep => real(self.max_step),
+            Slot::SolverTolerance => real(self.tolerance),
+            Slot::StrokeLimit => real(self.stroke_limit),
+            Slot::ModeFrequency(i) => real(modes().map_or(0.0, |m| m.frequencies_hz()[i])),
+            Slot::ModeDamping(i) => real(modes().map_or(0.0, |m| m.damping_ratio[i])),
+        }
+    }
+
+    fn write(&mut self, slot: Slot, value: Value) -> Result<(), String> {
+        let p = &mut self.parameters;
+        match (slot, value) {
+            (Slot::Base(i), Value::Real(v)) => self.input[i] = v,
+            (Slot::H, Value::Real(v)) => p.geometry.h = v,
+            (Slot::Ra, Value::Real(v)) => p.geometry.ra = v,
+            (Slot::Rb, Value::Real(v)) => p.geometry.rb = v,
+            (Slot::AlphaM, Value::Real(v)) => p.geometry.alpha_m = v,
+            (Slot::BetaS, Value::Real(v)) => p.geometry.beta_s = v,
+            (Slot::K, Value::Real(v)) => p.strut.k = v,
+            (Slot::C, Value::Real(v)) => p.strut.c = v,
+            (Slot::Mass, Value::Real(v)) => p.load.mass = v,
+            (Slot::Inertia(i, j), Value::Real(v)) => {
+                // The tensor is symmetric: one parameter sets both elements.
+                p.load.inertia[(i, j)] = v;
+                p.load.inertia[(j, i)] = v;
+            }
+            (Slot::Com(i), Value::Real(v)) => p.load.com[i] = v,
+            (Slot::MassModel, Value::Integer(v)) => {
+                p.mass_model = match v {
+                    1 => MassModel::Paper,
+                    2 => MassModel::RigidBody,
+                    _ => return Err(format!("massModel must be 1 (paper) or 2 (rigidBody), got {v}")),
+                }
+            }
+            (Slot::SolverMethod, Value::Integer(v)) => {
+                if method_of(v).is_none() {
+                    return Err(format!("solver.method must be 1 (rk4), 2 (dopri45) or 3 (exact), got {v}"));
+                }
+                self.method = v;
+            }
+            (Slot::SolverStep, Value::Real(v)) => self.max_step = v,
+            (Slot::SolverTolerance, Value::Real(v)) => self.tolerance = v,
+            (Slot::StrokeLimit, Value::Real(v)) => self.stroke_limit = v,
+            (slot, value) => return Err(format!("{slot:?} cannot be set to {value:?}")),
+        }
+        Ok(())
+    }
+
+    /// Internal-state serialization: only what the table does not already hold.
+    fn encode_f64s(&self) -> Vec<f64> {
+        let mut v = Vec::with_capacity(64);
+        v.push(self.time);
+        v.extend(self.input.iter());
+        v.extend(self.input_derivative.iter());
+        v.extend(self.state.iter());
+        v.extend(self.peaks.load_acceleration.iter());
+        v.extend(self.peaks.base_acceleration.iter());
+        v.push(self.peaks.stroke);
+        v.push(self.peaks.strut_force);
+        v
+    }
+}
+
+impl FmuModel for BumperFmu {
+    fn info() -> &'static ModelInfo {
+        &INFO
+    }
+
+    fn variables() -> &'static [Variable] {
+        variables()
+    }
+
+    fn new() -> Self {
+        BumperFmu {
+            parameters: Parameters::paper(),
+            method: 1,
+            max_step: 1e-5,
+            tolerance: 1e-6,
+            stroke_limit: 0.1,
+            time: 0.0,
+            input: Vector6::zeros(),
+            input_derivative: Vector6::zeros(),
+            state: State::zeros(),
+            peaks: Peaks::default(),
+            exceeded: false,
+            model: None,
+            solver: None,
+        }
+    }
+
+    fn get(&self, index: usize) -> Value {
+        self.read(table()[index].1)
+    }
+
+    fn set(&mut self, index: usize, value: Value) -> Result<(), String> {
+        self.write(table()[index].1, value)
+    }
+
+    fn set_input_derivative(&mut self, index: usize, order: i32, value: f64) -> Result<(), String> {
+        match (table()[index].1, order) {
+            (Slot::Base(i), 1) => {
+                self.input_derivative[i] = value;
+                Ok(())
+            }
+            (Slot::Base(_), _) => Err(format!("only first-order input derivatives are supported, got order {order}")),
+            _ => Err(format!("{} is not a real input", table()[index].0.name)),
+        }
+    }
+
+    fn initialize(&mut self, start_time: f64) -> Result<(), ModelFailure> {
+        let model = BumperModel::new(self.parameters).map_err(|e| ModelFailure::Invalid(e.to_string()))?;
+        let method = method_of(self.method).ok_or_else(|| ModelFailure::Invalid(format!("solver.method = {} is not 1, 2 or 3", self.method)))?;
+        if !(self.stroke_limit.is_finite() && self.stroke_limit > 0.0) {
+            return Err(ModelFailure::Invalid(format!(
+                "parameter validity.strokeLimit = {} must be positive and finite",
+                self.stroke_limit
+            )));
+        }
+        let settings = SolverSettings {
+            method,
+            max_step: self.max_step,
+            tolerance: self.tolerance,
+            interpolation: InputInterpolation::Linear,
+        };
+        let solver = Solver::new(settings).map_err(|e| ModelFailure::Invalid(e.to_string().replace("max_step", "parameter solver.step").replace("tolerance", "parameter solver.tolerance")))?;
+        self.model = Some(model);
+        self.solver = Some(solver);
+        self.time = start_time;
+        Ok(())
+    }
+
+    fn do_step(&mut self, time: f64, step: f64) -> Result<StepOutcome, ModelFailure> {
+        let (Some(model), Some(solver)) = (self.model.as_ref(), self.solver.as_mut()) else {
+            return Err(ModelFailure::Invalid("not initialized".into()));
+        };
+        if self.input.iter().chain(self.input_derivative.iter()).any(|v| !v.is_finite()) {
+            return Err(ModelFailure::Discard(format!(
+                "a base input or its derivative is not finite ({:?}); the step is not taken",
+                self.input.as_slice()
+            )));
+        }
+        let input = HeldInput {
+            model,
+            start: time,
+            value: self.input,
+            slope: self.input_derivative,
+        };
+        let mut x = self.state;
+        let mut peaks = self.peaks;
+        let limit = self.stroke_limit;
+        let lengths = model.hexapod.lengths;
+        let mut exceeded = self.exceeded;
+        let (value, slope) = (self.input, self.input_derivative);
+        let mut observe = |t: f64, x: &State| {
+            let base = value + slope * (t - time);
+            let sample = model.sample(t, x, base);
+            peaks.update(&base, &sample);
+            if !exceeded {
+                exceeded = (0..6).any(|i| sample.strut_elongation[i].abs() > limit * lengths[i]);
+            }
+        };
+        // The applied input at the step's start counts towards the running peaks too.
+        observe(time, &x);
+        if let Err(e) = solver.advance(model, &mut x, time, time + step, &input, &mut observe) {
+            return Err(ModelFailure::Discard(e.to_string()));
+        }
+        let newly_exceeded = exceeded && !self.exceeded;
+        self.state = x;
+        self.peaks = peaks;
+        self.exceeded = exceeded;
+        self.time = time + step;
+        Ok(StepOutcome {
+            warning: newly_exceeded.then(|| {
+                format!(
+                    "t = {:.6} s: a strut's stroke ({:.1} mm) exceeded validity.strokeLimit = {} of its \
+                     static length ({:.1} mm); the small-motion (constant Jacobian) model is no longer valid",
+                    self.time,
+                    self.peaks.stroke * 1e3,
+                    limit,
+                    lengths[0] * 1e3
+                )
+            }),
+        })
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn encode_state(&self, out: &mut Vec<u8>) {
+        for i in 0..Self::variables().len() {
+            if let (Variable { causality: Causality::Parameter, .. }, Value::Real(v)) = (&Self::variables()[i], self.get(i)) {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        out.extend_from_slice(&(self.parameters.mass_model as i32).to_le_bytes());
+        out.extend_from_slice(&self.method.to_le_bytes());
+        out.push(self.exceeded as u8);
+        out.push(self.model.is_some() as u8);
+        for v in self.encode_f64s() {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        let dopri = self.solver.as_ref().map(|s| s.encode()).unwrap_or_default();
+        out.extend_from_slice(&dopri);
+    }
+
+    fn decode_state(bytes: &[u8]) -> Result<Self, String> {
+        let mut r = crate::instance::Reader::new(bytes);
+        let mut m = BumperFmu::new();
+        for i in 0..Self::variables().len() {
+            if let (Variable { causality: Causality::Parameter, .. }, Value::Real(_)) = (&Self::variables()[i], m.get(i)) {
+                m.set(i, Value::Real(r.f64()?))?;
+            }
+        }
+        m.parameters.mass_model = match r.i32()? {
+            0 => MassModel::Paper,
+            1 => MassModel::RigidBody,
+            other => return Err(format!("mass model {other} in the state is not known")),
+        };
+        m.method = r.i32()?;
+        m.exceeded = r.u8()? != 0;
+        let initialized = r.u8()? != 0;
+        let mut f = m.encode_f64s();
+        for v in f.iter_mut() {
+            *v = r.f64()?;
+        }
+        let mut it = f.into_iter();
+        m.time = it.next().unwrap_or_default();
+        for i in 0..6 {
+            m.input[i] = it.next().unwrap_or_default();
+        }
+        for i in 0..6 {
+            m.input_derivative[i] = it.next().unwrap_or_default();
+        }
+        for i in 0..12 {
+            m.state[i] = it.next().unwrap_or_default();
+        }
+        for i in 0..6 {
+            m.peaks.load_acceleration[i] = it.next().unwrap_or_default();
+        }
+        for i in 0..6 {
+            m.peaks.base_acceleration[i] = it.next().unwrap_or_default();
+        }
+        m.peaks.stroke = it.next().unwrap_or_default();
+        m.peaks.strut_force = it.next().unwrap_or_default();
+        if initialized {
+            let time = m.time;
+            m.initialize(time).map_err(|e| e.to_string())?;
+            m.time = time;
+            if let Some(s) = m.solver.as_mut() {
+                s.decode(r.rest())?;
+            }
+        }
+        Ok(m)
+    }
+}

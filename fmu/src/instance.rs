@@ -1,0 +1,550 @@
+//! The instance life cycle shared by the FMI 2 and FMI 3 glue: one state machine, every call
+//! checked against it, every refusal logged, FMU states and their serialization.
+//!
+//! The glue modules translate C calls into these methods and [`Status`] into the C enums;
+//! everything that decides lives here or in the model.
+
+use crate::variables::{fnv1a, instantiation_token, Causality, Kind, ModelInfo, Value, Variable, LOG_CATEGORIES};
+
+/// A co-simulation model: its variable table and how to initialize and advance it.
+pub trait FmuModel: Clone + Send + 'static {
+    fn info() -> &'static ModelInfo;
+    /// The variables; a variable's value reference is its position in this slice.
+    fn variables() -> &'static [Variable];
+    /// A model holding its start values.
+    fn new() -> Self;
+    /// Current value of variable `index` (its type is the type of its start value).
+    fn get(&self, index: usize) -> Value;
+    /// Sets variable `index`; the instance has already checked causality, state and type.
+    fn set(&mut self, index: usize, value: Value) -> Result<(), String>;
+    /// Sets the `order`-th time derivative of real input `index` for the next step.
+    fn set_input_derivative(&mut self, index: usize, order: i32, value: f64) -> Result<(), String>;
+    /// Leaves initialization mode: validates the parameters and builds what stepping needs.
+    fn initialize(&mut self, start_time: f64) -> Result<(), ModelFailure>;
+    /// Advances from `time` by `step`. On failure the model keeps its last good state.
+    fn do_step(&mut self, time: f64, step: f64) -> Result<StepOutcome, ModelFailure>;
+    /// The model's current time.
+    fn time(&self) -> f64;
+    /// Appends the model's complete state.
+    fn encode_state(&self, out: &mut Vec<u8>);
+    /// Rebuilds a model from what [`encode_state`](Self::encode_state) wrote.
+    fn decode_state(bytes: &[u8]) -> Result<Self, String>;
+}
+
+/// Why the model refused.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ModelFailure {
+    /// The parameters or settings are invalid: an error, the instance must be reset.
+    Invalid(String),
+    /// This step could not be taken (e.g. it diverged); the state is that before the step.
+    Discard(String),
+}
+
+impl std::fmt::Display for ModelFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ModelFailure::Invalid(m) | ModelFailure::Discard(m) => f.write_str(m),
+        }
+    }
+}
+
+/// What a successful step has to report.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StepOutcome {
+    /// A warning to log once (e.g. the small-motion assumption was just violated).
+    pub warning: Option<String>,
+}
+
+/// Status of a call, common to both APIs (the glue maps it to fmi2Status / fmi3Status).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    Ok,
+    Warning,
+    Discard,
+    Error,
+    Fatal,
+}
+
+/// The phases of the co-simulation state machine (FMI 2 §4.2.4, FMI 3 §4.2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    Instantiated,
+    InitializationMode,
+    StepMode,
+    Terminated,
+    /// A model error happened: only getters, reset and free are allowed.
+    Error,
+}
+
+/// The host's logger: (status, category, message).
+pub type LogFn = Box<dyn Fn(Status, &str, &str) + Send>;
+
+/// An FMU instance.
+pub struct Instance<M: FmuModel> {
+    name: String,
+    phase: Phase,
+    model: M,
+    start_time: f64,
+    stop_time: Option<f64>,
+    logger: LogFn,
+    /// Per entry of [`LOG_CATEGORIES`]: whether messages of that category reach the logger.
+    enabled: Vec<bool>,
+}
+
+/// A saved FMU state (fmi2GetFMUstate / fmi3GetFMUState).
+#[derive(Clone)]
+pub struct Snapshot<M: FmuModel> {
+    phase: Phase,
+    model: M,
+    start_time: f64,
+    stop_time: Option<f64>,
+}
+
+const MAGIC: &[u8; 8] = b"SBFMUST1";
+
+fn category_index(name: &str) -> Option<usize> {
+    LOG_CATEGORIES.iter().position(|(c, _)| *c == name)
+}
+
+fn status_category(status: Status) -> &'static str {
+    match status {
+        Status::Ok => "logEvents",
+        Status::Warning => "logStatusWarning",
+        Status::Discard => "logStatusDiscard",
+        Status::Error => "logStatusError",
+        Status::Fatal => "logStatusFatal",
+    }
+}
+
+impl<M: FmuModel> Instance<M> {
+    /// The instantiation token (FMI 3) / GUID (FMI 2) of this build.
+    pub fn token() -> String {
+        instantiation_token(M::info(), M::variables())
+    }
+
+    /// Creates an instance after checking the token against this build's. Warnings and
+    /// discards are logged by default; events too if `logging_on`. Errors always are.
+    pub fn new(name: &str, token: &str, logging_on: bool, logger: LogFn) -> Result<Self, String> {
+        let expected = Self::token();
+        if token != expected {
+            let message = format!(
+                "instantiation token / GUID {token:?} does not match this binary's {expected:?}: the \
+                 modelDescription.xml and the binary come from different builds"
+            );
+            logger(Status::Error, "logStatusError", &message);
+            return Err(message);
+        }
+        let enabled = LOG_CATEGORIES
+            .iter()
+            .map(|(c, _)| logging_on || matches!(*c, "logStatusWarning" | "logStatusDiscard"))
+            .collect();
+        Ok(Instance {
+            name: name.to_owned(),
+            phase: Phase::Instantiated,
+            model: M::new(),
+            start_time: 0.0,
+            stop_time: None,
+            logger,
+            enabled,
+        })
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// Logs through the host's logger: errors always, other messages if their category is on.
+    pub fn log(&self, status: Status, category: &str, message: &str) {
+        let on = status >= Status::Error
+            || category_index(category).is_some_and(|i| self.enabled[i])
+            || self.enabled[category_index("logAll").expect("declared")];
+        if on {
+            (self.logger)(status, category, message);
+        }
+    }
+
+    /// Logs `message` under the category of `status` and returns `status`.
+    pub fn fail(&self, status: Status, message: &str) -> Status {
+        self.log(status, status_category(status), message);
+        status
+    }
+
+    /// An internal failure (a caught panic): the instance goes to the error state.
+    pub fn mark_failed(&mut self, message: &str) {
+        self.phase = Phase::Error;
+        self.log(Status::Fatal, "logStatusFatal", message);
+    }
+
+    /// Logs a warning under logStatusWarning.
+    pub fn warn(&self, message: &str) {
+        self.log(Status::Warning, "logStatusWarning", message);
+    }
+
+    fn event(&self, message: &str) {
+        self.log(Status::Ok, "logEvents", message);
+    }
+
+    /// fmi2SetDebugLogging / fmi3SetDebugLogging. An empty list with `on` enables every
+    /// category; an unknown category is an error and changes nothing.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
+        let mut indices = Vec::with_capacity(categories.len());
+        for c in categories {
+            match category_index(c) {
+                Some(i) => indices.push(i),
+                None => {
+                    let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(c, _)| *c).collect();
+                    return self.fail(
+                        Status::Error,
+                        &format!("unknown log category {c:?}; the declared ones are {known:?}"),
+                    );
+                }
+            }
+        }
+        if categories.is_empty() {
+            self.enabled.iter_mut().for_each(|e| *e = on);
+        } else {
+            for i in indices {
+                self.enabled[i] = on;
+            }
+        }
+        Status::Ok
+    }
+
+    fn require(&self, call: &str, allowed: &[Phase]) -> Result<(), Status> {
+        if allowed.contains(&self.phase) {
+            Ok(())
+        } else {
+            Err(self.fail(
+                Status::Error,
+                &format!("{call} is not allowed in state {:?} (allowed in {allowed:?})", self.phase),
+            ))
+        }
+    }
+
+    fn lookup(&self, call: &str, vr: u32, kind: Kind) -> Result<(usize, &'static Variable), Status> {
+        let vars = M::variables();
+        let Some(var) = vars.get(vr as usize) else {
+            return Err(self.fail(
+                Status::Error,
+                &format!("{call}: unknown value reference {vr} (valid: 0..={})", vars.len() - 1),
+            ));
+        };
+        if var.kind() != kind {
+            return Err(self.fail(
+                Status::Error,
+                &format!("{call}: {} (value reference {vr}) is {:?}, not {kind:?}", var.name, var.kind()),
+            ));
+        }
+        Ok((vr as usize, var))
+    }
+
+    /// Reads variables; `write(i, value)` stores the i-th result.
+    pub fn get(&self, call: &str, vrs: &[u32], kind: Kind, mut write: impl FnMut(usize, Value)) -> Status {
+        for (i, &vr) in vrs.iter().enumerate() {
+            let (index, var) = match self.lookup(call, vr, kind) {
+                Ok(found) => found,
+                Err(status) => return status,
+            };
+            let available = match self.phase {
+                Phase::Instantiated => matches!(var.causality, Causality::Parameter | Causality::Input),
+                _ => true,
+            };
+            if !available {
+                return self.fail(
+                    Status::Error,
+                    &format!("{call}: {} has no value before initialization mode", var.name),
+                );
+            }
+            write(i, self.model.get(index));
+        }
+        Status::Ok
+    }
+
+    /// Sets variables. Every reference, type, causality and value is checked before anything
+    /// is stored, so a refused call changes nothing.
+    pub fn set(&mut self, call: &str, vrs: &[u32], kind: Kind, value: impl Fn(usize) -> Value) -> Status {
+        for (i, &vr) in vrs.iter().enumerate() {
+            let var = match self.lookup(call, vr, kind) {
+                Ok((_, var)) => var,
+                Err(status) => return status,
+            };
+            let allowed: &[Phase] = match var.causality {
+                Causality::Parameter => &[Phase::Instantiated, Phase::InitializationMode],
+                Causality::Input => &[Phase::Instantiated, Phase::InitializationMode, Phase::StepMode],
+                _ => &[],
+            };
+            if !allowed.contains(&self.phase) {
+                let why = if allowed.is_empty() {
+                    format!("it is {:?} and can never be set", var.causality)
+                } else {
+                    format!("a {:?} can only be set in {allowed:?}, the instance is in {:?}", var.causality, self.phase)
+                };
+                return self.fail(Status::Error, &format!("{call}: cannot set {}: {why}", var.name));
+            }
+            if let Value::Real(v) = value(i) {
+                if !v.is_finite() {
+                    return self.fail(
+                        Status::Error,
+                        &format!("{call}: value {v} for {} is not finite; nothing was set", var.name),
+                    );
+                }
+            }
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            if let Err(message) = self.model.set(vr as usize, value(i)) {
+                return self.fail(Status::Error, &format!("{call}: {message}"));
+            }
+        }
+        Status::Ok
+    }
+
+    /// fmi2SetRealInputDerivatives.
+    pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Status {
+        let call = "SetRealInputDerivatives";
+        if let Err(s) = self.require(call, &[Phase::InitializationMode, Phase::StepMode]) {
+            return s;
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            let index = match self.lookup(call, vr, Kind::Real) {
+                Ok((index, _)) => index,
+                Err(status) => return status,
+            };
+            if !values[i].is_finite() {
+                return self.fail(Status::Error, &format!("{call}: derivative {} is not finite", values[i]));
+            }
+            if let Err(message) = self.model.set_input_derivative(index, orders[i], values[i]) {
+                return self.fail(Status::Error, &format!("{call}: {message}"));
+            }
+        }
+        Status::Ok
+    }
+
+    /// fmi2SetupExperiment, and the time arguments of fmi3EnterInitializationMode.
+    pub fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> Status {
+        if let Err(s) = self.require("SetupExperiment", &[Phase::Instantiated]) {
+            return s;
+        }
+        if !start_time.is_finite() || stop_time.is_some_and(|t| !(t.is_finite() && t >= start_time)) {
+            return self.fail(
+                Status::Error,
+                &format!("start time {start_time} / stop time {stop_time:?} are not a valid interval"),
+            );
+        }
+        self.start_time = start_time;
+        self.stop_time = stop_time;
+        Status::Ok
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.require("EnterInitializationMode", &[Phase::Instantiated]) {
+            return s;
+        }
+        self.phase = Phase::InitializationMode;
+        Status::Ok
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.require("ExitInitializationMode", &[Phase::InitializationMode]) {
+            return s;
+        }
+        match self.model.initialize(self.start_time) {
+            Ok(()) => {
+                self.phase = Phase::StepMode;
+                self.event(&format!("{}: initialized at t = {}", self.name, self.start_time));
+                Status::Ok
+            }
+            Err(failure) => {
+                self.phase = Phase::Error;
+                self.fail(Status::Error, &format!("ExitInitializationMode: {failure}; reset the instance or free it"))
+            }
+        }
+    }
+
+    /// Advances by `step` from `current`, which must be where the last step ended.
+    pub fn do_step(&mut self, current: f64, step: f64) -> Status {
+        if let Err(s) = self.require("DoStep", &[Phase::StepMode]) {
+            return s;
+        }
+        if !(step.is_finite() && step > 0.0) {
+            return self.fail(Status::Error, &format!("DoStep: communication step size {step} must be positive and finite"));
+        }
+        let time = self.model.time();
+        let slack = 1e-9 * step + 8.0 * f64::EPSILON * time.abs();
+        if !current.is_finite() || (current - time).abs() > slack {
+            return self.fail(
+                Status::Error,
+                &format!("DoStep: current communication point {current} does not continue the last step, which ended at {time}"),
+            );
+        }
+        if let Some(stop) = self.stop_time {
+            if current + step > stop * (1.0 + 1e-12) + 1e-12 {
+                return self.fail(
+                    Status::Error,
+                    &format!("DoStep: step to {} goes past the stop time {stop} given at initialization", current + step),
+                );
+            }
+        }
+        match self.model.do_step(current, step) {
+            Ok(StepOutcome { warning: None }) => Status::Ok,
+            Ok(StepOutcome { warning: Some(w) }) => self.fail(Status::Warning, &w),
+            Err(ModelFailure::Discard(m)) => self.fail(
+                Status::Discard,
+                &format!("DoStep from t = {current} by {step}: {m}; the state before the step is kept"),
+            ),
+            Err(ModelFailure::Invalid(m)) => {
+                self.phase = Phase::Error;
+                self.fail(Status::Error, &format!("DoStep: {m}"))
+            }
+        }
+    }
+
+    pub fn terminate(&mut self) -> Status {
+        if let Err(s) = self.require("Terminate", &[Phase::InitializationMode, Phase::StepMode, Phase::Error]) {
+            return s;
+        }
+        self.phase = Phase::Terminated;
+        self.event(&format!("{}: terminated at t = {}", self.name, self.model.time()));
+        Status::Ok
+    }
+
+    /// Back to the state right after instantiation, start values included.
+    pub fn reset(&mut self) -> Status {
+        self.model = M::new();
+        self.phase = Phase::Instantiated;
+        self.start_time = 0.0;
+        self.stop_time = None;
+        self.event(&format!("{}: reset", self.name));
+        Status::Ok
+    }
+
+    pub fn time(&self) -> f64 {
+        self.model.time()
+    }
+
+    const STATE_PHASES: &'static [Phase] =
+        &[Phase::Instantiated, Phase::InitializationMode, Phase::StepMode, Phase::Terminated];
+
+    pub fn get_state(&self) -> Result<Snapshot<M>, Status> {
+        self.require("GetFMUState", Self::STATE_PHASES)?;
+        Ok(Snapshot {
+            phase: self.phase,
+            model: self.model.clone(),
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+        })
+    }
+
+    pub fn set_state(&mut self, snapshot: &Snapshot<M>) -> Status {
+        if let Err(s) = self.require("SetFMUState", Self::STATE_PHASES) {
+            return s;
+        }
+        self.phase = snapshot.phase;
+        self.model = snapshot.model.clone();
+        self.start_time = snapshot.start_time;
+        self.stop_time = snapshot.stop_time;
+        Status::Ok
+    }
+
+    /// The serialized form: magic, the build's token, the phase and times, the model's state,
+    /// and an FNV-1a checksum of all that, so that a foreign, truncated or other-version blob
+    /// is recognised and refused.
+    pub fn serialize(snapshot: &Snapshot<M>) -> Vec<u8> {
+        let mut out = Vec::with_capacity(1024);
+        out.extend_from_slice(MAGIC);
+        let token = Self::token();
+        out.extend_from_slice(&(token.len() as u32).to_le_bytes());
+        out.extend_from_slice(token.as_bytes());
+        out.push(snapshot.phase as u8);
+        out.extend_from_slice(&snapshot.start_time.to_le_bytes());
+        out.extend_from_slice(&snapshot.stop_time.unwrap_or(f64::NAN).to_le_bytes());
+        snapshot.model.encode_state(&mut out);
+        let sum = fnv1a(&out, 0xcbf29ce484222325);
+        out.extend_from_slice(&sum.to_le_bytes());
+        out
+    }
+
+    pub fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
+        self.require("DeSerializeFMUState", Self::STATE_PHASES)?;
+        Self::parse(bytes).map_err(|m| self.fail(Status::Error, &format!("DeSerializeFMUState: {m}")))
+    }
+
+    fn parse(bytes: &[u8]) -> Result<Snapshot<M>, String> {
+        if bytes.len() < MAGIC.len() + 8 || &bytes[..MAGIC.len()] != MAGIC {
+            return Err("the data is not a serialized state of this FMU".into());
+        }
+        let (body, sum) = bytes.split_at(bytes.len() - 8);
+        let mut r = Reader::new(&body[MAGIC.len()..]);
+        let token_len = r.u32()? as usize;
+        let token = String::from_utf8_lossy(r.take(token_len)?).into_owned();
+        if token != Self::token() {
+            return Err(format!("the state comes from another build or version of the FMU (token {token})"));
+        }
+        if fnv1a(body, 0xcbf29ce484222325).to_le_bytes() != sum {
+            return Err("the data is truncated or corrupted (checksum mismatch)".into());
+        }
+        let phase = match r.u8()? {
+            0 => Phase::Instantiated,
+            1 => Phase::InitializationMode,
+            2 => Phase::StepMode,
+            3 => Phase::Terminated,
+            other => return Err(format!("phase {other} in the state is not valid")),
+        };
+        let start_time = r.f64()?;
+        let stop = r.f64()?;
+        let model = M::decode_state(r.rest())?;
+        Ok(Snapshot {
+            phase,
+            model,
+            start_time,
+            stop_time: (!stop.is_nan()).then_some(stop),
+        })
+    }
+}
+
+/// Little-endian reader over a byte slice, for state deserialization.
+pub struct Reader<'a> {
+    bytes: &'a [u8],
+}
+
+impl<'a> Reader<'a> {
+    pub fn new(bytes: &'a [u8]) -> Self {
+        Reader { bytes }
+    }
+
+    pub fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+        if self.bytes.len() < n {
+            return Err("the state is truncated".into());
+        }
+        let (head, tail) = self.bytes.split_at(n);
+        self.bytes = tail;
+        Ok(head)
+    }
+
+    pub fn u8(&mut self) -> Result<u8, String> {
+        Ok(self.take(1)?[0])
+    }
+
+    pub fn u32(&mut self) -> Result<u32, String> {
+        Ok(u32::from_le_bytes(self.take(4)?.try_into().expect("4 bytes")))
+    }
+
+    pub fn i32(&mut self) -> Result<i32, String> {
+        Ok(i32::from_le_bytes(self.take(4)?.try_into().expect("4 bytes")))
+    }
+
+    pub fn f64(&mut self) -> Result<f64, String> {
+        Ok(f64::from_le_bytes(self.take(8)?.try_into().expect("8 bytes")))
+    }
+
+    pub fn rest(&mut self) -> &'a [u8] {
+        std::mem::take(&mut self.bytes)
+    }
+}
