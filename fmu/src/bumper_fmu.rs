@@ -85,7 +85,12 @@ struct Row {
     slot: Slot,
 }
 
-fn row(name: impl Into<String>, description: impl Into<String>, causality: Causality, slot: Slot) -> Row {
+fn row(
+    name: impl Into<String>,
+    description: impl Into<String>,
+    causality: Causality,
+    slot: Slot,
+) -> Row {
     Row {
         name: name.into(),
         description: description.into(),
@@ -117,7 +122,9 @@ impl Table {
         let (variability, initial, has_start) = match r.causality {
             Causality::Independent => (Variability::Continuous, None, false),
             Causality::Parameter => (Variability::Fixed, Some(Initial::Exact), true),
-            Causality::CalculatedParameter => (Variability::Fixed, Some(Initial::Calculated), false),
+            Causality::CalculatedParameter => {
+                (Variability::Fixed, Some(Initial::Calculated), false)
+            }
             Causality::Input => (Variability::Continuous, None, true),
             Causality::Output => (Variability::Continuous, Some(Initial::Calculated), false),
         };
@@ -149,72 +156,340 @@ fn build_table() -> Vec<(Variable, Slot)> {
     use Causality::*;
     let d = BumperFmu::new();
     let mut t = Table { rows: Vec::new() };
-    t.push(&d, row("time", "Simulation time", Independent, Slot::Time).unit("s", None));
+    t.push(
+        &d,
+        row("time", "Simulation time", Independent, Slot::Time).unit("s", None),
+    );
     for (i, a) in AXES.iter().enumerate() {
-        t.push(&d, row(format!("base.a.{a}"), format!("Base linear acceleration at O along {a} (hull side, absolute)"), Input, Slot::Base(i)).unit("m/s2", Some("g")));
+        t.push(
+            &d,
+            row(
+                format!("base.a.{a}"),
+                format!("Base linear acceleration at O along {a} (hull side, absolute)"),
+                Input,
+                Slot::Base(i),
+            )
+            .unit("m/s2", Some("g")),
+        );
     }
     for (i, a) in AXES.iter().enumerate() {
-        t.push(&d, row(format!("base.alpha.{a}"), format!("Base angular acceleration about {a} (small rotation)"), Input, Slot::Base(3 + i)).unit("rad/s2", None));
+        t.push(
+            &d,
+            row(
+                format!("base.alpha.{a}"),
+                format!("Base angular acceleration about {a} (small rotation)"),
+                Input,
+                Slot::Base(3 + i),
+            )
+            .unit("rad/s2", None),
+        );
     }
     for (i, a) in AXES.iter().enumerate() {
-        t.push(&d, row(format!("load.a.{a}"), format!("Absolute linear acceleration of the load at its centre of mass C along {a}"), Output, Slot::LoadAcceleration(i)).unit("m/s2", Some("g")));
+        t.push(
+            &d,
+            row(
+                format!("load.a.{a}"),
+                format!(
+                    "Absolute linear acceleration of the load at its centre of mass C along {a}"
+                ),
+                Output,
+                Slot::LoadAcceleration(i),
+            )
+            .unit("m/s2", Some("g")),
+        );
     }
     for (i, a) in AXES.iter().enumerate() {
-        t.push(&d, row(format!("load.alpha.{a}"), format!("Absolute angular acceleration of the load about {a}"), Output, Slot::LoadAcceleration(3 + i)).unit("rad/s2", None));
+        t.push(
+            &d,
+            row(
+                format!("load.alpha.{a}"),
+                format!("Absolute angular acceleration of the load about {a}"),
+                Output,
+                Slot::LoadAcceleration(3 + i),
+            )
+            .unit("rad/s2", None),
+        );
     }
     for (i, a) in AXES.iter().enumerate() {
-        t.push(&d, row(format!("load.pose.{a}"), format!("Displacement of C relative to the base along {a}"), Output, Slot::Pose(i)).unit("m", Some("mm")));
+        t.push(
+            &d,
+            row(
+                format!("load.pose.{a}"),
+                format!("Displacement of C relative to the base along {a}"),
+                Output,
+                Slot::Pose(i),
+            )
+            .unit("m", Some("mm")),
+        );
     }
     for (i, a) in ROTATIONS.iter().enumerate() {
-        t.push(&d, row(format!("load.pose.{a}"), format!("Small rotation of the load relative to the base about {}", AXES[i]), Output, Slot::Pose(3 + i)).unit("rad", Some("deg")));
+        t.push(
+            &d,
+            row(
+                format!("load.pose.{a}"),
+                format!(
+                    "Small rotation of the load relative to the base about {}",
+                    AXES[i]
+                ),
+                Output,
+                Slot::Pose(3 + i),
+            )
+            .unit("rad", Some("deg")),
+        );
     }
     for (i, a) in AXES.iter().enumerate() {
-        t.push(&d, row(format!("load.v.{a}"), format!("Velocity of C relative to the base along {a}"), Output, Slot::Velocity(i)).unit("m/s", None));
+        t.push(
+            &d,
+            row(
+                format!("load.v.{a}"),
+                format!("Velocity of C relative to the base along {a}"),
+                Output,
+                Slot::Velocity(i),
+            )
+            .unit("m/s", None),
+        );
     }
     for (i, a) in AXES.iter().enumerate() {
-        t.push(&d, row(format!("load.omega.{a}"), format!("Angular velocity of the load relative to the base about {a}"), Output, Slot::Velocity(3 + i)).unit("rad/s", None));
+        t.push(
+            &d,
+            row(
+                format!("load.omega.{a}"),
+                format!("Angular velocity of the load relative to the base about {a}"),
+                Output,
+                Slot::Velocity(3 + i),
+            )
+            .unit("rad/s", None),
+        );
     }
     for i in 0..6 {
-        t.push(&d, row(format!("strut[{}].elongation", i + 1), format!("Elongation of strut {} from its static length (positive = extension)", i + 1), Output, Slot::StrutElongation(i)).unit("m", Some("mm")));
+        t.push(
+            &d,
+            row(
+                format!("strut[{}].elongation", i + 1),
+                format!(
+                    "Elongation of strut {} from its static length (positive = extension)",
+                    i + 1
+                ),
+                Output,
+                Slot::StrutElongation(i),
+            )
+            .unit("m", Some("mm")),
+        );
     }
     for i in 0..6 {
-        t.push(&d, row(format!("strut[{}].force", i + 1), format!("Axial force of strut {}, k·Δl + c·Δl' (positive = tension)", i + 1), Output, Slot::StrutForce(i)).unit("N", None));
+        t.push(
+            &d,
+            row(
+                format!("strut[{}].force", i + 1),
+                format!(
+                    "Axial force of strut {}, k·Δl + c·Δl' (positive = tension)",
+                    i + 1
+                ),
+                Output,
+                Slot::StrutForce(i),
+            )
+            .unit("N", None),
+        );
     }
     for (i, a) in AXES.iter().enumerate() {
         t.push(&d, row(format!("sar.{a}"), format!("Shock acceleration ratio on {a} (eq. 33): running peak of |load.a.{a}| over running peak of |base.a.{a}|; 0 while base.a.{a} has been 0"), Output, Slot::Sar(i)).unit("1", Some("%")));
     }
     for (i, a) in AXES.iter().enumerate() {
-        t.push(&d, row(format!("peak.load.a.{a}"), format!("Running peak of |load.a.{a}|"), Output, Slot::PeakLoad(i)).unit("m/s2", Some("g")));
+        t.push(
+            &d,
+            row(
+                format!("peak.load.a.{a}"),
+                format!("Running peak of |load.a.{a}|"),
+                Output,
+                Slot::PeakLoad(i),
+            )
+            .unit("m/s2", Some("g")),
+        );
     }
     for (i, a) in AXES.iter().enumerate() {
-        t.push(&d, row(format!("peak.base.a.{a}"), format!("Running peak of |base.a.{a}| as applied"), Output, Slot::PeakBase(i)).unit("m/s2", Some("g")));
+        t.push(
+            &d,
+            row(
+                format!("peak.base.a.{a}"),
+                format!("Running peak of |base.a.{a}| as applied"),
+                Output,
+                Slot::PeakBase(i),
+            )
+            .unit("m/s2", Some("g")),
+        );
     }
-    t.push(&d, row("peak.stroke", "Largest |strut elongation| of any strut so far (rattle space used)", Output, Slot::PeakStroke).unit("m", Some("mm")));
+    t.push(
+        &d,
+        row(
+            "peak.stroke",
+            "Largest |strut elongation| of any strut so far (rattle space used)",
+            Output,
+            Slot::PeakStroke,
+        )
+        .unit("m", Some("mm")),
+    );
     t.push(&d, row("validity.exceeded", "True once any strut's |elongation| has exceeded validity.strokeLimit times its static length: the small-motion (constant Jacobian) assumption no longer holds", Output, Slot::ValidityExceeded));
-    t.push(&d, row("geometry.h", "Height between the lower and upper hinge planes (Table 1)", Parameter, Slot::H).unit("m", Some("mm")).range(Some(0.0), None));
-    t.push(&d, row("geometry.Ra", "Radius of the mobile (top) hinge circle (Table 1)", Parameter, Slot::Ra).unit("m", Some("mm")).range(Some(0.0), None));
-    t.push(&d, row("geometry.Rb", "Radius of the static (base) hinge circle (Table 1)", Parameter, Slot::Rb).unit("m", Some("mm")).range(Some(0.0), None));
-    t.push(&d, row("geometry.alpha_m", "Half-flare angle of the hinge pairs on the mobile platform (Table 1)", Parameter, Slot::AlphaM).unit("rad", Some("deg")));
-    t.push(&d, row("geometry.beta_s", "Half-flare angle of the hinge pairs on the base (Table 1)", Parameter, Slot::BetaS).unit("rad", Some("deg")));
-    t.push(&d, row("strut.k", "Axial stiffness of one buffer bar (Table 2)", Parameter, Slot::K).unit("N/m", None).range(Some(0.0), None));
-    t.push(&d, row("strut.c", "Axial damping of one buffer bar (Table 2)", Parameter, Slot::C).unit("N.s/m", None).range(Some(0.0), None));
-    t.push(&d, row("load.m", "Mass of the load: navigation unit plus mobile platform (Table 2)", Parameter, Slot::Mass).unit("kg", None).range(Some(0.0), None));
-    for (name, i, j) in [("xx", 0, 0), ("yy", 1, 1), ("zz", 2, 2), ("xy", 0, 1), ("xz", 0, 2), ("yz", 1, 2)] {
+    t.push(
+        &d,
+        row(
+            "geometry.h",
+            "Height between the lower and upper hinge planes (Table 1)",
+            Parameter,
+            Slot::H,
+        )
+        .unit("m", Some("mm"))
+        .range(Some(0.0), None),
+    );
+    t.push(
+        &d,
+        row(
+            "geometry.Ra",
+            "Radius of the mobile (top) hinge circle (Table 1)",
+            Parameter,
+            Slot::Ra,
+        )
+        .unit("m", Some("mm"))
+        .range(Some(0.0), None),
+    );
+    t.push(
+        &d,
+        row(
+            "geometry.Rb",
+            "Radius of the static (base) hinge circle (Table 1)",
+            Parameter,
+            Slot::Rb,
+        )
+        .unit("m", Some("mm"))
+        .range(Some(0.0), None),
+    );
+    t.push(
+        &d,
+        row(
+            "geometry.alpha_m",
+            "Half-flare angle of the hinge pairs on the mobile platform (Table 1)",
+            Parameter,
+            Slot::AlphaM,
+        )
+        .unit("rad", Some("deg")),
+    );
+    t.push(
+        &d,
+        row(
+            "geometry.beta_s",
+            "Half-flare angle of the hinge pairs on the base (Table 1)",
+            Parameter,
+            Slot::BetaS,
+        )
+        .unit("rad", Some("deg")),
+    );
+    t.push(
+        &d,
+        row(
+            "strut.k",
+            "Axial stiffness of one buffer bar (Table 2)",
+            Parameter,
+            Slot::K,
+        )
+        .unit("N/m", None)
+        .range(Some(0.0), None),
+    );
+    t.push(
+        &d,
+        row(
+            "strut.c",
+            "Axial damping of one buffer bar (Table 2)",
+            Parameter,
+            Slot::C,
+        )
+        .unit("N.s/m", None)
+        .range(Some(0.0), None),
+    );
+    t.push(
+        &d,
+        row(
+            "load.m",
+            "Mass of the load: navigation unit plus mobile platform (Table 2)",
+            Parameter,
+            Slot::Mass,
+        )
+        .unit("kg", None)
+        .range(Some(0.0), None),
+    );
+    for (name, i, j) in [
+        ("xx", 0, 0),
+        ("yy", 1, 1),
+        ("zz", 2, 2),
+        ("xy", 0, 1),
+        ("xz", 0, 2),
+        ("yz", 1, 2),
+    ] {
         t.push(&d, row(format!("load.I.{name}"), format!("Element ({}, {}) of the load's inertia tensor about C in Cxyz, as printed in Table 2 (not a product of inertia to negate)", AXES[i], AXES[j]), Parameter, Slot::Inertia(i, j)).unit("kg.m2", None));
     }
     for (i, a) in AXES.iter().enumerate() {
-        t.push(&d, row(format!("load.p.{a}"), format!("Position of the load's centre of mass C in the base frame OXYZ, {a} (Table 2)"), Parameter, Slot::Com(i)).unit("m", Some("mm")));
+        t.push(
+            &d,
+            row(
+                format!("load.p.{a}"),
+                format!(
+                    "Position of the load's centre of mass C in the base frame OXYZ, {a} (Table 2)"
+                ),
+                Parameter,
+                Slot::Com(i),
+            )
+            .unit("m", Some("mm")),
+        );
     }
     t.push(&d, row("massModel", "Mass matrix: 1 = paper (eq. 18-20, I_O with the parallel-axis term), 2 = rigidBody (I_C, consistent with coordinates about C)", Parameter, Slot::MassModel).range(Some(1.0), Some(2.0)));
     t.push(&d, row("solver.method", "Integrator: 1 = rk4 (classical Runge-Kutta, fixed step solver.step, the paper's method), 2 = dopri45 (Dormand-Prince 5(4), error control to solver.tolerance, steps <= solver.step), 3 = exact (matrix exponential; exact for the input held or linear over a step)", Parameter, Slot::SolverMethod).range(Some(1.0), Some(3.0)));
-    t.push(&d, row("solver.step", "Largest internal step (the fixed step of rk4)", Parameter, Slot::SolverStep).unit("s", Some("ms")).range(Some(0.0), None));
-    t.push(&d, row("solver.tolerance", "dopri45: bound on the local error relative to the size of the motion so far", Parameter, Slot::SolverTolerance).unit("1", None).range(Some(0.0), Some(1.0)));
+    t.push(
+        &d,
+        row(
+            "solver.step",
+            "Largest internal step (the fixed step of rk4)",
+            Parameter,
+            Slot::SolverStep,
+        )
+        .unit("s", Some("ms"))
+        .range(Some(0.0), None),
+    );
+    t.push(
+        &d,
+        row(
+            "solver.tolerance",
+            "dopri45: bound on the local error relative to the size of the motion so far",
+            Parameter,
+            Slot::SolverTolerance,
+        )
+        .unit("1", None)
+        .range(Some(0.0), Some(1.0)),
+    );
     t.push(&d, row("validity.strokeLimit", "Fraction of a strut's static length beyond which the small-motion assumption is taken as violated (SPEC 7.7): logStatusWarning once and validity.exceeded", Parameter, Slot::StrokeLimit).unit("1", Some("%")).range(Some(0.0), None));
     for i in 0..6 {
-        t.push(&d, row(format!("mode[{}].frequency", i + 1), format!("Natural frequency of mode {} (K phi = w^2 M phi, ascending)", i + 1), CalculatedParameter, Slot::ModeFrequency(i)).unit("Hz", None));
+        t.push(
+            &d,
+            row(
+                format!("mode[{}].frequency", i + 1),
+                format!(
+                    "Natural frequency of mode {} (K phi = w^2 M phi, ascending)",
+                    i + 1
+                ),
+                CalculatedParameter,
+                Slot::ModeFrequency(i),
+            )
+            .unit("Hz", None),
+        );
     }
     for i in 0..6 {
-        t.push(&d, row(format!("mode[{}].damping", i + 1), format!("Modal damping ratio of mode {}, (c/k) w / 2", i + 1), CalculatedParameter, Slot::ModeDamping(i)).unit("1", None));
+        t.push(
+            &d,
+            row(
+                format!("mode[{}].damping", i + 1),
+                format!("Modal damping ratio of mode {}, (c/k) w / 2", i + 1),
+                CalculatedParameter,
+                Slot::ModeDamping(i),
+            )
+            .unit("1", None),
+        );
     }
     t.rows
 }
@@ -288,14 +563,22 @@ impl BumperFmu {
         match slot {
             Slot::Time => real(self.time),
             Slot::Base(i) => real(self.input[i]),
-            Slot::LoadAcceleration(i) => real(outputs().map_or(0.0, |m| m.load_acceleration(&self.state)[i])),
+            Slot::LoadAcceleration(i) => {
+                real(outputs().map_or(0.0, |m| m.load_acceleration(&self.state)[i]))
+            }
             Slot::Pose(i) => real(self.state[i]),
             Slot::Velocity(i) => real(self.state[6 + i]),
-            Slot::StrutElongation(i) => real(outputs().map_or(0.0, |m| m.strut_elongation(&self.state)[i])),
+            Slot::StrutElongation(i) => {
+                real(outputs().map_or(0.0, |m| m.strut_elongation(&self.state)[i]))
+            }
             Slot::StrutForce(i) => real(outputs().map_or(0.0, |m| m.strut_force(&self.state)[i])),
             Slot::Sar(i) => {
                 let base = self.peaks.base_acceleration[i];
-                real(if base > 0.0 { self.peaks.load_acceleration[i] / base } else { 0.0 })
+                real(if base > 0.0 {
+                    self.peaks.load_acceleration[i] / base
+                } else {
+                    0.0
+                })
             }
             Slot::PeakLoad(i) => real(self.peaks.load_acceleration[i]),
             Slot::PeakBase(i) => real(self.peaks.base_acceleration[i]),
@@ -346,12 +629,18 @@ impl BumperFmu {
                 p.mass_model = match v {
                     1 => MassModel::Paper,
                     2 => MassModel::RigidBody,
-                    _ => return Err(format!("massModel must be 1 (paper) or 2 (rigidBody), got {v}")),
+                    _ => {
+                        return Err(format!(
+                            "massModel must be 1 (paper) or 2 (rigidBody), got {v}"
+                        ))
+                    }
                 }
             }
             (Slot::SolverMethod, Value::Integer(v)) => {
                 if method_of(v).is_none() {
-                    return Err(format!("solver.method must be 1 (rk4), 2 (dopri45) or 3 (exact), got {v}"));
+                    return Err(format!(
+                        "solver.method must be 1 (rk4), 2 (dopri45) or 3 (exact), got {v}"
+                    ));
                 }
                 self.method = v;
             }
@@ -419,14 +708,19 @@ impl FmuModel for BumperFmu {
                 self.input_derivative[i] = value;
                 Ok(())
             }
-            (Slot::Base(_), _) => Err(format!("only first-order input derivatives are supported, got order {order}")),
+            (Slot::Base(_), _) => Err(format!(
+                "only first-order input derivatives are supported, got order {order}"
+            )),
             _ => Err(format!("{} is not a real input", table()[index].0.name)),
         }
     }
 
     fn initialize(&mut self, start_time: f64) -> Result<(), ModelFailure> {
-        let model = BumperModel::new(self.parameters).map_err(|e| ModelFailure::Invalid(e.to_string()))?;
-        let method = method_of(self.method).ok_or_else(|| ModelFailure::Invalid(format!("solver.method = {} is not 1, 2 or 3", self.method)))?;
+        let model =
+            BumperModel::new(self.parameters).map_err(|e| ModelFailure::Invalid(e.to_string()))?;
+        let method = method_of(self.method).ok_or_else(|| {
+            ModelFailure::Invalid(format!("solver.method = {} is not 1, 2 or 3", self.method))
+        })?;
         if !(self.stroke_limit.is_finite() && self.stroke_limit > 0.0) {
             return Err(ModelFailure::Invalid(format!(
                 "parameter validity.strokeLimit = {} must be positive and finite",
@@ -439,7 +733,13 @@ impl FmuModel for BumperFmu {
             tolerance: self.tolerance,
             interpolation: InputInterpolation::Linear,
         };
-        let solver = Solver::new(settings).map_err(|e| ModelFailure::Invalid(e.to_string().replace("max_step", "parameter solver.step").replace("tolerance", "parameter solver.tolerance")))?;
+        let solver = Solver::new(settings).map_err(|e| {
+            ModelFailure::Invalid(
+                e.to_string()
+                    .replace("max_step", "parameter solver.step")
+                    .replace("tolerance", "parameter solver.tolerance"),
+            )
+        })?;
         self.model = Some(model);
         self.solver = Some(solver);
         self.time = start_time;
@@ -450,7 +750,12 @@ impl FmuModel for BumperFmu {
         let (Some(model), Some(solver)) = (self.model.as_ref(), self.solver.as_mut()) else {
             return Err(ModelFailure::Invalid("not initialized".into()));
         };
-        if self.input.iter().chain(self.input_derivative.iter()).any(|v| !v.is_finite()) {
+        if self
+            .input
+            .iter()
+            .chain(self.input_derivative.iter())
+            .any(|v| !v.is_finite())
+        {
             return Err(ModelFailure::Discard(format!(
                 "a base input or its derivative is not finite ({:?}); the step is not taken",
                 self.input.as_slice()
@@ -506,7 +811,14 @@ impl FmuModel for BumperFmu {
 
     fn encode_state(&self, out: &mut Vec<u8>) {
         for i in 0..Self::variables().len() {
-            if let (Variable { causality: Causality::Parameter, .. }, Value::Real(v)) = (&Self::variables()[i], self.get(i)) {
+            if let (
+                Variable {
+                    causality: Causality::Parameter,
+                    ..
+                },
+                Value::Real(v),
+            ) = (&Self::variables()[i], self.get(i))
+            {
                 out.extend_from_slice(&v.to_le_bytes());
             }
         }
@@ -525,7 +837,14 @@ impl FmuModel for BumperFmu {
         let mut r = crate::instance::Reader::new(bytes);
         let mut m = BumperFmu::new();
         for i in 0..Self::variables().len() {
-            if let (Variable { causality: Causality::Parameter, .. }, Value::Real(_)) = (&Self::variables()[i], m.get(i)) {
+            if let (
+                Variable {
+                    causality: Causality::Parameter,
+                    ..
+                },
+                Value::Real(_),
+            ) = (&Self::variables()[i], m.get(i))
+            {
                 m.set(i, Value::Real(r.f64()?))?;
             }
         }

@@ -62,7 +62,9 @@ impl<M: FmuModel> Slot<M> {
         if !self.states.contains(&(ptr as usize)) {
             return Err(self.instance.fail(
                 Status::Error,
-                &format!("{call}: {ptr:?} is not an FMU state of this instance (NULL, freed or foreign)"),
+                &format!(
+                    "{call}: {ptr:?} is not an FMU state of this instance (NULL, freed or foreign)"
+                ),
             ));
         }
         // SAFETY: the address is in `states`, so it came from `give_state` (Box::into_raw of a
@@ -100,7 +102,9 @@ pub fn register<M: FmuModel>(instance: Instance<M>) -> *mut c_void {
         }),
     });
     let ptr = Box::into_raw(handle) as *mut c_void;
-    LIVE.write().unwrap_or_else(|e| e.into_inner()).insert(ptr as usize);
+    LIVE.write()
+        .unwrap_or_else(|e| e.into_inner())
+        .insert(ptr as usize);
     ptr
 }
 
@@ -162,7 +166,9 @@ pub fn with_slot<M: FmuModel, R>(
                 .map(|s| s.to_string())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".into());
-            slot.instance.mark_failed(&format!("{call}: internal error ({what}); the instance must be reset"));
+            slot.instance.mark_failed(&format!(
+                "{call}: internal error ({what}); the instance must be reset"
+            ));
             panicked
         }
     }
@@ -184,7 +190,10 @@ pub unsafe fn array<'a, T, M: FmuModel>(
         return Ok(&[]);
     }
     if ptr.is_null() {
-        return Err(instance.fail(Status::Error, &format!("{call}: {what} is NULL but {n} elements were announced")));
+        return Err(instance.fail(
+            Status::Error,
+            &format!("{call}: {what} is NULL but {n} elements were announced"),
+        ));
     }
     if !ptr.is_aligned() {
         return Err(instance.fail(Status::Error, &format!("{call}: {what} is not aligned")));
@@ -208,7 +217,10 @@ pub unsafe fn array_mut<'a, T, M: FmuModel>(
         return Ok(&mut []);
     }
     if ptr.is_null() {
-        return Err(instance.fail(Status::Error, &format!("{call}: {what} is NULL but {n} elements were announced")));
+        return Err(instance.fail(
+            Status::Error,
+            &format!("{call}: {what} is NULL but {n} elements were announced"),
+        ));
     }
     if !ptr.is_aligned() {
         return Err(instance.fail(Status::Error, &format!("{call}: {what} is not aligned")));
@@ -226,7 +238,11 @@ pub unsafe fn string(ptr: *const c_char) -> Option<String> {
         return None;
     }
     // SAFETY: non-NULL and NUL-terminated by the caller's guarantee.
-    Some(unsafe { CStr::from_ptr(ptr) }.to_string_lossy().into_owned())
+    Some(
+        unsafe { CStr::from_ptr(ptr) }
+            .to_string_lossy()
+            .into_owned(),
+    )
 }
 
 /// Logger text for hosts that treat the message as a printf format (FMI 2 loggers are

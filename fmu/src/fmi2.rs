@@ -5,15 +5,11 @@
 //! [`export_fmi2!`]: crate::export_fmi2
 
 use crate::ffi::{self, array, array_mut, string, HostPtr};
+use crate::glue::{call, code};
+pub use crate::glue::{ERROR, FATAL};
 use crate::instance::{FmuModel, Instance, LogFn, Status};
-use crate::variables::{Kind, Value};
+use crate::variables::Value;
 use std::ffi::{c_char, c_int, c_void};
-
-pub const OK: c_int = 0;
-pub const WARNING: c_int = 1;
-pub const DISCARD: c_int = 2;
-pub const ERROR: c_int = 3;
-pub const FATAL: c_int = 4;
 
 /// fmi2CoSimulation in the fmi2Type enum.
 const CO_SIMULATION: c_int = 1;
@@ -21,18 +17,9 @@ const CO_SIMULATION: c_int = 1;
 const LAST_SUCCESSFUL_TIME: c_int = 2;
 const TERMINATED: c_int = 3;
 
-pub fn code(status: Status) -> c_int {
-    match status {
-        Status::Ok => OK,
-        Status::Warning => WARNING,
-        Status::Discard => DISCARD,
-        Status::Error => ERROR,
-        Status::Fatal => FATAL,
-    }
-}
-
 /// fmi2CallbackLogger (variadic in C: the message is a printf format).
-pub type Logger = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
+pub type Logger =
+    unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
 
 /// fmi2CallbackFunctions.
 #[repr(C)]
@@ -42,15 +29,6 @@ pub struct CallbackFunctions {
     pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
     pub step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
     pub component_environment: *mut c_void,
-}
-
-fn flatten(result: Result<Status, Status>) -> c_int {
-    code(result.unwrap_or_else(|status| status))
-}
-
-/// Runs `f` on the instance behind `c` with the panic boundary of [`ffi::with_slot`].
-fn call<M: FmuModel>(c: *mut c_void, name: &str, f: impl FnOnce(&mut ffi::Slot<M>) -> Result<Status, Status>) -> c_int {
-    ffi::with_slot::<M, c_int>(c, name, ERROR, FATAL, |slot| flatten(f(slot)))
 }
 
 /// fmi2Instantiate.
@@ -70,7 +48,12 @@ pub unsafe fn instantiate<M: FmuModel>(
         return std::ptr::null_mut();
     }
     // SAFETY: non-NULL, and the host passes a valid fmi2CallbackFunctions; only copied here.
-    let (logger, env) = unsafe { ((*functions).logger, HostPtr((*functions).component_environment)) };
+    let (logger, env) = unsafe {
+        (
+            (*functions).logger,
+            HostPtr((*functions).component_environment),
+        )
+    };
     // SAFETY: NULL or NUL-terminated per the FMI 2 contract.
     let name = unsafe { string(name) };
     let label = name.clone().unwrap_or_else(|| "(unnamed)".into());
@@ -82,12 +65,26 @@ pub unsafe fn instantiate<M: FmuModel>(
             let env = env;
             // SAFETY: the host's logger, called with its own environment and NUL-terminated
             // strings that live until it returns; `%` has been removed from the message.
-            unsafe { logger(env.0, c_label.as_ptr(), code(status), category.as_ptr(), message.as_ptr()) }
+            unsafe {
+                logger(
+                    env.0,
+                    c_label.as_ptr(),
+                    code(status),
+                    category.as_ptr(),
+                    message.as_ptr(),
+                )
+            }
         }),
-        None => Box::new(move |status, category, message| eprintln!("[{label}] {status:?} {category}: {message}")),
+        None => Box::new(move |status, category, message| {
+            eprintln!("[{label}] {status:?} {category}: {message}")
+        }),
     };
     if name.is_none() {
-        log(Status::Error, "logStatusError", "fmi2Instantiate: instanceName is NULL");
+        log(
+            Status::Error,
+            "logStatusError",
+            "fmi2Instantiate: instanceName is NULL",
+        );
         return std::ptr::null_mut();
     }
     if fmu_type != CO_SIMULATION {
@@ -98,7 +95,12 @@ pub unsafe fn instantiate<M: FmuModel>(
     let guid = unsafe { string(guid) }.unwrap_or_default();
     // SAFETY: as above.
     let resources = unsafe { string(resources) };
-    let instance = match Instance::<M>::new(name.as_deref().unwrap_or_default(), &guid, logging_on != 0, log) {
+    let instance = match Instance::<M>::new(
+        name.as_deref().unwrap_or_default(),
+        &guid,
+        logging_on != 0,
+        log,
+    ) {
         Ok(instance) => instance,
         Err(_) => return std::ptr::null_mut(), // already logged by Instance::new
     };
@@ -116,27 +118,56 @@ pub fn free_instance<M: FmuModel>(c: *mut c_void) {
 
 /// # Safety
 /// `categories` must hold `n` NULL or NUL-terminated strings.
-pub unsafe fn set_debug_logging<M: FmuModel>(c: *mut c_void, on: c_int, n: usize, categories: *const *const c_char) -> c_int {
+pub unsafe fn set_debug_logging<M: FmuModel>(
+    c: *mut c_void,
+    on: c_int,
+    n: usize,
+    categories: *const *const c_char,
+) -> c_int {
     call::<M>(c, "fmi2SetDebugLogging", |slot| {
         // SAFETY: the host passes `n` string pointers.
-        let cats = unsafe { array(&slot.instance, "fmi2SetDebugLogging", "categories", categories, n) }?;
+        let cats = unsafe {
+            array(
+                &slot.instance,
+                "fmi2SetDebugLogging",
+                "categories",
+                categories,
+                n,
+            )
+        }?;
         // SAFETY: each entry is NULL or NUL-terminated.
-        let names: Vec<String> = cats.iter().map(|&p| unsafe { string(p) }.unwrap_or_default()).collect();
+        let names: Vec<String> = cats
+            .iter()
+            .map(|&p| unsafe { string(p) }.unwrap_or_default())
+            .collect();
         let names: Vec<&str> = names.iter().map(String::as_str).collect();
         Ok(slot.instance.set_debug_logging(on != 0, &names))
     })
 }
 
-pub fn setup_experiment<M: FmuModel>(c: *mut c_void, start: f64, stop_defined: c_int, stop: f64) -> c_int {
-    call::<M>(c, "fmi2SetupExperiment", |slot| Ok(slot.instance.setup_experiment(start, (stop_defined != 0).then_some(stop))))
+pub fn setup_experiment<M: FmuModel>(
+    c: *mut c_void,
+    start: f64,
+    stop_defined: c_int,
+    stop: f64,
+) -> c_int {
+    call::<M>(c, "fmi2SetupExperiment", |slot| {
+        Ok(slot
+            .instance
+            .setup_experiment(start, (stop_defined != 0).then_some(stop)))
+    })
 }
 
 pub fn enter_initialization_mode<M: FmuModel>(c: *mut c_void) -> c_int {
-    call::<M>(c, "fmi2EnterInitializationMode", |slot| Ok(slot.instance.enter_initialization_mode()))
+    call::<M>(c, "fmi2EnterInitializationMode", |slot| {
+        Ok(slot.instance.enter_initialization_mode())
+    })
 }
 
 pub fn exit_initialization_mode<M: FmuModel>(c: *mut c_void) -> c_int {
-    call::<M>(c, "fmi2ExitInitializationMode", |slot| Ok(slot.instance.exit_initialization_mode()))
+    call::<M>(c, "fmi2ExitInitializationMode", |slot| {
+        Ok(slot.instance.exit_initialization_mode())
+    })
 }
 
 pub fn terminate<M: FmuModel>(c: *mut c_void) -> c_int {
@@ -147,157 +178,20 @@ pub fn reset<M: FmuModel>(c: *mut c_void) -> c_int {
     call::<M>(c, "fmi2Reset", |slot| Ok(slot.instance.reset()))
 }
 
-/// Shared body of the typed getters: checks the arrays, then converts each value.
-///
-/// # Safety
-/// `vr` and `out` must hold `n` elements each.
-pub unsafe fn get<M: FmuModel, T>(c: *mut c_void, name: &str, kind: Kind, vr: *const u32, n: usize, out: *mut T, convert: fn(Value) -> T) -> c_int {
-    call::<M>(c, name, |slot| {
-        let instance = &slot.instance;
-        // SAFETY: the host passes `n` value references and room for `n` values.
-        let (vrs, out) = unsafe { (array(instance, name, "vr", vr, n)?, array_mut(instance, name, "value", out, n)?) };
-        Ok(instance.get(name, vrs, kind, |i, v| out[i] = convert(v)))
-    })
-}
-
-/// Shared body of the typed setters.
-///
-/// # Safety
-/// `vr` and `values` must hold `n` elements each.
-pub unsafe fn set<M: FmuModel, T: Copy>(c: *mut c_void, name: &str, kind: Kind, vr: *const u32, n: usize, values: *const T, convert: fn(T) -> Value) -> c_int {
-    call::<M>(c, name, |slot| {
-        // SAFETY: the host passes `n` value references and `n` values.
-        let (vrs, values) = unsafe { (array(&slot.instance, name, "vr", vr, n)?, array(&slot.instance, name, "value", values, n)?) };
-        Ok(slot.instance.set(name, vrs, kind, |i| convert(values[i])))
-    })
-}
-
-pub fn real(v: Value) -> f64 {
-    match v {
-        Value::Real(x) => x,
-        _ => f64::NAN,
-    }
-}
-
-pub fn integer(v: Value) -> c_int {
-    match v {
-        Value::Integer(x) => x,
-        _ => 0,
-    }
-}
-
+/// fmi2Boolean from a Boolean value.
 pub fn boolean(v: Value) -> c_int {
     matches!(v, Value::Boolean(true)) as c_int
 }
 
-/// The FMU has no String variables: any value reference is unknown.
-pub fn no_strings<M: FmuModel>(c: *mut c_void, name: &str, n: usize) -> c_int {
-    call::<M>(c, name, |slot| {
-        if n == 0 {
-            Ok(Status::Ok)
-        } else {
-            Err(slot.instance.fail(Status::Error, &format!("{name}: this FMU has no String variables")))
-        }
-    })
-}
-
-/// # Safety
-/// `state` must be NULL or point to an fmi2FMUstate slot.
-pub unsafe fn get_fmu_state<M: FmuModel>(c: *mut c_void, state: *mut *mut c_void) -> c_int {
-    call::<M>(c, "fmi2GetFMUstate", |slot| {
-        if state.is_null() {
-            return Err(slot.instance.fail(Status::Error, "fmi2GetFMUstate: FMUstate is NULL"));
-        }
-        let snapshot = slot.instance.get_state()?;
-        // SAFETY: non-NULL, and the host passes a writable fmi2FMUstate.
-        let previous = unsafe { *state };
-        if !previous.is_null() {
-            // Reuse of a state handed out before: its content is replaced.
-            slot.state("fmi2GetFMUstate", previous)?;
-            slot.free_state("fmi2GetFMUstate", previous);
-        }
-        // SAFETY: as above.
-        unsafe { *state = slot.give_state(snapshot) };
-        Ok(Status::Ok)
-    })
-}
-
-pub fn set_fmu_state<M: FmuModel>(c: *mut c_void, state: *mut c_void) -> c_int {
-    call::<M>(c, "fmi2SetFMUstate", |slot| {
-        let snapshot = slot.state("fmi2SetFMUstate", state)?.clone();
-        Ok(slot.instance.set_state(&snapshot))
-    })
-}
-
-/// # Safety
-/// `state` must be NULL or point to an fmi2FMUstate slot.
-pub unsafe fn free_fmu_state<M: FmuModel>(c: *mut c_void, state: *mut *mut c_void) -> c_int {
-    call::<M>(c, "fmi2FreeFMUstate", |slot| {
-        if state.is_null() {
-            return Ok(Status::Ok);
-        }
-        // SAFETY: non-NULL; the host passes its fmi2FMUstate slot.
-        let ptr = unsafe { *state };
-        let status = slot.free_state("fmi2FreeFMUstate", ptr);
-        if status == Status::Ok {
-            // SAFETY: as above.
-            unsafe { *state = std::ptr::null_mut() };
-        }
-        Ok(status)
-    })
-}
-
-/// # Safety
-/// `size` must be NULL or writable.
-pub unsafe fn serialized_size<M: FmuModel>(c: *mut c_void, state: *mut c_void, size: *mut usize) -> c_int {
-    call::<M>(c, "fmi2SerializedFMUstateSize", |slot| {
-        let bytes = Instance::serialize(slot.state("fmi2SerializedFMUstateSize", state)?);
-        // SAFETY: the host passes room for one size_t.
-        let out = unsafe { array_mut(&slot.instance, "fmi2SerializedFMUstateSize", "size", size, 1)? };
-        out[0] = bytes.len();
-        Ok(Status::Ok)
-    })
-}
-
-/// # Safety
-/// `buffer` must hold `size` bytes.
-pub unsafe fn serialize<M: FmuModel>(c: *mut c_void, state: *mut c_void, buffer: *mut c_char, size: usize) -> c_int {
-    call::<M>(c, "fmi2SerializeFMUstate", |slot| {
-        let bytes = Instance::serialize(slot.state("fmi2SerializeFMUstate", state)?);
-        if size < bytes.len() {
-            return Err(slot.instance.fail(Status::Error, &format!("fmi2SerializeFMUstate: buffer of {size} bytes is smaller than the {} bytes needed", bytes.len())));
-        }
-        // SAFETY: the host passes a buffer of `size` bytes.
-        let out = unsafe { array_mut(&slot.instance, "fmi2SerializeFMUstate", "serializedState", buffer as *mut u8, size)? };
-        out[..bytes.len()].copy_from_slice(&bytes);
-        Ok(Status::Ok)
-    })
-}
-
-/// # Safety
-/// `buffer` must hold `size` bytes; `state` must be NULL or point to an fmi2FMUstate slot.
-pub unsafe fn deserialize<M: FmuModel>(c: *mut c_void, buffer: *const c_char, size: usize, state: *mut *mut c_void) -> c_int {
-    call::<M>(c, "fmi2DeSerializeFMUstate", |slot| {
-        // SAFETY: the host passes `size` bytes.
-        let bytes = unsafe { array(&slot.instance, "fmi2DeSerializeFMUstate", "serializedState", buffer as *const u8, size)? };
-        if state.is_null() {
-            return Err(slot.instance.fail(Status::Error, "fmi2DeSerializeFMUstate: FMUstate is NULL"));
-        }
-        let snapshot = slot.instance.deserialize(bytes)?;
-        // SAFETY: non-NULL; the host passes its fmi2FMUstate slot.
-        let previous = unsafe { *state };
-        if !previous.is_null() && slot.state("fmi2DeSerializeFMUstate", previous).is_ok() {
-            slot.free_state("fmi2DeSerializeFMUstate", previous);
-        }
-        // SAFETY: as above.
-        unsafe { *state = slot.give_state(snapshot) };
-        Ok(Status::Ok)
-    })
-}
-
 /// # Safety
 /// Arrays must hold `n` elements each.
-pub unsafe fn set_input_derivatives<M: FmuModel>(c: *mut c_void, vr: *const u32, n: usize, order: *const c_int, value: *const f64) -> c_int {
+pub unsafe fn set_input_derivatives<M: FmuModel>(
+    c: *mut c_void,
+    vr: *const u32,
+    n: usize,
+    order: *const c_int,
+    value: *const f64,
+) -> c_int {
     let name = "fmi2SetRealInputDerivatives";
     call::<M>(c, name, |slot| {
         // SAFETY: the host passes `n` elements in each array.
@@ -310,16 +204,6 @@ pub unsafe fn set_input_derivatives<M: FmuModel>(c: *mut c_void, vr: *const u32,
         };
         Ok(slot.instance.set_input_derivatives(vrs, orders, values))
     })
-}
-
-pub fn do_step<M: FmuModel>(c: *mut c_void, current: f64, step: f64) -> c_int {
-    call::<M>(c, "fmi2DoStep", |slot| Ok(slot.instance.do_step(current, step)))
-}
-
-/// A call this FMU does not offer (directional derivatives, output derivatives, asynchronous
-/// steps): an error with a message saying so.
-pub fn unsupported<M: FmuModel>(c: *mut c_void, name: &str, why: &str) -> c_int {
-    call::<M>(c, name, |slot| Err(slot.instance.fail(Status::Error, &format!("{name}: {why}"))))
 }
 
 /// # Safety
@@ -338,7 +222,11 @@ pub unsafe fn get_real_status<M: FmuModel>(c: *mut c_void, kind: c_int, value: *
 
 /// # Safety
 /// `value` must be NULL or writable.
-pub unsafe fn get_boolean_status<M: FmuModel>(c: *mut c_void, kind: c_int, value: *mut c_int) -> c_int {
+pub unsafe fn get_boolean_status<M: FmuModel>(
+    c: *mut c_void,
+    kind: c_int,
+    value: *mut c_int,
+) -> c_int {
     call::<M>(c, "fmi2GetBooleanStatus", |slot| {
         if kind != TERMINATED {
             return Err(slot.instance.fail(Status::Error, &format!("fmi2GetBooleanStatus: status kind {kind} has no boolean value (only fmi2Terminated = 3)")));
@@ -357,7 +245,8 @@ macro_rules! export_fmi2 {
     ($model:ty) => {
         const _: () = {
             use std::ffi::{c_char, c_int, c_void};
-            use $crate::fmi2::{self, CallbackFunctions, ERROR, FATAL};
+            use $crate::fmi2::{self, CallbackFunctions, FATAL};
+            use $crate::glue;
             use $crate::variables::{Kind, Value};
             type M = $model;
             const NO_DERIVATIVES: &str = "directional derivatives are not provided (providesDirectionalDerivative = false)";
@@ -372,31 +261,30 @@ macro_rules! export_fmi2 {
             $crate::ffi_fn! { fn fmi2ExitInitializationMode(c: *mut c_void) -> c_int { fmi2::exit_initialization_mode::<M>(c) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2Terminate(c: *mut c_void) -> c_int { fmi2::terminate::<M>(c) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2Reset(c: *mut c_void) -> c_int { fmi2::reset::<M>(c) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetReal(c: *mut c_void, vr: *const u32, n: usize, v: *mut f64) -> c_int { fmi2::get::<M, f64>(c, "fmi2GetReal", Kind::Real, vr, n, v, fmi2::real) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetInteger(c: *mut c_void, vr: *const u32, n: usize, v: *mut c_int) -> c_int { fmi2::get::<M, c_int>(c, "fmi2GetInteger", Kind::Integer, vr, n, v, fmi2::integer) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetBoolean(c: *mut c_void, vr: *const u32, n: usize, v: *mut c_int) -> c_int { fmi2::get::<M, c_int>(c, "fmi2GetBoolean", Kind::Boolean, vr, n, v, fmi2::boolean) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetString(c: *mut c_void, _vr: *const u32, n: usize, _v: *mut *const c_char) -> c_int { fmi2::no_strings::<M>(c, "fmi2GetString", n) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2SetReal(c: *mut c_void, vr: *const u32, n: usize, v: *const f64) -> c_int { fmi2::set::<M, f64>(c, "fmi2SetReal", Kind::Real, vr, n, v, Value::Real) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2SetInteger(c: *mut c_void, vr: *const u32, n: usize, v: *const c_int) -> c_int { fmi2::set::<M, c_int>(c, "fmi2SetInteger", Kind::Integer, vr, n, v, Value::Integer) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2SetBoolean(c: *mut c_void, vr: *const u32, n: usize, v: *const c_int) -> c_int { fmi2::set::<M, c_int>(c, "fmi2SetBoolean", Kind::Boolean, vr, n, v, |b| Value::Boolean(b != 0)) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2SetString(c: *mut c_void, _vr: *const u32, n: usize, _v: *const *const c_char) -> c_int { fmi2::no_strings::<M>(c, "fmi2SetString", n) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetFMUstate(c: *mut c_void, state: *mut *mut c_void) -> c_int { fmi2::get_fmu_state::<M>(c, state) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2SetFMUstate(c: *mut c_void, state: *mut c_void) -> c_int { fmi2::set_fmu_state::<M>(c, state) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2FreeFMUstate(c: *mut c_void, state: *mut *mut c_void) -> c_int { fmi2::free_fmu_state::<M>(c, state) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2SerializedFMUstateSize(c: *mut c_void, state: *mut c_void, size: *mut usize) -> c_int { fmi2::serialized_size::<M>(c, state, size) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2SerializeFMUstate(c: *mut c_void, state: *mut c_void, buffer: *mut c_char, size: usize) -> c_int { fmi2::serialize::<M>(c, state, buffer, size) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2DeSerializeFMUstate(c: *mut c_void, buffer: *const c_char, size: usize, state: *mut *mut c_void) -> c_int { fmi2::deserialize::<M>(c, buffer, size, state) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetDirectionalDerivative(c: *mut c_void, _u: *const u32, _nu: usize, _k: *const u32, _nk: usize, _dk: *const f64, _du: *mut f64) -> c_int { fmi2::unsupported::<M>(c, "fmi2GetDirectionalDerivative", NO_DERIVATIVES) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2GetReal(c: *mut c_void, vr: *const u32, n: usize, v: *mut f64) -> c_int { glue::get::<M, f64>(c, "fmi2GetReal", Kind::Real, vr, n, v, glue::real) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2GetInteger(c: *mut c_void, vr: *const u32, n: usize, v: *mut c_int) -> c_int { glue::get::<M, c_int>(c, "fmi2GetInteger", Kind::Integer, vr, n, v, glue::integer) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2GetBoolean(c: *mut c_void, vr: *const u32, n: usize, v: *mut c_int) -> c_int { glue::get::<M, c_int>(c, "fmi2GetBoolean", Kind::Boolean, vr, n, v, fmi2::boolean) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2GetString(c: *mut c_void, _vr: *const u32, n: usize, _v: *mut *const c_char) -> c_int { glue::none_of_type::<M>(c, "fmi2GetString", "String", n) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2SetReal(c: *mut c_void, vr: *const u32, n: usize, v: *const f64) -> c_int { glue::set::<M, f64>(c, "fmi2SetReal", Kind::Real, vr, n, v, Value::Real) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2SetInteger(c: *mut c_void, vr: *const u32, n: usize, v: *const c_int) -> c_int { glue::set::<M, c_int>(c, "fmi2SetInteger", Kind::Integer, vr, n, v, Value::Integer) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2SetBoolean(c: *mut c_void, vr: *const u32, n: usize, v: *const c_int) -> c_int { glue::set::<M, c_int>(c, "fmi2SetBoolean", Kind::Boolean, vr, n, v, |b| Value::Boolean(b != 0)) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2SetString(c: *mut c_void, _vr: *const u32, n: usize, _v: *const *const c_char) -> c_int { glue::none_of_type::<M>(c, "fmi2SetString", "String", n) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2GetFMUstate(c: *mut c_void, state: *mut *mut c_void) -> c_int { glue::get_fmu_state::<M>(c, "fmi2GetFMUstate", state) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2SetFMUstate(c: *mut c_void, state: *mut c_void) -> c_int { glue::set_fmu_state::<M>(c, "fmi2SetFMUstate", state) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2FreeFMUstate(c: *mut c_void, state: *mut *mut c_void) -> c_int { glue::free_fmu_state::<M>(c, "fmi2FreeFMUstate", state) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2SerializedFMUstateSize(c: *mut c_void, state: *mut c_void, size: *mut usize) -> c_int { glue::serialized_size::<M>(c, "fmi2SerializedFMUstateSize", state, size) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2SerializeFMUstate(c: *mut c_void, state: *mut c_void, buffer: *mut c_char, size: usize) -> c_int { glue::serialize::<M>(c, "fmi2SerializeFMUstate", state, buffer, size) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2DeSerializeFMUstate(c: *mut c_void, buffer: *const c_char, size: usize, state: *mut *mut c_void) -> c_int { glue::deserialize::<M>(c, "fmi2DeSerializeFMUstate", buffer, size, state) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2GetDirectionalDerivative(c: *mut c_void, _u: *const u32, _nu: usize, _k: *const u32, _nk: usize, _dk: *const f64, _du: *mut f64) -> c_int { glue::unsupported::<M>(c, "fmi2GetDirectionalDerivative", NO_DERIVATIVES) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2SetRealInputDerivatives(c: *mut c_void, vr: *const u32, n: usize, order: *const c_int, v: *const f64) -> c_int { fmi2::set_input_derivatives::<M>(c, vr, n, order, v) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetRealOutputDerivatives(c: *mut c_void, _vr: *const u32, _n: usize, _order: *const c_int, _v: *mut f64) -> c_int { fmi2::unsupported::<M>(c, "fmi2GetRealOutputDerivatives", "output derivatives are not provided (maxOutputDerivativeOrder = 0)") } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2DoStep(c: *mut c_void, t: f64, h: f64, _no_prior: c_int) -> c_int { fmi2::do_step::<M>(c, t, h) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2CancelStep(c: *mut c_void) -> c_int { fmi2::unsupported::<M>(c, "fmi2CancelStep", "fmi2DoStep is synchronous: there is never a pending step to cancel") } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetStatus(c: *mut c_void, _kind: c_int, _v: *mut c_int) -> c_int { fmi2::unsupported::<M>(c, "fmi2GetStatus", "fmi2DoStep is synchronous and never returns fmi2Pending") } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2GetRealOutputDerivatives(c: *mut c_void, _vr: *const u32, _n: usize, _order: *const c_int, _v: *mut f64) -> c_int { glue::unsupported::<M>(c, "fmi2GetRealOutputDerivatives", "output derivatives are not provided (maxOutputDerivativeOrder = 0)") } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2DoStep(c: *mut c_void, t: f64, h: f64, _no_prior: c_int) -> c_int { glue::do_step::<M>(c, "fmi2DoStep", t, h) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2CancelStep(c: *mut c_void) -> c_int { glue::unsupported::<M>(c, "fmi2CancelStep", "fmi2DoStep is synchronous: there is never a pending step to cancel") } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2GetStatus(c: *mut c_void, _kind: c_int, _v: *mut c_int) -> c_int { glue::unsupported::<M>(c, "fmi2GetStatus", "fmi2DoStep is synchronous and never returns fmi2Pending") } ?= FATAL }
             $crate::ffi_fn! { fn fmi2GetRealStatus(c: *mut c_void, kind: c_int, v: *mut f64) -> c_int { fmi2::get_real_status::<M>(c, kind, v) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetIntegerStatus(c: *mut c_void, _kind: c_int, _v: *mut c_int) -> c_int { fmi2::unsupported::<M>(c, "fmi2GetIntegerStatus", "no integer status is defined for co-simulation") } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2GetIntegerStatus(c: *mut c_void, _kind: c_int, _v: *mut c_int) -> c_int { glue::unsupported::<M>(c, "fmi2GetIntegerStatus", "no integer status is defined for co-simulation") } ?= FATAL }
             $crate::ffi_fn! { fn fmi2GetBooleanStatus(c: *mut c_void, kind: c_int, v: *mut c_int) -> c_int { fmi2::get_boolean_status::<M>(c, kind, v) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetStringStatus(c: *mut c_void, _kind: c_int, _v: *mut *const c_char) -> c_int { fmi2::unsupported::<M>(c, "fmi2GetStringStatus", "fmi2DoStep is synchronous and has no pending status") } ?= FATAL }
-            const _: c_int = ERROR;
+            $crate::ffi_fn! { fn fmi2GetStringStatus(c: *mut c_void, _kind: c_int, _v: *mut *const c_char) -> c_int { glue::unsupported::<M>(c, "fmi2GetStringStatus", "fmi2DoStep is synchronous and has no pending status") } ?= FATAL }
         };
     };
 }

@@ -4,7 +4,9 @@
 //! The glue modules translate C calls into these methods and [`Status`] into the C enums;
 //! everything that decides lives here or in the model.
 
-use crate::variables::{fnv1a, instantiation_token, Causality, Kind, ModelInfo, Value, Variable, LOG_CATEGORIES};
+use crate::variables::{
+    fnv1a, instantiation_token, Causality, Kind, ModelInfo, Value, Variable, LOG_CATEGORIES,
+};
 
 /// A co-simulation model: its variable table and how to initialize and advance it.
 pub trait FmuModel: Clone + Send + 'static {
@@ -224,43 +226,69 @@ impl<M: FmuModel> Instance<M> {
         } else {
             Err(self.fail(
                 Status::Error,
-                &format!("{call} is not allowed in state {:?} (allowed in {allowed:?})", self.phase),
+                &format!(
+                    "{call} is not allowed in state {:?} (allowed in {allowed:?})",
+                    self.phase
+                ),
             ))
         }
     }
 
-    fn lookup(&self, call: &str, vr: u32, kind: Kind) -> Result<(usize, &'static Variable), Status> {
+    fn lookup(
+        &self,
+        call: &str,
+        vr: u32,
+        kind: Kind,
+    ) -> Result<(usize, &'static Variable), Status> {
         let vars = M::variables();
         let Some(var) = vars.get(vr as usize) else {
             return Err(self.fail(
                 Status::Error,
-                &format!("{call}: unknown value reference {vr} (valid: 0..={})", vars.len() - 1),
+                &format!(
+                    "{call}: unknown value reference {vr} (valid: 0..={})",
+                    vars.len() - 1
+                ),
             ));
         };
         if var.kind() != kind {
             return Err(self.fail(
                 Status::Error,
-                &format!("{call}: {} (value reference {vr}) is {:?}, not {kind:?}", var.name, var.kind()),
+                &format!(
+                    "{call}: {} (value reference {vr}) is {:?}, not {kind:?}",
+                    var.name,
+                    var.kind()
+                ),
             ));
         }
         Ok((vr as usize, var))
     }
 
     /// Reads variables; `write(i, value)` stores the i-th result.
-    pub fn get(&self, call: &str, vrs: &[u32], kind: Kind, mut write: impl FnMut(usize, Value)) -> Status {
+    pub fn get(
+        &self,
+        call: &str,
+        vrs: &[u32],
+        kind: Kind,
+        mut write: impl FnMut(usize, Value),
+    ) -> Status {
         for (i, &vr) in vrs.iter().enumerate() {
             let (index, var) = match self.lookup(call, vr, kind) {
                 Ok(found) => found,
                 Err(status) => return status,
             };
             let available = match self.phase {
-                Phase::Instantiated => matches!(var.causality, Causality::Parameter | Causality::Input),
+                Phase::Instantiated => {
+                    matches!(var.causality, Causality::Parameter | Causality::Input)
+                }
                 _ => true,
             };
             if !available {
                 return self.fail(
                     Status::Error,
-                    &format!("{call}: {} has no value before initialization mode", var.name),
+                    &format!(
+                        "{call}: {} has no value before initialization mode",
+                        var.name
+                    ),
                 );
             }
             write(i, self.model.get(index));
@@ -270,7 +298,13 @@ impl<M: FmuModel> Instance<M> {
 
     /// Sets variables. Every reference, type, causality and value is checked before anything
     /// is stored, so a refused call changes nothing.
-    pub fn set(&mut self, call: &str, vrs: &[u32], kind: Kind, value: impl Fn(usize) -> Value) -> Status {
+    pub fn set(
+        &mut self,
+        call: &str,
+        vrs: &[u32],
+        kind: Kind,
+        value: impl Fn(usize) -> Value,
+    ) -> Status {
         for (i, &vr) in vrs.iter().enumerate() {
             let var = match self.lookup(call, vr, kind) {
                 Ok((_, var)) => var,
@@ -278,22 +312,35 @@ impl<M: FmuModel> Instance<M> {
             };
             let allowed: &[Phase] = match var.causality {
                 Causality::Parameter => &[Phase::Instantiated, Phase::InitializationMode],
-                Causality::Input => &[Phase::Instantiated, Phase::InitializationMode, Phase::StepMode],
+                Causality::Input => &[
+                    Phase::Instantiated,
+                    Phase::InitializationMode,
+                    Phase::StepMode,
+                ],
                 _ => &[],
             };
             if !allowed.contains(&self.phase) {
                 let why = if allowed.is_empty() {
                     format!("it is {:?} and can never be set", var.causality)
                 } else {
-                    format!("a {:?} can only be set in {allowed:?}, the instance is in {:?}", var.causality, self.phase)
+                    format!(
+                        "a {:?} can only be set in {allowed:?}, the instance is in {:?}",
+                        var.causality, self.phase
+                    )
                 };
-                return self.fail(Status::Error, &format!("{call}: cannot set {}: {why}", var.name));
+                return self.fail(
+                    Status::Error,
+                    &format!("{call}: cannot set {}: {why}", var.name),
+                );
             }
             if let Value::Real(v) = value(i) {
                 if !v.is_finite() {
                     return self.fail(
                         Status::Error,
-                        &format!("{call}: value {v} for {} is not finite; nothing was set", var.name),
+                        &format!(
+                            "{call}: value {v} for {} is not finite; nothing was set",
+                            var.name
+                        ),
                     );
                 }
             }
@@ -318,7 +365,10 @@ impl<M: FmuModel> Instance<M> {
                 Err(status) => return status,
             };
             if !values[i].is_finite() {
-                return self.fail(Status::Error, &format!("{call}: derivative {} is not finite", values[i]));
+                return self.fail(
+                    Status::Error,
+                    &format!("{call}: derivative {} is not finite", values[i]),
+                );
             }
             if let Err(message) = self.model.set_input_derivative(index, orders[i], values[i]) {
                 return self.fail(Status::Error, &format!("{call}: {message}"));
@@ -332,10 +382,13 @@ impl<M: FmuModel> Instance<M> {
         if let Err(s) = self.require("SetupExperiment", &[Phase::Instantiated]) {
             return s;
         }
-        if !start_time.is_finite() || stop_time.is_some_and(|t| !(t.is_finite() && t >= start_time)) {
+        if !start_time.is_finite() || stop_time.is_some_and(|t| !(t.is_finite() && t >= start_time))
+        {
             return self.fail(
                 Status::Error,
-                &format!("start time {start_time} / stop time {stop_time:?} are not a valid interval"),
+                &format!(
+                    "start time {start_time} / stop time {stop_time:?} are not a valid interval"
+                ),
             );
         }
         self.start_time = start_time;
@@ -358,12 +411,18 @@ impl<M: FmuModel> Instance<M> {
         match self.model.initialize(self.start_time) {
             Ok(()) => {
                 self.phase = Phase::StepMode;
-                self.event(&format!("{}: initialized at t = {}", self.name, self.start_time));
+                self.event(&format!(
+                    "{}: initialized at t = {}",
+                    self.name, self.start_time
+                ));
                 Status::Ok
             }
             Err(failure) => {
                 self.phase = Phase::Error;
-                self.fail(Status::Error, &format!("ExitInitializationMode: {failure}; reset the instance or free it"))
+                self.fail(
+                    Status::Error,
+                    &format!("ExitInitializationMode: {failure}; reset the instance or free it"),
+                )
             }
         }
     }
@@ -374,7 +433,10 @@ impl<M: FmuModel> Instance<M> {
             return s;
         }
         if !(step.is_finite() && step > 0.0) {
-            return self.fail(Status::Error, &format!("DoStep: communication step size {step} must be positive and finite"));
+            return self.fail(
+                Status::Error,
+                &format!("DoStep: communication step size {step} must be positive and finite"),
+            );
         }
         let time = self.model.time();
         let slack = 1e-9 * step + 8.0 * f64::EPSILON * time.abs();
@@ -388,7 +450,10 @@ impl<M: FmuModel> Instance<M> {
             if current + step > stop * (1.0 + 1e-12) + 1e-12 {
                 return self.fail(
                     Status::Error,
-                    &format!("DoStep: step to {} goes past the stop time {stop} given at initialization", current + step),
+                    &format!(
+                        "DoStep: step to {} goes past the stop time {stop} given at initialization",
+                        current + step
+                    ),
                 );
             }
         }
@@ -397,7 +462,9 @@ impl<M: FmuModel> Instance<M> {
             Ok(StepOutcome { warning: Some(w) }) => self.fail(Status::Warning, &w),
             Err(ModelFailure::Discard(m)) => self.fail(
                 Status::Discard,
-                &format!("DoStep from t = {current} by {step}: {m}; the state before the step is kept"),
+                &format!(
+                    "DoStep from t = {current} by {step}: {m}; the state before the step is kept"
+                ),
             ),
             Err(ModelFailure::Invalid(m)) => {
                 self.phase = Phase::Error;
@@ -407,11 +474,18 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub fn terminate(&mut self) -> Status {
-        if let Err(s) = self.require("Terminate", &[Phase::InitializationMode, Phase::StepMode, Phase::Error]) {
+        if let Err(s) = self.require(
+            "Terminate",
+            &[Phase::InitializationMode, Phase::StepMode, Phase::Error],
+        ) {
             return s;
         }
         self.phase = Phase::Terminated;
-        self.event(&format!("{}: terminated at t = {}", self.name, self.model.time()));
+        self.event(&format!(
+            "{}: terminated at t = {}",
+            self.name,
+            self.model.time()
+        ));
         Status::Ok
     }
 
@@ -429,8 +503,12 @@ impl<M: FmuModel> Instance<M> {
         self.model.time()
     }
 
-    const STATE_PHASES: &'static [Phase] =
-        &[Phase::Instantiated, Phase::InitializationMode, Phase::StepMode, Phase::Terminated];
+    const STATE_PHASES: &'static [Phase] = &[
+        Phase::Instantiated,
+        Phase::InitializationMode,
+        Phase::StepMode,
+        Phase::Terminated,
+    ];
 
     pub fn get_state(&self) -> Result<Snapshot<M>, Status> {
         self.require("GetFMUState", Self::STATE_PHASES)?;
@@ -473,7 +551,8 @@ impl<M: FmuModel> Instance<M> {
 
     pub fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
         self.require("DeSerializeFMUState", Self::STATE_PHASES)?;
-        Self::parse(bytes).map_err(|m| self.fail(Status::Error, &format!("DeSerializeFMUState: {m}")))
+        Self::parse(bytes)
+            .map_err(|m| self.fail(Status::Error, &format!("DeSerializeFMUState: {m}")))
     }
 
     fn parse(bytes: &[u8]) -> Result<Snapshot<M>, String> {
@@ -485,7 +564,9 @@ impl<M: FmuModel> Instance<M> {
         let token_len = r.u32()? as usize;
         let token = String::from_utf8_lossy(r.take(token_len)?).into_owned();
         if token != Self::token() {
-            return Err(format!("the state comes from another build or version of the FMU (token {token})"));
+            return Err(format!(
+                "the state comes from another build or version of the FMU (token {token})"
+            ));
         }
         if fnv1a(body, 0xcbf29ce484222325).to_le_bytes() != sum {
             return Err("the data is truncated or corrupted (checksum mismatch)".into());
@@ -533,15 +614,21 @@ impl<'a> Reader<'a> {
     }
 
     pub fn u32(&mut self) -> Result<u32, String> {
-        Ok(u32::from_le_bytes(self.take(4)?.try_into().expect("4 bytes")))
+        Ok(u32::from_le_bytes(
+            self.take(4)?.try_into().expect("4 bytes"),
+        ))
     }
 
     pub fn i32(&mut self) -> Result<i32, String> {
-        Ok(i32::from_le_bytes(self.take(4)?.try_into().expect("4 bytes")))
+        Ok(i32::from_le_bytes(
+            self.take(4)?.try_into().expect("4 bytes"),
+        ))
     }
 
     pub fn f64(&mut self) -> Result<f64, String> {
-        Ok(f64::from_le_bytes(self.take(8)?.try_into().expect("8 bytes")))
+        Ok(f64::from_le_bytes(
+            self.take(8)?.try_into().expect("8 bytes"),
+        ))
     }
 
     pub fn rest(&mut self) -> &'a [u8] {

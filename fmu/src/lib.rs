@@ -40,5 +40,9 @@ pub use solver::{InputInterpolation, Method, Solver, SolverError, SolverSettings
 #[doc(hidden)]
 pub mod ffi;
 pub mod fmi2;
+pub mod fmi3;
+#[doc(hidden)]
+pub mod glue;
 
 export_fmi2!(bumper_fmu::BumperFmu);
+export_fmi3!(bumper_fmu::BumperFmu);

@@ -112,27 +112,145 @@ const DEG: f64 = 180.0 / std::f64::consts::PI;
 
 /// Every unit the FMUs use.
 pub const UNITS: &[Unit] = &[
-    Unit { name: "m", kg: 0, m: 1, s: 0, rad: 0, display_units: &[DisplayUnit { name: "mm", factor: 1000.0 }] },
-    Unit { name: "m/s", kg: 0, m: 1, s: -1, rad: 0, display_units: &[DisplayUnit { name: "mm/s", factor: 1000.0 }] },
+    Unit {
+        name: "m",
+        kg: 0,
+        m: 1,
+        s: 0,
+        rad: 0,
+        display_units: &[DisplayUnit {
+            name: "mm",
+            factor: 1000.0,
+        }],
+    },
+    Unit {
+        name: "m/s",
+        kg: 0,
+        m: 1,
+        s: -1,
+        rad: 0,
+        display_units: &[DisplayUnit {
+            name: "mm/s",
+            factor: 1000.0,
+        }],
+    },
     Unit {
         name: "m/s2",
         kg: 0,
         m: 1,
         s: -2,
         rad: 0,
-        display_units: &[DisplayUnit { name: "g", factor: 1.0 / crate::params::STANDARD_GRAVITY }],
+        display_units: &[DisplayUnit {
+            name: "g",
+            factor: 1.0 / crate::params::STANDARD_GRAVITY,
+        }],
     },
-    Unit { name: "rad", kg: 0, m: 0, s: 0, rad: 1, display_units: &[DisplayUnit { name: "deg", factor: DEG }] },
-    Unit { name: "rad/s", kg: 0, m: 0, s: -1, rad: 1, display_units: &[DisplayUnit { name: "deg/s", factor: DEG }] },
-    Unit { name: "rad/s2", kg: 0, m: 0, s: -2, rad: 1, display_units: &[DisplayUnit { name: "deg/s2", factor: DEG }] },
-    Unit { name: "s", kg: 0, m: 0, s: 1, rad: 0, display_units: &[DisplayUnit { name: "ms", factor: 1000.0 }] },
-    Unit { name: "N", kg: 1, m: 1, s: -2, rad: 0, display_units: &[DisplayUnit { name: "kN", factor: 1e-3 }] },
-    Unit { name: "N/m", kg: 1, m: 0, s: -2, rad: 0, display_units: &[] },
-    Unit { name: "N.s/m", kg: 1, m: 0, s: -1, rad: 0, display_units: &[] },
-    Unit { name: "kg", kg: 1, m: 0, s: 0, rad: 0, display_units: &[] },
-    Unit { name: "kg.m2", kg: 1, m: 2, s: 0, rad: 0, display_units: &[] },
-    Unit { name: "Hz", kg: 0, m: 0, s: -1, rad: 0, display_units: &[] },
-    Unit { name: "1", kg: 0, m: 0, s: 0, rad: 0, display_units: &[DisplayUnit { name: "%", factor: 100.0 }] },
+    Unit {
+        name: "rad",
+        kg: 0,
+        m: 0,
+        s: 0,
+        rad: 1,
+        display_units: &[DisplayUnit {
+            name: "deg",
+            factor: DEG,
+        }],
+    },
+    Unit {
+        name: "rad/s",
+        kg: 0,
+        m: 0,
+        s: -1,
+        rad: 1,
+        display_units: &[DisplayUnit {
+            name: "deg/s",
+            factor: DEG,
+        }],
+    },
+    Unit {
+        name: "rad/s2",
+        kg: 0,
+        m: 0,
+        s: -2,
+        rad: 1,
+        display_units: &[DisplayUnit {
+            name: "deg/s2",
+            factor: DEG,
+        }],
+    },
+    Unit {
+        name: "s",
+        kg: 0,
+        m: 0,
+        s: 1,
+        rad: 0,
+        display_units: &[DisplayUnit {
+            name: "ms",
+            factor: 1000.0,
+        }],
+    },
+    Unit {
+        name: "N",
+        kg: 1,
+        m: 1,
+        s: -2,
+        rad: 0,
+        display_units: &[DisplayUnit {
+            name: "kN",
+            factor: 1e-3,
+        }],
+    },
+    Unit {
+        name: "N/m",
+        kg: 1,
+        m: 0,
+        s: -2,
+        rad: 0,
+        display_units: &[],
+    },
+    Unit {
+        name: "N.s/m",
+        kg: 1,
+        m: 0,
+        s: -1,
+        rad: 0,
+        display_units: &[],
+    },
+    Unit {
+        name: "kg",
+        kg: 1,
+        m: 0,
+        s: 0,
+        rad: 0,
+        display_units: &[],
+    },
+    Unit {
+        name: "kg.m2",
+        kg: 1,
+        m: 2,
+        s: 0,
+        rad: 0,
+        display_units: &[],
+    },
+    Unit {
+        name: "Hz",
+        kg: 0,
+        m: 0,
+        s: -1,
+        rad: 0,
+        display_units: &[],
+    },
+    Unit {
+        name: "1",
+        kg: 0,
+        m: 0,
+        s: 0,
+        rad: 0,
+        display_units: &[DisplayUnit {
+            name: "%",
+            factor: 100.0,
+        }],
+    },
 ];
 
 /// Looks a unit up by name.
@@ -156,10 +274,19 @@ pub struct ModelInfo {
 
 /// Log categories both APIs declare, in this order.
 pub const LOG_CATEGORIES: &[(&str, &str)] = &[
-    ("logEvents", "Lifecycle and notable events (initialization, validity warnings)"),
+    (
+        "logEvents",
+        "Lifecycle and notable events (initialization, validity warnings)",
+    ),
     ("logStatusWarning", "Calls that return a warning"),
-    ("logStatusDiscard", "Calls that return discard (e.g. a diverging step)"),
-    ("logStatusError", "Calls that return an error (misuse, invalid values or parameters)"),
+    (
+        "logStatusDiscard",
+        "Calls that return discard (e.g. a diverging step)",
+    ),
+    (
+        "logStatusError",
+        "Calls that return an error (misuse, invalid values or parameters)",
+    ),
     ("logStatusFatal", "Fatal errors"),
     ("logAll", "Everything"),
 ];
@@ -183,8 +310,16 @@ pub fn instantiation_token(info: &ModelInfo, variables: &[Variable]) -> String {
     for v in variables {
         let row = format!(
             "{}|{}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
-            v.name, v.value_reference, v.causality, v.variability, v.initial, v.start, v.unit,
-            v.display_unit, v.min, v.max
+            v.name,
+            v.value_reference,
+            v.causality,
+            v.variability,
+            v.initial,
+            v.start,
+            v.unit,
+            v.display_unit,
+            v.min,
+            v.max
         );
         h = fnv1a(row.as_bytes(), h);
     }

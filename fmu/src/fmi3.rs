@@ -1,0 +1,351 @@
+//! FMI 3.0 glue: the complete fmi3Functions.h. The co-simulation interface is implemented;
+//! the functions of the interfaces not offered (model exchange, scheduled execution, event
+//! mode, clocks, configuration mode, derivatives) return fmi3Error with a log message, since
+//! importers such as fmpy resolve every fmi3* symbol even for a co-simulation-only FMU.
+//!
+//! Input derivatives: FMI 3.0 has no counterpart of fmi2SetRealInputDerivatives in
+//! co-simulation, so through FMI 3 the input is held constant over each communication step.
+
+use crate::ffi::{self, array, array_mut, string, HostPtr};
+use crate::glue::{call, code};
+use crate::instance::{FmuModel, Instance, LogFn, Status};
+use crate::variables::Value;
+use std::ffi::{c_char, c_void, CString};
+
+pub use crate::glue::{ERROR, FATAL};
+
+/// fmi3LogMessageCallback.
+pub type LogMessage = unsafe extern "C" fn(*mut c_void, i32, *const c_char, *const c_char);
+
+/// fmi3InstantiateCoSimulation.
+///
+/// # Safety
+/// Strings must be NULL or NUL-terminated; `required` must hold `n_required` elements.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn instantiate<M: FmuModel>(
+    name: *const c_char,
+    token: *const c_char,
+    resources: *const c_char,
+    logging_on: u8,
+    event_mode_used: u8,
+    n_required: usize,
+    environment: *mut c_void,
+    log_message: Option<LogMessage>,
+) -> *mut c_void {
+    let env = HostPtr(environment);
+    let log: LogFn = match log_message {
+        Some(callback) => Box::new(move |status, category, message| {
+            let category = CString::new(category.replace('\0', " ")).expect("NULs removed");
+            let message = CString::new(message.replace('\0', " ")).expect("NULs removed");
+            let env = env;
+            // SAFETY: the host's callback with its own environment and NUL-terminated strings
+            // that live until it returns.
+            unsafe { callback(env.0, code(status), category.as_ptr(), message.as_ptr()) }
+        }),
+        None => Box::new(|status, category, message| eprintln!("{status:?} {category}: {message}")),
+    };
+    // SAFETY: NULL or NUL-terminated per the FMI 3 contract.
+    let (name, token, resources) = unsafe { (string(name), string(token), string(resources)) };
+    let Some(name) = name else {
+        log(
+            Status::Error,
+            "logStatusError",
+            "fmi3InstantiateCoSimulation: instanceName is NULL",
+        );
+        return std::ptr::null_mut();
+    };
+    if event_mode_used != 0 {
+        log(Status::Error, "logStatusError", "fmi3InstantiateCoSimulation: eventModeUsed = true, but this FMU has no event mode (hasEventMode = false)");
+        return std::ptr::null_mut();
+    }
+    if n_required != 0 {
+        log(Status::Error, "logStatusError", "fmi3InstantiateCoSimulation: intermediate variables were requested, but this FMU provides no intermediate update");
+        return std::ptr::null_mut();
+    }
+    let instance = match Instance::<M>::new(&name, &token.unwrap_or_default(), logging_on != 0, log)
+    {
+        Ok(instance) => instance,
+        Err(_) => return std::ptr::null_mut(),
+    };
+    if let Some(warning) = ffi::check_resources(resources.as_deref()) {
+        instance.warn(&format!("fmi3InstantiateCoSimulation: {warning}"));
+    }
+    ffi::register(instance)
+}
+
+/// fmi3InstantiateModelExchange / fmi3InstantiateScheduledExecution: not offered.
+///
+/// # Safety
+/// `name` must be NULL or NUL-terminated.
+pub unsafe fn refuse_instantiation(
+    which: &str,
+    environment: *mut c_void,
+    log_message: Option<LogMessage>,
+) -> *mut c_void {
+    if let Some(callback) = log_message {
+        let message = CString::new(format!("{which}: this FMU implements co-simulation only"))
+            .expect("no NUL");
+        // SAFETY: the host's callback with its environment and NUL-terminated strings.
+        unsafe {
+            callback(
+                environment,
+                code(Status::Error),
+                c"logStatusError".as_ptr(),
+                message.as_ptr(),
+            )
+        };
+    }
+    std::ptr::null_mut()
+}
+
+pub fn free_instance<M: FmuModel>(c: *mut c_void) {
+    if !ffi::unregister::<M>(c) {
+        eprintln!("fmi3FreeInstance: {c:?} is not a live instance (NULL, freed twice or foreign); ignored");
+    }
+}
+
+/// # Safety
+/// `categories` must hold `n` NULL or NUL-terminated strings.
+pub unsafe fn set_debug_logging<M: FmuModel>(
+    c: *mut c_void,
+    on: u8,
+    n: usize,
+    categories: *const *const c_char,
+) -> i32 {
+    call::<M>(c, "fmi3SetDebugLogging", |slot| {
+        // SAFETY: the host passes `n` string pointers.
+        let cats = unsafe {
+            array(
+                &slot.instance,
+                "fmi3SetDebugLogging",
+                "categories",
+                categories,
+                n,
+            )
+        }?;
+        // SAFETY: each entry is NULL or NUL-terminated.
+        let names: Vec<String> = cats
+            .iter()
+            .map(|&p| unsafe { string(p) }.unwrap_or_default())
+            .collect();
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        Ok(slot.instance.set_debug_logging(on != 0, &names))
+    })
+}
+
+pub fn enter_initialization_mode<M: FmuModel>(
+    c: *mut c_void,
+    start: f64,
+    stop_defined: u8,
+    stop: f64,
+) -> i32 {
+    call::<M>(c, "fmi3EnterInitializationMode", |slot| {
+        let status = slot
+            .instance
+            .setup_experiment(start, (stop_defined != 0).then_some(stop));
+        if status != Status::Ok {
+            return Err(status);
+        }
+        Ok(slot.instance.enter_initialization_mode())
+    })
+}
+
+pub fn exit_initialization_mode<M: FmuModel>(c: *mut c_void) -> i32 {
+    call::<M>(c, "fmi3ExitInitializationMode", |slot| {
+        Ok(slot.instance.exit_initialization_mode())
+    })
+}
+
+pub fn terminate<M: FmuModel>(c: *mut c_void) -> i32 {
+    call::<M>(c, "fmi3Terminate", |slot| Ok(slot.instance.terminate()))
+}
+
+pub fn reset<M: FmuModel>(c: *mut c_void) -> i32 {
+    call::<M>(c, "fmi3Reset", |slot| Ok(slot.instance.reset()))
+}
+
+/// FMI 3 getters and setters also pass the number of values, which for scalar variables must
+/// equal the number of value references.
+pub fn check_counts<M: FmuModel>(
+    c: *mut c_void,
+    name: &str,
+    n_vr: usize,
+    n_values: usize,
+) -> Option<i32> {
+    (n_vr != n_values).then(|| {
+        call::<M>(c, name, |slot| {
+            Err(slot.instance.fail(Status::Error, &format!("{name}: {n_values} values for {n_vr} value references; all variables are scalars")))
+        })
+    })
+}
+
+/// fmi3Boolean from a Boolean value.
+pub fn boolean(v: Value) -> u8 {
+    matches!(v, Value::Boolean(true)) as u8
+}
+
+/// # Safety
+/// Output pointers must each be NULL or writable.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn do_step<M: FmuModel>(
+    c: *mut c_void,
+    current: f64,
+    step: f64,
+    event_handling_needed: *mut u8,
+    terminate_simulation: *mut u8,
+    early_return: *mut u8,
+    last_successful_time: *mut f64,
+) -> i32 {
+    let status = crate::glue::do_step::<M>(c, "fmi3DoStep", current, step);
+    let time = ffi::with_slot::<M, Option<f64>>(c, "fmi3DoStep", None, None, |slot| {
+        Some(slot.instance.time())
+    });
+    // SAFETY: each pointer is NULL (skipped) or a writable output of the host.
+    unsafe {
+        for flag in [event_handling_needed, terminate_simulation, early_return] {
+            if !flag.is_null() {
+                *flag = 0;
+            }
+        }
+        if let (false, Some(t)) = (last_successful_time.is_null(), time) {
+            *last_successful_time = t;
+        }
+    }
+    status
+}
+
+/// # Safety
+/// `n` must be NULL or writable.
+pub unsafe fn zero_count<M: FmuModel>(c: *mut c_void, name: &str, n: *mut usize) -> i32 {
+    call::<M>(c, name, |slot| {
+        // SAFETY: the host passes room for one size_t.
+        let out = unsafe { array_mut(&slot.instance, name, "count", n, 1)? };
+        out[0] = 0;
+        Ok(Status::Ok)
+    })
+}
+
+/// One fmi3* function of an interface this FMU does not offer: fmi3Error and a log message.
+#[macro_export]
+#[doc(hidden)]
+macro_rules! fmi3_unsupported {
+    ($model:ty, $name:ident($($arg:ident: $ty:ty),*), $why:expr) => {
+        $crate::ffi_fn! {
+            fn $name(c: *mut std::ffi::c_void $(, $arg: $ty)*) -> i32 {
+                $crate::glue::unsupported::<$model>(c, stringify!($name), $why)
+            } ?= $crate::glue::FATAL
+        }
+    };
+}
+
+/// The getter and setter of an FMI 3 type the FMU has no variables of.
+#[macro_export]
+#[doc(hidden)]
+macro_rules! fmi3_none_of_type {
+    ($model:ty, $get:ident, $set:ident, $t:ty, $type_name:expr) => {
+        $crate::ffi_fn! {
+            fn $get(c: *mut std::ffi::c_void, _vr: *const u32, n: usize, _v: *mut $t, _nv: usize) -> i32 {
+                $crate::glue::none_of_type::<$model>(c, stringify!($get), $type_name, n)
+            } ?= $crate::glue::FATAL
+        }
+        $crate::ffi_fn! {
+            fn $set(c: *mut std::ffi::c_void, _vr: *const u32, n: usize, _v: *const $t, _nv: usize) -> i32 {
+                $crate::glue::none_of_type::<$model>(c, stringify!($set), $type_name, n)
+            } ?= $crate::glue::FATAL
+        }
+    };
+}
+
+/// Emits every fmi3* function for model type `$model`.
+#[macro_export]
+macro_rules! export_fmi3 {
+    ($model:ty) => {
+        const _: () = {
+            use std::ffi::{c_char, c_void};
+            use $crate::fmi3::{self, LogMessage, FATAL};
+            use $crate::glue;
+            use $crate::variables::{Kind, Value};
+            type M = $model;
+            type Vr = *const u32;
+
+            const CS_ONLY: &str = "this FMU implements co-simulation only";
+            const NO_EVENT_MODE: &str = "this FMU has no event mode (hasEventMode = false)";
+            const NO_CLOCKS: &str = "this FMU has no clocks";
+            const NO_DERIVATIVES: &str = "derivatives are not provided (providesDirectionalDerivatives / providesAdjointDerivatives = false)";
+            const NO_DEPENDENCIES: &str = "variable dependencies are not provided; treat every output as depending on every input";
+
+            $crate::ffi_fn! { fn fmi3GetVersion() -> *const c_char { c"3.0".as_ptr() } ?= std::ptr::null() }
+            $crate::ffi_fn! { fn fmi3SetDebugLogging(c: *mut c_void, on: u8, n: usize, cats: *const *const c_char) -> i32 { fmi3::set_debug_logging::<M>(c, on, n, cats) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3InstantiateModelExchange(_name: *const c_char, _token: *const c_char, _res: *const c_char, _visible: u8, _log: u8, env: *mut c_void, log_message: Option<LogMessage>) -> *mut c_void { fmi3::refuse_instantiation("fmi3InstantiateModelExchange", env, log_message) } ?= std::ptr::null_mut() }
+            $crate::ffi_fn! { fn fmi3InstantiateCoSimulation(name: *const c_char, token: *const c_char, res: *const c_char, _visible: u8, logging_on: u8, event_mode_used: u8, _early_return_allowed: u8, _required: Vr, n_required: usize, env: *mut c_void, log_message: Option<LogMessage>, _intermediate_update: *mut c_void) -> *mut c_void { fmi3::instantiate::<M>(name, token, res, logging_on, event_mode_used, n_required, env, log_message) } ?= std::ptr::null_mut() }
+            $crate::ffi_fn! { fn fmi3InstantiateScheduledExecution(_name: *const c_char, _token: *const c_char, _res: *const c_char, _visible: u8, _log: u8, env: *mut c_void, log_message: Option<LogMessage>, _clock_update: *mut c_void, _lock: *mut c_void, _unlock: *mut c_void) -> *mut c_void { fmi3::refuse_instantiation("fmi3InstantiateScheduledExecution", env, log_message) } ?= std::ptr::null_mut() }
+            $crate::ffi_fn! { fn fmi3FreeInstance(c: *mut c_void) { fmi3::free_instance::<M>(c) } }
+            $crate::ffi_fn! { fn fmi3EnterInitializationMode(c: *mut c_void, _tol_defined: u8, _tol: f64, start: f64, stop_defined: u8, stop: f64) -> i32 { fmi3::enter_initialization_mode::<M>(c, start, stop_defined, stop) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3ExitInitializationMode(c: *mut c_void) -> i32 { fmi3::exit_initialization_mode::<M>(c) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3Terminate(c: *mut c_void) -> i32 { fmi3::terminate::<M>(c) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3Reset(c: *mut c_void) -> i32 { fmi3::reset::<M>(c) } ?= FATAL }
+            $crate::fmi3_unsupported!(M, fmi3EnterEventMode(), NO_EVENT_MODE);
+
+            $crate::ffi_fn! { fn fmi3GetFloat64(c: *mut c_void, vr: Vr, n: usize, v: *mut f64, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3GetFloat64", n, nv).unwrap_or_else(|| glue::get::<M, f64>(c, "fmi3GetFloat64", Kind::Real, vr, n, v, glue::real)) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3SetFloat64(c: *mut c_void, vr: Vr, n: usize, v: *const f64, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3SetFloat64", n, nv).unwrap_or_else(|| glue::set::<M, f64>(c, "fmi3SetFloat64", Kind::Real, vr, n, v, Value::Real)) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3GetInt32(c: *mut c_void, vr: Vr, n: usize, v: *mut i32, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3GetInt32", n, nv).unwrap_or_else(|| glue::get::<M, i32>(c, "fmi3GetInt32", Kind::Integer, vr, n, v, glue::integer)) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3SetInt32(c: *mut c_void, vr: Vr, n: usize, v: *const i32, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3SetInt32", n, nv).unwrap_or_else(|| glue::set::<M, i32>(c, "fmi3SetInt32", Kind::Integer, vr, n, v, Value::Integer)) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3GetBoolean(c: *mut c_void, vr: Vr, n: usize, v: *mut u8, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3GetBoolean", n, nv).unwrap_or_else(|| glue::get::<M, u8>(c, "fmi3GetBoolean", Kind::Boolean, vr, n, v, fmi3::boolean)) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3SetBoolean(c: *mut c_void, vr: Vr, n: usize, v: *const u8, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3SetBoolean", n, nv).unwrap_or_else(|| glue::set::<M, u8>(c, "fmi3SetBoolean", Kind::Boolean, vr, n, v, |b| Value::Boolean(b != 0))) } ?= FATAL }
+            $crate::fmi3_none_of_type!(M, fmi3GetFloat32, fmi3SetFloat32, f32, "Float32");
+            $crate::fmi3_none_of_type!(M, fmi3GetInt8, fmi3SetInt8, i8, "Int8");
+            $crate::fmi3_none_of_type!(M, fmi3GetUInt8, fmi3SetUInt8, u8, "UInt8");
+            $crate::fmi3_none_of_type!(M, fmi3GetInt16, fmi3SetInt16, i16, "Int16");
+            $crate::fmi3_none_of_type!(M, fmi3GetUInt16, fmi3SetUInt16, u16, "UInt16");
+            $crate::fmi3_none_of_type!(M, fmi3GetUInt32, fmi3SetUInt32, u32, "UInt32");
+            $crate::fmi3_none_of_type!(M, fmi3GetInt64, fmi3SetInt64, i64, "Int64");
+            $crate::fmi3_none_of_type!(M, fmi3GetUInt64, fmi3SetUInt64, u64, "UInt64");
+            $crate::fmi3_none_of_type!(M, fmi3GetString, fmi3SetString, *const c_char, "String");
+            $crate::ffi_fn! { fn fmi3GetBinary(c: *mut c_void, _vr: Vr, n: usize, _sizes: *mut usize, _v: *mut *const u8, _nv: usize) -> i32 { glue::none_of_type::<M>(c, "fmi3GetBinary", "Binary", n) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3SetBinary(c: *mut c_void, _vr: Vr, n: usize, _sizes: *const usize, _v: *const *const u8, _nv: usize) -> i32 { glue::none_of_type::<M>(c, "fmi3SetBinary", "Binary", n) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3GetClock(c: *mut c_void, _vr: Vr, n: usize, _v: *mut u8) -> i32 { glue::none_of_type::<M>(c, "fmi3GetClock", "Clock", n) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3SetClock(c: *mut c_void, _vr: Vr, n: usize, _v: *const u8) -> i32 { glue::none_of_type::<M>(c, "fmi3SetClock", "Clock", n) } ?= FATAL }
+
+            $crate::fmi3_unsupported!(M, fmi3GetNumberOfVariableDependencies(_vr: u32, _n: *mut usize), NO_DEPENDENCIES);
+            $crate::fmi3_unsupported!(M, fmi3GetVariableDependencies(_dependent: u32, _ei: *mut usize, _ind: *mut u32, _eii: *mut usize, _kinds: *mut i32, _n: usize), NO_DEPENDENCIES);
+
+            $crate::ffi_fn! { fn fmi3GetFMUState(c: *mut c_void, state: *mut *mut c_void) -> i32 { glue::get_fmu_state::<M>(c, "fmi3GetFMUState", state) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3SetFMUState(c: *mut c_void, state: *mut c_void) -> i32 { glue::set_fmu_state::<M>(c, "fmi3SetFMUState", state) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3FreeFMUState(c: *mut c_void, state: *mut *mut c_void) -> i32 { glue::free_fmu_state::<M>(c, "fmi3FreeFMUState", state) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3SerializedFMUStateSize(c: *mut c_void, state: *mut c_void, size: *mut usize) -> i32 { glue::serialized_size::<M>(c, "fmi3SerializedFMUStateSize", state, size) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3SerializeFMUState(c: *mut c_void, state: *mut c_void, buffer: *mut u8, size: usize) -> i32 { glue::serialize::<M>(c, "fmi3SerializeFMUState", state, buffer as *mut c_char, size) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3DeserializeFMUState(c: *mut c_void, buffer: *const u8, size: usize, state: *mut *mut c_void) -> i32 { glue::deserialize::<M>(c, "fmi3DeserializeFMUState", buffer as *const c_char, size, state) } ?= FATAL }
+
+            $crate::fmi3_unsupported!(M, fmi3GetDirectionalDerivative(_u: Vr, _nu: usize, _k: Vr, _nk: usize, _seed: *const f64, _ns: usize, _sens: *mut f64, _nsens: usize), NO_DERIVATIVES);
+            $crate::fmi3_unsupported!(M, fmi3GetAdjointDerivative(_u: Vr, _nu: usize, _k: Vr, _nk: usize, _seed: *const f64, _ns: usize, _sens: *mut f64, _nsens: usize), NO_DERIVATIVES);
+            $crate::fmi3_unsupported!(M, fmi3EnterConfigurationMode(), "this FMU has no structural parameters (no configuration mode)");
+            $crate::fmi3_unsupported!(M, fmi3ExitConfigurationMode(), "this FMU has no structural parameters (no configuration mode)");
+            $crate::fmi3_unsupported!(M, fmi3GetIntervalDecimal(_vr: Vr, _n: usize, _i: *mut f64, _q: *mut i32), NO_CLOCKS);
+            $crate::fmi3_unsupported!(M, fmi3GetIntervalFraction(_vr: Vr, _n: usize, _c: *mut u64, _r: *mut u64, _q: *mut i32), NO_CLOCKS);
+            $crate::fmi3_unsupported!(M, fmi3GetShiftDecimal(_vr: Vr, _n: usize, _s: *mut f64), NO_CLOCKS);
+            $crate::fmi3_unsupported!(M, fmi3GetShiftFraction(_vr: Vr, _n: usize, _c: *mut u64, _r: *mut u64), NO_CLOCKS);
+            $crate::fmi3_unsupported!(M, fmi3SetIntervalDecimal(_vr: Vr, _n: usize, _i: *const f64), NO_CLOCKS);
+            $crate::fmi3_unsupported!(M, fmi3SetIntervalFraction(_vr: Vr, _n: usize, _c: *const u64, _r: *const u64), NO_CLOCKS);
+            $crate::fmi3_unsupported!(M, fmi3SetShiftDecimal(_vr: Vr, _n: usize, _s: *const f64), NO_CLOCKS);
+            $crate::fmi3_unsupported!(M, fmi3SetShiftFraction(_vr: Vr, _n: usize, _c: *const u64, _r: *const u64), NO_CLOCKS);
+            $crate::fmi3_unsupported!(M, fmi3EvaluateDiscreteStates(), NO_EVENT_MODE);
+            $crate::fmi3_unsupported!(M, fmi3UpdateDiscreteStates(_a: *mut u8, _b: *mut u8, _c2: *mut u8, _d: *mut u8, _e: *mut u8, _t: *mut f64), NO_EVENT_MODE);
+
+            $crate::fmi3_unsupported!(M, fmi3EnterContinuousTimeMode(), CS_ONLY);
+            $crate::fmi3_unsupported!(M, fmi3CompletedIntegratorStep(_no_prior: u8, _enter: *mut u8, _term: *mut u8), CS_ONLY);
+            $crate::fmi3_unsupported!(M, fmi3SetTime(_t: f64), CS_ONLY);
+            $crate::fmi3_unsupported!(M, fmi3SetContinuousStates(_x: *const f64, _n: usize), CS_ONLY);
+            $crate::fmi3_unsupported!(M, fmi3GetContinuousStateDerivatives(_dx: *mut f64, _n: usize), CS_ONLY);
+            $crate::fmi3_unsupported!(M, fmi3GetEventIndicators(_z: *mut f64, _n: usize), CS_ONLY);
+            $crate::fmi3_unsupported!(M, fmi3GetContinuousStates(_x: *mut f64, _n: usize), CS_ONLY);
+            $crate::fmi3_unsupported!(M, fmi3GetNominalsOfContinuousStates(_x: *mut f64, _n: usize), CS_ONLY);
+            $crate::ffi_fn! { fn fmi3GetNumberOfEventIndicators(c: *mut c_void, n: *mut usize) -> i32 { fmi3::zero_count::<M>(c, "fmi3GetNumberOfEventIndicators", n) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3GetNumberOfContinuousStates(c: *mut c_void, n: *mut usize) -> i32 { fmi3::zero_count::<M>(c, "fmi3GetNumberOfContinuousStates", n) } ?= FATAL }
+
+            $crate::fmi3_unsupported!(M, fmi3EnterStepMode(), "after fmi3ExitInitializationMode this FMU is in step mode already (no event mode)");
+            $crate::fmi3_unsupported!(M, fmi3GetOutputDerivatives(_vr: Vr, _n: usize, _orders: *const i32, _v: *mut f64, _nv: usize), "output derivatives are not provided (maxOutputDerivativeOrder = 0)");
+            $crate::ffi_fn! { fn fmi3DoStep(c: *mut c_void, t: f64, h: f64, _no_prior: u8, event: *mut u8, term: *mut u8, early: *mut u8, last: *mut f64) -> i32 { fmi3::do_step::<M>(c, t, h, event, term, early, last) } ?= FATAL }
+            $crate::fmi3_unsupported!(M, fmi3ActivateModelPartition(_clock: u32, _t: f64), "this FMU implements co-simulation only (no scheduled execution)");
+        };
+    };
+}

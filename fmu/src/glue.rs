@@ -1,0 +1,273 @@
+//! Call bodies shared by the FMI 2 and FMI 3 glue. The two APIs number their statuses alike
+//! (OK 0, Warning 1, Discard 2, Error 3, Fatal 4), so the bodies return the C status directly;
+//! `name` is the C function's name, for the log messages.
+
+use crate::ffi::{self, array, array_mut};
+use crate::instance::{FmuModel, Instance, Status};
+use crate::variables::{Kind, Value};
+use std::ffi::{c_char, c_int, c_void};
+
+pub const OK: c_int = 0;
+pub const WARNING: c_int = 1;
+pub const DISCARD: c_int = 2;
+pub const ERROR: c_int = 3;
+pub const FATAL: c_int = 4;
+
+pub fn code(status: Status) -> c_int {
+    match status {
+        Status::Ok => OK,
+        Status::Warning => WARNING,
+        Status::Discard => DISCARD,
+        Status::Error => ERROR,
+        Status::Fatal => FATAL,
+    }
+}
+
+pub fn flatten(result: Result<Status, Status>) -> c_int {
+    code(result.unwrap_or_else(|status| status))
+}
+
+/// Runs `f` on the instance behind `c` with the panic boundary of [`ffi::with_slot`].
+pub fn call<M: FmuModel>(
+    c: *mut c_void,
+    name: &str,
+    f: impl FnOnce(&mut ffi::Slot<M>) -> Result<Status, Status>,
+) -> c_int {
+    ffi::with_slot::<M, c_int>(c, name, ERROR, FATAL, |slot| flatten(f(slot)))
+}
+
+/// Shared body of the typed getters: checks the arrays, then converts each value.
+///
+/// # Safety
+/// `vr` and `out` must hold `n` elements each.
+pub unsafe fn get<M: FmuModel, T>(
+    c: *mut c_void,
+    name: &str,
+    kind: Kind,
+    vr: *const u32,
+    n: usize,
+    out: *mut T,
+    convert: fn(Value) -> T,
+) -> c_int {
+    call::<M>(c, name, |slot| {
+        let instance = &slot.instance;
+        // SAFETY: the host passes `n` value references and room for `n` values.
+        let (vrs, out) = unsafe {
+            (
+                array(instance, name, "vr", vr, n)?,
+                array_mut(instance, name, "value", out, n)?,
+            )
+        };
+        Ok(instance.get(name, vrs, kind, |i, v| out[i] = convert(v)))
+    })
+}
+
+/// Shared body of the typed setters.
+///
+/// # Safety
+/// `vr` and `values` must hold `n` elements each.
+pub unsafe fn set<M: FmuModel, T: Copy>(
+    c: *mut c_void,
+    name: &str,
+    kind: Kind,
+    vr: *const u32,
+    n: usize,
+    values: *const T,
+    convert: fn(T) -> Value,
+) -> c_int {
+    call::<M>(c, name, |slot| {
+        // SAFETY: the host passes `n` value references and `n` values.
+        let (vrs, values) = unsafe {
+            (
+                array(&slot.instance, name, "vr", vr, n)?,
+                array(&slot.instance, name, "value", values, n)?,
+            )
+        };
+        Ok(slot.instance.set(name, vrs, kind, |i| convert(values[i])))
+    })
+}
+
+pub fn real(v: Value) -> f64 {
+    match v {
+        Value::Real(x) => x,
+        _ => f64::NAN,
+    }
+}
+
+pub fn integer(v: Value) -> c_int {
+    match v {
+        Value::Integer(x) => x,
+        _ => 0,
+    }
+}
+
+/// Getters and setters of a type the FMU has no variables of: any value reference is unknown.
+pub fn none_of_type<M: FmuModel>(c: *mut c_void, name: &str, type_name: &str, n: usize) -> c_int {
+    call::<M>(c, name, |slot| {
+        if n == 0 {
+            Ok(Status::Ok)
+        } else {
+            Err(slot.instance.fail(
+                Status::Error,
+                &format!("{name}: this FMU has no {type_name} variables"),
+            ))
+        }
+    })
+}
+
+/// # Safety
+/// `state` must be NULL or point to an FMU state slot.
+pub unsafe fn get_fmu_state<M: FmuModel>(
+    c: *mut c_void,
+    name: &str,
+    state: *mut *mut c_void,
+) -> c_int {
+    call::<M>(c, name, |slot| {
+        if state.is_null() {
+            return Err(slot
+                .instance
+                .fail(Status::Error, &format!("{name}: FMUstate is NULL")));
+        }
+        let snapshot = slot.instance.get_state()?;
+        // SAFETY: non-NULL, and the host passes a writable FMU state.
+        let previous = unsafe { *state };
+        if !previous.is_null() {
+            // Reuse of a state handed out before: its content is replaced.
+            slot.state(name, previous)?;
+            slot.free_state(name, previous);
+        }
+        // SAFETY: as above.
+        unsafe { *state = slot.give_state(snapshot) };
+        Ok(Status::Ok)
+    })
+}
+
+pub fn set_fmu_state<M: FmuModel>(c: *mut c_void, name: &str, state: *mut c_void) -> c_int {
+    call::<M>(c, name, |slot| {
+        let snapshot = slot.state(name, state)?.clone();
+        Ok(slot.instance.set_state(&snapshot))
+    })
+}
+
+/// # Safety
+/// `state` must be NULL or point to an FMU state slot.
+pub unsafe fn free_fmu_state<M: FmuModel>(
+    c: *mut c_void,
+    name: &str,
+    state: *mut *mut c_void,
+) -> c_int {
+    call::<M>(c, name, |slot| {
+        if state.is_null() {
+            return Ok(Status::Ok);
+        }
+        // SAFETY: non-NULL; the host passes its FMU state slot.
+        let ptr = unsafe { *state };
+        let status = slot.free_state(name, ptr);
+        if status == Status::Ok {
+            // SAFETY: as above.
+            unsafe { *state = std::ptr::null_mut() };
+        }
+        Ok(status)
+    })
+}
+
+/// # Safety
+/// `size` must be NULL or writable.
+pub unsafe fn serialized_size<M: FmuModel>(
+    c: *mut c_void,
+    name: &str,
+    state: *mut c_void,
+    size: *mut usize,
+) -> c_int {
+    call::<M>(c, name, |slot| {
+        let bytes = Instance::serialize(slot.state(name, state)?);
+        // SAFETY: the host passes room for one size_t.
+        let out = unsafe { array_mut(&slot.instance, name, "size", size, 1)? };
+        out[0] = bytes.len();
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// `buffer` must hold `size` bytes.
+pub unsafe fn serialize<M: FmuModel>(
+    c: *mut c_void,
+    name: &str,
+    state: *mut c_void,
+    buffer: *mut c_char,
+    size: usize,
+) -> c_int {
+    call::<M>(c, name, |slot| {
+        let bytes = Instance::serialize(slot.state(name, state)?);
+        if size < bytes.len() {
+            return Err(slot.instance.fail(
+                Status::Error,
+                &format!(
+                    "{name}: buffer of {size} bytes is smaller than the {} bytes needed",
+                    bytes.len()
+                ),
+            ));
+        }
+        // SAFETY: the host passes a buffer of `size` bytes.
+        let out = unsafe {
+            array_mut(
+                &slot.instance,
+                name,
+                "serializedState",
+                buffer as *mut u8,
+                size,
+            )?
+        };
+        out[..bytes.len()].copy_from_slice(&bytes);
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// `buffer` must hold `size` bytes; `state` must be NULL or point to an FMU state slot.
+pub unsafe fn deserialize<M: FmuModel>(
+    c: *mut c_void,
+    name: &str,
+    buffer: *const c_char,
+    size: usize,
+    state: *mut *mut c_void,
+) -> c_int {
+    call::<M>(c, name, |slot| {
+        // SAFETY: the host passes `size` bytes.
+        let bytes = unsafe {
+            array(
+                &slot.instance,
+                name,
+                "serializedState",
+                buffer as *const u8,
+                size,
+            )?
+        };
+        if state.is_null() {
+            return Err(slot
+                .instance
+                .fail(Status::Error, &format!("{name}: FMUstate is NULL")));
+        }
+        let snapshot = slot.instance.deserialize(bytes)?;
+        // SAFETY: non-NULL; the host passes its FMU state slot.
+        let previous = unsafe { *state };
+        if !previous.is_null() && slot.state(name, previous).is_ok() {
+            slot.free_state(name, previous);
+        }
+        // SAFETY: as above.
+        unsafe { *state = slot.give_state(snapshot) };
+        Ok(Status::Ok)
+    })
+}
+
+pub fn do_step<M: FmuModel>(c: *mut c_void, name: &str, current: f64, step: f64) -> c_int {
+    call::<M>(c, name, |slot| Ok(slot.instance.do_step(current, step)))
+}
+
+/// A call this FMU does not offer (directional derivatives, output derivatives, asynchronous
+/// steps): an error with a message saying so.
+pub fn unsupported<M: FmuModel>(c: *mut c_void, name: &str, why: &str) -> c_int {
+    call::<M>(c, name, |slot| {
+        Err(slot.instance.fail(Status::Error, &format!("{name}: {why}")))
+    })
+}
