@@ -652,6 +652,40 @@ impl BumperFmu {
         Ok(())
     }
 
+    /// Sets a parameter or input by its FMU name, as an importer would (for tools and tests
+    /// that must configure the core exactly like the FMU).
+    pub fn set_by_name(&mut self, name: &str, value: f64) -> Result<(), String> {
+        let index = variables()
+            .iter()
+            .position(|v| v.name == name)
+            .ok_or_else(|| format!("no variable named {name:?}"))?;
+        let value = match variables()[index].start {
+            Value::Real(_) => Value::Real(value),
+            Value::Integer(_) if value.fract() == 0.0 && value.abs() <= i32::MAX as f64 => {
+                Value::Integer(value as i32)
+            }
+            Value::Integer(_) => return Err(format!("{name} is an integer, got {value}")),
+            Value::Boolean(_) => Value::Boolean(value != 0.0),
+        };
+        self.write(table()[index].1, value)
+    }
+
+    /// The model parameters as currently set.
+    pub fn parameters(&self) -> &Parameters {
+        &self.parameters
+    }
+
+    /// The solver settings as currently set (`solver.method`, `solver.step`,
+    /// `solver.tolerance`), with the input linear over each step as the FMU reads it.
+    pub fn solver_settings(&self) -> Result<SolverSettings, String> {
+        Ok(SolverSettings {
+            method: method_of(self.method).ok_or_else(|| format!("solver.method = {} is not 1, 2 or 3", self.method))?,
+            max_step: self.max_step,
+            tolerance: self.tolerance,
+            interpolation: InputInterpolation::Linear,
+        })
+    }
+
     /// Internal-state serialization: only what the table does not already hold.
     fn encode_f64s(&self) -> Vec<f64> {
         let mut v = Vec::with_capacity(64);
@@ -718,21 +752,13 @@ impl FmuModel for BumperFmu {
     fn initialize(&mut self, start_time: f64) -> Result<(), ModelFailure> {
         let model =
             BumperModel::new(self.parameters).map_err(|e| ModelFailure::Invalid(e.to_string()))?;
-        let method = method_of(self.method).ok_or_else(|| {
-            ModelFailure::Invalid(format!("solver.method = {} is not 1, 2 or 3", self.method))
-        })?;
         if !(self.stroke_limit.is_finite() && self.stroke_limit > 0.0) {
             return Err(ModelFailure::Invalid(format!(
                 "parameter validity.strokeLimit = {} must be positive and finite",
                 self.stroke_limit
             )));
         }
-        let settings = SolverSettings {
-            method,
-            max_step: self.max_step,
-            tolerance: self.tolerance,
-            interpolation: InputInterpolation::Linear,
-        };
+        let settings = self.solver_settings().map_err(ModelFailure::Invalid)?;
         let solver = Solver::new(settings).map_err(|e| {
             ModelFailure::Invalid(
                 e.to_string()
