@@ -1,29 +1,92 @@
-use stewart_bumper::*;
-fn main() {
-    for mm in MassModel::ALL {
-        let mut p = Parameters::paper();
-        p.mass_model = mm;
-        let model = BumperModel::new(p).unwrap();
-        println!("{:?} f = {:?}", mm, model.modes.frequencies_hz().as_slice());
-        println!("zeta = {:?}", model.modes.damping_ratio.as_slice());
-        println!("lengths {:?}", model.hexapod.lengths);
-        for kappa in [std::f64::consts::FRAC_PI_4, 1.0] {
-            for st in StageThree::ALL {
-                for axis in Axis::ALL {
-                    let pulse = HalfSinePulse::table3(axis, kappa);
-                    for method in Method::ALL {
-                        let mut s = RunSettings {
-                            stage_three: st,
-                            ..Default::default()
-                        };
-                        s.solver.method = method;
-                        let t = std::time::Instant::now();
-                        let r = simulate(&model, &pulse, &s).unwrap();
-                        let i = axis.index();
-                        println!("{mm:?} k={kappa:.3} {st:?} {axis:?} {method:?}: peak {:.3} g SAR {:.3}% stroke {:.1} mm  steps {} {:?}", r.peaks.load_acceleration[i]/STANDARD_GRAVITY, 100.0*r.peaks.load_acceleration[i]/pulse.triangle_peak(), r.peaks.stroke*1e3, r.stats.steps, t.elapsed());
-                    }
-                }
-            }
+//! Project tasks, run as `cargo xtask <subcommand>` (alias in `.cargo/config.toml`).
+//!
+//! A plain dispatcher on the first argument, one module per subcommand; no CLI crate.
+
+mod paper;
+mod paths;
+mod plot;
+mod readme;
+
+use std::process::ExitCode;
+
+/// The error type of every subcommand: a message for the user, printed by `main`.
+pub type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;
+
+const USAGE: &str = "\
+usage: cargo xtask <subcommand> [options]
+
+subcommands:
+  paper             run the impacts of the paper's Table 3 (24 variants), print the comparison
+                    with Table 4 and write target/paper/ (table4.json, CSV, PNG, validation.md)
+  readme            replace the validation section of README.md (between the markers
+                    <!-- validation:begin --> and <!-- validation:end -->) with the one
+                    generated from target/paper/table4.json
+  readme --check    exit non-zero if README.md's validation section differs from the generated one
+  fmu               build the cdylib in release and package target/fmu/StewartBumper-fmi2.fmu and
+                    StewartBumper-fmi3.fmu (modelDescription, binary, documentation, icon)
+  help              print this message
+";
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (command, rest) = match args.split_first() {
+        Some((command, rest)) => (command.as_str(), rest),
+        None => {
+            eprint!("{USAGE}");
+            return ExitCode::from(2);
         }
+    };
+    let outcome = match command {
+        "paper" => paper::run(rest),
+        "readme" => readme::run(rest),
+        "help" | "-h" | "--help" => {
+            print!("{USAGE}");
+            Ok(())
+        }
+        other => {
+            eprintln!("xtask: unknown subcommand {other:?}\n");
+            eprint!("{USAGE}");
+            return ExitCode::from(2);
+        }
+    };
+    match outcome {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) if error.is::<UsageError>() => {
+            eprintln!("xtask {command}: {error}\n");
+            eprint!("{USAGE}");
+            ExitCode::from(2)
+        }
+        Err(error) => {
+            eprintln!("xtask {command}: {error}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// A command line that cannot be understood (exit code 2, like an unknown subcommand).
+#[derive(Debug)]
+pub struct UsageError(pub String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
+
+/// Fails with a [`UsageError`] on any argument not in `known`.
+pub fn reject_unknown(args: &[String], known: &[&str]) -> Result<()> {
+    match args.iter().find(|a| !known.contains(&a.as_str())) {
+        None => Ok(()),
+        Some(unknown) => Err(UsageError(format!(
+            "unknown option {unknown:?} (accepted: {})",
+            if known.is_empty() {
+                "none".to_string()
+            } else {
+                known.join(", ")
+            }
+        ))
+        .into()),
     }
 }
