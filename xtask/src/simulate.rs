@@ -1,0 +1,122 @@
+//! `cargo xtask simulate`: the core's answer for a given base-acceleration record, configured
+//! with the FMU's own variable names, so that tests of the FMUs (and users) can compare an
+//! importer's result with the physics core's for the same input.
+//!
+//! The run integrates the relative equation throughout (stage III `continuous`), as the FMU
+//! does, since neither knows when an impact ends.
+
+use crate::{Result, UsageError};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use stewart_bumper::bumper_fmu::BumperFmu;
+use stewart_bumper::instance::FmuModel;
+use stewart_bumper::{
+    simulate, BumperModel, Interpolation, RunSettings, SampledRecord, StageThree,
+};
+
+const HELP: &str = "\
+usage: cargo xtask simulate --input RECORD.csv [--hold | --linear] [--set NAME=VALUE]...
+                            [--duration T] [--record-interval H] [--out RESULT.csv]
+
+  RECORD.csv   time [s], base.a.x, base.a.y, base.a.z [m/s2] (and optionally base.alpha.x|y|z
+               [rad/s2]) per row, header optional
+  --hold       each sample held until the next (what a master without input derivatives feeds
+               the FMU; default); --linear: straight lines between samples
+  --set        a parameter by its FMU name, e.g. --set strut.k=50000 --set solver.method=3
+  --duration   end time (default: the record's last time)
+  --record-interval  spacing of the output rows (default 1e-5 s)
+  --out        the time history (default: stdout gets only the summary)
+
+Prints a JSON summary: peaks of |load.a|, |base.a|, the stroke, and the SAR per axis.";
+
+pub fn run(args: &[String]) -> Result<()> {
+    let mut input: Option<PathBuf> = None;
+    let mut out: Option<PathBuf> = None;
+    let mut interpolation = Interpolation::Hold;
+    let mut duration: Option<f64> = None;
+    let mut record_interval = 1e-5;
+    let mut fmu = BumperFmu::new();
+    let mut it = args.iter();
+    let number = |flag: &str, v: Option<&String>| -> Result<f64> {
+        let v = v.ok_or_else(|| UsageError(format!("{flag} needs a value")))?;
+        v.parse::<f64>()
+            .map_err(|_| UsageError(format!("{flag}: {v:?} is not a number")).into())
+    };
+    while let Some(arg) = it.next() {
+        match arg.as_str() {
+            "--input" => input = it.next().map(PathBuf::from),
+            "--out" => out = it.next().map(PathBuf::from),
+            "--hold" => interpolation = Interpolation::Hold,
+            "--linear" => interpolation = Interpolation::Linear,
+            "--duration" => duration = Some(number("--duration", it.next())?),
+            "--record-interval" => record_interval = number("--record-interval", it.next())?,
+            "--set" => {
+                let spec = it
+                    .next()
+                    .ok_or_else(|| UsageError("--set needs NAME=VALUE".into()))?;
+                let (name, value) = spec
+                    .split_once('=')
+                    .ok_or_else(|| UsageError(format!("--set {spec:?}: expected NAME=VALUE")))?;
+                let value = number(&format!("--set {name}"), Some(&value.to_string()))?;
+                fmu.set_by_name(name, value)
+                    .map_err(|e| UsageError(format!("--set {spec}: {e}")))?;
+            }
+            "-h" | "--help" => {
+                println!("{HELP}");
+                return Ok(());
+            }
+            other => return Err(UsageError(format!("unknown option {other:?}\n{HELP}")).into()),
+        }
+    }
+    let input = input.ok_or_else(|| UsageError(format!("--input is required\n{HELP}")))?;
+    let text = std::fs::read_to_string(&input)
+        .map_err(|e| format!("cannot read {}: {e}", input.display()))?;
+    let record = SampledRecord::from_csv(&text, 1.0, interpolation)
+        .map_err(|e| format!("{}: {e}", input.display()))?;
+    let model = BumperModel::new(*fmu.parameters())?;
+    let settings = RunSettings {
+        duration: duration.unwrap_or_else(|| *record.times().last().expect("two samples")),
+        stage_three: StageThree::Continuous,
+        solver: fmu.solver_settings()?,
+        record_interval,
+    };
+    let result = simulate(&model, &record, &settings)?;
+    if let Some(path) = &out {
+        let mut csv = String::from(
+            "time,load.a.x,load.a.y,load.a.z,load.alpha.x,load.alpha.y,load.alpha.z,\
+             load.pose.x,load.pose.y,load.pose.z,load.pose.rx,load.pose.ry,load.pose.rz",
+        );
+        for i in 1..=6 {
+            write!(csv, ",strut[{i}].force")?;
+        }
+        csv.push('\n');
+        for s in &result.samples {
+            write!(csv, "{:e}", s.t)?;
+            for v in s.load_acceleration.iter().chain(s.pose.iter()).chain(s.strut_force.iter()) {
+                write!(csv, ",{v:e}")?;
+            }
+            csv.push('\n');
+        }
+        std::fs::write(path, csv).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    let p = &result.peaks;
+    let sar: Vec<f64> = (0..3)
+        .map(|i| {
+            if p.base_acceleration[i] > 0.0 {
+                p.load_acceleration[i] / p.base_acceleration[i]
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let summary = serde_json::json!({
+        "peak_load_a": &p.load_acceleration.as_slice()[..3],
+        "peak_base_a": &p.base_acceleration.as_slice()[..3],
+        "peak_stroke": p.stroke,
+        "peak_strut_force": p.strut_force,
+        "sar": sar,
+        "steps": result.stats.steps,
+    });
+    println!("{}", serde_json::to_string_pretty(&summary)?);
+    Ok(())
+}
