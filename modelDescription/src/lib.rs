@@ -1,1 +1,706 @@
-//! Renders modelDescription.xml (FMI 2.0 and 3.0) from the variable table of the FMU crate.
+//! Renders modelDescription.xml (FMI 2.0 and FMI 3.0 co-simulation) from the variable table of
+//! an FMU crate.
+//!
+//! The renderer is generic: it takes a model's [`ModelInfo`], its table of [`Variable`]s (value
+//! reference = whatever the table says; the FMI 2 `index` of ModelStructure is the 1-based
+//! position in the table), the instantiation token / GUID and the co-simulation
+//! [`Capabilities`], so that every FMU of the workspace renders its two descriptions the same way.
+//!
+//! All XML goes through `quick-xml`'s writer, which escapes every attribute value. Real numbers
+//! are written in Rust's shortest round-trip form (`{:?}`), so that a parser reads back the very
+//! `f64` of the table.
+//!
+//! ```
+//! use model_description::{fmi2, fmi3, Description};
+//! use stewart_bumper::bumper_fmu::{self, BumperFmu};
+//! use stewart_bumper::instance::Instance;
+//!
+//! let token = Instance::<BumperFmu>::token();
+//! let description = Description::new(&bumper_fmu::INFO, bumper_fmu::variables(), &token);
+//! let xml2 = fmi2(&description).unwrap();
+//! let xml3 = fmi3(&description).unwrap();
+//! assert!(xml2.contains("fmiVersion=\"2.0\"") && xml3.contains("fmiVersion=\"3.0\""));
+//! ```
+
+use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
+use quick_xml::Writer;
+use std::collections::HashSet;
+use std::fmt;
+use stewart_bumper::variables::{
+    unit, Causality, Initial, Kind, ModelInfo, Unit, Value, Variability, Variable, LOG_CATEGORIES,
+};
+
+pub use quick_xml::escape::escape;
+
+/// The name and version written as `generationTool`.
+pub const GENERATION_TOOL: &str = concat!("model-description ", env!("CARGO_PKG_VERSION"));
+
+/// The co-simulation capability flags of an FMU. Flags of one FMI version only are ignored
+/// by the other.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Capabilities {
+    pub can_handle_variable_communication_step_size: bool,
+    /// FMI 2 only (fmi2SetRealInputDerivatives).
+    pub can_interpolate_inputs: bool,
+    pub max_output_derivative_order: u32,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub provides_directional_derivative: bool,
+    /// FMI 2 only.
+    pub can_not_use_memory_management_functions: bool,
+    pub can_be_instantiated_only_once_per_process: bool,
+    pub needs_execution_tool: bool,
+    /// FMI 3 only.
+    pub provides_intermediate_update: bool,
+    /// FMI 3 only.
+    pub might_return_early_from_do_step: bool,
+    /// FMI 3 only.
+    pub can_return_early_after_intermediate_update: bool,
+    /// FMI 3 only.
+    pub has_event_mode: bool,
+}
+
+impl Default for Capabilities {
+    /// What the workspace's FMUs offer: variable steps, first-order input interpolation (FMI 2),
+    /// FMU state get/set/serialize, no directional derivatives, no event mode.
+    fn default() -> Self {
+        Capabilities {
+            can_handle_variable_communication_step_size: true,
+            can_interpolate_inputs: true,
+            max_output_derivative_order: 0,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivative: false,
+            can_not_use_memory_management_functions: true,
+            can_be_instantiated_only_once_per_process: false,
+            needs_execution_tool: false,
+            provides_intermediate_update: false,
+            might_return_early_from_do_step: false,
+            can_return_early_after_intermediate_update: false,
+            has_event_mode: false,
+        }
+    }
+}
+
+/// Everything a modelDescription.xml is rendered from.
+#[derive(Clone, Copy, Debug)]
+pub struct Description<'a> {
+    pub info: &'a ModelInfo,
+    pub variables: &'a [Variable],
+    /// FMI 2 `guid`, FMI 3 `instantiationToken`.
+    pub token: &'a str,
+    pub capabilities: Capabilities,
+    pub log_categories: &'a [(&'a str, &'a str)],
+    pub generation_tool: &'a str,
+}
+
+impl<'a> Description<'a> {
+    /// A description with the default [`Capabilities`], [`LOG_CATEGORIES`] and
+    /// [`GENERATION_TOOL`].
+    pub fn new(info: &'a ModelInfo, variables: &'a [Variable], token: &'a str) -> Self {
+        Description {
+            info,
+            variables,
+            token,
+            capabilities: Capabilities::default(),
+            log_categories: LOG_CATEGORIES,
+            generation_tool: GENERATION_TOOL,
+        }
+    }
+
+    /// The units the variables use, each once, in the order of first use.
+    pub fn units(&self) -> Result<Vec<&'static Unit>, Error> {
+        let mut units: Vec<&'static Unit> = Vec::new();
+        for v in self.variables {
+            if let Some(name) = v.unit {
+                let u = unit(name).ok_or_else(|| {
+                    Error::at(v, format!("unit {name:?} is not defined in UNITS"))
+                })?;
+                if !units.iter().any(|known| known.name == u.name) {
+                    units.push(u);
+                }
+            }
+        }
+        Ok(units)
+    }
+
+    /// Checks the table for what would make an invalid modelDescription: duplicate names or
+    /// value references, a Real without a unit, an undefined unit or display unit, a unit or
+    /// display unit on a non-Real, an integer range that is not integral, a start value where
+    /// FMI forbids one or none where it requires one, an illegal causality/variability/initial.
+    pub fn check(&self) -> Result<(), Error> {
+        let mut names = HashSet::new();
+        let mut vrs = HashSet::new();
+        let mut independents = 0;
+        for v in self.variables {
+            if !names.insert(v.name.as_str()) {
+                return Err(Error::at(v, "duplicate name"));
+            }
+            if !vrs.insert(v.value_reference) {
+                return Err(Error::at(v, "duplicate value reference"));
+            }
+            if v.description.trim().is_empty() {
+                return Err(Error::at(v, "no description"));
+            }
+            match (v.kind(), v.unit, v.display_unit) {
+                (Kind::Real, None, _) => {
+                    return Err(Error::at(v, "a Real variable without a unit"))
+                }
+                (Kind::Real, Some(u), display) => {
+                    let u = unit(u).ok_or_else(|| {
+                        Error::at(v, format!("unit {u:?} is not defined in UNITS"))
+                    })?;
+                    if let Some(d) = display {
+                        if !u.display_units.iter().any(|du| du.name == d) {
+                            return Err(Error::at(
+                                v,
+                                format!("display unit {d:?} is not a display unit of {:?}", u.name),
+                            ));
+                        }
+                    }
+                }
+                (_, None, None) => {}
+                _ => return Err(Error::at(v, "only Real variables have units")),
+            }
+            if v.kind() != Kind::Real {
+                if v.variability == Variability::Continuous {
+                    return Err(Error::at(v, "only Real variables can be continuous"));
+                }
+                if v.kind() == Kind::Integer {
+                    for bound in [v.min, v.max].into_iter().flatten() {
+                        integer(bound).ok_or_else(|| {
+                            Error::at(v, format!("integer bound {bound:?} is not an i32"))
+                        })?;
+                    }
+                } else if v.min.is_some() || v.max.is_some() {
+                    return Err(Error::at(v, "a Boolean has no min or max"));
+                }
+            }
+            let initial = effective_initial(v);
+            let legal = matches!(
+                (v.causality, v.variability, initial),
+                (Causality::Independent, Variability::Continuous, None)
+                    | (
+                        Causality::Parameter,
+                        Variability::Fixed,
+                        Some(Initial::Exact)
+                    )
+                    | (
+                        Causality::CalculatedParameter,
+                        Variability::Fixed,
+                        Some(Initial::Calculated)
+                    )
+                    | (
+                        Causality::Input,
+                        Variability::Discrete | Variability::Continuous,
+                        Some(Initial::Exact)
+                    )
+                    | (
+                        Causality::Output,
+                        Variability::Discrete | Variability::Continuous,
+                        Some(_)
+                    )
+            );
+            if !legal {
+                return Err(Error::at(
+                    v,
+                    format!(
+                        "illegal combination {:?} / {:?} / initial {initial:?}",
+                        v.causality, v.variability
+                    ),
+                ));
+            }
+            if v.causality == Causality::Input && v.initial.is_some() {
+                return Err(Error::at(v, "an input must not state initial"));
+            }
+            let needs_start = initial == Some(Initial::Exact);
+            if needs_start != v.has_start {
+                return Err(Error::at(
+                    v,
+                    if needs_start {
+                        "a start value is required"
+                    } else {
+                        "a start value is not allowed"
+                    },
+                ));
+            }
+            if v.causality == Causality::Independent {
+                independents += 1;
+                if v.kind() != Kind::Real {
+                    return Err(Error::at(v, "the independent variable must be Real"));
+                }
+            }
+        }
+        if independents > 1 {
+            return Err(Error::new("more than one independent variable"));
+        }
+        Ok(())
+    }
+
+    /// Positions (0-based) of the outputs, in table order.
+    pub fn outputs(&self) -> Vec<usize> {
+        positions(self.variables, |v| v.causality == Causality::Output)
+    }
+
+    /// Positions (0-based) of the initial unknowns (outputs with initial calculated or approx,
+    /// calculated parameters), in table order.
+    pub fn initial_unknowns(&self) -> Vec<usize> {
+        positions(self.variables, |v| match v.causality {
+            Causality::Output => effective_initial(v) == Some(Initial::Calculated),
+            Causality::CalculatedParameter => true,
+            _ => false,
+        })
+    }
+}
+
+fn positions(variables: &[Variable], keep: impl Fn(&Variable) -> bool) -> Vec<usize> {
+    variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| keep(v))
+        .map(|(i, _)| i)
+        .collect()
+}
+
+/// `initial` as FMI defines it when not stated (FMI 2 table 2, FMI 3 table 19).
+pub fn effective_initial(v: &Variable) -> Option<Initial> {
+    v.initial.or(match v.causality {
+        Causality::Independent => None,
+        Causality::Parameter | Causality::Input => Some(Initial::Exact),
+        Causality::CalculatedParameter | Causality::Output => Some(Initial::Calculated),
+    })
+}
+
+/// A table that cannot be rendered, or a failing writer.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Error(pub String);
+
+impl Error {
+    fn new(message: impl Into<String>) -> Self {
+        Error(message.into())
+    }
+
+    fn at(v: &Variable, message: impl fmt::Display) -> Self {
+        Error(format!(
+            "variable {:?} (value reference {}): {message}",
+            v.name, v.value_reference
+        ))
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Error {}
+
+impl From<std::io::Error> for Error {
+    fn from(e: std::io::Error) -> Self {
+        Error(format!("XML writer: {e}"))
+    }
+}
+
+/// An `f64` as an xs:double that parses back to the same value (Rust's shortest round-trip
+/// representation; `INF`, `-INF`, `NaN` for the special values).
+pub fn real(x: f64) -> String {
+    if x.is_nan() {
+        "NaN".to_string()
+    } else if x.is_infinite() {
+        if x > 0.0 { "INF" } else { "-INF" }.to_string()
+    } else {
+        format!("{x:?}")
+    }
+}
+
+fn integer(x: f64) -> Option<i32> {
+    (x.fract() == 0.0 && x >= i32::MIN as f64 && x <= i32::MAX as f64).then_some(x as i32)
+}
+
+fn boolean(b: bool) -> &'static str {
+    if b {
+        "true"
+    } else {
+        "false"
+    }
+}
+
+fn causality(c: Causality) -> &'static str {
+    match c {
+        Causality::Independent => "independent",
+        Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculatedParameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+    }
+}
+
+fn variability(v: Variability) -> &'static str {
+    match v {
+        Variability::Fixed => "fixed",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}
+
+fn initial(i: Initial) -> &'static str {
+    match i {
+        Initial::Exact => "exact",
+        Initial::Calculated => "calculated",
+    }
+}
+
+type Attributes = Vec<(&'static str, String)>;
+
+/// A thin layer over quick-xml's writer: every attribute value is escaped by `push_attribute`.
+struct Xml {
+    writer: Writer<Vec<u8>>,
+}
+
+impl Xml {
+    fn new() -> Result<Self, Error> {
+        let mut writer = Writer::new_with_indent(Vec::new(), b' ', 2);
+        writer.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
+        Ok(Xml { writer })
+    }
+
+    fn element(name: &str, attributes: &Attributes) -> BytesStart<'static> {
+        let mut element = BytesStart::new(name.to_string());
+        for (key, value) in attributes {
+            element.push_attribute((*key, value.as_str()));
+        }
+        element
+    }
+
+    fn start(&mut self, name: &str, attributes: Attributes) -> Result<(), Error> {
+        Ok(self
+            .writer
+            .write_event(Event::Start(Self::element(name, &attributes)))?)
+    }
+
+    fn empty(&mut self, name: &str, attributes: Attributes) -> Result<(), Error> {
+        Ok(self
+            .writer
+            .write_event(Event::Empty(Self::element(name, &attributes)))?)
+    }
+
+    fn end(&mut self, name: &str) -> Result<(), Error> {
+        Ok(self
+            .writer
+            .write_event(Event::End(BytesEnd::new(name.to_string())))?)
+    }
+
+    fn finish(self) -> Result<String, Error> {
+        let mut bytes = self.writer.into_inner();
+        bytes.push(b'\n');
+        String::from_utf8(bytes).map_err(|e| Error::new(format!("non-UTF-8 output: {e}")))
+    }
+}
+
+fn push_opt(attributes: &mut Attributes, key: &'static str, value: Option<String>) {
+    if let Some(value) = value {
+        attributes.push((key, value));
+    }
+}
+
+/// The attributes of a variable's type: unit, displayUnit, min, max, start (in that order).
+fn type_attributes(v: &Variable) -> Attributes {
+    let mut a = Attributes::new();
+    match v.start {
+        Value::Real(start) => {
+            push_opt(&mut a, "unit", v.unit.map(str::to_string));
+            push_opt(&mut a, "displayUnit", v.display_unit.map(str::to_string));
+            push_opt(&mut a, "min", v.min.map(real));
+            push_opt(&mut a, "max", v.max.map(real));
+            push_opt(&mut a, "start", v.has_start.then(|| real(start)));
+        }
+        Value::Integer(start) => {
+            // Checked integral by `Description::check`.
+            push_opt(
+                &mut a,
+                "min",
+                v.min.and_then(integer).map(|x| x.to_string()),
+            );
+            push_opt(
+                &mut a,
+                "max",
+                v.max.and_then(integer).map(|x| x.to_string()),
+            );
+            push_opt(&mut a, "start", v.has_start.then(|| start.to_string()));
+        }
+        Value::Boolean(start) => {
+            push_opt(
+                &mut a,
+                "start",
+                v.has_start.then(|| boolean(start).to_string()),
+            );
+        }
+    }
+    a
+}
+
+fn common_attributes(v: &Variable) -> Attributes {
+    let mut a: Attributes = vec![
+        ("name", v.name.clone()),
+        ("valueReference", v.value_reference.to_string()),
+        ("description", v.description.clone()),
+        ("causality", causality(v.causality).to_string()),
+        ("variability", variability(v.variability).to_string()),
+    ];
+    push_opt(&mut a, "initial", v.initial.map(|i| initial(i).to_string()));
+    a
+}
+
+fn unit_definitions(xml: &mut Xml, d: &Description) -> Result<(), Error> {
+    let units = d.units()?;
+    if units.is_empty() {
+        return Ok(());
+    }
+    xml.start("UnitDefinitions", vec![])?;
+    for u in units {
+        xml.start("Unit", vec![("name", u.name.to_string())])?;
+        let mut base = Attributes::new();
+        for (key, exponent) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("rad", u.rad)] {
+            if exponent != 0 {
+                base.push((key, exponent.to_string()));
+            }
+        }
+        xml.empty("BaseUnit", base)?;
+        for du in u.display_units {
+            xml.empty(
+                "DisplayUnit",
+                vec![("name", du.name.to_string()), ("factor", real(du.factor))],
+            )?;
+        }
+        xml.end("Unit")?;
+    }
+    xml.end("UnitDefinitions")
+}
+
+fn log_categories(xml: &mut Xml, d: &Description) -> Result<(), Error> {
+    if d.log_categories.is_empty() {
+        return Ok(());
+    }
+    xml.start("LogCategories", vec![])?;
+    for (name, description) in d.log_categories {
+        xml.empty(
+            "Category",
+            vec![
+                ("name", name.to_string()),
+                ("description", description.to_string()),
+            ],
+        )?;
+    }
+    xml.end("LogCategories")
+}
+
+fn default_experiment(xml: &mut Xml, info: &ModelInfo) -> Result<(), Error> {
+    xml.empty(
+        "DefaultExperiment",
+        vec![
+            ("startTime", real(info.default_start_time)),
+            ("stopTime", real(info.default_stop_time)),
+            ("tolerance", real(info.default_tolerance)),
+            ("stepSize", real(info.default_step)),
+        ],
+    )
+}
+
+fn root_attributes(d: &Description, version: &str, token_key: &'static str) -> Attributes {
+    vec![
+        ("fmiVersion", version.to_string()),
+        ("modelName", d.info.model_name.to_string()),
+        (token_key, d.token.to_string()),
+        ("description", d.info.description.to_string()),
+        ("version", d.info.version.to_string()),
+        ("generationTool", d.generation_tool.to_string()),
+        ("variableNamingConvention", "structured".to_string()),
+    ]
+}
+
+/// Renders the FMI 2.0 co-simulation modelDescription.xml.
+pub fn fmi2(d: &Description) -> Result<String, Error> {
+    d.check()?;
+    let c = &d.capabilities;
+    let mut xml = Xml::new()?;
+    let mut root = root_attributes(d, "2.0", "guid");
+    root.push(("numberOfEventIndicators", "0".to_string()));
+    xml.start("fmiModelDescription", root)?;
+    xml.empty(
+        "CoSimulation",
+        vec![
+            ("modelIdentifier", d.info.model_identifier.to_string()),
+            (
+                "needsExecutionTool",
+                boolean(c.needs_execution_tool).to_string(),
+            ),
+            (
+                "canHandleVariableCommunicationStepSize",
+                boolean(c.can_handle_variable_communication_step_size).to_string(),
+            ),
+            (
+                "canInterpolateInputs",
+                boolean(c.can_interpolate_inputs).to_string(),
+            ),
+            (
+                "maxOutputDerivativeOrder",
+                c.max_output_derivative_order.to_string(),
+            ),
+            ("canRunAsynchronuously", "false".to_string()),
+            (
+                "canBeInstantiatedOnlyOncePerProcess",
+                boolean(c.can_be_instantiated_only_once_per_process).to_string(),
+            ),
+            (
+                "canNotUseMemoryManagementFunctions",
+                boolean(c.can_not_use_memory_management_functions).to_string(),
+            ),
+            (
+                "canGetAndSetFMUstate",
+                boolean(c.can_get_and_set_fmu_state).to_string(),
+            ),
+            (
+                "canSerializeFMUstate",
+                boolean(c.can_serialize_fmu_state).to_string(),
+            ),
+            (
+                "providesDirectionalDerivative",
+                boolean(c.provides_directional_derivative).to_string(),
+            ),
+        ],
+    )?;
+    unit_definitions(&mut xml, d)?;
+    log_categories(&mut xml, d)?;
+    default_experiment(&mut xml, d.info)?;
+    xml.start("ModelVariables", vec![])?;
+    for v in d.variables {
+        xml.start("ScalarVariable", common_attributes(v))?;
+        let kind = match v.kind() {
+            Kind::Real => "Real",
+            Kind::Integer => "Integer",
+            Kind::Boolean => "Boolean",
+        };
+        xml.empty(kind, type_attributes(v))?;
+        xml.end("ScalarVariable")?;
+    }
+    xml.end("ModelVariables")?;
+    xml.start("ModelStructure", vec![])?;
+    for (list, positions) in [
+        ("Outputs", d.outputs()),
+        ("InitialUnknowns", d.initial_unknowns()),
+    ] {
+        if positions.is_empty() {
+            continue;
+        }
+        xml.start(list, vec![])?;
+        for i in positions {
+            xml.empty("Unknown", vec![("index", (i + 1).to_string())])?;
+        }
+        xml.end(list)?;
+    }
+    xml.end("ModelStructure")?;
+    xml.end("fmiModelDescription")?;
+    xml.finish()
+}
+
+/// Renders the FMI 3.0 co-simulation modelDescription.xml.
+pub fn fmi3(d: &Description) -> Result<String, Error> {
+    d.check()?;
+    if !d
+        .variables
+        .iter()
+        .any(|v| v.causality == Causality::Independent)
+    {
+        return Err(Error::new(
+            "FMI 3 requires exactly one independent variable",
+        ));
+    }
+    let c = &d.capabilities;
+    let mut xml = Xml::new()?;
+    xml.start(
+        "fmiModelDescription",
+        root_attributes(d, "3.0", "instantiationToken"),
+    )?;
+    xml.empty(
+        "CoSimulation",
+        vec![
+            ("modelIdentifier", d.info.model_identifier.to_string()),
+            (
+                "needsExecutionTool",
+                boolean(c.needs_execution_tool).to_string(),
+            ),
+            (
+                "canBeInstantiatedOnlyOncePerProcess",
+                boolean(c.can_be_instantiated_only_once_per_process).to_string(),
+            ),
+            (
+                "canGetAndSetFMUState",
+                boolean(c.can_get_and_set_fmu_state).to_string(),
+            ),
+            (
+                "canSerializeFMUState",
+                boolean(c.can_serialize_fmu_state).to_string(),
+            ),
+            (
+                "providesDirectionalDerivatives",
+                boolean(c.provides_directional_derivative).to_string(),
+            ),
+            ("providesAdjointDerivatives", "false".to_string()),
+            (
+                "canHandleVariableCommunicationStepSize",
+                boolean(c.can_handle_variable_communication_step_size).to_string(),
+            ),
+            (
+                "maxOutputDerivativeOrder",
+                c.max_output_derivative_order.to_string(),
+            ),
+            (
+                "providesIntermediateUpdate",
+                boolean(c.provides_intermediate_update).to_string(),
+            ),
+            (
+                "mightReturnEarlyFromDoStep",
+                boolean(c.might_return_early_from_do_step).to_string(),
+            ),
+            (
+                "canReturnEarlyAfterIntermediateUpdate",
+                boolean(c.can_return_early_after_intermediate_update).to_string(),
+            ),
+            ("hasEventMode", boolean(c.has_event_mode).to_string()),
+        ],
+    )?;
+    unit_definitions(&mut xml, d)?;
+    log_categories(&mut xml, d)?;
+    default_experiment(&mut xml, d.info)?;
+    xml.start("ModelVariables", vec![])?;
+    for v in d.variables {
+        let kind = match v.kind() {
+            Kind::Real => "Float64",
+            Kind::Integer => "Int32",
+            Kind::Boolean => "Boolean",
+        };
+        let mut attributes = common_attributes(v);
+        attributes.extend(type_attributes(v));
+        xml.empty(kind, attributes)?;
+    }
+    xml.end("ModelVariables")?;
+    xml.start("ModelStructure", vec![])?;
+    for (element, positions) in [
+        ("Output", d.outputs()),
+        ("InitialUnknown", d.initial_unknowns()),
+    ] {
+        for i in positions {
+            xml.empty(
+                element,
+                vec![("valueReference", d.variables[i].value_reference.to_string())],
+            )?;
+        }
+    }
+    xml.end("ModelStructure")?;
+    xml.end("fmiModelDescription")?;
+    xml.finish()
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,138 @@
+#!/usr/bin/env bash
+# The project's test command (README): from a fresh Debian machine with Rust and Python 3.11,
+# installs what is missing, then runs every check in order and stops at the first failure.
+#
+#   scripts/test.sh
+#
+# Stages: system packages, Python venv (.venv, pinned from tests/requirements.txt), cargo fmt,
+# clippy, cargo test (release), cargo xtask paper, cargo xtask readme --check, cargo xtask fmu,
+# pytest tests/. Prints the time of each stage and a summary.
+set -euo pipefail
+
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+ROOT=$(pwd)
+export CARGO_TERM_COLOR="${CARGO_TERM_COLOR:-never}"
+
+declare -a TIMINGS=()
+TOTAL_START=$(date +%s)
+
+stage() {
+    local name=$1
+    shift
+    echo
+    echo "=== ${name} ==="
+    local start
+    start=$(date +%s)
+    "$@"
+    local elapsed=$(($(date +%s) - start))
+    TIMINGS+=("$(printf '%-34s %5d s' "${name}" "${elapsed}")")
+    echo "--- ${name}: ${elapsed} s"
+}
+
+on_exit() {
+    local status=$?
+    echo
+    echo "=== timings ==="
+    local t
+    for t in "${TIMINGS[@]+"${TIMINGS[@]}"}"; do
+        echo "  ${t}"
+    done
+    echo "  total $(($(date +%s) - TOTAL_START)) s"
+    if [ "${status}" -ne 0 ]; then
+        echo "scripts/test.sh: FAILED (exit ${status})" >&2
+    fi
+}
+trap on_exit EXIT
+
+# --- system packages -------------------------------------------------------------------------
+
+PYTHON=""
+find_python() {
+    local candidate
+    for candidate in python3.11 python3; do
+        if command -v "${candidate}" >/dev/null 2>&1; then
+            PYTHON=$(command -v "${candidate}")
+            return
+        fi
+    done
+    echo "no python3.11 or python3 on PATH" >&2
+    exit 1
+}
+
+system_packages() {
+    local wanted=(valgrind libfontconfig1-dev fonts-dejavu-core pkg-config)
+    find_python
+    # Debian's Python needs its venv package for `python3 -m venv` (ensurepip).
+    if ! "${PYTHON}" -c 'import ensurepip, venv' >/dev/null 2>&1; then
+        local version
+        version=$("${PYTHON}" -c 'import sys; print(f"{sys.version_info[0]}.{sys.version_info[1]}")')
+        wanted+=("python${version}-venv")
+    fi
+    local missing=() package
+    for package in "${wanted[@]}"; do
+        if ! dpkg-query -W -f='${Status}' "${package}" 2>/dev/null | grep -q "install ok installed"; then
+            missing+=("${package}")
+        fi
+    done
+    if [ ${#missing[@]} -eq 0 ]; then
+        echo "all present: ${wanted[*]}"
+        return
+    fi
+    if ! command -v apt-get >/dev/null 2>&1; then
+        echo "missing system packages ${missing[*]} and no apt-get to install them" >&2
+        exit 1
+    fi
+    local sudo=()
+    if [ "$(id -u)" -ne 0 ]; then
+        sudo=(sudo)
+    fi
+    echo "installing: ${missing[*]}"
+    "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq
+    "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+# --- Python venv -----------------------------------------------------------------------------
+
+VENV="${ROOT}/.venv"
+REQUIREMENTS="${ROOT}/tests/requirements.txt"
+
+python_venv() {
+    find_python
+    local stamp="${VENV}/.requirements.sha256"
+    local wanted
+    wanted=$(sha256sum "${REQUIREMENTS}" | cut -d' ' -f1)
+    if [ ! -x "${VENV}/bin/python" ]; then
+        "${PYTHON}" -m venv "${VENV}"
+    fi
+    if [ -f "${stamp}" ] && [ "$(cat "${stamp}")" = "${wanted}" ]; then
+        echo ".venv is up to date with tests/requirements.txt"
+        return
+    fi
+    "${VENV}/bin/python" -m pip install --quiet --disable-pip-version-check --no-input -r "${REQUIREMENTS}"
+    echo "${wanted}" >"${stamp}"
+    "${VENV}/bin/python" -m pip list --disable-pip-version-check --format=freeze | sed 's/^/  /'
+}
+
+readme_check() {
+    if grep -qE '^\s*"readme"\s*=>' xtask/src/main.rs; then
+        cargo xtask readme --check
+    else
+        echo "xtask has no readme subcommand: skipped"
+    fi
+}
+
+pytest_run() {
+    "${VENV}/bin/python" -m pytest tests/ -q
+}
+
+stage "system packages" system_packages
+stage "python venv" python_venv
+stage "cargo fmt --check" cargo fmt --all -- --check
+stage "cargo clippy" cargo clippy --workspace --all-targets -- -D warnings
+stage "cargo test --release" cargo test --workspace --release
+stage "cargo xtask paper" cargo xtask paper
+stage "cargo xtask readme --check" readme_check
+stage "cargo xtask fmu" cargo xtask fmu
+stage "pytest tests/" pytest_run
+echo
+echo "scripts/test.sh: all stages passed"

@@ -1,0 +1,71 @@
+"""Shared fixtures of the Python tests: where the built FMUs are.
+
+The FMUs are those written by `cargo xtask fmu` under `<target>/fmu/` (`<target>` is
+`$CARGO_TARGET_DIR` or `target/` of the workspace). When one is missing, the fixtures build both
+with `cargo xtask fmu` first; `scripts/test.sh` runs that stage before pytest, so in the full
+test command they are always fresh.
+"""
+
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+#: FMI version tag -> (file name, platform folder of the binary, icon path inside the archive)
+FMUS = {
+    "fmi2": ("StewartBumper-fmi2.fmu", "linux64", "model.png"),
+    "fmi3": ("StewartBumper-fmi3.fmu", "x86_64-linux", "terminalsAndIcons/icon.png"),
+}
+
+MODEL_IDENTIFIER = "StewartBumper"
+
+
+def target_dir() -> Path:
+    value = os.environ.get("CARGO_TARGET_DIR")
+    if value:
+        path = Path(value)
+        return path if path.is_absolute() else ROOT / path
+    return ROOT / "target"
+
+
+def fmu_dir() -> Path:
+    return target_dir() / "fmu"
+
+
+_built = False
+
+
+def _ensure_built() -> None:
+    """Runs `cargo xtask fmu` once per session if any FMU is missing."""
+    global _built
+    if _built or all((fmu_dir() / name).is_file() for name, _, _ in FMUS.values()):
+        return
+    subprocess.run(["cargo", "xtask", "fmu"], cwd=ROOT, check=True)
+    _built = True
+    missing = [name for name, _, _ in FMUS.values() if not (fmu_dir() / name).is_file()]
+    if missing:
+        pytest.fail(f"`cargo xtask fmu` did not write {missing} under {fmu_dir()}")
+
+
+@pytest.fixture(scope="session")
+def fmu2_path() -> Path:
+    """target/fmu/StewartBumper-fmi2.fmu, built if missing."""
+    _ensure_built()
+    return fmu_dir() / FMUS["fmi2"][0]
+
+
+@pytest.fixture(scope="session")
+def fmu3_path() -> Path:
+    """target/fmu/StewartBumper-fmi3.fmu, built if missing."""
+    _ensure_built()
+    return fmu_dir() / FMUS["fmi3"][0]
+
+
+@pytest.fixture(scope="session", params=sorted(FMUS))
+def fmu(request):
+    """Each FMU in turn: (version tag "fmi2" | "fmi3", path)."""
+    _ensure_built()
+    return request.param, fmu_dir() / FMUS[request.param][0]

@@ -1,0 +1,159 @@
+"""Both FMUs validate in fmpy and have the archive layout of their FMI version."""
+
+import struct
+import zipfile
+
+import fmpy
+import pytest
+from fmpy.validation import validate_fmu
+
+from conftest import FMUS, MODEL_IDENTIFIER, fmu_dir
+
+
+def test_validate_fmu_reports_no_problems(fmu):
+    tag, path = fmu
+    problems = validate_fmu(str(path))
+    assert problems == [], f"{tag}: fmpy found {len(problems)} problems:\n" + "\n".join(problems)
+
+
+def test_archive_layout(fmu):
+    tag, path = fmu
+    _, platform, icon = FMUS[tag]
+    binary = f"binaries/{platform}/{MODEL_IDENTIFIER}.so"
+    with zipfile.ZipFile(path) as archive:
+        assert archive.testzip() is None, "corrupt archive member"
+        names = archive.namelist()
+        for required in ["modelDescription.xml", binary, "documentation/index.html", icon]:
+            assert required in names, f"{tag}: {required} missing from {path.name} ({names})"
+        assert not any("\\" in n for n in names), "backslash in an archive path"
+        assert len(names) == len(set(names)), "duplicate archive members"
+        # Only the binary of this FMI version's platform folder.
+        assert [n for n in names if n.startswith("binaries/")] == [binary]
+
+        elf = archive.read(binary)
+        assert elf[:4] == b"\x7fELF", "the binary is not an ELF file"
+        assert elf[4] == 2, "the binary is not 64-bit"
+        (machine,) = struct.unpack_from("<H", elf, 18)
+        assert machine == 62, f"the binary is not x86-64 (e_machine {machine})"
+        info = archive.getinfo(binary)
+        assert (info.external_attr >> 16) & 0o111, "the binary is not executable"
+
+        assert archive.read(icon)[:8] == b"\x89PNG\r\n\x1a\n", "the icon is not a PNG"
+        html = archive.read("documentation/index.html").decode("utf-8")
+        assert html.lstrip().startswith("<!DOCTYPE html>")
+
+        # The copy kept for inspection is the archived one.
+        copy = fmu_dir() / f"modelDescription-{tag}.xml"
+        assert copy.read_bytes() == archive.read("modelDescription.xml")
+
+
+def test_platform_is_recognised(fmu):
+    tag, path = fmu
+    # fmpy names both linux64 (FMI 2) and x86_64-linux (FMI 3) "linux64".
+    assert fmpy.supported_platforms(str(path)) == ["linux64"], tag
+
+
+def test_model_description_basics(fmu):
+    tag, path = fmu
+    md = fmpy.read_model_description(str(path), validate=False)
+    assert md.fmiVersion == ("2.0" if tag == "fmi2" else "3.0")
+    assert md.coSimulation is not None and md.modelExchange is None
+    assert md.coSimulation.modelIdentifier == MODEL_IDENTIFIER
+    assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
+    assert md.coSimulation.canHandleVariableCommunicationStepSize
+    assert md.variableNamingConvention == "structured"
+    names = [v.name for v in md.modelVariables]
+    assert names[0] == "time" and md.modelVariables[0].causality == "independent"
+    assert md.modelVariables[0].valueReference == 0
+    # Value reference = position in the table.
+    assert [v.valueReference for v in md.modelVariables] == list(range(len(names)))
+    for v in md.modelVariables:
+        assert v.description, f"{v.name} has no description"
+        if v.type in ("Real", "Float64"):
+            assert v.unit, f"{v.name} has no unit"
+    categories = {c.name for c in md.logCategories}
+    assert {"logStatusError", "logStatusWarning", "logEvents"} <= categories
+
+
+def test_both_versions_share_the_table_and_token(fmu2_path, fmu3_path):
+    md2 = fmpy.read_model_description(str(fmu2_path), validate=False)
+    md3 = fmpy.read_model_description(str(fmu3_path), validate=False)
+    assert md2.guid == md3.instantiationToken
+    rows = lambda md: [(v.name, v.valueReference, v.causality, v.variability, v.unit, v.displayUnit,
+                        v.start, v.min, v.max) for v in md.modelVariables]
+    assert rows(md2) == rows(md3)
+
+
+def test_documentation_lists_every_variable(fmu):
+    tag, path = fmu
+    md = fmpy.read_model_description(str(path), validate=False)
+    with zipfile.ZipFile(path) as archive:
+        html = archive.read("documentation/index.html").decode("utf-8")
+    for v in md.modelVariables:
+        assert f"<code>{v.name}</code>" in html, f"{v.name} missing from the documentation"
+    assert "(31)" in html and "(16)" in html, "equations with the paper's numbers"
+
+
+AXES = ["x", "y", "z"]
+
+#: The interface of issue 3, item 2: name -> (causality, unit, display unit or None if any).
+CONTRACT = {}
+for a in AXES:
+    CONTRACT[f"base.a.{a}"] = ("input", "m/s2", "g")
+    CONTRACT[f"base.alpha.{a}"] = ("input", "rad/s2", None)
+    CONTRACT[f"load.a.{a}"] = ("output", "m/s2", "g")
+    CONTRACT[f"load.alpha.{a}"] = ("output", "rad/s2", None)
+    CONTRACT[f"load.pose.{a}"] = ("output", "m", "mm")
+    CONTRACT[f"load.pose.r{a}"] = ("output", "rad", "deg")
+    CONTRACT[f"load.v.{a}"] = ("output", "m/s", None)
+    CONTRACT[f"load.omega.{a}"] = ("output", "rad/s", None)
+    CONTRACT[f"sar.{a}"] = ("output", "1", None)
+    CONTRACT[f"peak.load.a.{a}"] = ("output", "m/s2", "g")
+    CONTRACT[f"peak.base.a.{a}"] = ("output", "m/s2", "g")
+    CONTRACT[f"load.p.{a}"] = ("parameter", "m", None)
+for i in range(1, 7):
+    CONTRACT[f"strut[{i}].elongation"] = ("output", "m", None)
+    CONTRACT[f"strut[{i}].force"] = ("output", "N", None)
+    CONTRACT[f"mode[{i}].frequency"] = ("calculatedParameter", "Hz", None)
+    CONTRACT[f"mode[{i}].damping"] = ("calculatedParameter", "1", None)
+for e in ["xx", "yy", "zz", "xy", "xz", "yz"]:
+    CONTRACT[f"load.I.{e}"] = ("parameter", "kg.m2", None)
+CONTRACT.update({
+    "time": ("independent", "s", None),
+    "peak.stroke": ("output", "m", None),
+    "validity.exceeded": ("output", None, None),
+    "geometry.h": ("parameter", "m", None),
+    "geometry.Ra": ("parameter", "m", None),
+    "geometry.Rb": ("parameter", "m", None),
+    "geometry.alpha_m": ("parameter", "rad", "deg"),
+    "geometry.beta_s": ("parameter", "rad", "deg"),
+    "strut.k": ("parameter", "N/m", None),
+    "strut.c": ("parameter", "N.s/m", None),
+    "load.m": ("parameter", "kg", None),
+    "massModel": ("parameter", None, None),
+    "solver.method": ("parameter", None, None),
+    "solver.step": ("parameter", "s", None),
+    "solver.tolerance": ("parameter", "1", None),
+    "validity.strokeLimit": ("parameter", "1", None),
+})
+
+
+def test_interface_matches_the_contract(fmu):
+    tag, path = fmu
+    md = fmpy.read_model_description(str(path), validate=False)
+    variables = {v.name: v for v in md.modelVariables}
+    assert set(variables) == set(CONTRACT), (
+        f"missing {sorted(set(CONTRACT) - set(variables))}, extra {sorted(set(variables) - set(CONTRACT))}")
+    for name, (causality, unit, display) in CONTRACT.items():
+        v = variables[name]
+        assert v.causality == causality, name
+        assert v.unit == unit, name
+        if display is not None:
+            assert v.displayUnit == display, name
+    integer = "Integer" if tag == "fmi2" else "Int32"
+    for name, lo, hi in [("massModel", 1, 2), ("solver.method", 1, 3)]:
+        v = variables[name]
+        assert v.type == integer and int(v.min) == lo and int(v.max) == hi, name
+    assert variables["validity.exceeded"].type == "Boolean"
+    assert float(variables["solver.step"].start) == 1e-5
+    assert float(variables["validity.strokeLimit"].start) == 0.1

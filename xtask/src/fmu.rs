@@ -1,0 +1,652 @@
+//! `cargo xtask fmu`: builds the cdylib in release and packages the two co-simulation FMUs.
+//!
+//! Writes, under `target/fmu/`:
+//!
+//! - `StewartBumper-fmi2.fmu`: `modelDescription.xml` (FMI 2.0 CS), `binaries/linux64/StewartBumper.so`,
+//!   `documentation/index.html`, `model.png`;
+//! - `StewartBumper-fmi3.fmu`: `modelDescription.xml` (FMI 3.0 CS),
+//!   `binaries/x86_64-linux/StewartBumper.so`, `documentation/index.html`,
+//!   `terminalsAndIcons/icon.png`;
+//! - `modelDescription-fmi2.xml`, `modelDescription-fmi3.xml`, `index-fmi2.html`,
+//!   `index-fmi3.html` and `icon.png`: copies for inspection.
+//!
+//! Both modelDescriptions are rendered by the `model-description` crate from the variable table
+//! in `stewart_bumper::bumper_fmu`; the documentation's variable table comes from the same table,
+//! and its validation tables from `target/paper/table4.json` (written by `cargo xtask paper`,
+//! which is run first when the file is missing).
+
+use crate::{paths, reject_unknown, Result};
+use model_description::{escape, fmi2, fmi3, real, Description};
+use plotters::prelude::*;
+use serde_json::Value as Json;
+use std::fmt::Write as _;
+use std::fs;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+use stewart_bumper::bumper_fmu::{self, BumperFmu};
+use stewart_bumper::instance::Instance;
+use stewart_bumper::variables::{unit, Causality, Value, Variability, Variable, LOG_CATEGORIES};
+use stewart_bumper::Parameters;
+use zip::write::SimpleFileOptions;
+use zip::{CompressionMethod, ZipWriter};
+
+/// One FMI version's package.
+struct Package {
+    version: &'static str,
+    file_name: &'static str,
+    platform: &'static str,
+    icon_path: &'static str,
+    xml: String,
+}
+
+pub fn run(args: &[String]) -> Result<()> {
+    reject_unknown(args, &[])?;
+    if !(cfg!(target_os = "linux") && cfg!(target_arch = "x86_64")) {
+        return Err(
+            "the FMUs are packaged for x86_64 Linux only (binaries/linux64, binaries/x86_64-linux)"
+                .into(),
+        );
+    }
+    let started = Instant::now();
+    build_library()?;
+    let library = paths::target_dir()
+        .join("release")
+        .join("libstewart_bumper.so");
+    let binary =
+        fs::read(&library).map_err(|e| format!("cannot read {}: {e}", paths::display(&library)))?;
+
+    let out = paths::target_dir().join("fmu");
+    fs::create_dir_all(&out)?;
+    let token = Instance::<BumperFmu>::token();
+    let description = Description::new(&bumper_fmu::INFO, bumper_fmu::variables(), &token);
+    let packages = [
+        Package {
+            version: "2.0",
+            file_name: "StewartBumper-fmi2.fmu",
+            platform: "linux64",
+            icon_path: "model.png",
+            xml: fmi2(&description)?,
+        },
+        Package {
+            version: "3.0",
+            file_name: "StewartBumper-fmi3.fmu",
+            platform: "x86_64-linux",
+            icon_path: "terminalsAndIcons/icon.png",
+            xml: fmi3(&description)?,
+        },
+    ];
+
+    let icon_file = out.join("icon.png");
+    draw_icon(&icon_file)?;
+    let icon = fs::read(&icon_file)?;
+    let table4 = read_table4()?;
+
+    let identifier = bumper_fmu::INFO.model_identifier;
+    for package in &packages {
+        let tag = if package.version == "2.0" {
+            "fmi2"
+        } else {
+            "fmi3"
+        };
+        let html = documentation(&description, package, table4.as_ref());
+        fs::write(
+            out.join(format!("modelDescription-{tag}.xml")),
+            &package.xml,
+        )?;
+        fs::write(out.join(format!("index-{tag}.html")), &html)?;
+        let path = out.join(package.file_name);
+        let binary_path = format!("binaries/{}/{identifier}.so", package.platform);
+        write_zip(
+            &path,
+            &[
+                ("modelDescription.xml", package.xml.as_bytes(), false),
+                (&binary_path, &binary, true),
+                ("documentation/index.html", html.as_bytes(), false),
+                (package.icon_path, &icon, false),
+            ],
+        )?;
+        println!(
+            "wrote {} (FMI {}, {} variables, token {token})",
+            paths::display(&path),
+            package.version,
+            description.variables.len()
+        );
+    }
+    println!("fmu: done in {:.1} s", started.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// `cargo build --release -p stewart-bumper`, with the cargo that runs this xtask.
+fn build_library() -> Result<()> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let status = Command::new(cargo)
+        .args(["build", "--release", "-p", "stewart-bumper"])
+        .current_dir(paths::workspace_root())
+        .status()
+        .map_err(|e| format!("cannot run cargo: {e}"))?;
+    if !status.success() {
+        return Err(format!("cargo build --release -p stewart-bumper failed ({status})").into());
+    }
+    Ok(())
+}
+
+/// `target/paper/table4.json`, produced by `cargo xtask paper` first if it is missing.
+fn read_table4() -> Result<Option<Json>> {
+    let path = paths::paper_dir().join("table4.json");
+    if !path.exists() {
+        println!(
+            "{} is missing: running `cargo xtask paper` first",
+            paths::display(&path)
+        );
+        crate::paper::run(&[])?;
+    }
+    match fs::read_to_string(&path) {
+        Ok(text) => Ok(Some(
+            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", paths::display(&path)))?,
+        )),
+        Err(e) => {
+            eprintln!(
+                "warning: {}: {e}; the documentation has no validation table",
+                paths::display(&path)
+            );
+            Ok(None)
+        }
+    }
+}
+
+/// A deterministic archive (fixed timestamps, entries in the given order); `executable` entries
+/// get mode 755.
+fn write_zip(path: &Path, entries: &[(&str, &[u8], bool)]) -> Result<()> {
+    let partial = PathBuf::from(format!("{}.partial", path.display()));
+    let mut zip = ZipWriter::new(fs::File::create(&partial)?);
+    for (name, bytes, executable) in entries {
+        let options = SimpleFileOptions::default()
+            .compression_method(CompressionMethod::Deflated)
+            .unix_permissions(if *executable { 0o755 } else { 0o644 });
+        zip.start_file(*name, options)?;
+        zip.write_all(bytes)?;
+    }
+    zip.finish()?.sync_all()?;
+    fs::rename(&partial, path)?;
+    Ok(())
+}
+
+/// The icon: the hexapod of the paper's geometry in an oblique view, base plate, six struts,
+/// the mobile platform and the load on it.
+fn draw_icon(path: &Path) -> Result<()> {
+    const SIZE: u32 = 256;
+    let g = Parameters::paper().geometry;
+    let deg = std::f64::consts::PI / 180.0;
+    // Hinge angles (SPEC §2): strut 2k+1 and 2k+2.
+    let mut base = Vec::new();
+    let mut top = Vec::new();
+    for k in 0..3 {
+        let k = k as f64;
+        base.push(120.0 * deg * k + g.beta_s);
+        base.push(120.0 * deg * (k + 1.0) - g.beta_s);
+        top.push(120.0 * deg * k + 60.0 * deg - g.alpha_m);
+        top.push(120.0 * deg * k + 60.0 * deg + g.alpha_m);
+    }
+    // Oblique projection: x to the right, y foreshortened upwards, z up.
+    let scale = 0.36 * SIZE as f64 / g.rb.max(g.ra);
+    let (cx, cy) = (SIZE as f64 / 2.0, SIZE as f64 * 0.78);
+    let project = |x: f64, y: f64, z: f64| -> (i32, i32) {
+        (
+            (cx + scale * x).round() as i32,
+            (cy - scale * (0.35 * y + 1.25 * z)).round() as i32,
+        )
+    };
+    let ring = |r: f64, z: f64| -> Vec<(i32, i32)> {
+        (0..48)
+            .map(|i| {
+                let a = i as f64 * 2.0 * std::f64::consts::PI / 48.0;
+                project(r * 1.12 * a.cos(), r * 1.12 * a.sin(), z)
+            })
+            .collect()
+    };
+    let hinge = |r: f64, a: f64, z: f64| project(r * a.cos(), r * a.sin(), z);
+
+    let root = BitMapBackend::new(path, (SIZE, SIZE)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let steel = RGBColor(70, 90, 110);
+    let strut = RGBColor(0, 90, 181);
+    let load = RGBColor(220, 50, 32);
+    root.draw(&Polygon::new(
+        ring(g.rb, 0.0),
+        RGBColor(190, 200, 210).filled(),
+    ))?;
+    root.draw(&PathElement::new(
+        [ring(g.rb, 0.0), vec![ring(g.rb, 0.0)[0]]].concat(),
+        steel.stroke_width(3),
+    ))?;
+    root.draw(&Polygon::new(
+        ring(g.ra, g.h),
+        RGBColor(210, 220, 230).mix(0.6).filled(),
+    ))?;
+    root.draw(&PathElement::new(
+        [ring(g.ra, g.h), vec![ring(g.ra, g.h)[0]]].concat(),
+        steel.stroke_width(3),
+    ))?;
+    for i in 0..6 {
+        let b = hinge(g.rb, base[i], 0.0);
+        let a = hinge(g.ra, top[i], g.h);
+        root.draw(&PathElement::new(vec![b, a], strut.stroke_width(7)))?;
+        root.draw(&Circle::new(b, 5, steel.filled()))?;
+        root.draw(&Circle::new(a, 5, steel.filled()))?;
+    }
+    // The load (the navigation unit): a box on the platform.
+    let (l0, l1) = (
+        project(-0.45 * g.ra, 0.0, g.h),
+        project(0.45 * g.ra, 0.0, g.h + 0.9 * g.h),
+    );
+    root.draw(&Rectangle::new([(l0.0, l1.1), (l1.0, l0.1)], load.filled()))?;
+    root.draw(&Rectangle::new(
+        [(l0.0, l1.1), (l1.0, l0.1)],
+        RGBColor(120, 20, 10).stroke_width(3),
+    ))?;
+    root.present()?;
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------------
+// documentation/index.html
+
+/// HTML-escaped text.
+fn esc(text: &str) -> String {
+    escape(text).into_owned()
+}
+
+fn causality_name(c: Causality) -> &'static str {
+    match c {
+        Causality::Independent => "independent",
+        Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculatedParameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+    }
+}
+
+fn variability_name(v: Variability) -> &'static str {
+    match v {
+        Variability::Fixed => "fixed",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}
+
+/// A value for people: up to 6 significant digits.
+fn human(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return real(x);
+    }
+    let magnitude = x.abs().log10().floor() as i32;
+    if (-4..6).contains(&magnitude) {
+        let decimals = (5 - magnitude).max(0) as usize;
+        let s = format!("{x:.decimals$}");
+        let s = if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        };
+        s
+    } else {
+        format!("{x:.5e}")
+    }
+}
+
+fn start_cell(v: &Variable) -> String {
+    if !v.has_start {
+        return "—".to_string();
+    }
+    match v.start {
+        Value::Real(x) => {
+            let mut cell = real(x);
+            if let (Some(u), Some(d)) = (v.unit.and_then(unit), v.display_unit) {
+                if let Some(du) = u.display_units.iter().find(|du| du.name == d) {
+                    let _ = write!(cell, " ({} {})", human(du.factor * x), d);
+                }
+            }
+            esc(&cell)
+        }
+        Value::Integer(i) => i.to_string(),
+        Value::Boolean(b) => b.to_string(),
+    }
+}
+
+fn unit_cell(v: &Variable) -> String {
+    match (v.unit, v.display_unit) {
+        (Some(u), Some(d)) => format!("{} <span class=\"du\">[{}]</span>", esc(u), esc(d)),
+        (Some(u), None) => esc(u),
+        _ => "—".to_string(),
+    }
+}
+
+fn range_cell(v: &Variable) -> String {
+    let bound = |b: Option<f64>| b.map(|x| esc(&real(x))).unwrap_or_default();
+    match (v.min, v.max) {
+        (None, None) => String::new(),
+        (min, max) => format!("{} … {}", bound(min), bound(max)),
+    }
+}
+
+fn variable_table(html: &mut String, variables: &[Variable]) {
+    html.push_str(
+        "<table>\n<thead><tr><th>vr</th><th>name</th><th>type</th><th>causality</th>\
+         <th>variability</th><th>unit [display]</th><th>start</th><th>range</th>\
+         <th>description</th></tr></thead>\n<tbody>\n",
+    );
+    for v in variables {
+        let kind = match v.start {
+            Value::Real(_) => "Real / Float64",
+            Value::Integer(_) => "Integer / Int32",
+            Value::Boolean(_) => "Boolean",
+        };
+        let _ = writeln!(
+            html,
+            "<tr class=\"{c}\"><td>{vr}</td><td><code>{name}</code></td><td>{kind}</td><td>{c}</td>\
+             <td>{var}</td><td>{unit}</td><td>{start}</td><td>{range}</td><td>{desc}</td></tr>",
+            c = causality_name(v.causality),
+            vr = v.value_reference,
+            name = esc(&v.name),
+            var = variability_name(v.variability),
+            unit = unit_cell(v),
+            start = start_cell(v),
+            range = range_cell(v),
+            desc = esc(&v.description),
+        );
+    }
+    html.push_str("</tbody>\n</table>\n");
+}
+
+/// A number of a JSON object, with `decimals` decimals, or "–".
+fn num(object: &Json, key: &str, decimals: usize) -> String {
+    match object.get(key).and_then(Json::as_f64) {
+        Some(x) => format!("{x:.decimals$}"),
+        None => "–".to_string(),
+    }
+}
+
+/// A string of a JSON object, escaped, or "–".
+fn text(object: &Json, key: &str) -> String {
+    match object.get(key) {
+        Some(Json::String(s)) => esc(s),
+        Some(Json::Bool(b)) => b.to_string(),
+        Some(other) if !other.is_null() => esc(&other.to_string()),
+        _ => "–".to_string(),
+    }
+}
+
+fn validation_tables(html: &mut String, table4: &Json) {
+    let empty = Vec::new();
+    let array = |key: &str| {
+        table4
+            .get(key)
+            .and_then(Json::as_array)
+            .unwrap_or(&empty)
+            .clone()
+    };
+    let paper = array("paper");
+    let reference = |direction: &str| {
+        paper
+            .iter()
+            .find(|p| p.get("direction").and_then(Json::as_str) == Some(direction))
+            .cloned()
+    };
+    let _ = writeln!(
+        html,
+        "<p>{}</p>",
+        table4
+            .get("description")
+            .and_then(Json::as_str)
+            .map(esc)
+            .unwrap_or_default()
+    );
+    if let Some(settings) = table4.get("settings") {
+        let _ = writeln!(
+            html,
+            "<p>Core solver: {} with step {} s, {} s simulated per impact.</p>",
+            text(settings, "method"),
+            settings
+                .get("step_s")
+                .and_then(Json::as_f64)
+                .map(real)
+                .unwrap_or_default(),
+            settings
+                .get("duration_s")
+                .and_then(Json::as_f64)
+                .map(real)
+                .unwrap_or_default(),
+        );
+    }
+
+    html.push_str("<h3>Table 4 of the paper beside this model</h3>\n");
+    html.push_str(
+        "<p>SAR(p₁) = peak |load acceleration| over the triangle peak p₁ of Table 3 (eq. 33), as Table 4 \
+         divides; SAR(in) = the same over the peak of the half-sine actually applied (κ p₁). The rows in \
+         bold are the defaults (κ = π/4, paper mass model, paper stage III). Δ: difference in \
+         percentage points from the paper's theoretical and experimental SAR.</p>\n",
+    );
+    html.push_str(
+        "<table>\n<thead><tr><th>impact</th><th>mass model</th><th>κ</th><th>stage III</th>\
+         <th>ü<sub>max</sub> [g]</th><th>p̈<sub>max</sub> [g]</th><th>SAR(p₁) [%]</th><th>SAR(in) [%]</th>\
+         <th>paper theory SAR [%]</th><th>paper experiment SAR [%]</th><th>Δ theory [pp]</th>\
+         <th>Δ experiment [pp]</th><th>peak stroke [mm]</th><th>stroke / length [%]</th></tr></thead>\n<tbody>\n",
+    );
+    for case in array("cases") {
+        let direction = case.get("direction").and_then(Json::as_str).unwrap_or("");
+        let paper_row = reference(direction).unwrap_or(Json::Null);
+        let default = case
+            .get("is_default")
+            .and_then(Json::as_bool)
+            .unwrap_or(false);
+        let _ = writeln!(
+            html,
+            "<tr{}><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
+             <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            if default { " class=\"default\"" } else { "" },
+            esc(direction),
+            text(&case, "mass_model"),
+            text(&case, "kappa_label"),
+            text(&case, "stage_three"),
+            num(&case, "peak_load_acceleration_g", 2),
+            num(&case, "triangle_peak_g", 0),
+            num(&case, "sar_triangle_percent", 3),
+            num(&case, "sar_applied_percent", 3),
+            num(&paper_row, "theory_sar_percent", 2),
+            num(&paper_row, "experiment_sar_percent", 2),
+            num(&case, "diff_theory_pp", 2),
+            num(&case, "diff_experiment_pp", 2),
+            num(&case, "peak_stroke_mm", 1),
+            num(&case, "peak_stroke_percent_of_length", 1),
+        );
+    }
+    html.push_str("</tbody>\n</table>\n");
+    html.push_str(
+        "<p>The peak strokes are those of the Table 3 accelerations read literally in g; at such \
+         strokes the constant-Jacobian (small-motion) assumption does not hold, which the FMU \
+         reports through <code>validity.exceeded</code> and a logStatusWarning (SPEC §7 item 7). \
+         Being linear, the model gives the same SAR for any scale of the impact.</p>\n",
+    );
+
+    let models = array("models");
+    if !models.is_empty() {
+        html.push_str("<h3>Natural frequencies and modal damping</h3>\n<table>\n<thead><tr><th>mass model</th>");
+        for i in 1..=6 {
+            let _ = write!(html, "<th>f<sub>{i}</sub> [Hz] (ζ<sub>{i}</sub>)</th>");
+        }
+        html.push_str("</tr></thead>\n<tbody>\n");
+        for model in &models {
+            let _ = write!(html, "<tr><td>{}</td>", text(model, "mass_model"));
+            let column = |key: &str| {
+                model
+                    .get(key)
+                    .and_then(Json::as_array)
+                    .cloned()
+                    .unwrap_or_default()
+            };
+            let (f, z) = (column("frequencies_hz"), column("damping_ratios"));
+            for i in 0..6 {
+                let get = |a: &Vec<Json>| a.get(i).and_then(Json::as_f64);
+                match (get(&f), get(&z)) {
+                    (Some(f), Some(z)) => {
+                        let _ = write!(html, "<td>{f:.3} ({z:.4})</td>");
+                    }
+                    _ => html.push_str("<td>–</td>"),
+                }
+            }
+            html.push_str("</tr>\n");
+        }
+        html.push_str("</tbody>\n</table>\n");
+    }
+
+    let checks = array("checks");
+    if !checks.is_empty() {
+        html.push_str(
+            "<h3>Checks of the specification (SPEC §7)</h3>\n<table>\n<thead><tr><th>item</th>\
+             <th>check</th><th>value</th><th>target</th><th>deviation</th><th>tolerance</th>\
+             <th>result</th></tr></thead>\n<tbody>\n",
+        );
+        for check in &checks {
+            let passed = check.get("passed").and_then(Json::as_bool);
+            let unit = text(check, "deviation_unit");
+            let _ = writeln!(
+                html,
+                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{} {unit}</td><td>{} {unit}</td><td class=\"{}\">{}</td></tr>",
+                text(check, "spec"),
+                text(check, "description"),
+                num(check, "value", 4),
+                num(check, "target", 4),
+                num(check, "deviation", 3),
+                num(check, "tolerance", 3),
+                if passed == Some(true) { "pass" } else { "fail" },
+                match passed {
+                    Some(true) => "passed",
+                    Some(false) => "FAILED",
+                    None => "–",
+                },
+            );
+        }
+        html.push_str("</tbody>\n</table>\n");
+    }
+}
+
+const STYLE: &str = "body{font-family:sans-serif;max-width:72em;margin:2em auto;padding:0 1em;line-height:1.45;color:#222}\
+table{border-collapse:collapse;margin:1em 0;font-size:90%}th,td{border:1px solid #bbb;padding:.25em .5em;vertical-align:top;text-align:left}\
+th{background:#eef2f6}tr.default td{font-weight:bold}tr.input td:nth-child(4){color:#0a5}tr.output td:nth-child(4){color:#05b}\
+.eq{font-family:serif;font-size:110%;margin:.6em 0 .6em 2em}.eqn{float:right;color:#666}.du{color:#666}\
+td.pass{color:#080}td.fail{color:#b00;font-weight:bold}code{background:#f4f4f4;padding:0 .2em}";
+
+/// The equations of the model, with the paper's equation numbers (SPEC §2–§6).
+const EQUATIONS: &str = r#"<h2>Equations</h2>
+<p>Equation numbers are those of Tu et al., "Dynamic Modeling and Experimental Validation of Shock
+Isolation Performance for Shipborne Stewart-Platform-Based Bumper", J. Mar. Sci. Eng. 2025, 13(6), 1007.</p>
+<h3>Geometry and kinematics (3.1.1–3.1.2)</h3>
+<p>Base frame OXYZ, Z along the hexapod axis from the base to the load. The base hinges B<sub>i</sub> lie in
+z = 0 on a circle of radius R<sub>b</sub>, the top hinges A<sub>i</sub> in z = h on a circle of radius
+R<sub>a</sub>. For k = 0, 1, 2, strut 2k+1 joins the base hinge at 120°·k + β<sub>s</sub> to the top hinge at
+120°·k + 60° − α<sub>m</sub>, strut 2k+2 the base hinge at 120°·(k+1) − β<sub>s</sub> to the top hinge at
+120°·k + 60° + α<sub>m</sub>. The load's coordinates are q = (x, y, z, α, β, γ): the translation of its centre
+of mass C (at p in OXYZ) and small rotations. With s<sub>i</sub> the unit vector of strut i and
+a<sub>i</sub> = A<sub>i</sub> − p, the Jacobian at the static pose is</p>
+<div class="eq">row i of J<sub>q</sub> = [ s<sub>i</sub><sup>T</sup> , (a<sub>i</sub> × s<sub>i</sub>)<sup>T</sup> ], &nbsp; l̇ = J<sub>q</sub> q̇<span class="eqn">(8)–(10)</span></div>
+<h3>Stiffness, damping and mass (3.1.3–3.1.4)</h3>
+<div class="eq">K = k J<sub>q</sub><sup>T</sup> J<sub>q</sub><span class="eqn">(16)</span></div>
+<div class="eq">C = c J<sub>q</sub><sup>T</sup> J<sub>q</sub><span class="eqn">(17)</span></div>
+<div class="eq">M = diag(m I<sub>3</sub>, I<sub>O</sub>), &nbsp; I<sub>O</sub> = I<sub>C</sub> + m (|p|² I<sub>3</sub> − p p<sup>T</sup>)<span class="eqn">(18)–(20)</span></div>
+<p><code>massModel</code> = 1 (paper) uses eq. (18)–(20) as written; <code>massModel</code> = 2 (rigidBody) uses
+M = diag(m I<sub>3</sub>, I<sub>C</sub>), the form consistent with coordinates about C. Natural frequencies and
+mode shapes solve K φ = ω² M φ; since C = (c/k) K the modal damping ratios are ζ<sub>i</sub> = (c/k) ω<sub>i</sub> / 2
+(outputs <code>mode[i].frequency</code>, <code>mode[i].damping</code>).</p>
+<h3>Base excitation and equations of motion (3.2–3.3)</h3>
+<p>The base (hull side) moves with linear acceleration a<sub>O</sub> at O (<code>base.a.*</code>) and angular
+acceleration ε (<code>base.alpha.*</code>). Carried to C:</p>
+<div class="eq">ü = [ a<sub>O</sub> + ε × p ; ε ]</div>
+<p>The relative coordinates q<sub>u</sub> = q − u<span class="eqn">(30)</span> obey</p>
+<div class="eq">M q̈<sub>u</sub> + C q̇<sub>u</sub> + K q<sub>u</sub> = −M ü<span class="eqn">(31)</span></div>
+<p>and the load's absolute acceleration (<code>load.a.*</code>, <code>load.alpha.*</code>) is
+q̈ = q̈<sub>u</sub> + ü = −M<sup>−1</sup> (C q̇<sub>u</sub> + K q<sub>u</sub>). Strut elongation
+Δl = J<sub>q</sub> q<sub>u</sub> (<code>strut[i].elongation</code>, positive = extension) and force
+f = k Δl + c Δl̇ (<code>strut[i].force</code>, positive = tension). Gravity is left out, as in the paper.</p>
+<h3>The impact (3.2.1)</h3>
+<p>The paper's impacts (Table 3) are double half-sines, a(t) = A<sub>1</sub> sin(π (t − t<sub>0</sub>)/(t<sub>1</sub> − t<sub>0</sub>))
+on [t<sub>0</sub>, t<sub>1</sub>), A<sub>2</sub> sin(π (t − t<sub>1</sub>)/(t<sub>2</sub> − t<sub>1</sub>)) on [t<sub>1</sub>, t<sub>2</sub>), 0 elsewhere,
+A<sub>j</sub> = κ p<sub>j</sub> g<sub>n</sub><span class="eqn">(21)–(22)</span>. In co-simulation the master supplies the
+base acceleration as an input, so any record (a pulse, a measured shock) can be applied.</p>
+<h3>Shock acceleration ratio</h3>
+<div class="eq">SAR = max |q̈| / max |ü| in the impact direction<span class="eqn">(33)</span></div>
+<p><code>sar.x|y|z</code> are the running peak of |load.a| over the running peak of |base.a| on each axis
+(0 while that axis of the base has not moved); <code>peak.*</code> give the two peaks and
+<code>peak.stroke</code> the largest |strut elongation| so far.</p>
+<h3>Solution in the FMU (4.2)</h3>
+<p>The paper solves stage I and II [0, t<sub>2</sub>] with eq. (31) and stage III as free vibration of the
+absolute coordinates (eq. 32, 37). An FMU cannot know when an impact ends, so it integrates eq. (31)
+throughout (the paper's <code>continuous</code> reading of stage III), from rest at the start time.</p>
+"#;
+
+fn documentation(d: &Description, package: &Package, table4: Option<&Json>) -> String {
+    let info = d.info;
+    let mut html = String::new();
+    let _ = write!(
+        html,
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{name} — FMI {version} co-simulation FMU</title>\n\
+         <style>{STYLE}</style>\n</head>\n<body>\n<h1>{name} <small>FMI {version} co-simulation, version {mv}</small></h1>\n\
+         <p>{desc}.</p>\n",
+        name = esc(info.model_name),
+        version = package.version,
+        mv = esc(info.version),
+        desc = esc(info.description),
+    );
+    html.push_str(
+        "<p>The load (a strap-down inertial navigation unit on the mobile platform) is carried by six \
+         spring-damper struts on the ship's deck. The FMU takes the base (deck) acceleration as its inputs \
+         and returns the load's absolute acceleration, its motion relative to the base, the strut \
+         elongations and forces, the running shock acceleration ratios (SAR) and peaks, and the six natural \
+         frequencies and damping ratios of the isolator. The model is linear (small motion about the static \
+         pose), with the paper's parameters as start values.</p>\n",
+    );
+    let _ = write!(
+        html,
+        "<h2>Use</h2>\n<ul>\n<li>Binary: <code>binaries/{platform}/{id}.so</code>; instantiation token / GUID \
+         <code>{token}</code> (derived from the variable table and the version: a binary refuses the \
+         modelDescription of another build).</li>\n\
+         <li>Any communication step size is accepted; <code>doStep</code> integrates over the step with internal \
+         steps no longer than <code>solver.step</code> (default {step} s) with the method chosen by \
+         <code>solver.method</code>.{interp}</li>\n\
+         <li>Default experiment: {t0} s to {t1} s, step {step} s.</li>\n\
+         <li>FMU state: get, set, free, serialize and deserialize.</li>\n\
+         <li>Log categories: {cats}.</li>\n</ul>\n",
+        platform = package.platform,
+        id = esc(info.model_identifier),
+        token = esc(d.token),
+        step = real(info.default_step),
+        t0 = real(info.default_start_time),
+        t1 = real(info.default_stop_time),
+        interp = if package.version == "2.0" {
+            " The inputs are held over a step, or extrapolated linearly with the first derivatives given by \
+             <code>fmi2SetRealInputDerivatives</code> (canInterpolateInputs)."
+        } else {
+            " The inputs are held over a communication step."
+        },
+        cats = LOG_CATEGORIES
+            .iter()
+            .map(|(n, desc)| format!("<code>{}</code> ({})", esc(n), esc(desc)))
+            .collect::<Vec<_>>()
+            .join(", "),
+    );
+    html.push_str(EQUATIONS);
+    html.push_str("<h2>Variables</h2>\n<p>Generated from the variable table of the FMU; value reference = vr. \
+                   Units are SI; the display unit is in brackets.</p>\n");
+    variable_table(&mut html, d.variables);
+    html.push_str("<h2>Validation</h2>\n");
+    match table4 {
+        Some(table4) => validation_tables(&mut html, table4),
+        None => html.push_str(
+            "<p>No validation table: <code>target/paper/table4.json</code> was not available when this FMU \
+             was packaged (run <code>cargo xtask paper</code>, then <code>cargo xtask fmu</code>).</p>\n",
+        ),
+    }
+    html.push_str("</body>\n</html>\n");
+    html
+}
