@@ -321,15 +321,15 @@ macro_rules! export_fmi3 {
             $crate::fmi3_unsupported!(M, fmi3EnterConfigurationMode(), "this FMU has no structural parameters (no configuration mode)");
             $crate::fmi3_unsupported!(M, fmi3ExitConfigurationMode(), "this FMU has no structural parameters (no configuration mode)");
             $crate::fmi3_unsupported!(M, fmi3GetIntervalDecimal(_vr: Vr, _n: usize, _i: *mut f64, _q: *mut i32), NO_CLOCKS);
-            $crate::fmi3_unsupported!(M, fmi3GetIntervalFraction(_vr: Vr, _n: usize, _c: *mut u64, _r: *mut u64, _q: *mut i32), NO_CLOCKS);
+            $crate::fmi3_unsupported!(M, fmi3GetIntervalFraction(_vr: Vr, _n: usize, _counters: *mut u64, _r: *mut u64, _q: *mut i32), NO_CLOCKS);
             $crate::fmi3_unsupported!(M, fmi3GetShiftDecimal(_vr: Vr, _n: usize, _s: *mut f64), NO_CLOCKS);
-            $crate::fmi3_unsupported!(M, fmi3GetShiftFraction(_vr: Vr, _n: usize, _c: *mut u64, _r: *mut u64), NO_CLOCKS);
+            $crate::fmi3_unsupported!(M, fmi3GetShiftFraction(_vr: Vr, _n: usize, _counters: *mut u64, _r: *mut u64), NO_CLOCKS);
             $crate::fmi3_unsupported!(M, fmi3SetIntervalDecimal(_vr: Vr, _n: usize, _i: *const f64), NO_CLOCKS);
-            $crate::fmi3_unsupported!(M, fmi3SetIntervalFraction(_vr: Vr, _n: usize, _c: *const u64, _r: *const u64), NO_CLOCKS);
+            $crate::fmi3_unsupported!(M, fmi3SetIntervalFraction(_vr: Vr, _n: usize, _counters: *const u64, _r: *const u64), NO_CLOCKS);
             $crate::fmi3_unsupported!(M, fmi3SetShiftDecimal(_vr: Vr, _n: usize, _s: *const f64), NO_CLOCKS);
-            $crate::fmi3_unsupported!(M, fmi3SetShiftFraction(_vr: Vr, _n: usize, _c: *const u64, _r: *const u64), NO_CLOCKS);
+            $crate::fmi3_unsupported!(M, fmi3SetShiftFraction(_vr: Vr, _n: usize, _counters: *const u64, _r: *const u64), NO_CLOCKS);
             $crate::fmi3_unsupported!(M, fmi3EvaluateDiscreteStates(), NO_EVENT_MODE);
-            $crate::fmi3_unsupported!(M, fmi3UpdateDiscreteStates(_a: *mut u8, _b: *mut u8, _c2: *mut u8, _d: *mut u8, _e: *mut u8, _t: *mut f64), NO_EVENT_MODE);
+            $crate::fmi3_unsupported!(M, fmi3UpdateDiscreteStates(_a: *mut u8, _b: *mut u8, _nominals_changed: *mut u8, _d: *mut u8, _e: *mut u8, _t: *mut f64), NO_EVENT_MODE);
 
             $crate::fmi3_unsupported!(M, fmi3EnterContinuousTimeMode(), CS_ONLY);
             $crate::fmi3_unsupported!(M, fmi3CompletedIntegratorStep(_no_prior: u8, _enter: *mut u8, _term: *mut u8), CS_ONLY);
