@@ -29,12 +29,19 @@ pub fn solve(stiffness: &Matrix6<f64>, mass: &Matrix6<f64>, c_over_k: f64) -> Op
     let reduced = l_inv * stiffness * l_inv.transpose();
     let reduced = (reduced + reduced.transpose()) * 0.5;
     let eigen = reduced.symmetric_eigen();
+    // nalgebra's SymmetricEigen can pair eigenvalues with the wrong eigenvectors
+    // (dimforge/nalgebra#1109); the vectors themselves are right, so each eigenvalue is taken as
+    // the Rayleigh quotient vᵀ A v of its own (unit) vector.
+    let lambdas: [f64; 6] = std::array::from_fn(|i| {
+        let v = eigen.eigenvectors.column(i);
+        (v.transpose() * reduced * v)[0]
+    });
     let mut order: Vec<usize> = (0..6).collect();
-    order.sort_by(|&a, &b| eigen.eigenvalues[a].total_cmp(&eigen.eigenvalues[b]));
+    order.sort_by(|&a, &b| lambdas[a].total_cmp(&lambdas[b]));
     let mut omega = Vector6::zeros();
     let mut shapes = Matrix6::zeros();
     for (slot, &i) in order.iter().enumerate() {
-        let lambda = eigen.eigenvalues[i];
+        let lambda = lambdas[i];
         if lambda <= 0.0 || !lambda.is_finite() {
             return None;
         }

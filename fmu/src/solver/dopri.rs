@@ -66,12 +66,17 @@ impl Control {
     }
 
     pub fn to_f64s(&self) -> Vec<f64> {
-        std::iter::once(self.h).chain(self.peak.iter().copied()).collect()
+        std::iter::once(self.h)
+            .chain(self.peak.iter().copied())
+            .collect()
     }
 
     pub fn from_f64s(values: &[f64]) -> Result<Self, String> {
         if values.len() != 13 {
-            return Err(format!("solver state has {} values, expected 13", values.len()));
+            return Err(format!(
+                "solver state has {} values, expected 13",
+                values.len()
+            ));
         }
         Ok(Control {
             h: values[0],
@@ -134,6 +139,14 @@ impl Control {
                 }
             }
             if next.iter().any(|v| !v.is_finite()) {
+                // A non-finite input is not cured by a smaller step: report it as such (like the
+                // other methods) instead of shrinking the step down to StepTooSmall.
+                if let Some(time) = (0..7)
+                    .map(|s| t + C[s] * h)
+                    .find(|&ts| input.at(ts).iter().any(|v| !v.is_finite()))
+                {
+                    return Err(SolverError::NonFinite { time });
+                }
                 err = f64::INFINITY;
             }
             let fac = if err == 0.0 {
