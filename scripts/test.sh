@@ -14,6 +14,7 @@ ROOT=$(pwd)
 export CARGO_TERM_COLOR="${CARGO_TERM_COLOR:-never}"
 
 declare -a TIMINGS=()
+CURRENT_STAGE=""
 TOTAL_START=$(date +%s)
 
 stage() {
@@ -21,11 +22,13 @@ stage() {
     shift
     echo
     echo "=== ${name} ==="
+    CURRENT_STAGE=${name}
     local start
     start=$(date +%s)
     "$@"
     local elapsed=$(($(date +%s) - start))
     TIMINGS+=("$(printf '%-34s %5d s' "${name}" "${elapsed}")")
+    CURRENT_STAGE=""
     echo "--- ${name}: ${elapsed} s"
 }
 
@@ -39,7 +42,7 @@ on_exit() {
     done
     echo "  total $(($(date +%s) - TOTAL_START)) s"
     if [ "${status}" -ne 0 ]; then
-        echo "scripts/test.sh: FAILED (exit ${status})" >&2
+        echo "scripts/test.sh: FAILED in stage '${CURRENT_STAGE}' (exit ${status})" >&2
     fi
 }
 trap on_exit EXIT

@@ -23,7 +23,7 @@ def test_archive_layout(fmu):
     with zipfile.ZipFile(path) as archive:
         assert archive.testzip() is None, "corrupt archive member"
         names = archive.namelist()
-        for required in ["modelDescription.xml", binary, "documentation/index.html", icon]:
+        for required in ["modelDescription.xml", binary, "documentation/index.html", icon, "resources/"]:
             assert required in names, f"{tag}: {required} missing from {path.name} ({names})"
         assert not any("\\" in n for n in names), "backslash in an archive path"
         assert len(names) == len(set(names)), "duplicate archive members"

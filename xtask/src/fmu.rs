@@ -7,6 +7,8 @@
 //! - `StewartBumper-fmi3.fmu`: `modelDescription.xml` (FMI 3.0 CS),
 //!   `binaries/x86_64-linux/StewartBumper.so`, `documentation/index.html`,
 //!   `terminalsAndIcons/icon.png`;
+//! - both with an empty `resources/` folder (the model needs none; importers then pass a
+//!   resource location that exists);
 //! - `modelDescription-fmi2.xml`, `modelDescription-fmi3.xml`, `index-fmi2.html`,
 //!   `index-fmi3.html` and `icon.png`: copies for inspection.
 //!
@@ -156,11 +158,16 @@ fn read_table4() -> Result<Option<Json>> {
     }
 }
 
-/// A deterministic archive (fixed timestamps, entries in the given order); `executable` entries
-/// get mode 755.
+/// A deterministic archive (fixed timestamps, an empty `resources/` folder, then the entries in
+/// the given order); `executable` entries get mode 755.
 fn write_zip(path: &Path, entries: &[(&str, &[u8], bool)]) -> Result<()> {
     let partial = PathBuf::from(format!("{}.partial", path.display()));
     let mut zip = ZipWriter::new(fs::File::create(&partial)?);
+    // An empty resources/ folder, so that importers pass a resource location that exists.
+    zip.add_directory(
+        "resources/",
+        SimpleFileOptions::default().unix_permissions(0o755),
+    )?;
     for (name, bytes, executable) in entries {
         let options = SimpleFileOptions::default()
             .compression_method(CompressionMethod::Deflated)
