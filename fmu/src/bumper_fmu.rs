@@ -679,7 +679,8 @@ impl BumperFmu {
     /// `solver.tolerance`), with the input linear over each step as the FMU reads it.
     pub fn solver_settings(&self) -> Result<SolverSettings, String> {
         Ok(SolverSettings {
-            method: method_of(self.method).ok_or_else(|| format!("solver.method = {} is not 1, 2 or 3", self.method))?,
+            method: method_of(self.method)
+                .ok_or_else(|| format!("solver.method = {} is not 1, 2 or 3", self.method))?,
             max_step: self.max_step,
             tolerance: self.tolerance,
             interpolation: InputInterpolation::Linear,

@@ -2,10 +2,12 @@
 //!
 //! A plain dispatcher on the first argument, one module per subcommand; no CLI crate.
 
+mod fmu;
 mod paper;
 mod paths;
 mod plot;
 mod readme;
+mod simulate;
 
 use std::process::ExitCode;
 
@@ -24,6 +26,8 @@ subcommands:
   readme --check    exit non-zero if README.md's validation section differs from the generated one
   fmu               build the cdylib in release and package target/fmu/StewartBumper-fmi2.fmu and
                     StewartBumper-fmi3.fmu (modelDescription, binary, documentation, icon)
+  simulate          the core's answer for a base-acceleration record, configured with the FMU's
+                    variable names (--help for the options)
   help              print this message
 ";
 
@@ -37,8 +41,10 @@ fn main() -> ExitCode {
         }
     };
     let outcome = match command {
+        "fmu" => fmu::run(rest),
         "paper" => paper::run(rest),
         "readme" => readme::run(rest),
+        "simulate" => simulate::run(rest),
         "help" | "-h" | "--help" => {
             print!("{USAGE}");
             Ok(())

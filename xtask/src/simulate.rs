@@ -92,7 +92,12 @@ pub fn run(args: &[String]) -> Result<()> {
         csv.push('\n');
         for s in &result.samples {
             write!(csv, "{:e}", s.t)?;
-            for v in s.load_acceleration.iter().chain(s.pose.iter()).chain(s.strut_force.iter()) {
+            for v in s
+                .load_acceleration
+                .iter()
+                .chain(s.pose.iter())
+                .chain(s.strut_force.iter())
+            {
                 write!(csv, ",{v:e}")?;
             }
             csv.push('\n');
