@@ -153,7 +153,11 @@ impl Solver {
     /// The part of the solver's state that affects future results (the adaptive controller),
     /// as little-endian f64s; the exact method's cache is recomputed identically on demand.
     pub fn encode(&self) -> Vec<u8> {
-        self.dopri.to_f64s().iter().flat_map(|v| v.to_le_bytes()).collect()
+        self.dopri
+            .to_f64s()
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect()
     }
 
     /// Restores what [`encode`](Self::encode) wrote.
