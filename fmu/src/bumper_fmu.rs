@@ -666,6 +666,7 @@ impl BumperFmu {
             }
             Value::Integer(_) => return Err(format!("{name} is an integer, got {value}")),
             Value::Boolean(_) => Value::Boolean(value != 0.0),
+            Value::String(_) => return Err(format!("{name} is a string")),
         };
         self.write(table()[index].1, value)
     }

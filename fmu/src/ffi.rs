@@ -46,6 +46,8 @@ pub struct Slot<M: FmuModel> {
     pub instance: Instance<M>,
     /// Addresses of the boxed [`Snapshot`]s handed out by GetFMUState / DeserializeFMUState.
     pub states: BTreeSet<usize>,
+    /// The strings of the last GetString call: FMI lets the host read them until the next call.
+    pub strings: Vec<std::ffi::CString>,
 }
 
 impl<M: FmuModel> Slot<M> {
@@ -99,6 +101,7 @@ pub fn register<M: FmuModel>(instance: Instance<M>) -> *mut c_void {
         inner: Mutex::new(Slot {
             instance,
             states: BTreeSet::new(),
+            strings: Vec::new(),
         }),
     });
     let ptr = Box::into_raw(handle) as *mut c_void;
@@ -253,22 +256,24 @@ pub fn log_text(s: &str) -> std::ffi::CString {
     std::ffi::CString::new(cleaned).expect("NULs removed")
 }
 
-/// Checks an FMI resource location (a `file:` URI in FMI 2, a path in FMI 3) and warns if it
-/// does not name a readable directory. The bumper needs no resources, so this never fails.
-pub fn check_resources(location: Option<&str>) -> Option<String> {
-    let location = location?;
+/// The directory an FMI resource location names (a `file:` URI in FMI 2, a path in FMI 3).
+/// `Ok(None)` when none was given; an error, for a warning, when it is not a readable directory.
+pub fn resource_dir(location: Option<&str>) -> Result<Option<std::path::PathBuf>, String> {
+    let Some(location) = location else {
+        return Ok(None);
+    };
     let path = location
         .strip_prefix("file://")
         .map(|rest| rest.strip_prefix("localhost").unwrap_or(rest))
         .or_else(|| location.strip_prefix("file:"))
         .unwrap_or(location);
-    let path = percent_decode(path);
+    let path = std::path::PathBuf::from(percent_decode(path));
     if std::fs::read_dir(&path).is_ok() {
-        None
+        Ok(Some(path))
     } else {
-        Some(format!(
-            "resource location {location:?} is not a readable directory; the model needs no \
-             resources and continues"
+        Err(format!(
+            "resource location {location:?} is not a readable directory; the model continues \
+             without resources"
         ))
     }
 }

@@ -95,16 +95,18 @@ pub unsafe fn instantiate<M: FmuModel>(
     let guid = unsafe { string(guid) }.unwrap_or_default();
     // SAFETY: as above.
     let resources = unsafe { string(resources) };
+    let resource_dir = ffi::resource_dir(resources.as_deref());
     let instance = match Instance::<M>::new(
         name.as_deref().unwrap_or_default(),
         &guid,
         logging_on != 0,
+        resource_dir.clone().ok().flatten(),
         log,
     ) {
         Ok(instance) => instance,
         Err(_) => return std::ptr::null_mut(), // already logged by Instance::new
     };
-    if let Some(warning) = ffi::check_resources(resources.as_deref()) {
+    if let Err(warning) = resource_dir {
         instance.warn(&format!("fmi2Instantiate: {warning}"));
     }
     ffi::register(instance)
@@ -264,11 +266,11 @@ macro_rules! export_fmi2 {
             $crate::ffi_fn! { fn fmi2GetReal(c: *mut c_void, vr: *const u32, n: usize, v: *mut f64) -> c_int { glue::get::<M, f64>(c, "fmi2GetReal", Kind::Real, vr, n, v, glue::real) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2GetInteger(c: *mut c_void, vr: *const u32, n: usize, v: *mut c_int) -> c_int { glue::get::<M, c_int>(c, "fmi2GetInteger", Kind::Integer, vr, n, v, glue::integer) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2GetBoolean(c: *mut c_void, vr: *const u32, n: usize, v: *mut c_int) -> c_int { glue::get::<M, c_int>(c, "fmi2GetBoolean", Kind::Boolean, vr, n, v, fmi2::boolean) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetString(c: *mut c_void, _vr: *const u32, n: usize, _v: *mut *const c_char) -> c_int { glue::none_of_type::<M>(c, "fmi2GetString", "String", n) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2GetString(c: *mut c_void, vr: *const u32, n: usize, v: *mut *const c_char) -> c_int { glue::get_strings::<M>(c, "fmi2GetString", vr, n, v) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2SetReal(c: *mut c_void, vr: *const u32, n: usize, v: *const f64) -> c_int { glue::set::<M, f64>(c, "fmi2SetReal", Kind::Real, vr, n, v, Value::Real) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2SetInteger(c: *mut c_void, vr: *const u32, n: usize, v: *const c_int) -> c_int { glue::set::<M, c_int>(c, "fmi2SetInteger", Kind::Integer, vr, n, v, Value::Integer) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2SetBoolean(c: *mut c_void, vr: *const u32, n: usize, v: *const c_int) -> c_int { glue::set::<M, c_int>(c, "fmi2SetBoolean", Kind::Boolean, vr, n, v, |b| Value::Boolean(b != 0)) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2SetString(c: *mut c_void, _vr: *const u32, n: usize, _v: *const *const c_char) -> c_int { glue::none_of_type::<M>(c, "fmi2SetString", "String", n) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2SetString(c: *mut c_void, vr: *const u32, n: usize, v: *const *const c_char) -> c_int { glue::set_strings::<M>(c, "fmi2SetString", vr, n, v) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2GetFMUstate(c: *mut c_void, state: *mut *mut c_void) -> c_int { glue::get_fmu_state::<M>(c, "fmi2GetFMUstate", state) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2SetFMUstate(c: *mut c_void, state: *mut c_void) -> c_int { glue::set_fmu_state::<M>(c, "fmi2SetFMUstate", state) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2FreeFMUstate(c: *mut c_void, state: *mut *mut c_void) -> c_int { glue::free_fmu_state::<M>(c, "fmi2FreeFMUstate", state) } ?= FATAL }

@@ -62,12 +62,18 @@ pub unsafe fn instantiate<M: FmuModel>(
         log(Status::Error, "logStatusError", "fmi3InstantiateCoSimulation: intermediate variables were requested, but this FMU provides no intermediate update");
         return std::ptr::null_mut();
     }
-    let instance = match Instance::<M>::new(&name, &token.unwrap_or_default(), logging_on != 0, log)
-    {
+    let resource_dir = ffi::resource_dir(resources.as_deref());
+    let instance = match Instance::<M>::new(
+        &name,
+        &token.unwrap_or_default(),
+        logging_on != 0,
+        resource_dir.clone().ok().flatten(),
+        log,
+    ) {
         Ok(instance) => instance,
-        Err(_) => return std::ptr::null_mut(),
+        Err(_) => return std::ptr::null_mut(), // already logged by Instance::new
     };
-    if let Some(warning) = ffi::check_resources(resources.as_deref()) {
+    if let Err(warning) = resource_dir {
         instance.warn(&format!("fmi3InstantiateCoSimulation: {warning}"));
     }
     ffi::register(instance)
@@ -300,7 +306,8 @@ macro_rules! export_fmi3 {
             $crate::fmi3_none_of_type!(M, fmi3GetUInt32, fmi3SetUInt32, u32, "UInt32");
             $crate::fmi3_none_of_type!(M, fmi3GetInt64, fmi3SetInt64, i64, "Int64");
             $crate::fmi3_none_of_type!(M, fmi3GetUInt64, fmi3SetUInt64, u64, "UInt64");
-            $crate::fmi3_none_of_type!(M, fmi3GetString, fmi3SetString, *const c_char, "String");
+            $crate::ffi_fn! { fn fmi3GetString(c: *mut c_void, vr: Vr, n: usize, v: *mut *const c_char, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3GetString", n, nv).unwrap_or_else(|| glue::get_strings::<M>(c, "fmi3GetString", vr, n, v)) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3SetString(c: *mut c_void, vr: Vr, n: usize, v: *const *const c_char, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3SetString", n, nv).unwrap_or_else(|| glue::set_strings::<M>(c, "fmi3SetString", vr, n, v)) } ?= FATAL }
             $crate::ffi_fn! { fn fmi3GetBinary(c: *mut c_void, _vr: Vr, n: usize, _sizes: *mut usize, _v: *mut *const u8, _nv: usize) -> i32 { glue::none_of_type::<M>(c, "fmi3GetBinary", "Binary", n) } ?= FATAL }
             $crate::ffi_fn! { fn fmi3SetBinary(c: *mut c_void, _vr: Vr, n: usize, _sizes: *const usize, _v: *const *const u8, _nv: usize) -> i32 { glue::none_of_type::<M>(c, "fmi3SetBinary", "Binary", n) } ?= FATAL }
             $crate::ffi_fn! { fn fmi3GetClock(c: *mut c_void, _vr: Vr, n: usize, _v: *mut u8) -> i32 { glue::none_of_type::<M>(c, "fmi3GetClock", "Clock", n) } ?= FATAL }

@@ -5,7 +5,7 @@
 use crate::ffi::{self, array, array_mut};
 use crate::instance::{FmuModel, Instance, Status};
 use crate::variables::{Kind, Value};
-use std::ffi::{c_char, c_int, c_void};
+use std::ffi::{c_char, c_int, c_void, CString};
 
 pub const OK: c_int = 0;
 pub const WARNING: c_int = 1;
@@ -99,6 +99,78 @@ pub fn integer(v: Value) -> c_int {
         Value::Integer(x) => x,
         _ => 0,
     }
+}
+
+/// GetString: the strings stay valid in the instance until the next GetString call.
+///
+/// # Safety
+/// `vr` and `out` must hold `n` elements each.
+pub unsafe fn get_strings<M: FmuModel>(
+    c: *mut c_void,
+    name: &str,
+    vr: *const u32,
+    n: usize,
+    out: *mut *const c_char,
+) -> c_int {
+    call::<M>(c, name, |slot| {
+        // SAFETY: the host passes `n` value references and room for `n` pointers.
+        let (vrs, out) = unsafe {
+            (
+                array(&slot.instance, name, "vr", vr, n)?,
+                array_mut(&slot.instance, name, "value", out, n)?,
+            )
+        };
+        let mut strings = Vec::with_capacity(n);
+        let status = slot.instance.get(name, vrs, Kind::String, |_, v| {
+            let text = match v {
+                Value::String(s) => s.replace('\0', " "),
+                _ => String::new(),
+            };
+            strings.push(CString::new(text).expect("NULs replaced"));
+        });
+        slot.strings = strings;
+        for (target, s) in out.iter_mut().zip(&slot.strings) {
+            *target = s.as_ptr();
+        }
+        Ok(status)
+    })
+}
+
+/// SetString: a NULL string is refused.
+///
+/// # Safety
+/// `vr` and `values` must hold `n` elements each, every string NULL or NUL-terminated.
+pub unsafe fn set_strings<M: FmuModel>(
+    c: *mut c_void,
+    name: &str,
+    vr: *const u32,
+    n: usize,
+    values: *const *const c_char,
+) -> c_int {
+    call::<M>(c, name, |slot| {
+        // SAFETY: the host passes `n` value references and `n` string pointers.
+        let (vrs, values) = unsafe {
+            (
+                array(&slot.instance, name, "vr", vr, n)?,
+                array(&slot.instance, name, "value", values, n)?,
+            )
+        };
+        let mut texts = Vec::with_capacity(n);
+        for &p in values {
+            // SAFETY: NULL or NUL-terminated by the caller's guarantee.
+            match unsafe { ffi::string(p) } {
+                Some(text) => texts.push(text),
+                None => {
+                    return Err(slot
+                        .instance
+                        .fail(Status::Error, &format!("{name}: a string value is NULL")))
+                }
+            }
+        }
+        Ok(slot
+            .instance
+            .set(name, vrs, Kind::String, |i| Value::String(texts[i].clone())))
+    })
 }
 
 /// Getters and setters of a type the FMU has no variables of: any value reference is unknown.

@@ -31,6 +31,9 @@ pub trait FmuModel: Clone + Send + 'static {
     fn encode_state(&self, out: &mut Vec<u8>);
     /// Rebuilds a model from what [`encode_state`](Self::encode_state) wrote.
     fn decode_state(bytes: &[u8]) -> Result<Self, String>;
+    /// The FMU's `resources/` directory, if the host gave a readable one (at instantiation and
+    /// again after every reset). Models that ship no data ignore it.
+    fn set_resources(&mut self, _dir: Option<&std::path::Path>) {}
 }
 
 /// Why the model refused.
@@ -89,6 +92,7 @@ pub struct Instance<M: FmuModel> {
     start_time: f64,
     stop_time: Option<f64>,
     logger: LogFn,
+    resources: Option<std::path::PathBuf>,
     /// Per entry of [`LOG_CATEGORIES`]: whether messages of that category reach the logger.
     enabled: Vec<bool>,
 }
@@ -126,7 +130,13 @@ impl<M: FmuModel> Instance<M> {
 
     /// Creates an instance after checking the token against this build's. Warnings and
     /// discards are logged by default; events too if `logging_on`. Errors always are.
-    pub fn new(name: &str, token: &str, logging_on: bool, logger: LogFn) -> Result<Self, String> {
+    pub fn new(
+        name: &str,
+        token: &str,
+        logging_on: bool,
+        resources: Option<std::path::PathBuf>,
+        logger: LogFn,
+    ) -> Result<Self, String> {
         let expected = Self::token();
         if token != expected {
             let message = format!(
@@ -140,13 +150,16 @@ impl<M: FmuModel> Instance<M> {
             .iter()
             .map(|(c, _)| logging_on || matches!(*c, "logStatusWarning" | "logStatusDiscard"))
             .collect();
+        let mut model = M::new();
+        model.set_resources(resources.as_deref());
         Ok(Instance {
             name: name.to_owned(),
             phase: Phase::Instantiated,
-            model: M::new(),
+            model,
             start_time: 0.0,
             stop_time: None,
             logger,
+            resources,
             enabled,
         })
     }
@@ -492,6 +505,7 @@ impl<M: FmuModel> Instance<M> {
     /// Back to the state right after instantiation, start values included.
     pub fn reset(&mut self) -> Status {
         self.model = M::new();
+        self.model.set_resources(self.resources.as_deref());
         self.phase = Phase::Instantiated;
         self.start_time = 0.0;
         self.stop_time = None;

@@ -32,13 +32,14 @@ pub enum Initial {
 }
 
 /// The scalar type of a variable and its value.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Value {
     /// FMI 2 Real, FMI 3 Float64.
     Real(f64),
     /// FMI 2 Integer, FMI 3 Int32.
     Integer(i32),
     Boolean(bool),
+    String(String),
 }
 
 /// The type of a variable, without a value.
@@ -47,6 +48,7 @@ pub enum Kind {
     Real,
     Integer,
     Boolean,
+    String,
 }
 
 impl Value {
@@ -55,6 +57,7 @@ impl Value {
             Value::Real(_) => Kind::Real,
             Value::Integer(_) => Kind::Integer,
             Value::Boolean(_) => Kind::Boolean,
+            Value::String(_) => Kind::String,
         }
     }
 }

@@ -407,8 +407,9 @@ fn push_opt(attributes: &mut Attributes, key: &'static str, value: Option<String
 /// The attributes of a variable's type: unit, displayUnit, min, max, start (in that order).
 fn type_attributes(v: &Variable) -> Attributes {
     let mut a = Attributes::new();
-    match v.start {
+    match &v.start {
         Value::Real(start) => {
+            let start = *start;
             push_opt(&mut a, "unit", v.unit.map(str::to_string));
             push_opt(&mut a, "displayUnit", v.display_unit.map(str::to_string));
             push_opt(&mut a, "min", v.min.map(real));
@@ -416,6 +417,7 @@ fn type_attributes(v: &Variable) -> Attributes {
             push_opt(&mut a, "start", v.has_start.then(|| real(start)));
         }
         Value::Integer(start) => {
+            let start = *start;
             // Checked integral by `Description::check`.
             push_opt(
                 &mut a,
@@ -433,9 +435,12 @@ fn type_attributes(v: &Variable) -> Attributes {
             push_opt(
                 &mut a,
                 "start",
-                v.has_start.then(|| boolean(start).to_string()),
+                v.has_start.then(|| boolean(*start).to_string()),
             );
         }
+        // FMI 2 writes a String start as an attribute; FMI 3 as a <Start value=.../> child
+        // (see `string_start`), so it is not an attribute here.
+        Value::String(_) => {}
     }
     a
 }
@@ -580,8 +585,13 @@ pub fn fmi2(d: &Description) -> Result<String, Error> {
             Kind::Real => "Real",
             Kind::Integer => "Integer",
             Kind::Boolean => "Boolean",
+            Kind::String => "String",
         };
-        xml.empty(kind, type_attributes(v))?;
+        let mut attributes = type_attributes(v);
+        if let (Value::String(start), true) = (&v.start, v.has_start) {
+            attributes.push(("start", start.clone()));
+        }
+        xml.empty(kind, attributes)?;
         xml.end("ScalarVariable")?;
     }
     xml.end("ModelVariables")?;
@@ -679,10 +689,19 @@ pub fn fmi3(d: &Description) -> Result<String, Error> {
             Kind::Real => "Float64",
             Kind::Integer => "Int32",
             Kind::Boolean => "Boolean",
+            Kind::String => "String",
         };
         let mut attributes = common_attributes(v);
         attributes.extend(type_attributes(v));
-        xml.empty(kind, attributes)?;
+        match (&v.start, v.has_start) {
+            // FMI 3 gives a String's start value as a child element.
+            (Value::String(start), true) => {
+                xml.start(kind, attributes)?;
+                xml.empty("Start", vec![("value", start.clone())])?;
+                xml.end(kind)?;
+            }
+            _ => xml.empty(kind, attributes)?,
+        }
     }
     xml.end("ModelVariables")?;
     xml.start("ModelStructure", vec![])?;

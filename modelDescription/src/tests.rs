@@ -210,7 +210,7 @@ fn fmi2_variables_units_and_structure() {
             child.path,
             "fmiModelDescription/ModelVariables/ScalarVariable/".to_string() + &child.name
         );
-        match v.start {
+        match v.start.clone() {
             Value::Real(start) => {
                 assert_eq!(child.name, "Real", "{i}");
                 reals.push(child);
@@ -242,6 +242,12 @@ fn fmi2_variables_units_and_structure() {
                         child.attributes["start"],
                         if start { "true" } else { "false" }
                     );
+                }
+            }
+            Value::String(start) => {
+                assert_eq!(child.name, "String");
+                if v.has_start {
+                    assert_eq!(child.attributes["start"], start);
                 }
             }
         }
@@ -320,6 +326,7 @@ fn fmi3_variables_units_and_structure() {
             Kind::Real => "Float64",
             Kind::Integer => "Int32",
             Kind::Boolean => "Boolean",
+            Kind::String => "String",
         };
         assert_eq!(e.name, expected, "{}", v.name);
         if v.kind() == Kind::Real {
