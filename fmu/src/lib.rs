@@ -16,6 +16,7 @@
 //! The FMU side, kept apart from the physics:
 //! - [`variables`]: the vocabulary of a variable table (causality, units, the token);
 //! - [`bumper_fmu`]: the bumper's variable table and its binding to the core;
+//! - [`shock_pulse_fmu`]: the ShockPulse source FMU (the impact as an output);
 //! - [`instance`]: the life cycle shared by both APIs;
 //! - `fmi2`, `fmi3`: the C ABI glue.
 
@@ -27,6 +28,7 @@ pub mod matrices;
 pub mod model;
 pub mod modes;
 pub mod params;
+pub mod shock_pulse_fmu;
 pub mod simulation;
 pub mod solver;
 pub mod variables;
@@ -44,5 +46,15 @@ pub mod fmi3;
 #[doc(hidden)]
 pub mod glue;
 
+// One binary exports one model: the bumper by default, the ShockPulse source with
+// `--no-default-features --features shock-pulse` (what `cargo xtask fmu` builds for it).
+#[cfg(all(feature = "bumper", feature = "shock-pulse"))]
+compile_error!("features `bumper` and `shock-pulse` select the FMU a binary exports: enable one");
+#[cfg(feature = "bumper")]
 export_fmi2!(bumper_fmu::BumperFmu);
+#[cfg(feature = "bumper")]
 export_fmi3!(bumper_fmu::BumperFmu);
+#[cfg(feature = "shock-pulse")]
+export_fmi2!(shock_pulse_fmu::ShockPulseFmu);
+#[cfg(feature = "shock-pulse")]
+export_fmi3!(shock_pulse_fmu::ShockPulseFmu);

@@ -101,6 +101,8 @@ pub struct Unit {
     pub m: i32,
     pub s: i32,
     pub rad: i32,
+    /// value in SI base units = factor · value in this unit (FMI BaseUnit factor).
+    pub factor: f64,
     pub display_units: &'static [DisplayUnit],
 }
 
@@ -121,6 +123,7 @@ pub const UNITS: &[Unit] = &[
         m: 1,
         s: 0,
         rad: 0,
+        factor: 1.0,
         display_units: &[DisplayUnit {
             name: "mm",
             factor: 1000.0,
@@ -132,6 +135,7 @@ pub const UNITS: &[Unit] = &[
         m: 1,
         s: -1,
         rad: 0,
+        factor: 1.0,
         display_units: &[DisplayUnit {
             name: "mm/s",
             factor: 1000.0,
@@ -143,6 +147,7 @@ pub const UNITS: &[Unit] = &[
         m: 1,
         s: -2,
         rad: 0,
+        factor: 1.0,
         display_units: &[DisplayUnit {
             name: "g",
             factor: 1.0 / crate::params::STANDARD_GRAVITY,
@@ -154,6 +159,7 @@ pub const UNITS: &[Unit] = &[
         m: 0,
         s: 0,
         rad: 1,
+        factor: 1.0,
         display_units: &[DisplayUnit {
             name: "deg",
             factor: DEG,
@@ -165,6 +171,7 @@ pub const UNITS: &[Unit] = &[
         m: 0,
         s: -1,
         rad: 1,
+        factor: 1.0,
         display_units: &[DisplayUnit {
             name: "deg/s",
             factor: DEG,
@@ -176,6 +183,7 @@ pub const UNITS: &[Unit] = &[
         m: 0,
         s: -2,
         rad: 1,
+        factor: 1.0,
         display_units: &[DisplayUnit {
             name: "deg/s2",
             factor: DEG,
@@ -187,6 +195,7 @@ pub const UNITS: &[Unit] = &[
         m: 0,
         s: 1,
         rad: 0,
+        factor: 1.0,
         display_units: &[DisplayUnit {
             name: "ms",
             factor: 1000.0,
@@ -198,6 +207,7 @@ pub const UNITS: &[Unit] = &[
         m: 1,
         s: -2,
         rad: 0,
+        factor: 1.0,
         display_units: &[DisplayUnit {
             name: "kN",
             factor: 1e-3,
@@ -209,6 +219,7 @@ pub const UNITS: &[Unit] = &[
         m: 0,
         s: -2,
         rad: 0,
+        factor: 1.0,
         display_units: &[],
     },
     Unit {
@@ -217,6 +228,7 @@ pub const UNITS: &[Unit] = &[
         m: 0,
         s: -1,
         rad: 0,
+        factor: 1.0,
         display_units: &[],
     },
     Unit {
@@ -225,6 +237,7 @@ pub const UNITS: &[Unit] = &[
         m: 0,
         s: 0,
         rad: 0,
+        factor: 1.0,
         display_units: &[],
     },
     Unit {
@@ -233,6 +246,7 @@ pub const UNITS: &[Unit] = &[
         m: 2,
         s: 0,
         rad: 0,
+        factor: 1.0,
         display_units: &[],
     },
     Unit {
@@ -241,6 +255,16 @@ pub const UNITS: &[Unit] = &[
         m: 0,
         s: -1,
         rad: 0,
+        factor: 1.0,
+        display_units: &[],
+    },
+    Unit {
+        name: "g",
+        kg: 0,
+        m: 1,
+        s: -2,
+        rad: 0,
+        factor: crate::params::STANDARD_GRAVITY,
         display_units: &[],
     },
     Unit {
@@ -249,6 +273,7 @@ pub const UNITS: &[Unit] = &[
         m: 0,
         s: 0,
         rad: 0,
+        factor: 1.0,
         display_units: &[DisplayUnit {
             name: "%",
             factor: 100.0,

@@ -471,6 +471,9 @@ fn unit_definitions(xml: &mut Xml, d: &Description) -> Result<(), Error> {
                 base.push((key, exponent.to_string()));
             }
         }
+        if u.factor != 1.0 {
+            base.push(("factor", real(u.factor)));
+        }
         xml.empty("BaseUnit", base)?;
         for du in u.display_units {
             xml.empty(

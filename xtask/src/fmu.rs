@@ -29,6 +29,7 @@ use std::process::Command;
 use std::time::Instant;
 use stewart_bumper::bumper_fmu::{self, BumperFmu};
 use stewart_bumper::instance::Instance;
+use stewart_bumper::shock_pulse_fmu::{self, ShockPulseFmu};
 use stewart_bumper::variables::{unit, Causality, Value, Variability, Variable, LOG_CATEGORIES};
 use stewart_bumper::Parameters;
 use zip::write::SimpleFileOptions;
@@ -37,7 +38,7 @@ use zip::{CompressionMethod, ZipWriter};
 /// One FMI version's package.
 struct Package {
     version: &'static str,
-    file_name: &'static str,
+    tag: &'static str,
     platform: &'static str,
     icon_path: &'static str,
     xml: String,
@@ -52,86 +53,179 @@ pub fn run(args: &[String]) -> Result<()> {
         );
     }
     let started = Instant::now();
-    build_library()?;
-    let library = paths::target_dir()
-        .join("release")
-        .join("libstewart_bumper.so");
-    let binary =
-        fs::read(&library).map_err(|e| format!("cannot read {}: {e}", paths::display(&library)))?;
-
     let out = paths::target_dir().join("fmu");
     fs::create_dir_all(&out)?;
-    let token = Instance::<BumperFmu>::token();
-    let description = Description::new(&bumper_fmu::INFO, bumper_fmu::variables(), &token);
-    let packages = [
-        Package {
-            version: "2.0",
-            file_name: "StewartBumper-fmi2.fmu",
-            platform: "linux64",
-            icon_path: "model.png",
-            xml: fmi2(&description)?,
-        },
-        Package {
-            version: "3.0",
-            file_name: "StewartBumper-fmi3.fmu",
-            platform: "x86_64-linux",
-            icon_path: "terminalsAndIcons/icon.png",
-            xml: fmi3(&description)?,
-        },
-    ];
-
     let icon_file = out.join("icon.png");
     draw_icon(&icon_file)?;
     let icon = fs::read(&icon_file)?;
-    let table4 = read_table4()?;
 
-    let identifier = bumper_fmu::INFO.model_identifier;
-    for package in &packages {
-        let tag = if package.version == "2.0" {
-            "fmi2"
-        } else {
-            "fmi3"
-        };
-        let html = documentation(&description, package, table4.as_ref());
-        fs::write(
-            out.join(format!("modelDescription-{tag}.xml")),
-            &package.xml,
-        )?;
-        fs::write(out.join(format!("index-{tag}.html")), &html)?;
-        let path = out.join(package.file_name);
-        let binary_path = format!("binaries/{}/{identifier}.so", package.platform);
-        write_zip(
-            &path,
-            &[
-                ("modelDescription.xml", package.xml.as_bytes(), false),
-                (&binary_path, &binary, true),
-                ("documentation/index.html", html.as_bytes(), false),
-                (package.icon_path, &icon, false),
-            ],
-        )?;
-        println!(
-            "wrote {} (FMI {}, {} variables, token {token})",
-            paths::display(&path),
-            package.version,
-            description.variables.len()
-        );
-    }
+    // The bumper: the default build of the cdylib.
+    let bumper_binary = build_library(&[], &paths::target_dir())?;
+    let token = Instance::<BumperFmu>::token();
+    let description = Description::new(&bumper_fmu::INFO, bumper_fmu::variables(), &token);
+    let table4 = read_table4()?;
+    package_model(
+        &out,
+        &description,
+        &bumper_binary,
+        &icon,
+        &[],
+        "",
+        |package| documentation(&description, package, table4.as_ref()),
+    )?;
+
+    // The ShockPulse source: the same crate and glue, exporting the other model. Built in a
+    // target directory of its own, so that it never replaces the bumper's library.
+    let pulse_binary = build_library(
+        &["--no-default-features", "--features", "shock-pulse"],
+        &paths::target_dir().join("shock-pulse"),
+    )?;
+    let pulse_token = Instance::<ShockPulseFmu>::token();
+    let pulse_description = Description::new(
+        &shock_pulse_fmu::INFO,
+        shock_pulse_fmu::variables(),
+        &pulse_token,
+    );
+    let record = fs::read(paths::workspace_root().join(SHOCK_RECORD))
+        .map_err(|e| format!("cannot read {SHOCK_RECORD}: {e}"))?;
+    let resources = [(
+        format!("resources/{}", shock_pulse_fmu::DEFAULT_TABLE),
+        record,
+    )];
+    package_model(
+        &out,
+        &pulse_description,
+        &pulse_binary,
+        &icon,
+        &resources,
+        "ShockPulse-",
+        |package| shock_pulse_documentation(&pulse_description, package),
+    )?;
     println!("fmu: done in {:.1} s", started.elapsed().as_secs_f64());
     Ok(())
 }
 
-/// `cargo build --release -p stewart-bumper`, with the cargo that runs this xtask.
-fn build_library() -> Result<()> {
+/// The record shipped as the ShockPulse FMU's `resources/record.csv` (synthetic; see the file).
+const SHOCK_RECORD: &str = "examples/data/synthetic_vertical_shock.csv";
+
+/// Writes `<name>-fmi2.fmu` and `<name>-fmi3.fmu` of one model, with inspection copies of the
+/// modelDescriptions and documentation prefixed by `copy_prefix`.
+fn package_model(
+    out: &Path,
+    description: &Description,
+    binary: &[u8],
+    icon: &[u8],
+    resources: &[(String, Vec<u8>)],
+    copy_prefix: &str,
+    docs: impl Fn(&Package) -> String,
+) -> Result<()> {
+    let identifier = description.info.model_identifier;
+    let packages = [
+        Package {
+            version: "2.0",
+            tag: "fmi2",
+            platform: "linux64",
+            icon_path: "model.png",
+            xml: fmi2(description)?,
+        },
+        Package {
+            version: "3.0",
+            tag: "fmi3",
+            platform: "x86_64-linux",
+            icon_path: "terminalsAndIcons/icon.png",
+            xml: fmi3(description)?,
+        },
+    ];
+    for package in &packages {
+        let tag = package.tag;
+        let html = docs(package);
+        fs::write(
+            out.join(format!("{copy_prefix}modelDescription-{tag}.xml")),
+            &package.xml,
+        )?;
+        fs::write(out.join(format!("{copy_prefix}index-{tag}.html")), &html)?;
+        let path = out.join(format!("{identifier}-{tag}.fmu"));
+        let binary_path = format!("binaries/{}/{identifier}.so", package.platform);
+        let mut entries: Vec<(&str, &[u8], bool)> = vec![
+            ("modelDescription.xml", package.xml.as_bytes(), false),
+            (&binary_path, binary, true),
+            ("documentation/index.html", html.as_bytes(), false),
+            (package.icon_path, icon, false),
+        ];
+        entries.extend(
+            resources
+                .iter()
+                .map(|(name, bytes)| (name.as_str(), bytes.as_slice(), false)),
+        );
+        write_zip(&path, &entries)?;
+        println!(
+            "wrote {} (FMI {}, {} variables, token {})",
+            paths::display(&path),
+            package.version,
+            description.variables.len(),
+            description.token
+        );
+    }
+    Ok(())
+}
+
+/// `cargo build --release -p stewart-bumper <features>` into `target_dir`, with the cargo that
+/// runs this xtask; returns the built library.
+fn build_library(features: &[&str], target_dir: &Path) -> Result<Vec<u8>> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let status = Command::new(cargo)
         .args(["build", "--release", "-p", "stewart-bumper"])
+        .args(features)
+        .arg("--target-dir")
+        .arg(target_dir)
         .current_dir(paths::workspace_root())
         .status()
         .map_err(|e| format!("cannot run cargo: {e}"))?;
     if !status.success() {
-        return Err(format!("cargo build --release -p stewart-bumper failed ({status})").into());
+        return Err(format!(
+            "cargo build --release -p stewart-bumper {features:?} failed ({status})"
+        )
+        .into());
     }
-    Ok(())
+    let library = target_dir.join("release").join("libstewart_bumper.so");
+    Ok(fs::read(&library).map_err(|e| format!("cannot read {}: {e}", paths::display(&library)))?)
+}
+
+/// The ShockPulse FMU's documentation: what it is, how to use it, its variables.
+fn shock_pulse_documentation(d: &Description, package: &Package) -> String {
+    let info = d.info;
+    let mut html = String::new();
+    let _ = write!(
+        html,
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{name} — FMI {version} co-simulation FMU</title>\n\
+         <style>{STYLE}</style>\n</head>\n<body>\n<h1>{name} <small>FMI {version} co-simulation, version {mv}</small></h1>\n\
+         <p>{desc}.</p>\n\
+         <p>Connect <code>a.x</code>, <code>a.y</code>, <code>a.z</code> to the StewartBumper's \
+         <code>base.a.x</code>, <code>base.a.y</code>, <code>base.a.z</code>. The outputs at a communication \
+         point are the excitation's values at that time.</p>\n\
+         <h2>Sources</h2>\n<ul>\n\
+         <li><code>source = 1</code>: the double half-sine of eq. (21)–(22): a(t) = A<sub>1</sub> sin(π(t − t<sub>0</sub>)/(t<sub>1</sub> − t<sub>0</sub>)) \
+         on [t<sub>0</sub>, t<sub>1</sub>), A<sub>2</sub> sin(π(t − t<sub>1</sub>)/(t<sub>2</sub> − t<sub>1</sub>)) on [t<sub>1</sub>, t<sub>2</sub>), \
+         zero elsewhere, A<sub>j</sub> = κ p<sub>j</sub> g<sub>n</sub>, along the unit vector <code>direction</code>. \
+         The start values are the vertical impact of Table 3 (2015 g, −1119 g; 1, 5, 13 ms) with κ = π/4.</li>\n\
+         <li><code>source = 2</code>: a table, <code>table.file</code> (CSV: time [s], a<sub>x</sub>, a<sub>y</sub>, a<sub>z</sub>, \
+         times <code>table.scale</code> in m/s<sup>2</sup>), linearly interpolated and zero outside its time range. \
+         The FMU ships <code>resources/{table}</code>, a synthetic vertical shock in the shape of the paper's \
+         Figure 6 (not a measurement); a relative <code>table.file</code> is read from <code>resources/</code>.</li>\n</ul>\n\
+         <p>Binary: <code>binaries/{platform}/{id}.so</code>; instantiation token / GUID <code>{token}</code>.</p>\n",
+        name = esc(info.model_name),
+        version = package.version,
+        mv = esc(info.version),
+        desc = esc(info.description),
+        table = esc(shock_pulse_fmu::DEFAULT_TABLE),
+        platform = package.platform,
+        id = esc(info.model_identifier),
+        token = esc(d.token),
+    );
+    html.push_str("<h2>Variables</h2>\n");
+    variable_table(&mut html, d.variables);
+    html.push_str("</body>\n</html>\n");
+    html
 }
 
 /// `target/paper/table4.json`, produced by `cargo xtask paper` first if it is missing.
@@ -307,8 +401,9 @@ fn start_cell(v: &Variable) -> String {
     if !v.has_start {
         return "—".to_string();
     }
-    match v.start {
+    match &v.start {
         Value::Real(x) => {
+            let x = *x;
             let mut cell = real(x);
             if let (Some(u), Some(d)) = (v.unit.and_then(unit), v.display_unit) {
                 if let Some(du) = u.display_units.iter().find(|du| du.name == d) {
@@ -319,6 +414,7 @@ fn start_cell(v: &Variable) -> String {
         }
         Value::Integer(i) => i.to_string(),
         Value::Boolean(b) => b.to_string(),
+        Value::String(text) => format!("<code>{}</code>", esc(text)),
     }
 }
 
@@ -349,6 +445,7 @@ fn variable_table(html: &mut String, variables: &[Variable]) {
             Value::Real(_) => "Real / Float64",
             Value::Integer(_) => "Integer / Int32",
             Value::Boolean(_) => "Boolean",
+            Value::String(_) => "String",
         };
         let _ = writeln!(
             html,
