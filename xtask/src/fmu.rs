@@ -31,6 +31,7 @@ use stewart_bumper::bumper_fmu::{self, BumperFmu};
 use stewart_bumper::instance::Instance;
 use stewart_bumper::shock_pulse_fmu::{self, ShockPulseFmu};
 use stewart_bumper::variables::{unit, Causality, Value, Variability, Variable, LOG_CATEGORIES};
+use stewart_bumper::geometry::Hexapod;
 use stewart_bumper::Parameters;
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, ZipWriter};
@@ -279,17 +280,8 @@ fn write_zip(path: &Path, entries: &[(&str, &[u8], bool)]) -> Result<()> {
 fn draw_icon(path: &Path) -> Result<()> {
     const SIZE: u32 = 256;
     let g = Parameters::paper().geometry;
-    let deg = std::f64::consts::PI / 180.0;
-    // Hinge angles (SPEC §2): strut 2k+1 and 2k+2.
-    let mut base = Vec::new();
-    let mut top = Vec::new();
-    for k in 0..3 {
-        let k = k as f64;
-        base.push(120.0 * deg * k + g.beta_s);
-        base.push(120.0 * deg * (k + 1.0) - g.beta_s);
-        top.push(120.0 * deg * k + 60.0 * deg - g.alpha_m);
-        top.push(120.0 * deg * k + 60.0 * deg + g.alpha_m);
-    }
+    // The hinges as the model places them (SPEC §2).
+    let hexapod = Hexapod::new(&g);
     // Oblique projection: x to the right, y foreshortened upwards, z up.
     let scale = 0.36 * SIZE as f64 / g.rb.max(g.ra);
     let (cx, cy) = (SIZE as f64 / 2.0, SIZE as f64 * 0.78);
@@ -307,7 +299,7 @@ fn draw_icon(path: &Path) -> Result<()> {
             })
             .collect()
     };
-    let hinge = |r: f64, a: f64, z: f64| project(r * a.cos(), r * a.sin(), z);
+    let hinge = |p: &nalgebra::Vector3<f64>| project(p.x, p.y, p.z);
 
     let root = BitMapBackend::new(path, (SIZE, SIZE)).into_drawing_area();
     root.fill(&WHITE)?;
@@ -331,8 +323,8 @@ fn draw_icon(path: &Path) -> Result<()> {
         steel.stroke_width(3),
     ))?;
     for i in 0..6 {
-        let b = hinge(g.rb, base[i], 0.0);
-        let a = hinge(g.ra, top[i], g.h);
+        let b = hinge(&hexapod.base_hinges[i]);
+        let a = hinge(&hexapod.top_hinges[i]);
         root.draw(&PathElement::new(vec![b, a], strut.stroke_width(7)))?;
         root.draw(&Circle::new(b, 5, steel.filled()))?;
         root.draw(&Circle::new(a, 5, steel.filled()))?;
