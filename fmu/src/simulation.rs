@@ -152,8 +152,10 @@ pub fn simulate(
     let input = AtCom { model, excitation };
     let mut x = State::zeros();
     let mut peaks = Peaks::default();
-    let mut samples =
-        Vec::with_capacity((settings.duration / settings.record_interval) as usize + 2);
+    // Reserve for the expected samples, but not beyond a bound: a huge duration/interval ratio
+    // must grow the vector as it goes, not abort on one giant allocation up front.
+    let expected = (settings.duration / settings.record_interval).min(1e6) as usize + 2;
+    let mut samples = Vec::with_capacity(expected);
     let mut next_record = 0.0;
     let mut observe = |t: f64, x: &State| {
         let base = excitation.acceleration(t);
