@@ -789,6 +789,18 @@ impl FmuModel for BumperFmu {
                 self.input.as_slice()
             )));
         }
+        // An internal step that the time cannot resolve (t + solver.step == t: a tiny
+        // solver.step or a huge time) would never end the solver's loop: refuse the step
+        // instead of hanging the master. A communication step no longer than solver.step is
+        // taken whole and always ends.
+        let end = time + step;
+        if self.max_step < step && end + self.max_step == end {
+            return Err(ModelFailure::Discard(format!(
+                "solver.step = {:e} s is below the resolution of the time t = {end} s \
+                 (t + solver.step == t); the step is not taken",
+                self.max_step
+            )));
+        }
         let input = HeldInput {
             model,
             start: time,

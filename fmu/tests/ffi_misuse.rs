@@ -760,3 +760,41 @@ fn misuse_foreign_fmu_state() {
         assert_eq!(b.do_step(0.0, 1e-3), OK);
     });
 }
+
+/// An internal step the time cannot resolve (t + solver.step == t) would never end the solver's
+/// loop (found by this test: the FMU hung). Refused with Discard, the state kept; a
+/// communication step no longer than solver.step is taken whole and still works.
+#[test]
+fn misuse_step_below_time_resolution() {
+    each_api(|api| {
+        // A tiny solver.step.
+        let mut f = Fmu::initialized(api, |f| {
+            assert_eq!(f.set_real(&[vr("solver.step")], &[1e-300]), OK);
+        });
+        let before = f.snapshot();
+        let clock = std::time::Instant::now();
+        assert_eq!(f.do_step(0.0, 1e-3), DISCARD);
+        f.log.expect(
+            DISCARD,
+            &["solver.step = 1e-300 s is below the resolution of the time"],
+        );
+        assert_bits_eq(&[f.snapshot()], &[before], "state kept");
+        // A huge start time: 1e12 s, where one ulp is 1.2e-4 s > solver.step = 1e-5 s.
+        let mut g = Fmu::new(api);
+        assert_eq!(g.enter_init(1e12, None), OK);
+        assert_eq!(g.exit_init(), OK);
+        assert_eq!(g.do_step(1e12, 1e-3), DISCARD);
+        g.log.expect(
+            DISCARD,
+            &["below the resolution of the time t = 1000000000000"],
+        );
+        assert_eq!(g.real("time"), 1e12);
+        g.set_inputs(&[0.0, 0.0, 9.81, 0.0, 0.0, 0.0]);
+        assert_eq!(
+            g.do_step(1e12, 1e-5),
+            OK,
+            "a step of solver.step is taken whole"
+        );
+        assert!(clock.elapsed().as_secs() < 5, "no hang");
+    });
+}
