@@ -1,0 +1,574 @@
+//! `cargo xtask ssp`: the shock test as an SSP 1.0 package, `target/fmu/BumperShockTest.ssp`.
+//!
+//! The package wires the ShockPulse source to the StewartBumper (`pulse.a.x|y|z` →
+//! `bumper.base.a.x|y|z`) and holds:
+//!
+//! * `SystemStructure.ssd`: the system, the z impact of Table 3 bound on the `pulse` component
+//!   (the default variant), the paper's bumper bound on the `bumper` component, a
+//!   DefaultExperiment 0–0.3 s (with the Open Simulation Platform's fixed-step annotation,
+//!   1e-5 s);
+//! * `SystemStructure-x.ssd`, `SystemStructure-y.ssd`: the same system with the x or y impact
+//!   bound instead (SSP variants, for importers that cannot choose a parameter set by name:
+//!   libcosim's C API applies the first binding of each component);
+//! * `resources/ShockPulse.fmu`, `resources/StewartBumper.fmu`: the FMI 2 co-simulation FMUs;
+//! * `resources/impact-x.ssv`, `impact-y.ssv`, `impact-z.ssv`: one parameter set per Table 3
+//!   impact for the `pulse` component; `resources/bumper.ssv`: the bumper's main parameters
+//!   (the FMU's start values, i.e. the paper's bumper).
+//!
+//! Parameters are bound on the components, never on the system, and the system has no
+//! connectors of its own: fmpy's SSP support and libcosim read such files alike (fmpy ignores
+//! the bindings; its users pass the parameter set explicitly). Parameter names in the .ssv
+//! files are the FMU variable names, relative to the component they are bound on.
+//!
+//! All XML is written with quick-xml as the modelDescription crate does; real numbers in
+//! Rust's shortest round-trip form, so that importers read back the very `f64` of the tables.
+
+use crate::{paths, reject_unknown, Result};
+use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
+use quick_xml::Writer;
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use stewart_bumper::bumper_fmu;
+use stewart_bumper::excitation::{Axis, HalfSinePulse, KAPPA_EQUAL_VELOCITY};
+use stewart_bumper::shock_pulse_fmu;
+use stewart_bumper::variables::{unit, Causality, Value, Variable};
+use zip::write::SimpleFileOptions;
+use zip::{CompressionMethod, ZipWriter};
+
+const SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
+const SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
+const SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
+const OSP: &str = "http://opensimulationplatform.com/SSP/OSPAnnotations";
+
+/// The package written under `target/fmu/`.
+pub const SSP_FILE: &str = "BumperShockTest.ssp";
+/// The system's name.
+const SYSTEM: &str = "BumperShockTest";
+/// Component names.
+const PULSE: &str = "pulse";
+const BUMPER: &str = "bumper";
+/// Component sources, relative to the SSD (SSP 1.0: components packaged in the SSP are named
+/// by relative URIs).
+const PULSE_SOURCE: &str = "resources/ShockPulse.fmu";
+const BUMPER_SOURCE: &str = "resources/StewartBumper.fmu";
+/// The experiment: the FMUs' DefaultExperiment.
+const START_TIME: f64 = 0.0;
+const STOP_TIME: f64 = 0.3;
+const STEP: f64 = 1e-5;
+
+/// The bumper parameters bound in `resources/bumper.ssv` (their values: the FMU's start values).
+const BUMPER_PARAMETERS: &[&str] = &[
+    "strut.k",
+    "strut.c",
+    "load.m",
+    "massModel",
+    "solver.method",
+    "solver.step",
+];
+
+/// The bumper outputs declared as connectors besides its inputs (fmpy's SSP support records
+/// the connectors only).
+const BUMPER_OUTPUTS: &[&str] = &[
+    "load.a.x",
+    "load.a.y",
+    "load.a.z",
+    "peak.load.a.x",
+    "peak.load.a.y",
+    "peak.load.a.z",
+    "peak.base.a.x",
+    "peak.base.a.y",
+    "peak.base.a.z",
+    "sar.x",
+    "sar.y",
+    "sar.z",
+    "peak.stroke",
+];
+
+pub fn run(args: &[String]) -> Result<()> {
+    reject_unknown(args, &[])?;
+    let dir = paths::target_dir().join("fmu");
+    let pulse_fmu = dir.join("ShockPulse-fmi2.fmu");
+    let bumper_fmu = dir.join("StewartBumper-fmi2.fmu");
+    if !pulse_fmu.is_file() || !bumper_fmu.is_file() {
+        println!("ssp: the FMI 2 FMUs are missing, running `cargo xtask fmu` first");
+        crate::fmu::run(&[])?;
+    }
+    let read = |path: &Path| {
+        fs::read(path).map_err(|e| format!("cannot read {}: {e}", paths::display(path)))
+    };
+    let pulse_bytes = read(&pulse_fmu)?;
+    let bumper_bytes = read(&bumper_fmu)?;
+
+    let mut entries: Vec<(String, Vec<u8>)> = Vec::new();
+    for axis in [Axis::Z, Axis::X, Axis::Y] {
+        let name = if axis == Axis::Z {
+            "SystemStructure.ssd".to_string()
+        } else {
+            format!("SystemStructure-{}.ssd", axis.name())
+        };
+        entries.push((name, ssd(axis)?.into_bytes()));
+    }
+    for axis in Axis::ALL {
+        entries.push((
+            format!("resources/{}", impact_ssv_name(axis)),
+            impact_ssv(axis)?.into_bytes(),
+        ));
+    }
+    entries.push((
+        "resources/bumper.ssv".to_string(),
+        bumper_ssv()?.into_bytes(),
+    ));
+    entries.push((PULSE_SOURCE.to_string(), pulse_bytes));
+    entries.push((BUMPER_SOURCE.to_string(), bumper_bytes));
+
+    let path = dir.join(SSP_FILE);
+    write_zip(&path, &entries)?;
+    println!(
+        "wrote {} (SystemStructure.ssd = z impact; variants SystemStructure-x.ssd, \
+         SystemStructure-y.ssd; parameter sets resources/impact-{{x,y,z}}.ssv, resources/bumper.ssv)",
+        paths::display(&path)
+    );
+    Ok(())
+}
+
+fn impact_ssv_name(axis: Axis) -> String {
+    format!("impact-{}.ssv", axis.name())
+}
+
+/// A real number as the importers read it back: Rust's shortest round-trip form.
+fn real(x: f64) -> String {
+    format!("{x:?}")
+}
+
+/// `SystemStructure.ssd` (or a variant) with the impact on `axis` bound on the pulse.
+fn ssd(axis: Axis) -> Result<String> {
+    let mut xml = Xml::new()?;
+    let variant = if axis == Axis::Z {
+        "default variant: the vertical (z) impact".to_string()
+    } else {
+        format!(
+            "variant of SystemStructure.ssd with the {} impact bound on the pulse",
+            axis.name()
+        )
+    };
+    xml.comment(&format!(
+        " The StewartBumper shock test (Tu et al. 2025, Table 3), {variant}. Written by cargo xtask ssp. "
+    ))?;
+    xml.start(
+        "ssd:SystemStructureDescription",
+        vec![
+            ("xmlns:ssc", SSC.to_string()),
+            ("xmlns:ssd", SSD.to_string()),
+            ("xmlns:ssv", SSV.to_string()),
+            ("xmlns:osp", OSP.to_string()),
+            ("version", "1.0".to_string()),
+            (
+                "name",
+                if axis == Axis::Z {
+                    SYSTEM.to_string()
+                } else {
+                    format!("{SYSTEM}-{}", axis.name())
+                },
+            ),
+            ("generationTool", "cargo xtask ssp".to_string()),
+        ],
+    )?;
+    xml.start(
+        "ssd:System",
+        vec![
+            ("name", SYSTEM.to_string()),
+            (
+                "description",
+                format!(
+                    "ShockPulse a.x|y|z drives StewartBumper base.a.x|y|z; Table 3 {} impact",
+                    axis.name()
+                ),
+            ),
+        ],
+    )?;
+    xml.start("ssd:Elements", vec![])?;
+
+    // The source: its three outputs, the impact's parameter set.
+    let pulse_vars = shock_pulse_fmu::variables();
+    xml.start("ssd:Component", component_attributes(PULSE, PULSE_SOURCE))?;
+    xml.start("ssd:Connectors", vec![])?;
+    for name in ["a.x", "a.y", "a.z"] {
+        connector(&mut xml, find(pulse_vars, name)?)?;
+    }
+    xml.end("ssd:Connectors")?;
+    binding(&mut xml, &format!("resources/{}", impact_ssv_name(axis)))?;
+    xml.end("ssd:Component")?;
+
+    // The bumper: its base-acceleration inputs and the outputs of a shock test.
+    let bumper_vars = bumper_fmu::variables();
+    xml.start("ssd:Component", component_attributes(BUMPER, BUMPER_SOURCE))?;
+    xml.start("ssd:Connectors", vec![])?;
+    for name in ["base.a.x", "base.a.y", "base.a.z"]
+        .iter()
+        .chain(BUMPER_OUTPUTS)
+    {
+        connector(&mut xml, find(bumper_vars, name)?)?;
+    }
+    xml.end("ssd:Connectors")?;
+    binding(&mut xml, "resources/bumper.ssv")?;
+    xml.end("ssd:Component")?;
+    xml.end("ssd:Elements")?;
+
+    xml.start("ssd:Connections", vec![])?;
+    for a in ["x", "y", "z"] {
+        xml.empty(
+            "ssd:Connection",
+            vec![
+                ("startElement", PULSE.to_string()),
+                ("startConnector", format!("a.{a}")),
+                ("endElement", BUMPER.to_string()),
+                ("endConnector", format!("base.a.{a}")),
+            ],
+        )?;
+    }
+    xml.end("ssd:Connections")?;
+    xml.end("ssd:System")?;
+
+    // The units of the connectors.
+    let mut used: Vec<&str> = Vec::new();
+    for v in pulse_vars.iter().chain(bumper_vars) {
+        let declared = ["a.x", "a.y", "a.z", "base.a.x", "base.a.y", "base.a.z"]
+            .contains(&v.name.as_str())
+            || BUMPER_OUTPUTS.contains(&v.name.as_str());
+        if let (true, Some(u)) = (declared, v.unit) {
+            if !used.contains(&u) {
+                used.push(u);
+            }
+        }
+    }
+    units(&mut xml, "ssd:Units", &used)?;
+
+    xml.start(
+        "ssd:DefaultExperiment",
+        vec![
+            ("startTime", real(START_TIME)),
+            ("stopTime", real(STOP_TIME)),
+        ],
+    )?;
+    xml.start("ssd:Annotations", vec![])?;
+    xml.start(
+        "ssc:Annotation",
+        vec![("type", "com.opensimulationplatform".to_string())],
+    )?;
+    xml.start("osp:Algorithm", vec![])?;
+    xml.empty("osp:FixedStepAlgorithm", vec![("baseStepSize", real(STEP))])?;
+    xml.end("osp:Algorithm")?;
+    xml.end("ssc:Annotation")?;
+    xml.end("ssd:Annotations")?;
+    xml.end("ssd:DefaultExperiment")?;
+    xml.end("ssd:SystemStructureDescription")?;
+    xml.finish()
+}
+
+fn component_attributes(name: &str, source: &str) -> Vec<(&'static str, String)> {
+    vec![
+        ("name", name.to_string()),
+        ("type", "application/x-fmu-sharedlibrary".to_string()),
+        ("source", source.to_string()),
+        ("implementation", "CoSimulation".to_string()),
+    ]
+}
+
+fn find<'a>(variables: &'a [Variable], name: &str) -> Result<&'a Variable> {
+    variables
+        .iter()
+        .find(|v| v.name == name)
+        .ok_or_else(|| format!("the FMU has no variable {name:?}").into())
+}
+
+/// A connector of a component: kind from the variable's causality, type (and unit) from it.
+fn connector(xml: &mut Xml, v: &Variable) -> Result<()> {
+    let kind = match v.causality {
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Parameter => "parameter",
+        other => return Err(format!("{}: no connector for causality {other:?}", v.name).into()),
+    };
+    xml.start(
+        "ssd:Connector",
+        vec![("name", v.name.clone()), ("kind", kind.to_string())],
+    )?;
+    match (&v.start, v.unit) {
+        (Value::Real(_), Some(u)) => xml.empty("ssc:Real", vec![("unit", u.to_string())])?,
+        (Value::Real(_), None) => xml.empty("ssc:Real", vec![])?,
+        (Value::Integer(_), _) => xml.empty("ssc:Integer", vec![])?,
+        (Value::Boolean(_), _) => xml.empty("ssc:Boolean", vec![])?,
+        (Value::String(_), _) => xml.empty("ssc:String", vec![])?,
+    }
+    xml.end("ssd:Connector")
+}
+
+/// A parameter binding on a component, its values in a .ssv file of the package.
+fn binding(xml: &mut Xml, source: &str) -> Result<()> {
+    xml.start("ssd:ParameterBindings", vec![])?;
+    xml.empty(
+        "ssd:ParameterBinding",
+        vec![
+            ("type", "application/x-ssp-parameter-set".to_string()),
+            ("source", source.to_string()),
+        ],
+    )?;
+    xml.end("ssd:ParameterBindings")
+}
+
+/// `<ssd:Units>` / `<ssv:Units>` with the definitions of the named units (SI base exponents
+/// and factor, as in the FMUs' UnitDefinitions).
+fn units(xml: &mut Xml, element: &str, names: &[&str]) -> Result<()> {
+    if names.is_empty() {
+        return Ok(());
+    }
+    xml.start(element, vec![])?;
+    for name in names {
+        let u = unit(name).ok_or_else(|| format!("unit {name:?} is not defined in UNITS"))?;
+        xml.start("ssc:Unit", vec![("name", u.name.to_string())])?;
+        let mut base = Vec::new();
+        for (key, exponent) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("rad", u.rad)] {
+            if exponent != 0 {
+                base.push((key, exponent.to_string()));
+            }
+        }
+        if u.factor != 1.0 {
+            base.push(("factor", real(u.factor)));
+        }
+        xml.empty("ssc:BaseUnit", base)?;
+        xml.end("ssc:Unit")?;
+    }
+    xml.end(element)
+}
+
+/// One parameter of a parameter set: name, value and (for reals) unit.
+struct Parameter {
+    name: String,
+    value: Value,
+    unit: Option<&'static str>,
+}
+
+/// A `.ssv` file: `<ssv:ParameterSet>` with the parameters and the units they use.
+fn parameter_set(name: &str, comment: &str, parameters: &[Parameter]) -> Result<String> {
+    let mut xml = Xml::new()?;
+    xml.comment(comment)?;
+    xml.start(
+        "ssv:ParameterSet",
+        vec![
+            ("xmlns:ssc", SSC.to_string()),
+            ("xmlns:ssv", SSV.to_string()),
+            ("version", "1.0".to_string()),
+            ("name", name.to_string()),
+            ("generationTool", "cargo xtask ssp".to_string()),
+        ],
+    )?;
+    xml.start("ssv:Parameters", vec![])?;
+    let mut used: Vec<&str> = Vec::new();
+    for p in parameters {
+        xml.start("ssv:Parameter", vec![("name", p.name.clone())])?;
+        match &p.value {
+            Value::Real(x) => {
+                let mut attributes = vec![("value", real(*x))];
+                if let Some(u) = p.unit {
+                    attributes.push(("unit", u.to_string()));
+                    if !used.contains(&u) {
+                        used.push(u);
+                    }
+                }
+                xml.empty("ssv:Real", attributes)?;
+            }
+            Value::Integer(i) => xml.empty("ssv:Integer", vec![("value", i.to_string())])?,
+            Value::Boolean(b) => xml.empty("ssv:Boolean", vec![("value", b.to_string())])?,
+            Value::String(s) => xml.empty("ssv:String", vec![("value", s.clone())])?,
+        }
+        xml.end("ssv:Parameter")?;
+    }
+    xml.end("ssv:Parameters")?;
+    units(&mut xml, "ssv:Units", &used)?;
+    xml.end("ssv:ParameterSet")?;
+    xml.finish()
+}
+
+/// `resources/impact-<axis>.ssv`: the Table 3 impact on `axis` for the ShockPulse component.
+fn impact_ssv(axis: Axis) -> Result<String> {
+    // Tu et al. 2025, Table 3 (accelerations in g, times in ms), through the core's
+    // HalfSinePulse::table3:
+    //   vertical (z)       p1 = 2015 g, p2 = -1119 g, t0 = 1 ms, t1 = 5 ms, t2 = 13 ms
+    //   horizontal (x, y)  p1 = 1573 g, p2 =  -344 g, t0 = 1 ms, t1 = 5 ms, t2 = 16 ms
+    // with κ = π/4 (the paper's equivalence: the half-sines have the triangles' velocity change).
+    let pulse = HalfSinePulse::table3(axis, KAPPA_EQUAL_VELOCITY);
+    let vars = shock_pulse_fmu::variables();
+    let mut values: Vec<(&str, Value)> = vec![
+        ("source", Value::Integer(1)),
+        ("p1", Value::Real(pulse.p1)),
+        ("p2", Value::Real(pulse.p2)),
+        ("t0", Value::Real(pulse.t0)),
+        ("t1", Value::Real(pulse.t1)),
+        ("t2", Value::Real(pulse.t2)),
+        ("kappa", Value::Real(pulse.kappa)),
+    ];
+    for (i, name) in ["direction.x", "direction.y", "direction.z"]
+        .into_iter()
+        .enumerate()
+    {
+        values.push((name, Value::Real(pulse.direction[i])));
+    }
+    let parameters = values
+        .into_iter()
+        .map(|(name, value)| {
+            let v = find(vars, name)?;
+            Ok(Parameter {
+                name: name.to_string(),
+                value,
+                unit: v.unit,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let (kind, t2) = if axis == Axis::Z {
+        ("vertical", "13")
+    } else {
+        ("horizontal", "16")
+    };
+    let comment = format!(
+        " The {kind} impact of Tu et al. 2025, Table 3, along {axis}: p1 = {p1} g, p2 = {p2} g, \
+         t0 = 1 ms, t1 = 5 ms, t2 = {t2} ms (the double half-sine of eq. 21-22 with kappa = pi/4, \
+         the triangles' velocity change). Bound on the ShockPulse component (names relative to it). ",
+        axis = axis.name(),
+        p1 = pulse.p1,
+        p2 = pulse.p2,
+    );
+    parameter_set(&format!("impact-{}", axis.name()), &comment, &parameters)
+}
+
+/// `resources/bumper.ssv`: the bumper's main parameters at the FMU's start values (the paper's
+/// bumper), so that users see where to change them.
+fn bumper_ssv() -> Result<String> {
+    let vars = bumper_fmu::variables();
+    let parameters = BUMPER_PARAMETERS
+        .iter()
+        .map(|name| {
+            let v = find(vars, name)?;
+            Ok(Parameter {
+                name: v.name.clone(),
+                value: v.start.clone(),
+                unit: v.unit,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    parameter_set(
+        "bumper",
+        " The StewartBumper's main parameters, at the FMU's start values (Tu et al. 2025, \
+         Tables 1-2): strut stiffness and damping, load mass, mass model (1 paper, 2 rigid body), \
+         solver (1 rk4, 2 dopri45, 3 exact) and its step. Bound on the bumper component. ",
+        &parameters,
+    )
+}
+
+/// A deterministic archive (fixed timestamps): the XML deflated, the FMUs stored (they are
+/// zip archives already).
+fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<()> {
+    let partial = PathBuf::from(format!("{}.partial", path.display()));
+    let mut zip = ZipWriter::new(fs::File::create(&partial)?);
+    zip.add_directory(
+        "resources/",
+        SimpleFileOptions::default().unix_permissions(0o755),
+    )?;
+    for (name, bytes) in entries {
+        let method = if name.ends_with(".fmu") {
+            CompressionMethod::Stored
+        } else {
+            CompressionMethod::Deflated
+        };
+        let options = SimpleFileOptions::default()
+            .compression_method(method)
+            .unix_permissions(0o644);
+        zip.start_file(name.as_str(), options)?;
+        zip.write_all(bytes)?;
+    }
+    zip.finish()?.sync_all()?;
+    fs::rename(&partial, path)?;
+    Ok(())
+}
+
+type Attributes = Vec<(&'static str, String)>;
+
+/// A thin layer over quick-xml's writer (as in the modelDescription crate): every attribute
+/// value is escaped by `push_attribute`.
+struct Xml {
+    writer: Writer<Vec<u8>>,
+}
+
+impl Xml {
+    fn new() -> Result<Self> {
+        let mut writer = Writer::new_with_indent(Vec::new(), b' ', 2);
+        writer.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
+        Ok(Xml { writer })
+    }
+
+    fn element(name: &str, attributes: &Attributes) -> BytesStart<'static> {
+        let mut element = BytesStart::new(name.to_string());
+        for (key, value) in attributes {
+            element.push_attribute((*key, value.as_str()));
+        }
+        element
+    }
+
+    fn start(&mut self, name: &str, attributes: Attributes) -> Result<()> {
+        Ok(self
+            .writer
+            .write_event(Event::Start(Self::element(name, &attributes)))?)
+    }
+
+    fn empty(&mut self, name: &str, attributes: Attributes) -> Result<()> {
+        Ok(self
+            .writer
+            .write_event(Event::Empty(Self::element(name, &attributes)))?)
+    }
+
+    fn end(&mut self, name: &str) -> Result<()> {
+        Ok(self
+            .writer
+            .write_event(Event::End(BytesEnd::new(name.to_string())))?)
+    }
+
+    /// An XML comment (its text must not contain "--").
+    fn comment(&mut self, text: &str) -> Result<()> {
+        if text.contains("--") {
+            return Err(format!("an XML comment cannot contain \"--\": {text:?}").into());
+        }
+        Ok(self
+            .writer
+            .write_event(Event::Comment(BytesText::from_escaped(text)))?)
+    }
+
+    fn finish(self) -> Result<String> {
+        let mut bytes = self.writer.into_inner();
+        bytes.push(b'\n');
+        Ok(String::from_utf8(bytes)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_variant_binds_the_z_impact_on_the_components() {
+        let xml = ssd(Axis::Z).unwrap();
+        assert!(xml.contains("source=\"resources/impact-z.ssv\""));
+        assert!(xml.contains("source=\"resources/bumper.ssv\""));
+        assert_eq!(xml.matches("<ssd:Connection ").count(), 3);
+        // No system-level connectors: the only Connectors are those of the two components.
+        assert_eq!(xml.matches("<ssd:Connectors>").count(), 2);
+    }
+
+    #[test]
+    fn impact_sets_carry_table3() {
+        let z = impact_ssv(Axis::Z).unwrap();
+        assert!(z.contains("name=\"p1\"") && z.contains("value=\"2015.0\" unit=\"g\""));
+        assert!(z.contains("value=\"0.013\" unit=\"s\""));
+        let x = impact_ssv(Axis::X).unwrap();
+        assert!(x.contains("value=\"1573.0\" unit=\"g\"") && x.contains("value=\"0.016\""));
+    }
+}
