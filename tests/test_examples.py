@@ -18,6 +18,7 @@ EXAMPLES = {
     "paper_impacts_fmpy.py": "paper_impacts.png",
     "stiffness_damping_study.py": "stiffness_damping_study.png",
     "replay_record.py": "replay_record.png",
+    "ssp_libcosim.py": "ssp_libcosim.png",
 }
 
 
