@@ -21,8 +21,9 @@ Data exchange (one-step delays). Both masters are Jacobi-type with a fixed step 
   t0 = 1 ms). Its result row labelled t_i holds the values after the step from t_i (at t_i + h):
   the histories below are compared at t_i + h.
 * libcosim's fixed_step_algorithm steps every simulator from t_i, then transfers the outputs to the
-  connected inputs, which take effect in the next step (it transfers the outputs after
-  initialization too): the bumper's step from t_i uses the pulse at t_i.
+  connected inputs, which take effect in the next step: the bumper's step from t_i uses the pulse
+  at t_i (its first step gets the pulse at 0 or the input's start value 0, the same here). Its
+  time-series sample at t_k holds the outputs after the step to t_k and the input that step used.
 Since the ShockPulse output at a communication point t is the pulse at t, both give the bumper each
 sample p(t_i) held over [t_i, t_i + h], the direct run's input, with no shift: compared unshifted.
 A peak cannot reveal a one-step delay (a delayed input only delays the response), so the histories
