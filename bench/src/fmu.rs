@@ -1,0 +1,213 @@
+//! A minimal FMI 2.0 co-simulation host over the built shared library, the way a master calls
+//! it: instantiate, set the solver, initialize, then per communication step fmi2SetReal of the
+//! input, fmi2DoStep, fmi2GetReal of the output.
+
+use libloading::Library;
+use std::ffi::{c_char, c_int, c_void, CString};
+use std::path::PathBuf;
+use stewart_bumper::bumper_fmu::BumperFmu;
+use stewart_bumper::instance::Instance;
+
+type Ptr = *mut c_void;
+type Logger = unsafe extern "C" fn(Ptr, *const c_char, c_int, *const c_char, *const c_char);
+
+#[repr(C)]
+struct Callbacks {
+    logger: Option<Logger>,
+    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> Ptr>,
+    free_memory: Option<unsafe extern "C" fn(Ptr)>,
+    step_finished: Option<unsafe extern "C" fn(Ptr, c_int)>,
+    component_environment: Ptr,
+}
+
+type Instantiate = unsafe extern "C" fn(
+    *const c_char,
+    c_int,
+    *const c_char,
+    *const c_char,
+    *const Callbacks,
+    c_int,
+    c_int,
+) -> Ptr;
+type SetupExperiment = unsafe extern "C" fn(Ptr, c_int, f64, f64, c_int, f64) -> c_int;
+type Simple = unsafe extern "C" fn(Ptr) -> c_int;
+type FreeInstance = unsafe extern "C" fn(Ptr);
+type GetReal = unsafe extern "C" fn(Ptr, *const u32, usize, *mut f64) -> c_int;
+type SetReal = unsafe extern "C" fn(Ptr, *const u32, usize, *const f64) -> c_int;
+type SetInteger = unsafe extern "C" fn(Ptr, *const u32, usize, *const c_int) -> c_int;
+type DoStep = unsafe extern "C" fn(Ptr, f64, f64, c_int) -> c_int;
+
+/// Messages are dropped (the benchmark lifts the stroke limit, the only warning a step logs).
+unsafe extern "C" fn quiet(_: Ptr, _: *const c_char, _: c_int, _: *const c_char, _: *const c_char) {
+}
+
+extern "C" {
+    fn calloc(n: usize, size: usize) -> Ptr;
+    fn free(p: Ptr);
+}
+
+/// Value reference of a variable by name.
+pub fn vr(name: &str) -> u32 {
+    stewart_bumper::bumper_fmu::variables()
+        .iter()
+        .find(|v| v.name == name)
+        .unwrap_or_else(|| panic!("the FMU has no variable {name}"))
+        .value_reference
+}
+
+/// Where the shared library is: `STEWART_BUMPER_SO` if set, else `libstewart_bumper.so` beside
+/// the benchmark binary (`target/release/deps/`, where cargo builds the cdylib of this
+/// dependency) or one level up (`target/release/`, `cargo build --release -p stewart-bumper`).
+pub fn library_path() -> PathBuf {
+    if let Some(p) = std::env::var_os("STEWART_BUMPER_SO") {
+        return PathBuf::from(p);
+    }
+    let exe = std::env::current_exe().expect("current exe");
+    let dir = exe.parent().expect("exe dir").to_path_buf();
+    let candidates = [
+        dir.join("libstewart_bumper.so"),
+        dir.parent()
+            .map(|d| d.join("libstewart_bumper.so"))
+            .unwrap_or_default(),
+    ];
+    candidates
+        .iter()
+        .find(|p| p.exists())
+        .cloned()
+        .unwrap_or_else(|| {
+            panic!(
+                "libstewart_bumper.so not found in {candidates:?}: run `cargo build --release -p \
+                 stewart-bumper` or set STEWART_BUMPER_SO"
+            )
+        })
+}
+
+/// The loaded library with the functions a co-simulation master uses.
+pub struct Lib {
+    instantiate: Instantiate,
+    setup_experiment: SetupExperiment,
+    enter_initialization_mode: Simple,
+    exit_initialization_mode: Simple,
+    free_instance: FreeInstance,
+    get_real: GetReal,
+    set_real: SetReal,
+    set_integer: SetInteger,
+    do_step: DoStep,
+    _library: Library,
+}
+
+impl Lib {
+    pub fn load() -> Self {
+        let path = library_path();
+        // SAFETY: loading the project's own cdylib, whose initialisers are Rust statics only.
+        let library = unsafe { Library::new(&path) }
+            .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
+        // SAFETY: the symbols are the FMI 2 functions with exactly these C signatures; the
+        // pointers stay valid while `_library` is held, which `Lib` does.
+        unsafe {
+            macro_rules! sym {
+                ($name:literal) => {
+                    *library
+                        .get(concat!($name, "\0").as_bytes())
+                        .unwrap_or_else(|e| panic!("{}: {e}", $name))
+                };
+            }
+            Lib {
+                instantiate: sym!("fmi2Instantiate"),
+                setup_experiment: sym!("fmi2SetupExperiment"),
+                enter_initialization_mode: sym!("fmi2EnterInitializationMode"),
+                exit_initialization_mode: sym!("fmi2ExitInitializationMode"),
+                free_instance: sym!("fmi2FreeInstance"),
+                get_real: sym!("fmi2GetReal"),
+                set_real: sym!("fmi2SetReal"),
+                set_integer: sym!("fmi2SetInteger"),
+                do_step: sym!("fmi2DoStep"),
+                _library: library,
+            }
+        }
+    }
+}
+
+/// One initialized co-simulation instance in step mode at t = 0.
+pub struct Slave<'a> {
+    lib: &'a Lib,
+    c: Ptr,
+    _callbacks: Box<Callbacks>,
+    pub time: f64,
+    input: u32,
+    output: u32,
+}
+
+impl<'a> Slave<'a> {
+    /// `method`: solver.method (1 rk4, 2 dopri45, 3 exact); `step`: solver.step [s].
+    pub fn new(lib: &'a Lib, method: i32, step: f64) -> Self {
+        let callbacks = Box::new(Callbacks {
+            logger: Some(quiet),
+            allocate_memory: Some(calloc),
+            free_memory: Some(free),
+            step_finished: None,
+            component_environment: std::ptr::null_mut(),
+        });
+        let name = CString::new("bench").unwrap();
+        let token = CString::new(Instance::<BumperFmu>::token()).unwrap();
+        let resources = CString::new("file:///tmp").unwrap();
+        // SAFETY: NUL-terminated strings and callbacks that outlive the instance (boxed, held).
+        let c = unsafe {
+            (lib.instantiate)(
+                name.as_ptr(),
+                1,
+                token.as_ptr(),
+                resources.as_ptr(),
+                &*callbacks,
+                0,
+                0,
+            )
+        };
+        assert!(!c.is_null(), "fmi2Instantiate failed");
+        let s = Slave {
+            lib,
+            c,
+            _callbacks: callbacks,
+            time: 0.0,
+            input: vr("base.a.z"),
+            output: vr("load.a.z"),
+        };
+        // SAFETY: a live instance; one-element arrays for one value reference.
+        unsafe {
+            assert_eq!((lib.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0), 0);
+            assert_eq!((lib.enter_initialization_mode)(c), 0);
+            assert_eq!((lib.set_integer)(c, &vr("solver.method"), 1, &method), 0);
+            assert_eq!((lib.set_real)(c, &vr("solver.step"), 1, &step), 0);
+            // The Table 3 impacts read in g exceed the default 10 % stroke limit (SPEC §7.7), and
+            // the warning would make one doStep return fmi2Warning: lifted for the benchmark.
+            assert_eq!((lib.set_real)(c, &vr("validity.strokeLimit"), 1, &10.0), 0);
+            assert_eq!((lib.exit_initialization_mode)(c), 0);
+        }
+        s
+    }
+
+    /// One communication step as a master takes it: base.a.z in, fmi2DoStep over `h`,
+    /// load.a.z out.
+    #[inline]
+    pub fn step(&mut self, a_z: f64, h: f64) -> f64 {
+        let mut out = 0.0;
+        // SAFETY: a live instance in step mode; one-element arrays for one value reference.
+        unsafe {
+            let status = (self.lib.set_real)(self.c, &self.input, 1, &a_z)
+                | (self.lib.do_step)(self.c, self.time, h, 1)
+                | (self.lib.get_real)(self.c, &self.output, 1, &mut out);
+            if status != 0 {
+                panic!("a call returned status {status}");
+            }
+        }
+        self.time += h;
+        out
+    }
+}
+
+impl Drop for Slave<'_> {
+    fn drop(&mut self) {
+        // SAFETY: the instance was created by this library and is freed once.
+        unsafe { (self.lib.free_instance)(self.c) }
+    }
+}
