@@ -111,19 +111,6 @@ def core_hold_step_response(method: int) -> float | str:
     return float(run.load_a[-1, 2])
 
 
-def core_hold_defect(method: int) -> str | None:
-    """None if the core reads a held record as held with `solver.method` = method, else what
-    it does instead (see core_hold_step_response)."""
-    response = core_hold_step_response(method)
-    if isinstance(response, str):
-        return f"xtask simulate fails on a held step record: {response.splitlines()[-1]}"
-    if response != 0.0:
-        return (f"xtask simulate --hold responds within the step before the input changes "
-                f"(load.a.z = {response:.6g} m/s2 at t = 1e-5 s, expected 0): it evaluates the "
-                f"next sample at the end of each step")
-    return None
-
-
 # --- fmpy -------------------------------------------------------------------------------------
 
 

@@ -31,13 +31,7 @@ def test_libcosim_z_peak_matches_core():
     """The z impact: libcosim's peak.load.a.z equals the core's peak within 1e-6 of it."""
     run = runs.libcosim_run("z")
     assert run.final["time"] == pytest.approx(pulses.STOP_TIME, abs=1e-12)
-    try:
-        core = runs.core("z")
-    except runs.CoreError as error:
-        defect = runs.core_hold_defect(1)
-        if defect:
-            pytest.xfail(f"core reference unavailable; {defect}")
-        raise
+    core = runs.core("z")
     ours, theirs = run.final["peak.load.a.z"], core.summary["peak_load_a"][2]
     print(f"libcosim peak |load.a.z| {ours!r}, core {theirs!r}: difference {abs(ours - theirs) / theirs:.2e} of the peak")
     assert abs(ours - theirs) <= RELATIVE * theirs
@@ -47,21 +41,13 @@ def test_libcosim_z_peak_matches_core():
 
 def test_libcosim_z_history_matches_core():
     """The z impact: libcosim's load.a history equals the core's held-input answer within 1e-6
-    of the peak (an expected failure while the core's held reading is defective; see
+    of the peak (see also
     test_simulation.py::test_core_reads_held_record_as_held)."""
     run = runs.libcosim_run("z")
-    defect = runs.core_hold_defect(1)
-    try:
-        core = runs.core("z")
-    except runs.CoreError:
-        if defect:
-            pytest.xfail(f"core reference unavailable; {defect}")
-        raise
+    core = runs.core("z")
     diff, peak, n = runs.history_difference(run.time, run.load_a, core.time, core.load_a)
     message = f"libcosim z: max |load.a - core| = {diff:.3e} m/s2 = {diff / peak:.2e} of the peak over {n} rows"
     print(message)
-    if diff > RELATIVE * peak and defect:
-        pytest.xfail(f"{message}; {defect}")
     assert diff <= RELATIVE * peak, message
 
 

@@ -44,26 +44,13 @@ VARIANT_AXIS = "x"
 
 def _check_against_core(label, run, core_sets, axis, kappa=pulses.KAPPA_PAPER):
     """Asserts the run's load.a history matches `xtask simulate --hold` within RELATIVE of the
-    peak. While the core's held-record reading is defective (runs.core_hold_defect: it reads
-    the next sample at the end of each step, and dopri45 cannot pass a held step), the test is
-    an expected failure that states the measured difference; once the core is fixed it is a plain
-    assertion again."""
-    method = int(dict(core_sets).get("solver.method", 1))
-    defect = runs.core_hold_defect(method)
-    try:
-        ref = runs.core(axis, kappa, core_sets)
-    except runs.CoreError as error:
-        if defect:
-            pytest.xfail(f"{label}: core reference unavailable; {defect}")
-        raise
+    peak, and the peaks it reports match the core's."""
+    ref = runs.core(axis, kappa, core_sets)
     diff, peak, n = runs.history_difference(run.time, run.load_a, ref.time, ref.load_a)
     message = (f"{label}: max |load.a - core| = {diff:.3e} m/s2 = {diff / peak:.2e} of the peak "
                f"{peak:.6g} m/s2 over {n} rows")
     print(message)
-    if diff > RELATIVE * peak and defect:
-        pytest.xfail(f"{message}; {defect}")
     assert diff <= RELATIVE * peak, message
-    # The peaks that the summary reports agree as well.
     for i, a in enumerate(pulses.AXES):
         fmu_peak = run.final[f"peak.load.a.{a}"]
         assert abs(fmu_peak - ref.summary["peak_load_a"][i]) <= RELATIVE * peak, (label, a)
@@ -96,14 +83,11 @@ def test_fmpy_matches_core_held_input(tag, axis):
     _check_against_core(f"{tag} {axis}", runs.fmpy_run(tag, axis), (), axis)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "core bug: xtask simulate --hold evaluates the next sample at the end of each step "
-    "(RK4's last stage, the exact method's first-order hold) and dopri45 stalls at the jump; "
-    "remove this marker once fixed"))
 @pytest.mark.parametrize("method", [1, 2, 3])
 def test_core_reads_held_record_as_held(method):
-    """Minimal reproduction: the record is 0 on [0, 1e-5 s) and 1000 m/s2 afterwards; after
-    the first step the load has seen no input, so load.a.z(1e-5 s) must be exactly 0."""
+    """A held record is held: 0 on [0, 1e-5 s) and 1000 m/s2 afterwards; after the first step
+    the load has seen no input, so load.a.z(1e-5 s) is exactly 0 (a regression test: the end
+    of a step once read the next sample)."""
     response = runs.core_hold_step_response(method)
     assert response == 0.0, response
 
@@ -248,10 +232,6 @@ def test_sar_comparison_table():
         assert all(math.isfinite(p) for p in peaks)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "core bug: xtask simulate skips a row of its time history (the recorder accumulates "
-    "next_record += interval and misses the sample whose time falls just below the sum); "
-    "remove this marker once fixed"))
 def test_core_records_every_sample():
     """`xtask simulate --out` has a row at every 1e-5 s from 0 to 0.3 s."""
     missing = runs.missing_rows(runs.core("z").time)

@@ -10,8 +10,13 @@ use std::f64::consts::PI;
 
 /// A prescribed base motion, known as a function of time from rest at t = 0.
 pub trait Excitation: Send + Sync {
-    /// Base acceleration at O at time t.
+    /// Base acceleration at O at time t (right-continuous: at a jump, the value after it).
     fn acceleration(&self, t: f64) -> Vector6<f64>;
+    /// The limit of the acceleration as time approaches t from below: what a step ending at t
+    /// sees at its end. Differs from [`acceleration`](Self::acceleration) only at a jump.
+    fn acceleration_before(&self, t: f64) -> Vector6<f64> {
+        self.acceleration(t)
+    }
     /// Base velocity and displacement at O at time t: the exact time integrals of
     /// [`acceleration`](Self::acceleration) from rest at t = 0.
     fn motion(&self, t: f64) -> (Vector6<f64>, Vector6<f64>);
@@ -410,6 +415,22 @@ impl Excitation for SampledRecord {
                     self.values[i] * (1.0 - s) + self.values[i + 1] * s
                 }
             },
+        }
+    }
+
+    fn acceleration_before(&self, t: f64) -> Vector6<f64> {
+        // The interval (times[i], times[i+1]] that ends at or contains t.
+        let i = self.times.partition_point(|&s| s < t);
+        if i == 0 || i == self.times.len() && t > *self.times.last().expect("two samples") {
+            return Vector6::zeros();
+        }
+        let i = i - 1;
+        match self.interpolation {
+            Interpolation::Hold => self.values[i],
+            Interpolation::Linear => {
+                let s = (t - self.times[i]) / (self.times[i + 1] - self.times[i]);
+                self.values[i] * (1.0 - s) + self.values[i + 1] * s
+            }
         }
     }
 

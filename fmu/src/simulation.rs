@@ -112,6 +112,11 @@ impl Input for AtCom<'_> {
         self.model.carry_to_com(&self.excitation.acceleration(t))
     }
 
+    fn before(&self, t: f64) -> Vector6<f64> {
+        self.model
+            .carry_to_com(&self.excitation.acceleration_before(t))
+    }
+
     fn next_breakpoint(&self, t: f64) -> Option<f64> {
         self.excitation.next_breakpoint(t)
     }
@@ -156,14 +161,17 @@ pub fn simulate(
     // must grow the vector as it goes, not abort on one giant allocation up front.
     let expected = (settings.duration / settings.record_interval).min(1e6) as usize + 2;
     let mut samples = Vec::with_capacity(expected);
-    let mut next_record = 0.0;
+    let mut next_record: u64 = 0;
     let mut observe = |t: f64, x: &State| {
         let base = excitation.acceleration(t);
         let sample = model.sample(t, x, base);
         peaks.update(&base, &sample);
-        if t >= next_record - 1e-9 * settings.record_interval {
+        // Sample k is due at k · interval (a product, not a running sum, so that rounding
+        // cannot drift past a step and drop a row).
+        let interval = settings.record_interval;
+        if t >= next_record as f64 * interval * (1.0 - 1e-9) {
             samples.push(sample);
-            next_record += settings.record_interval;
+            next_record = (t / interval * (1.0 + 1e-9)).floor() as u64 + 1;
         }
     };
     observe(0.0, &x);

@@ -111,7 +111,13 @@ impl Control {
                         xs += kj * (A[s][j] * h);
                     }
                 }
-                k[s] = model.derivative(&xs, &input.at(t + C[s] * h));
+                // Stages 6 and 7 sit at the step's end (C = 1): they see the input from below.
+                let u = if C[s] == 1.0 {
+                    input.before(t + h)
+                } else {
+                    input.at(t + C[s] * h)
+                };
+                k[s] = model.derivative(&xs, &u);
             }
             // Stage 7 is evaluated at the fifth-order solution (A[6] are its weights).
             let mut next = *x;

@@ -63,6 +63,11 @@ impl Default for SolverSettings {
 /// The input seen by the solver: ü at C as a function of time, and where it has kinks.
 pub trait Input {
     fn at(&self, t: f64) -> Vector6<f64>;
+    /// The value approached from below at t, for the evaluation at the end of a step: where the
+    /// input jumps (a held record), the step must not see the value of the next interval.
+    fn before(&self, t: f64) -> Vector6<f64> {
+        self.at(t)
+    }
     /// First time strictly after t where the input or its slope jumps.
     fn next_breakpoint(&self, t: f64) -> Option<f64>;
 }

@@ -11,6 +11,6 @@ pub fn step(model: &BumperModel, x: &State, t: f64, h: f64, input: &dyn Input) -
     let k1 = model.derivative(x, &input.at(t));
     let k2 = model.derivative(&(x + k1 * half), &u_mid);
     let k3 = model.derivative(&(x + k2 * half), &u_mid);
-    let k4 = model.derivative(&(x + k3 * h), &input.at(t + h));
+    let k4 = model.derivative(&(x + k3 * h), &input.before(t + h));
     x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0)
 }
