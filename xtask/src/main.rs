@@ -8,6 +8,8 @@ mod paths;
 mod plot;
 mod readme;
 mod simulate;
+mod ssp;
+mod sweep;
 
 use std::process::ExitCode;
 
@@ -28,6 +30,9 @@ subcommands:
                     StewartBumper-fmi3.fmu (modelDescription, binary, documentation, icon)
   simulate          the core's answer for a base-acceleration record, configured with the FMU's
                     variable names (--help for the options)
+  ssp               write target/fmu/BumperShockTest.ssp: ShockPulse driving StewartBumper (SSP 1.0,
+                    both FMI 2 FMUs, one .ssv per Table 3 impact; builds the FMUs if missing)
+  sweep             strut stiffness x damping x the Table 3 impacts: target/sweep/ (--help)
   help              print this message
 ";
 
@@ -45,6 +50,8 @@ fn main() -> ExitCode {
         "paper" => paper::run(rest),
         "readme" => readme::run(rest),
         "simulate" => simulate::run(rest),
+        "ssp" => ssp::run(rest),
+        "sweep" => sweep::run(rest),
         "help" | "-h" | "--help" => {
             print!("{USAGE}");
             Ok(())
