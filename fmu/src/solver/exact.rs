@@ -84,7 +84,7 @@ pub fn step(
     let u0 = input.at(t);
     let mut next = m.phi * x + m.gamma1 * u0;
     if interpolation == InputInterpolation::Linear {
-        let slope = (input.at(t + h) - u0) / h;
+        let slope = (input.before(t + h) - u0) / h;
         next += m.gamma2 * slope;
     }
     next
