@@ -545,6 +545,9 @@ impl Input for HeldInput<'_> {
     }
 }
 
+/// The smallest solver.step accepted at initialization [s].
+pub const MIN_SOLVER_STEP: f64 = 1e-9;
+
 fn method_of(code: i32) -> Option<Method> {
     match code {
         1 => Some(Method::Rk4),
@@ -761,6 +764,15 @@ impl FmuModel for BumperFmu {
             )));
         }
         let settings = self.solver_settings().map_err(ModelFailure::Invalid)?;
+        // Below this an internal step takes the master's time, not the model's: 1e-9 s is
+        // 1e4 times finer than the paper's step and still 1e6 steps per millisecond.
+        if self.max_step.is_finite() && self.max_step > 0.0 && self.max_step < MIN_SOLVER_STEP {
+            return Err(ModelFailure::Invalid(format!(
+                "parameter solver.step = {:e} s is below the smallest supported internal step, \
+                 {MIN_SOLVER_STEP:e} s",
+                self.max_step
+            )));
+        }
         let solver = Solver::new(settings).map_err(|e| {
             ModelFailure::Invalid(
                 e.to_string()
@@ -793,10 +805,12 @@ impl FmuModel for BumperFmu {
         // solver.step or a huge time) would never end the solver's loop: refuse the step
         // instead of hanging the master. A communication step no longer than solver.step is
         // taken whole and always ends.
+        // |t| is largest, and its resolution coarsest, at one of the two ends.
         let end = time + step;
-        if self.max_step < step && end + self.max_step == end {
+        let unresolved = |t: f64| t + self.max_step == t;
+        if self.max_step < step && (unresolved(time) || unresolved(end)) {
             return Err(ModelFailure::Discard(format!(
-                "solver.step = {:e} s is below the resolution of the time t = {end} s \
+                "solver.step = {:e} s is below the resolution of the time over [{time}, {end}] s \
                  (t + solver.step == t); the step is not taken",
                 self.max_step
             )));

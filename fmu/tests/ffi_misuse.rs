@@ -468,7 +468,7 @@ fn misuse_input_huge() {
 fn misuse_invalid_parameters() {
     let deg30 = 30.0 * PI / 180.0;
     type Case<'a> = (&'a str, &'a [(&'a str, f64)], &'a str);
-    let cases: [Case; 6] = [
+    let cases: [Case; 7] = [
         ("negative stiffness", &[("strut.k", -44_000.0)], "strut.k"),
         ("zero mass", &[("load.m", 0.0)], "load.m"),
         (
@@ -485,6 +485,11 @@ fn misuse_invalid_parameters() {
             "non-positive solver step",
             &[("solver.step", 0.0)],
             "solver.step",
+        ),
+        (
+            "solver step below 1e-9 s",
+            &[("solver.step", 1e-12)],
+            "solver.step = 1e-12 s is below",
         ),
         (
             "stroke limit",
@@ -767,16 +772,26 @@ fn misuse_foreign_fmu_state() {
 #[test]
 fn misuse_step_below_time_resolution() {
     each_api(|api| {
-        // A tiny solver.step.
-        let mut f = Fmu::initialized(api, |f| {
-            assert_eq!(f.set_real(&[vr("solver.step")], &[1e-300]), OK);
-        });
-        let before = f.snapshot();
+        // A tiny solver.step is refused at initialization (below 1e-9 s).
         let clock = std::time::Instant::now();
-        assert_eq!(f.do_step(0.0, 1e-3), DISCARD);
+        let mut f = Fmu::new(api);
+        assert_eq!(f.set_real(&[vr("solver.step")], &[1e-300]), OK);
+        assert_eq!(f.enter_init(0.0, None), OK);
+        assert_eq!(f.exit_init(), ERROR);
+        f.log.expect(
+            ERROR,
+            &["solver.step = 1e-300 s is below the smallest supported"],
+        );
+        // solver.step = 1e-9 s at t = 1e9 s, where one ulp is 1.2e-7 s.
+        let mut f = Fmu::new(api);
+        assert_eq!(f.set_real(&[vr("solver.step")], &[1e-9]), OK);
+        assert_eq!(f.enter_init(1e9, None), OK);
+        assert_eq!(f.exit_init(), OK);
+        let before = f.snapshot();
+        assert_eq!(f.do_step(1e9, 1e-3), DISCARD);
         f.log.expect(
             DISCARD,
-            &["solver.step = 1e-300 s is below the resolution of the time"],
+            &["solver.step = 1e-9 s is below the resolution of the time"],
         );
         assert_bits_eq(&[f.snapshot()], &[before], "state kept");
         // A huge start time: 1e12 s, where one ulp is 1.2e-4 s > solver.step = 1e-5 s.
@@ -786,7 +801,7 @@ fn misuse_step_below_time_resolution() {
         assert_eq!(g.do_step(1e12, 1e-3), DISCARD);
         g.log.expect(
             DISCARD,
-            &["below the resolution of the time t = 1000000000000"],
+            &["below the resolution of the time over [1000000000000, "],
         );
         assert_eq!(g.real("time"), 1e12);
         g.set_inputs(&[0.0, 0.0, 9.81, 0.0, 0.0, 0.0]);
@@ -795,6 +810,11 @@ fn misuse_step_below_time_resolution() {
             OK,
             "a step of solver.step is taken whole"
         );
+        // A negative time of huge magnitude: the resolution is coarsest at the start.
+        let mut h = Fmu::new(api);
+        assert_eq!(h.enter_init(-1e300, None), OK);
+        assert_eq!(h.exit_init(), OK);
+        assert_eq!(h.do_step(-1e300, 1e300), DISCARD);
         assert!(clock.elapsed().as_secs() < 5, "no hang");
     });
 }
