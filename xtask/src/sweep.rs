@@ -9,10 +9,12 @@
 //! (soft, heavy damping) about the paper's 0.17, which brackets the bars a designer can choose
 //! between, from a near-rigid mount to an overdamped one.
 //!
-//! Solver: the exact discretization (matrix exponential, input linear over a step) with a
-//! 0.1 ms step: unconditionally stable, so its step is set by accuracy alone, and the half-sine
-//! input is smooth, so that step keeps the SAR within about 0.1 % of a fine reference, which
-//! the command checks on a few cases after the timed sweep and prints.
+//! Solver: classical RK4 with a 0.1 ms step, chosen by measurement (`--method`, `--step` to
+//! compare): at that step the exact discretization (matrix exponential) costs the same per
+//! case, but its linear reading of the half-sine adds an O(h²) error, so RK4's SAR is three
+//! times closer to the fine reference (within 2.4e-4 against 7.6e-4 relative); for both, most
+//! of what is left is the peak being taken at the steps. The command checks the SAR against
+//! the exact solver with a 1 µs step on a few cases after the timed sweep and prints it.
 
 use crate::{paths, Result, UsageError};
 use nalgebra::Vector6;
@@ -29,12 +31,13 @@ use stewart_bumper::{
 };
 
 const HELP: &str = "\
-usage: cargo xtask sweep [--grid NKxNC] [--step H]
+usage: cargo xtask sweep [--grid NKxNC] [--method rk4|exact|dopri45] [--step H]
 
   --grid   stiffness x damping points (default 40x40), log-spaced over k = 11 000..176 000 N/m
            and c = 50..800 N.s/m (a factor of 4 either side of the paper's 44 000 N/m, 200 N.s/m);
            each point runs the three Table 3 impacts (x, y, z) for 0.5 s
-  --step   step of the exact solver [s] (default 1e-4)
+  --method the solver (default rk4; exact: the matrix exponential, input linear over a step)
+  --step   its (largest) step [s] (default 1e-4; dopri45 keeps its default tolerance 1e-8)
 
 Writes target/sweep/sweep.csv, sar.png and stroke.png; prints cases per second and the SAR error
 of the sweep's step against a fine reference (exact solver, 1e-6 s) on a few cases.";
@@ -104,11 +107,11 @@ fn model(k: f64, c: f64) -> Result<BumperModel> {
     Ok(BumperModel::new(p)?)
 }
 
-fn settings(step: f64) -> RunSettings {
+fn settings(method: Method, step: f64) -> RunSettings {
     RunSettings {
         duration: DURATION,
         solver: SolverSettings {
-            method: Method::Exact,
+            method,
             max_step: step,
             interpolation: InputInterpolation::Linear,
             ..SolverSettings::default()
@@ -119,9 +122,14 @@ fn settings(step: f64) -> RunSettings {
     }
 }
 
-fn run_case(model: &BumperModel, k: f64, c: f64, axis: Axis, step: f64) -> Result<Case> {
+fn run_case(
+    model: &BumperModel,
+    (k, c): (f64, f64),
+    axis: Axis,
+    (method, step): (Method, f64),
+) -> Result<Case> {
     let pulse = HalfSinePulse::table3(axis, KAPPA_EQUAL_VELOCITY).validated()?;
-    let r = simulate(model, &Pulse(pulse), &settings(step))?;
+    let r = simulate(model, &Pulse(pulse), &settings(method, step))?;
     let peak = r.peaks.load_acceleration[axis.index()];
     Ok(Case {
         k,
@@ -137,6 +145,7 @@ fn run_case(model: &BumperModel, k: f64, c: f64, axis: Axis, step: f64) -> Resul
 
 pub fn run(args: &[String]) -> Result<()> {
     let (mut nk, mut nc, mut step) = (40usize, 40usize, DEFAULT_STEP);
+    let mut method = Method::Rk4;
     let mut it = args.iter();
     while let Some(arg) = it.next() {
         let mut value = || {
@@ -164,6 +173,15 @@ pub fn run(args: &[String]) -> Result<()> {
                         UsageError(format!("--step {v:?}: expected a step in (0, 0.01] s"))
                     })?;
             }
+            "--method" => {
+                let v = value()?;
+                method = Method::ALL
+                    .into_iter()
+                    .find(|m| m.name() == v.as_str())
+                    .ok_or_else(|| {
+                        UsageError(format!("--method {v:?}: expected rk4, exact or dopri45"))
+                    })?;
+            }
             "-h" | "--help" => {
                 println!("{HELP}");
                 return Ok(());
@@ -179,8 +197,9 @@ pub fn run(args: &[String]) -> Result<()> {
         .collect();
     let total = points.len() * Axis::ALL.len();
     println!(
-        "sweep: {nk} stiffnesses x {nc} dampings x 3 impacts = {total} cases of {DURATION} s, exact \
+        "sweep: {nk} stiffnesses x {nc} dampings x 3 impacts = {total} cases of {DURATION} s, {} \
          solver, step {step:e} s, {} threads",
+        method.name(),
         rayon::current_num_threads()
     );
 
@@ -192,7 +211,7 @@ pub fn run(args: &[String]) -> Result<()> {
             let m = model(k, c).map_err(|e| e.to_string())?;
             Axis::ALL
                 .iter()
-                .map(|&axis| run_case(&m, k, c, axis, step).map_err(|e| e.to_string()))
+                .map(|&axis| run_case(&m, (k, c), axis, (method, step)).map_err(|e| e.to_string()))
                 .collect()
         })
         .collect::<std::result::Result<Vec<Vec<Case>>, String>>()?
@@ -217,7 +236,7 @@ pub fn run(args: &[String]) -> Result<()> {
         );
     }
 
-    check_accuracy(&ks, &cs, step)?;
+    check_accuracy(&ks, &cs, (method, step))?;
 
     let dir = paths::target_dir().join("sweep");
     fs::create_dir_all(&dir)?;
@@ -244,7 +263,7 @@ pub fn run(args: &[String]) -> Result<()> {
 
 /// The SAR error of the sweep's step against the fine reference, at the grid's corners and
 /// the grid point nearest the paper's bar, for each impact; printed, and an error beyond 1 %.
-fn check_accuracy(ks: &[f64], cs: &[f64], step: f64) -> Result<()> {
+fn check_accuracy(ks: &[f64], cs: &[f64], (method, step): (Method, f64)) -> Result<()> {
     let nearest = |v: &[f64], x: f64| {
         *v.iter()
             .min_by(|a, b| (*a / x).ln().abs().total_cmp(&(*b / x).ln().abs()))
@@ -266,14 +285,16 @@ fn check_accuracy(ks: &[f64], cs: &[f64], step: f64) -> Result<()> {
         .flat_map(|&(k, c)| Axis::ALL.par_iter().map(move |&axis| (k, c, axis)))
         .map(|(k, c, axis)| -> std::result::Result<_, String> {
             let m = model(k, c).map_err(|e| e.to_string())?;
-            let coarse = run_case(&m, k, c, axis, step).map_err(|e| e.to_string())?;
-            let fine = run_case(&m, k, c, axis, REFERENCE_STEP).map_err(|e| e.to_string())?;
+            let coarse = run_case(&m, (k, c), axis, (method, step)).map_err(|e| e.to_string())?;
+            let fine = run_case(&m, (k, c), axis, (Method::Exact, REFERENCE_STEP))
+                .map_err(|e| e.to_string())?;
             Ok((k, c, axis, coarse.sar_percent, fine.sar_percent))
         })
         .collect::<std::result::Result<_, String>>()?;
     println!(
-        "  accuracy: SAR with step {step:e} s against the exact solver with {REFERENCE_STEP:e} s \
-         ({:.1} s):",
+        "  accuracy: SAR of {} with step {step:e} s against the exact solver with \
+         {REFERENCE_STEP:e} s ({:.1} s):",
+        method.name(),
         started.elapsed().as_secs_f64()
     );
     let mut worst = 0.0_f64;
