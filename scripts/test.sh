@@ -5,8 +5,9 @@
 #   scripts/test.sh
 #
 # Stages: system packages, Python venv (.venv, pinned from tests/requirements.txt), cargo fmt,
-# clippy, cargo test (release), cargo xtask paper, cargo xtask readme --check, cargo xtask fmu,
-# pytest tests/. Prints the time of each stage and a summary.
+# clippy, cargo test (release), cargo xtask paper, cargo xtask readme --check, the valgrind leak
+# check through the C ABI, cargo xtask fmu, cargo xtask ssp, pytest tests/ (the FMUs in fmpy and
+# libcosim, the SSP, the examples). Prints the time of each stage and a summary.
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -116,14 +117,6 @@ python_venv() {
     "${VENV}/bin/python" -m pip list --disable-pip-version-check --format=freeze | sed 's/^/  /'
 }
 
-readme_check() {
-    if grep -qE '^\s*"readme"\s*=>' xtask/src/main.rs; then
-        cargo xtask readme --check
-    else
-        echo "xtask has no readme subcommand: skipped"
-    fi
-}
-
 pytest_run() {
     "${VENV}/bin/python" -m pytest tests/ -q
 }
@@ -134,8 +127,10 @@ stage "cargo fmt --check" cargo fmt --all -- --check
 stage "cargo clippy" cargo clippy --workspace --all-targets -- -D warnings
 stage "cargo test --release" cargo test --workspace --release
 stage "cargo xtask paper" cargo xtask paper
-stage "cargo xtask readme --check" readme_check
+stage "cargo xtask readme --check" cargo xtask readme --check
+stage "valgrind (C ABI, 1000 cycles)" scripts/valgrind.sh 1000
 stage "cargo xtask fmu" cargo xtask fmu
+stage "cargo xtask ssp" cargo xtask ssp
 stage "pytest tests/" pytest_run
 echo
 echo "scripts/test.sh: all stages passed"

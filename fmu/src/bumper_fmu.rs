@@ -450,7 +450,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
             Slot::SolverStep,
         )
         .unit("s", Some("ms"))
-        .range(Some(0.0), None),
+        .range(Some(MIN_SOLVER_STEP), None),
     );
     t.push(
         &d,
