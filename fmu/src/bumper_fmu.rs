@@ -10,7 +10,7 @@ use crate::model::{BumperModel, State};
 use crate::params::{MassModel, Parameters};
 use crate::simulation::Peaks;
 use crate::solver::{Input, InputInterpolation, Method, Solver, SolverSettings};
-use crate::variables::{Causality, Initial, ModelInfo, Value, Variability, Variable};
+use crate::variables::{self, spec, Causality, ModelInfo, Value, Variable};
 use nalgebra::Vector6;
 use std::sync::OnceLock;
 
@@ -69,101 +69,13 @@ pub const INFO: ModelInfo = ModelInfo {
 const AXES: [&str; 3] = ["x", "y", "z"];
 const ROTATIONS: [&str; 3] = ["rx", "ry", "rz"];
 
-/// Builder of table rows; value references are the row positions.
-struct Table {
-    rows: Vec<(Variable, Slot)>,
-}
-
-struct Row {
-    name: String,
-    description: String,
-    causality: Causality,
-    unit: Option<&'static str>,
-    display_unit: Option<&'static str>,
-    min: Option<f64>,
-    max: Option<f64>,
-    slot: Slot,
-}
-
-fn row(
-    name: impl Into<String>,
-    description: impl Into<String>,
-    causality: Causality,
-    slot: Slot,
-) -> Row {
-    Row {
-        name: name.into(),
-        description: description.into(),
-        causality,
-        unit: None,
-        display_unit: None,
-        min: None,
-        max: None,
-        slot,
-    }
-}
-
-impl Row {
-    fn unit(mut self, unit: &'static str, display: Option<&'static str>) -> Self {
-        self.unit = Some(unit);
-        self.display_unit = display;
-        self
-    }
-
-    fn range(mut self, min: Option<f64>, max: Option<f64>) -> Self {
-        self.min = min;
-        self.max = max;
-        self
-    }
-}
-
-impl Table {
-    fn push(&mut self, defaults: &BumperFmu, r: Row) {
-        let (variability, initial, has_start) = match r.causality {
-            Causality::Independent => (Variability::Continuous, None, false),
-            Causality::Parameter => (Variability::Fixed, Some(Initial::Exact), true),
-            Causality::CalculatedParameter => {
-                (Variability::Fixed, Some(Initial::Calculated), false)
-            }
-            Causality::Input => (Variability::Continuous, None, true),
-            Causality::Output => (Variability::Continuous, Some(Initial::Calculated), false),
-        };
-        let start = defaults.read(r.slot);
-        let variability = match start {
-            Value::Real(_) => variability,
-            _ if variability == Variability::Continuous => Variability::Discrete,
-            _ => variability,
-        };
-        let variable = Variable {
-            name: r.name,
-            value_reference: self.rows.len() as u32,
-            description: r.description,
-            causality: r.causality,
-            variability,
-            initial,
-            start,
-            has_start,
-            unit: r.unit,
-            display_unit: r.display_unit,
-            min: r.min,
-            max: r.max,
-        };
-        self.rows.push((variable, r.slot));
-    }
-}
-
 fn build_table() -> Vec<(Variable, Slot)> {
     use Causality::*;
-    let d = BumperFmu::new();
-    let mut t = Table { rows: Vec::new() };
-    t.push(
-        &d,
-        row("time", "Simulation time", Independent, Slot::Time).unit("s", None),
-    );
+    let mut t = Vec::new();
+    t.push(spec("time", "Simulation time", Independent, Slot::Time).unit("s", None));
     for (i, a) in AXES.iter().enumerate() {
         t.push(
-            &d,
-            row(
+            spec(
                 format!("base.a.{a}"),
                 format!("Base linear acceleration at O along {a} (hull side, absolute)"),
                 Input,
@@ -174,8 +86,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
     }
     for (i, a) in AXES.iter().enumerate() {
         t.push(
-            &d,
-            row(
+            spec(
                 format!("base.alpha.{a}"),
                 format!("Base angular acceleration about {a} (small rotation)"),
                 Input,
@@ -186,8 +97,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
     }
     for (i, a) in AXES.iter().enumerate() {
         t.push(
-            &d,
-            row(
+            spec(
                 format!("load.a.{a}"),
                 format!(
                     "Absolute linear acceleration of the load at its centre of mass C along {a}"
@@ -200,8 +110,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
     }
     for (i, a) in AXES.iter().enumerate() {
         t.push(
-            &d,
-            row(
+            spec(
                 format!("load.alpha.{a}"),
                 format!("Absolute angular acceleration of the load about {a}"),
                 Output,
@@ -212,8 +121,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
     }
     for (i, a) in AXES.iter().enumerate() {
         t.push(
-            &d,
-            row(
+            spec(
                 format!("load.pose.{a}"),
                 format!("Displacement of C relative to the base along {a}"),
                 Output,
@@ -224,8 +132,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
     }
     for (i, a) in ROTATIONS.iter().enumerate() {
         t.push(
-            &d,
-            row(
+            spec(
                 format!("load.pose.{a}"),
                 format!(
                     "Small rotation of the load relative to the base about {}",
@@ -239,8 +146,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
     }
     for (i, a) in AXES.iter().enumerate() {
         t.push(
-            &d,
-            row(
+            spec(
                 format!("load.v.{a}"),
                 format!("Velocity of C relative to the base along {a}"),
                 Output,
@@ -251,8 +157,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
     }
     for (i, a) in AXES.iter().enumerate() {
         t.push(
-            &d,
-            row(
+            spec(
                 format!("load.omega.{a}"),
                 format!("Angular velocity of the load relative to the base about {a}"),
                 Output,
@@ -263,8 +168,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
     }
     for i in 0..6 {
         t.push(
-            &d,
-            row(
+            spec(
                 format!("strut[{}].elongation", i + 1),
                 format!(
                     "Elongation of strut {} from its static length (positive = extension)",
@@ -278,8 +182,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
     }
     for i in 0..6 {
         t.push(
-            &d,
-            row(
+            spec(
                 format!("strut[{}].force", i + 1),
                 format!(
                     "Axial force of strut {}, k·Δl + c·Δl' (positive = tension)",
@@ -292,12 +195,11 @@ fn build_table() -> Vec<(Variable, Slot)> {
         );
     }
     for (i, a) in AXES.iter().enumerate() {
-        t.push(&d, row(format!("sar.{a}"), format!("Shock acceleration ratio on {a} (eq. 33): running peak of |load.a.{a}| over running peak of |base.a.{a}|; 0 while base.a.{a} has been 0"), Output, Slot::Sar(i)).unit("1", Some("%")));
+        t.push(spec(format!("sar.{a}"), format!("Shock acceleration ratio on {a} (eq. 33): running peak of |load.a.{a}| over running peak of |base.a.{a}|; 0 while base.a.{a} has been 0"), Output, Slot::Sar(i)).unit("1", Some("%")));
     }
     for (i, a) in AXES.iter().enumerate() {
         t.push(
-            &d,
-            row(
+            spec(
                 format!("peak.load.a.{a}"),
                 format!("Running peak of |load.a.{a}|"),
                 Output,
@@ -308,8 +210,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
     }
     for (i, a) in AXES.iter().enumerate() {
         t.push(
-            &d,
-            row(
+            spec(
                 format!("peak.base.a.{a}"),
                 format!("Running peak of |base.a.{a}| as applied"),
                 Output,
@@ -319,8 +220,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
         );
     }
     t.push(
-        &d,
-        row(
+        spec(
             "peak.stroke",
             "Largest |strut elongation| of any strut so far (rattle space used)",
             Output,
@@ -328,10 +228,9 @@ fn build_table() -> Vec<(Variable, Slot)> {
         )
         .unit("m", Some("mm")),
     );
-    t.push(&d, row("validity.exceeded", "True once any strut's |elongation| has exceeded validity.strokeLimit times its static length: the small-motion (constant Jacobian) assumption no longer holds", Output, Slot::ValidityExceeded));
+    t.push(spec("validity.exceeded", "True once any strut's |elongation| has exceeded validity.strokeLimit times its static length: the small-motion (constant Jacobian) assumption no longer holds", Output, Slot::ValidityExceeded));
     t.push(
-        &d,
-        row(
+        spec(
             "geometry.h",
             "Height between the lower and upper hinge planes (Table 1)",
             Parameter,
@@ -341,8 +240,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
         .range(Some(0.0), None),
     );
     t.push(
-        &d,
-        row(
+        spec(
             "geometry.Ra",
             "Radius of the mobile (top) hinge circle (Table 1)",
             Parameter,
@@ -352,8 +250,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
         .range(Some(0.0), None),
     );
     t.push(
-        &d,
-        row(
+        spec(
             "geometry.Rb",
             "Radius of the static (base) hinge circle (Table 1)",
             Parameter,
@@ -363,8 +260,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
         .range(Some(0.0), None),
     );
     t.push(
-        &d,
-        row(
+        spec(
             "geometry.alpha_m",
             "Half-flare angle of the hinge pairs on the mobile platform (Table 1)",
             Parameter,
@@ -373,8 +269,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
         .unit("rad", Some("deg")),
     );
     t.push(
-        &d,
-        row(
+        spec(
             "geometry.beta_s",
             "Half-flare angle of the hinge pairs on the base (Table 1)",
             Parameter,
@@ -383,8 +278,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
         .unit("rad", Some("deg")),
     );
     t.push(
-        &d,
-        row(
+        spec(
             "strut.k",
             "Axial stiffness of one buffer bar (Table 2)",
             Parameter,
@@ -394,8 +288,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
         .range(Some(0.0), None),
     );
     t.push(
-        &d,
-        row(
+        spec(
             "strut.c",
             "Axial damping of one buffer bar (Table 2)",
             Parameter,
@@ -405,8 +298,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
         .range(Some(0.0), None),
     );
     t.push(
-        &d,
-        row(
+        spec(
             "load.m",
             "Mass of the load: navigation unit plus mobile platform (Table 2)",
             Parameter,
@@ -423,12 +315,11 @@ fn build_table() -> Vec<(Variable, Slot)> {
         ("xz", 0, 2),
         ("yz", 1, 2),
     ] {
-        t.push(&d, row(format!("load.I.{name}"), format!("Element ({}, {}) of the load's inertia tensor about C in Cxyz, as printed in Table 2 (not a product of inertia to negate)", AXES[i], AXES[j]), Parameter, Slot::Inertia(i, j)).unit("kg.m2", None));
+        t.push(spec(format!("load.I.{name}"), format!("Element ({}, {}) of the load's inertia tensor about C in Cxyz, as printed in Table 2 (not a product of inertia to negate)", AXES[i], AXES[j]), Parameter, Slot::Inertia(i, j)).unit("kg.m2", None));
     }
     for (i, a) in AXES.iter().enumerate() {
         t.push(
-            &d,
-            row(
+            spec(
                 format!("load.p.{a}"),
                 format!(
                     "Position of the load's centre of mass C in the base frame OXYZ, {a} (Table 2)"
@@ -439,11 +330,10 @@ fn build_table() -> Vec<(Variable, Slot)> {
             .unit("m", Some("mm")),
         );
     }
-    t.push(&d, row("massModel", "Mass matrix: 1 = paper (eq. 18-20, I_O with the parallel-axis term), 2 = rigidBody (I_C, consistent with coordinates about C)", Parameter, Slot::MassModel).range(Some(1.0), Some(2.0)));
-    t.push(&d, row("solver.method", "Integrator: 1 = rk4 (classical Runge-Kutta, fixed step solver.step, the paper's method), 2 = dopri45 (Dormand-Prince 5(4), error control to solver.tolerance, steps <= solver.step), 3 = exact (matrix exponential; exact for the input held or linear over a step)", Parameter, Slot::SolverMethod).range(Some(1.0), Some(3.0)));
+    t.push(spec("massModel", "Mass matrix: 1 = paper (eq. 18-20, I_O with the parallel-axis term), 2 = rigidBody (I_C, consistent with coordinates about C)", Parameter, Slot::MassModel).range(Some(1.0), Some(2.0)));
+    t.push(spec("solver.method", "Integrator: 1 = rk4 (classical Runge-Kutta, fixed step solver.step, the paper's method), 2 = dopri45 (Dormand-Prince 5(4), error control to solver.tolerance, steps <= solver.step), 3 = exact (matrix exponential; exact for the input held or linear over a step)", Parameter, Slot::SolverMethod).range(Some(1.0), Some(3.0)));
     t.push(
-        &d,
-        row(
+        spec(
             "solver.step",
             "Largest internal step (the fixed step of rk4)",
             Parameter,
@@ -453,8 +343,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
         .range(Some(MIN_SOLVER_STEP), None),
     );
     t.push(
-        &d,
-        row(
+        spec(
             "solver.tolerance",
             "dopri45: bound on the local error relative to the size of the motion so far",
             Parameter,
@@ -463,11 +352,10 @@ fn build_table() -> Vec<(Variable, Slot)> {
         .unit("1", None)
         .range(Some(0.0), Some(1.0)),
     );
-    t.push(&d, row("validity.strokeLimit", "Fraction of a strut's static length beyond which the small-motion assumption is taken as violated (SPEC 7.7): logStatusWarning once and validity.exceeded", Parameter, Slot::StrokeLimit).unit("1", Some("%")).range(Some(0.0), None));
+    t.push(spec("validity.strokeLimit", "Fraction of a strut's static length beyond which the small-motion assumption is taken as violated (SPEC 7.7): logStatusWarning once and validity.exceeded", Parameter, Slot::StrokeLimit).unit("1", Some("%")).range(Some(0.0), None));
     for i in 0..6 {
         t.push(
-            &d,
-            row(
+            spec(
                 format!("mode[{}].frequency", i + 1),
                 format!(
                     "Natural frequency of mode {} (K phi = w^2 M phi, ascending)",
@@ -481,8 +369,7 @@ fn build_table() -> Vec<(Variable, Slot)> {
     }
     for i in 0..6 {
         t.push(
-            &d,
-            row(
+            spec(
                 format!("mode[{}].damping", i + 1),
                 format!("Modal damping ratio of mode {}, (c/k) w / 2", i + 1),
                 CalculatedParameter,
@@ -491,7 +378,8 @@ fn build_table() -> Vec<(Variable, Slot)> {
             .unit("1", None),
         );
     }
-    t.rows
+    let defaults = BumperFmu::new();
+    variables::build_table(t, |slot| defaults.read(slot))
 }
 
 fn table() -> &'static [(Variable, Slot)] {

@@ -9,7 +9,7 @@
 
 use crate::excitation::{Excitation, HalfSinePulse, Interpolation, SampledRecord};
 use crate::instance::{FmuModel, ModelFailure, Reader, StepOutcome};
-use crate::variables::{Causality, Initial, ModelInfo, Value, Variability, Variable};
+use crate::variables::{self, spec, Causality, ModelInfo, Spec, Value, Variable};
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
@@ -47,92 +47,31 @@ enum Slot {
     TableScale,
 }
 
-struct Row {
-    name: &'static str,
-    description: &'static str,
-    causality: Causality,
-    unit: Option<&'static str>,
-    display_unit: Option<&'static str>,
-    min: Option<f64>,
-    max: Option<f64>,
-    slot: Slot,
-}
-
-const fn row(
-    name: &'static str,
-    description: &'static str,
-    causality: Causality,
-    slot: Slot,
-) -> Row {
-    Row {
-        name,
-        description,
-        causality,
-        unit: None,
-        display_unit: None,
-        min: None,
-        max: None,
-        slot,
-    }
-}
-
-const fn with_unit(mut r: Row, unit: &'static str, display: Option<&'static str>) -> Row {
-    r.unit = Some(unit);
-    r.display_unit = display;
-    r
-}
-
-fn rows() -> Vec<Row> {
+fn specs() -> Vec<Spec<Slot>> {
     use Causality::*;
     vec![
-        with_unit(row("time", "Simulation time", Independent, Slot::Time), "s", None),
-        with_unit(row("a.x", "Base linear acceleration along x (connect to StewartBumper base.a.x)", Output, Slot::Output(0)), "m/s2", Some("g")),
-        with_unit(row("a.y", "Base linear acceleration along y (connect to StewartBumper base.a.y)", Output, Slot::Output(1)), "m/s2", Some("g")),
-        with_unit(row("a.z", "Base linear acceleration along z (connect to StewartBumper base.a.z)", Output, Slot::Output(2)), "m/s2", Some("g")),
-        Row { min: Some(1.0), max: Some(2.0), ..row("source", "1 = double half-sine pulse (eq. 21-22) from p1, p2, t0, t1, t2, kappa, direction; 2 = table: the record in table.file, linearly interpolated, zero outside it", Parameter, Slot::Source) },
-        with_unit(row("p1", "Peak of the first triangle of the measured curve (Table 3: 2015 g vertical, 1573 g horizontal)", Parameter, Slot::P1), "g", None),
-        with_unit(row("p2", "Peak of the second triangle (Table 3: -1119 g vertical, -344 g horizontal)", Parameter, Slot::P2), "g", None),
-        with_unit(row("t0", "Start of the first half-sine (Table 3: 1 ms)", Parameter, Slot::T0), "s", Some("ms")),
-        with_unit(row("t1", "End of the first, start of the second half-sine (Table 3: 5 ms)", Parameter, Slot::T1), "s", Some("ms")),
-        with_unit(row("t2", "End of the second half-sine (Table 3: 13 ms vertical, 16 ms horizontal)", Parameter, Slot::T2), "s", Some("ms")),
-        Row { min: Some(0.0), ..with_unit(row("kappa", "Half-sine amplitude over triangle peak: pi/4 = same velocity change (the paper's equivalence, default), 1 = same peak", Parameter, Slot::Kappa), "1", None) },
-        with_unit(row("direction.x", "Direction of the pulse, x component (normalised at initialization)", Parameter, Slot::Direction(0)), "1", None),
-        with_unit(row("direction.y", "Direction of the pulse, y component", Parameter, Slot::Direction(1)), "1", None),
-        with_unit(row("direction.z", "Direction of the pulse, z component", Parameter, Slot::Direction(2)), "1", None),
-        row("table.file", "source = 2: CSV file (time [s], a_x, a_y, a_z) relative to the FMU's resources/ folder, or an absolute path; the FMU ships resources/record.csv (a synthetic vertical shock in the shape of the paper's Figure 6)", Parameter, Slot::TableFile),
-        with_unit(row("table.scale", "source = 2: factor from the table's unit to m/s2 (1 for m/s2, 9.80665 for g)", Parameter, Slot::TableScale), "1", None),
+        spec("time", "Simulation time", Independent, Slot::Time).unit("s", None),
+        spec("a.x", "Base linear acceleration along x (connect to StewartBumper base.a.x)", Output, Slot::Output(0)).unit("m/s2", Some("g")),
+        spec("a.y", "Base linear acceleration along y (connect to StewartBumper base.a.y)", Output, Slot::Output(1)).unit("m/s2", Some("g")),
+        spec("a.z", "Base linear acceleration along z (connect to StewartBumper base.a.z)", Output, Slot::Output(2)).unit("m/s2", Some("g")),
+        spec("source", "1 = double half-sine pulse (eq. 21-22) from p1, p2, t0, t1, t2, kappa, direction; 2 = table: the record in table.file, linearly interpolated, zero outside it", Parameter, Slot::Source).range(Some(1.0), Some(2.0)),
+        spec("p1", "Peak of the first triangle of the measured curve (Table 3: 2015 g vertical, 1573 g horizontal)", Parameter, Slot::P1).unit("g", None),
+        spec("p2", "Peak of the second triangle (Table 3: -1119 g vertical, -344 g horizontal)", Parameter, Slot::P2).unit("g", None),
+        spec("t0", "Start of the first half-sine (Table 3: 1 ms)", Parameter, Slot::T0).unit("s", Some("ms")),
+        spec("t1", "End of the first, start of the second half-sine (Table 3: 5 ms)", Parameter, Slot::T1).unit("s", Some("ms")),
+        spec("t2", "End of the second half-sine (Table 3: 13 ms vertical, 16 ms horizontal)", Parameter, Slot::T2).unit("s", Some("ms")),
+        spec("kappa", "Half-sine amplitude over triangle peak: pi/4 = same velocity change (the paper's equivalence, default), 1 = same peak", Parameter, Slot::Kappa).unit("1", None).range(Some(0.0), None),
+        spec("direction.x", "Direction of the pulse, x component (normalised at initialization)", Parameter, Slot::Direction(0)).unit("1", None),
+        spec("direction.y", "Direction of the pulse, y component", Parameter, Slot::Direction(1)).unit("1", None),
+        spec("direction.z", "Direction of the pulse, z component", Parameter, Slot::Direction(2)).unit("1", None),
+        spec("table.file", "source = 2: CSV file (time [s], a_x, a_y, a_z) relative to the FMU's resources/ folder, or an absolute path; the FMU ships resources/record.csv (a synthetic vertical shock in the shape of the paper's Figure 6)", Parameter, Slot::TableFile),
+        spec("table.scale", "source = 2: factor from the table's unit to m/s2 (1 for m/s2, 9.80665 for g)", Parameter, Slot::TableScale).unit("1", None),
     ]
 }
 
 fn build_table() -> Vec<(Variable, Slot)> {
     let defaults = ShockPulseFmu::new();
-    rows()
-        .into_iter()
-        .enumerate()
-        .map(|(vr, r)| {
-            let start = defaults.read(r.slot);
-            let (variability, initial, has_start) = match r.causality {
-                Causality::Independent => (Variability::Continuous, None, false),
-                Causality::Output => (Variability::Continuous, Some(Initial::Calculated), false),
-                _ => (Variability::Fixed, Some(Initial::Exact), true),
-            };
-            let variable = Variable {
-                name: r.name.to_string(),
-                value_reference: vr as u32,
-                description: r.description.to_string(),
-                causality: r.causality,
-                variability,
-                initial,
-                start,
-                has_start,
-                unit: r.unit,
-                display_unit: r.display_unit,
-                min: r.min,
-                max: r.max,
-            };
-            (variable, r.slot)
-        })
-        .collect()
+    variables::build_table(specs(), |slot| defaults.read(slot))
 }
 
 fn table() -> &'static [(Variable, Slot)] {

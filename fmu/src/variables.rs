@@ -92,6 +92,100 @@ impl Variable {
     }
 }
 
+/// One row of a model's variable table as the model writes it: what the variable is and where
+/// its value lives (`slot`). The value reference (the row's position), the start value (read
+/// from the model's defaults) and the FMI attributes that follow from the causality are added by
+/// [`build_table`], so that every model applies the same rules.
+pub struct Spec<S> {
+    pub name: String,
+    pub description: String,
+    pub causality: Causality,
+    pub unit: Option<&'static str>,
+    pub display_unit: Option<&'static str>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    pub slot: S,
+}
+
+/// A row without unit or range.
+pub fn spec<S>(
+    name: impl Into<String>,
+    description: impl Into<String>,
+    causality: Causality,
+    slot: S,
+) -> Spec<S> {
+    Spec {
+        name: name.into(),
+        description: description.into(),
+        causality,
+        unit: None,
+        display_unit: None,
+        min: None,
+        max: None,
+        slot,
+    }
+}
+
+impl<S> Spec<S> {
+    pub fn unit(mut self, unit: &'static str, display: Option<&'static str>) -> Self {
+        self.unit = Some(unit);
+        self.display_unit = display;
+        self
+    }
+
+    pub fn range(mut self, min: Option<f64>, max: Option<f64>) -> Self {
+        self.min = min;
+        self.max = max;
+        self
+    }
+}
+
+/// The variable table of a model: value reference = position, start value = `start_of(slot)`,
+/// and variability / initial / whether the start is written from the causality (FMI 2 §2.2.7,
+/// FMI 3 §2.4.7): parameters fixed and exact, calculated parameters fixed and calculated,
+/// inputs with a start, outputs calculated; non-real outputs are discrete.
+pub fn build_table<S: Copy>(
+    specs: Vec<Spec<S>>,
+    start_of: impl Fn(S) -> Value,
+) -> Vec<(Variable, S)> {
+    specs
+        .into_iter()
+        .enumerate()
+        .map(|(position, r)| {
+            let (variability, initial, has_start) = match r.causality {
+                Causality::Independent => (Variability::Continuous, None, false),
+                Causality::Parameter => (Variability::Fixed, Some(Initial::Exact), true),
+                Causality::CalculatedParameter => {
+                    (Variability::Fixed, Some(Initial::Calculated), false)
+                }
+                Causality::Input => (Variability::Continuous, None, true),
+                Causality::Output => (Variability::Continuous, Some(Initial::Calculated), false),
+            };
+            let start = start_of(r.slot);
+            let variability = match start {
+                Value::Real(_) => variability,
+                _ if variability == Variability::Continuous => Variability::Discrete,
+                _ => variability,
+            };
+            let variable = Variable {
+                name: r.name,
+                value_reference: position as u32,
+                description: r.description,
+                causality: r.causality,
+                variability,
+                initial,
+                start,
+                has_start,
+                unit: r.unit,
+                display_unit: r.display_unit,
+                min: r.min,
+                max: r.max,
+            };
+            (variable, r.slot)
+        })
+        .collect()
+}
+
 /// A unit with its SI base-unit exponents and display units (FMI UnitDefinitions).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Unit {
