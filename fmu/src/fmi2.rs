@@ -111,42 +111,6 @@ pub unsafe fn instantiate<M: FmuModel>(
     }
     ffi::register(instance)
 }
-
-pub fn free_instance<M: FmuModel>(c: *mut c_void) {
-    if !ffi::unregister::<M>(c) {
-        eprintln!("fmi2FreeInstance: {c:?} is not a live instance (NULL, freed twice or foreign); ignored");
-    }
-}
-
-/// # Safety
-/// `categories` must hold `n` NULL or NUL-terminated strings.
-pub unsafe fn set_debug_logging<M: FmuModel>(
-    c: *mut c_void,
-    on: c_int,
-    n: usize,
-    categories: *const *const c_char,
-) -> c_int {
-    call::<M>(c, "fmi2SetDebugLogging", |slot| {
-        // SAFETY: the host passes `n` string pointers.
-        let cats = unsafe {
-            array(
-                &slot.instance,
-                "fmi2SetDebugLogging",
-                "categories",
-                categories,
-                n,
-            )
-        }?;
-        // SAFETY: each entry is NULL or NUL-terminated.
-        let names: Vec<String> = cats
-            .iter()
-            .map(|&p| unsafe { string(p) }.unwrap_or_default())
-            .collect();
-        let names: Vec<&str> = names.iter().map(String::as_str).collect();
-        Ok(slot.instance.set_debug_logging(on != 0, &names))
-    })
-}
-
 pub fn setup_experiment<M: FmuModel>(
     c: *mut c_void,
     start: f64,
@@ -165,21 +129,6 @@ pub fn enter_initialization_mode<M: FmuModel>(c: *mut c_void) -> c_int {
         Ok(slot.instance.enter_initialization_mode())
     })
 }
-
-pub fn exit_initialization_mode<M: FmuModel>(c: *mut c_void) -> c_int {
-    call::<M>(c, "fmi2ExitInitializationMode", |slot| {
-        Ok(slot.instance.exit_initialization_mode())
-    })
-}
-
-pub fn terminate<M: FmuModel>(c: *mut c_void) -> c_int {
-    call::<M>(c, "fmi2Terminate", |slot| Ok(slot.instance.terminate()))
-}
-
-pub fn reset<M: FmuModel>(c: *mut c_void) -> c_int {
-    call::<M>(c, "fmi2Reset", |slot| Ok(slot.instance.reset()))
-}
-
 /// fmi2Boolean from a Boolean value.
 pub fn boolean(v: Value) -> c_int {
     matches!(v, Value::Boolean(true)) as c_int
@@ -255,14 +204,14 @@ macro_rules! export_fmi2 {
 
             $crate::ffi_fn! { fn fmi2GetTypesPlatform() -> *const c_char { c"default".as_ptr() } ?= std::ptr::null() }
             $crate::ffi_fn! { fn fmi2GetVersion() -> *const c_char { c"2.0".as_ptr() } ?= std::ptr::null() }
-            $crate::ffi_fn! { fn fmi2SetDebugLogging(c: *mut c_void, on: c_int, n: usize, cats: *const *const c_char) -> c_int { fmi2::set_debug_logging::<M>(c, on, n, cats) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2SetDebugLogging(c: *mut c_void, on: c_int, n: usize, cats: *const *const c_char) -> c_int { glue::set_debug_logging::<M>(c, "fmi2SetDebugLogging", on != 0, n, cats) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2Instantiate(name: *const c_char, kind: c_int, guid: *const c_char, resources: *const c_char, functions: *const CallbackFunctions, _visible: c_int, logging_on: c_int) -> *mut c_void { fmi2::instantiate::<M>(name, kind, guid, resources, functions, logging_on) } ?= std::ptr::null_mut() }
-            $crate::ffi_fn! { fn fmi2FreeInstance(c: *mut c_void) { fmi2::free_instance::<M>(c) } }
+            $crate::ffi_fn! { fn fmi2FreeInstance(c: *mut c_void) { glue::free_instance::<M>(c, "fmi2FreeInstance") } }
             $crate::ffi_fn! { fn fmi2SetupExperiment(c: *mut c_void, _tol_defined: c_int, _tol: f64, start: f64, stop_defined: c_int, stop: f64) -> c_int { fmi2::setup_experiment::<M>(c, start, stop_defined, stop) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2EnterInitializationMode(c: *mut c_void) -> c_int { fmi2::enter_initialization_mode::<M>(c) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2ExitInitializationMode(c: *mut c_void) -> c_int { fmi2::exit_initialization_mode::<M>(c) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2Terminate(c: *mut c_void) -> c_int { fmi2::terminate::<M>(c) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2Reset(c: *mut c_void) -> c_int { fmi2::reset::<M>(c) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2ExitInitializationMode(c: *mut c_void) -> c_int { glue::exit_initialization_mode::<M>(c, "fmi2ExitInitializationMode") } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2Terminate(c: *mut c_void) -> c_int { glue::terminate::<M>(c, "fmi2Terminate") } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2Reset(c: *mut c_void) -> c_int { glue::reset::<M>(c, "fmi2Reset") } ?= FATAL }
             $crate::ffi_fn! { fn fmi2GetReal(c: *mut c_void, vr: *const u32, n: usize, v: *mut f64) -> c_int { glue::get::<M, f64>(c, "fmi2GetReal", Kind::Real, vr, n, v, glue::real) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2GetInteger(c: *mut c_void, vr: *const u32, n: usize, v: *mut c_int) -> c_int { glue::get::<M, c_int>(c, "fmi2GetInteger", Kind::Integer, vr, n, v, glue::integer) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2GetBoolean(c: *mut c_void, vr: *const u32, n: usize, v: *mut c_int) -> c_int { glue::get::<M, c_int>(c, "fmi2GetBoolean", Kind::Boolean, vr, n, v, fmi2::boolean) } ?= FATAL }

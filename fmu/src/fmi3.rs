@@ -6,7 +6,7 @@
 //! Input derivatives: FMI 3.0 has no counterpart of fmi2SetRealInputDerivatives in
 //! co-simulation, so through FMI 3 the input is held constant over each communication step.
 
-use crate::ffi::{self, array, array_mut, string, HostPtr};
+use crate::ffi::{self, array_mut, string, HostPtr};
 use crate::glue::{call, code};
 use crate::instance::{FmuModel, Instance, LogFn, Status};
 use crate::variables::Value;
@@ -103,42 +103,6 @@ pub unsafe fn refuse_instantiation(
     }
     std::ptr::null_mut()
 }
-
-pub fn free_instance<M: FmuModel>(c: *mut c_void) {
-    if !ffi::unregister::<M>(c) {
-        eprintln!("fmi3FreeInstance: {c:?} is not a live instance (NULL, freed twice or foreign); ignored");
-    }
-}
-
-/// # Safety
-/// `categories` must hold `n` NULL or NUL-terminated strings.
-pub unsafe fn set_debug_logging<M: FmuModel>(
-    c: *mut c_void,
-    on: u8,
-    n: usize,
-    categories: *const *const c_char,
-) -> i32 {
-    call::<M>(c, "fmi3SetDebugLogging", |slot| {
-        // SAFETY: the host passes `n` string pointers.
-        let cats = unsafe {
-            array(
-                &slot.instance,
-                "fmi3SetDebugLogging",
-                "categories",
-                categories,
-                n,
-            )
-        }?;
-        // SAFETY: each entry is NULL or NUL-terminated.
-        let names: Vec<String> = cats
-            .iter()
-            .map(|&p| unsafe { string(p) }.unwrap_or_default())
-            .collect();
-        let names: Vec<&str> = names.iter().map(String::as_str).collect();
-        Ok(slot.instance.set_debug_logging(on != 0, &names))
-    })
-}
-
 pub fn enter_initialization_mode<M: FmuModel>(
     c: *mut c_void,
     start: f64,
@@ -155,21 +119,6 @@ pub fn enter_initialization_mode<M: FmuModel>(
         Ok(slot.instance.enter_initialization_mode())
     })
 }
-
-pub fn exit_initialization_mode<M: FmuModel>(c: *mut c_void) -> i32 {
-    call::<M>(c, "fmi3ExitInitializationMode", |slot| {
-        Ok(slot.instance.exit_initialization_mode())
-    })
-}
-
-pub fn terminate<M: FmuModel>(c: *mut c_void) -> i32 {
-    call::<M>(c, "fmi3Terminate", |slot| Ok(slot.instance.terminate()))
-}
-
-pub fn reset<M: FmuModel>(c: *mut c_void) -> i32 {
-    call::<M>(c, "fmi3Reset", |slot| Ok(slot.instance.reset()))
-}
-
 /// FMI 3 getters and setters also pass the number of values, which for scalar variables must
 /// equal the number of value references.
 pub fn check_counts<M: FmuModel>(
@@ -281,15 +230,15 @@ macro_rules! export_fmi3 {
             const NO_DEPENDENCIES: &str = "variable dependencies are not provided; treat every output as depending on every input";
 
             $crate::ffi_fn! { fn fmi3GetVersion() -> *const c_char { c"3.0".as_ptr() } ?= std::ptr::null() }
-            $crate::ffi_fn! { fn fmi3SetDebugLogging(c: *mut c_void, on: u8, n: usize, cats: *const *const c_char) -> i32 { fmi3::set_debug_logging::<M>(c, on, n, cats) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3SetDebugLogging(c: *mut c_void, on: u8, n: usize, cats: *const *const c_char) -> i32 { glue::set_debug_logging::<M>(c, "fmi3SetDebugLogging", on != 0, n, cats) } ?= FATAL }
             $crate::ffi_fn! { fn fmi3InstantiateModelExchange(_name: *const c_char, _token: *const c_char, _res: *const c_char, _visible: u8, _log: u8, env: *mut c_void, log_message: Option<LogMessage>) -> *mut c_void { fmi3::refuse_instantiation("fmi3InstantiateModelExchange", env, log_message) } ?= std::ptr::null_mut() }
             $crate::ffi_fn! { fn fmi3InstantiateCoSimulation(name: *const c_char, token: *const c_char, res: *const c_char, _visible: u8, logging_on: u8, event_mode_used: u8, _early_return_allowed: u8, _required: Vr, n_required: usize, env: *mut c_void, log_message: Option<LogMessage>, _intermediate_update: *mut c_void) -> *mut c_void { fmi3::instantiate::<M>(name, token, res, logging_on, event_mode_used, n_required, env, log_message) } ?= std::ptr::null_mut() }
             $crate::ffi_fn! { fn fmi3InstantiateScheduledExecution(_name: *const c_char, _token: *const c_char, _res: *const c_char, _visible: u8, _log: u8, env: *mut c_void, log_message: Option<LogMessage>, _clock_update: *mut c_void, _lock: *mut c_void, _unlock: *mut c_void) -> *mut c_void { fmi3::refuse_instantiation("fmi3InstantiateScheduledExecution", env, log_message) } ?= std::ptr::null_mut() }
-            $crate::ffi_fn! { fn fmi3FreeInstance(c: *mut c_void) { fmi3::free_instance::<M>(c) } }
+            $crate::ffi_fn! { fn fmi3FreeInstance(c: *mut c_void) { glue::free_instance::<M>(c, "fmi3FreeInstance") } }
             $crate::ffi_fn! { fn fmi3EnterInitializationMode(c: *mut c_void, _tol_defined: u8, _tol: f64, start: f64, stop_defined: u8, stop: f64) -> i32 { fmi3::enter_initialization_mode::<M>(c, start, stop_defined, stop) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3ExitInitializationMode(c: *mut c_void) -> i32 { fmi3::exit_initialization_mode::<M>(c) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3Terminate(c: *mut c_void) -> i32 { fmi3::terminate::<M>(c) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3Reset(c: *mut c_void) -> i32 { fmi3::reset::<M>(c) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3ExitInitializationMode(c: *mut c_void) -> i32 { glue::exit_initialization_mode::<M>(c, "fmi3ExitInitializationMode") } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3Terminate(c: *mut c_void) -> i32 { glue::terminate::<M>(c, "fmi3Terminate") } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3Reset(c: *mut c_void) -> i32 { glue::reset::<M>(c, "fmi3Reset") } ?= FATAL }
             $crate::fmi3_unsupported!(M, fmi3EnterEventMode(), NO_EVENT_MODE);
 
             $crate::ffi_fn! { fn fmi3GetFloat64(c: *mut c_void, vr: Vr, n: usize, v: *mut f64, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3GetFloat64", n, nv).unwrap_or_else(|| glue::get::<M, f64>(c, "fmi3GetFloat64", Kind::Real, vr, n, v, glue::real)) } ?= FATAL }

@@ -36,6 +36,49 @@ pub fn call<M: FmuModel>(
     ffi::with_slot::<M, c_int>(c, name, ERROR, FATAL, |slot| flatten(f(slot)))
 }
 
+/// FreeInstance: a pointer that is not a live instance is ignored (and said so on stderr).
+pub fn free_instance<M: FmuModel>(c: *mut c_void, name: &str) {
+    if !ffi::unregister::<M>(c) {
+        eprintln!("{name}: {c:?} is not a live instance (NULL, freed twice or foreign); ignored");
+    }
+}
+
+/// SetDebugLogging.
+///
+/// # Safety
+/// `categories` must hold `n` NULL or NUL-terminated strings.
+pub unsafe fn set_debug_logging<M: FmuModel>(
+    c: *mut c_void,
+    name: &str,
+    on: bool,
+    n: usize,
+    categories: *const *const c_char,
+) -> c_int {
+    call::<M>(c, name, |slot| {
+        // SAFETY: the host passes `n` string pointers.
+        let cats = unsafe { array(&slot.instance, name, "categories", categories, n) }?;
+        // SAFETY: each entry is NULL or NUL-terminated.
+        let names: Vec<String> = cats
+            .iter()
+            .map(|&p| unsafe { ffi::string(p) }.unwrap_or_default())
+            .collect();
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        Ok(slot.instance.set_debug_logging(on, &names))
+    })
+}
+
+pub fn exit_initialization_mode<M: FmuModel>(c: *mut c_void, name: &str) -> c_int {
+    call::<M>(c, name, |slot| Ok(slot.instance.exit_initialization_mode()))
+}
+
+pub fn terminate<M: FmuModel>(c: *mut c_void, name: &str) -> c_int {
+    call::<M>(c, name, |slot| Ok(slot.instance.terminate()))
+}
+
+pub fn reset<M: FmuModel>(c: *mut c_void, name: &str) -> c_int {
+    call::<M>(c, name, |slot| Ok(slot.instance.reset()))
+}
+
 /// Shared body of the typed getters: checks the arrays, then converts each value.
 ///
 /// # Safety
