@@ -715,6 +715,9 @@ impl FmuModel for BumperFmu {
         let lengths = model.hexapod.lengths;
         let mut exceeded = self.exceeded;
         let (value, slope) = (self.input, self.input_derivative);
+        // The input applied from the step's start counts towards the running peaks; the state
+        // there is the last step's end, already observed.
+        peaks.update_base(&value);
         let mut observe = |t: f64, x: &State| {
             let base = value + slope * (t - time);
             let sample = model.sample(t, x, base);
@@ -723,8 +726,6 @@ impl FmuModel for BumperFmu {
                 exceeded = (0..6).any(|i| sample.strut_elongation[i].abs() > limit * lengths[i]);
             }
         };
-        // The applied input at the step's start counts towards the running peaks too.
-        observe(time, &x);
         if let Err(e) = solver.advance(model, &mut x, time, time + step, &input, &mut observe) {
             return Err(ModelFailure::Discard(e.to_string()));
         }

@@ -189,6 +189,19 @@ impl HalfSinePulse {
         (0.0, v_end, x_end + v_end * (t - self.t2))
     }
 
+    /// Scalar pulse a(t) alone: one sine inside the pulse, nothing outside it (the hot path of
+    /// every solver evaluation; [`scalar`](Self::scalar) also integrates).
+    fn value(&self, t: f64) -> f64 {
+        let (a1, a2) = self.amplitudes();
+        if t < self.t0 || t >= self.t2 {
+            0.0
+        } else if t < self.t1 {
+            a1 * (PI * (t - self.t0) / (self.t1 - self.t0)).sin()
+        } else {
+            a2 * (PI * (t - self.t1) / (self.t2 - self.t1)).sin()
+        }
+    }
+
     fn along(&self, s: f64) -> Vector6<f64> {
         Vector6::new(
             self.direction.x * s,
@@ -203,7 +216,7 @@ impl HalfSinePulse {
 
 impl Excitation for HalfSinePulse {
     fn acceleration(&self, t: f64) -> Vector6<f64> {
-        self.along(self.scalar(t).0)
+        self.along(self.value(t))
     }
 
     fn motion(&self, t: f64) -> (Vector6<f64>, Vector6<f64>) {

@@ -81,12 +81,19 @@ pub struct Peaks {
 }
 
 impl Peaks {
+    /// Takes an applied base acceleration into the running peaks.
+    pub fn update_base(&mut self, base: &Vector6<f64>) {
+        for i in 0..6 {
+            self.base_acceleration[i] = self.base_acceleration[i].max(base[i].abs());
+        }
+    }
+
     /// Takes the applied base acceleration and a sample into the running peaks.
     pub fn update(&mut self, base: &Vector6<f64>, sample: &Sample) {
+        self.update_base(base);
         for i in 0..6 {
             self.load_acceleration[i] =
                 self.load_acceleration[i].max(sample.load_acceleration[i].abs());
-            self.base_acceleration[i] = self.base_acceleration[i].max(base[i].abs());
         }
         self.stroke = self.stroke.max(sample.strut_elongation.amax());
         self.strut_force = self.strut_force.max(sample.strut_force.amax());

@@ -17,7 +17,6 @@
 //! the exact solver with a 1 µs step on a few cases after the timed sweep and prints it.
 
 use crate::{paths, Result, UsageError};
-use nalgebra::Vector6;
 use plotters::prelude::*;
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -26,7 +25,7 @@ use std::path::Path;
 use std::time::Instant;
 use stewart_bumper::excitation::KAPPA_EQUAL_VELOCITY;
 use stewart_bumper::{
-    simulate, Axis, BumperModel, Excitation, HalfSinePulse, InputInterpolation, Method, Parameters,
+    simulate, Axis, BumperModel, HalfSinePulse, InputInterpolation, Method, Parameters,
     RunSettings, SolverSettings, STANDARD_GRAVITY,
 };
 
@@ -50,31 +49,6 @@ const SPAN: f64 = 4.0;
 const DURATION: f64 = 0.5;
 const DEFAULT_STEP: f64 = 1e-4;
 const REFERENCE_STEP: f64 = 1e-6;
-
-/// The Table 3 impact, with the acceleration known to be zero outside the pulse without
-/// evaluating it: the same values as `HalfSinePulse` (which computes the pulse's velocity
-/// terms, four sines and cosines, even where its acceleration is zero), at a fraction of the
-/// cost over the 0.5 s runs that are mostly free vibration.
-struct Pulse(HalfSinePulse);
-
-impl Excitation for Pulse {
-    fn acceleration(&self, t: f64) -> Vector6<f64> {
-        if t < self.0.t0 || t >= self.0.t2 {
-            Vector6::zeros()
-        } else {
-            self.0.acceleration(t)
-        }
-    }
-    fn motion(&self, t: f64) -> (Vector6<f64>, Vector6<f64>) {
-        self.0.motion(t)
-    }
-    fn next_breakpoint(&self, t: f64) -> Option<f64> {
-        self.0.next_breakpoint(t)
-    }
-    fn end_time(&self) -> f64 {
-        self.0.end_time()
-    }
-}
 
 /// One grid point under one impact.
 #[derive(Clone, Copy, Debug)]
@@ -129,7 +103,7 @@ fn run_case(
     (method, step): (Method, f64),
 ) -> Result<Case> {
     let pulse = HalfSinePulse::table3(axis, KAPPA_EQUAL_VELOCITY).validated()?;
-    let r = simulate(model, &Pulse(pulse), &settings(method, step))?;
+    let r = simulate(model, &pulse, &settings(method, step))?;
     let peak = r.peaks.load_acceleration[axis.index()];
     Ok(Case {
         k,
