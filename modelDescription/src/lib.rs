@@ -22,7 +22,7 @@
 //! assert!(xml2.contains("fmiVersion=\"2.0\"") && xml3.contains("fmiVersion=\"3.0\""));
 //! ```
 
-use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
+use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use quick_xml::Writer;
 use std::collections::HashSet;
 use std::fmt;
@@ -351,15 +351,17 @@ fn initial(i: Initial) -> &'static str {
     }
 }
 
-type Attributes = Vec<(&'static str, String)>;
+/// An element's attributes, in the order they are written.
+pub type Attributes = Vec<(&'static str, String)>;
 
 /// A thin layer over quick-xml's writer: every attribute value is escaped by `push_attribute`.
-struct Xml {
+/// Also used for the SSP files of the xtask.
+pub struct Xml {
     writer: Writer<Vec<u8>>,
 }
 
 impl Xml {
-    fn new() -> Result<Self, Error> {
+    pub fn new() -> Result<Self, Error> {
         let mut writer = Writer::new_with_indent(Vec::new(), b' ', 2);
         writer.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
         Ok(Xml { writer })
@@ -373,25 +375,37 @@ impl Xml {
         element
     }
 
-    fn start(&mut self, name: &str, attributes: Attributes) -> Result<(), Error> {
+    pub fn start(&mut self, name: &str, attributes: Attributes) -> Result<(), Error> {
         Ok(self
             .writer
             .write_event(Event::Start(Self::element(name, &attributes)))?)
     }
 
-    fn empty(&mut self, name: &str, attributes: Attributes) -> Result<(), Error> {
+    pub fn empty(&mut self, name: &str, attributes: Attributes) -> Result<(), Error> {
         Ok(self
             .writer
             .write_event(Event::Empty(Self::element(name, &attributes)))?)
     }
 
-    fn end(&mut self, name: &str) -> Result<(), Error> {
+    pub fn end(&mut self, name: &str) -> Result<(), Error> {
         Ok(self
             .writer
             .write_event(Event::End(BytesEnd::new(name.to_string())))?)
     }
 
-    fn finish(self) -> Result<String, Error> {
+    /// An XML comment (its text must not contain "--").
+    pub fn comment(&mut self, text: &str) -> Result<(), Error> {
+        if text.contains("--") {
+            return Err(Error::new(format!(
+                "an XML comment cannot contain \"--\": {text:?}"
+            )));
+        }
+        Ok(self
+            .writer
+            .write_event(Event::Comment(BytesText::from_escaped(text)))?)
+    }
+
+    pub fn finish(self) -> Result<String, Error> {
         let mut bytes = self.writer.into_inner();
         bytes.push(b'\n');
         String::from_utf8(bytes).map_err(|e| Error::new(format!("non-UTF-8 output: {e}")))

@@ -24,8 +24,7 @@
 //! Rust's shortest round-trip form, so that importers read back the very `f64` of the tables.
 
 use crate::{paths, reject_unknown, Result};
-use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
-use quick_xml::Writer;
+use model_description::Xml;
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -263,7 +262,7 @@ fn ssd(axis: Axis) -> Result<String> {
     xml.end("ssd:Annotations")?;
     xml.end("ssd:DefaultExperiment")?;
     xml.end("ssd:SystemStructureDescription")?;
-    xml.finish()
+    Ok(xml.finish()?)
 }
 
 fn component_attributes(name: &str, source: &str) -> Vec<(&'static str, String)> {
@@ -301,7 +300,7 @@ fn connector(xml: &mut Xml, v: &Variable) -> Result<()> {
         (Value::Boolean(_), _) => xml.empty("ssc:Boolean", vec![])?,
         (Value::String(_), _) => xml.empty("ssc:String", vec![])?,
     }
-    xml.end("ssd:Connector")
+    Ok(xml.end("ssd:Connector")?)
 }
 
 /// A parameter binding on a component, its values in a .ssv file of the package.
@@ -314,7 +313,7 @@ fn binding(xml: &mut Xml, source: &str) -> Result<()> {
             ("source", source.to_string()),
         ],
     )?;
-    xml.end("ssd:ParameterBindings")
+    Ok(xml.end("ssd:ParameterBindings")?)
 }
 
 /// `<ssd:Units>` / `<ssv:Units>` with the definitions of the named units (SI base exponents
@@ -339,7 +338,7 @@ fn units(xml: &mut Xml, element: &str, names: &[&str]) -> Result<()> {
         xml.empty("ssc:BaseUnit", base)?;
         xml.end("ssc:Unit")?;
     }
-    xml.end(element)
+    Ok(xml.end(element)?)
 }
 
 /// One parameter of a parameter set: name, value and (for reals) unit.
@@ -387,7 +386,7 @@ fn parameter_set(name: &str, comment: &str, parameters: &[Parameter]) -> Result<
     xml.end("ssv:Parameters")?;
     units(&mut xml, "ssv:Units", &used)?;
     xml.end("ssv:ParameterSet")?;
-    xml.finish()
+    Ok(xml.finish()?)
 }
 
 /// `resources/impact-<axis>.ssv`: the Table 3 impact on `axis` for the ShockPulse component.
@@ -489,64 +488,6 @@ fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<()> {
     zip.finish()?.sync_all()?;
     fs::rename(&partial, path)?;
     Ok(())
-}
-
-type Attributes = Vec<(&'static str, String)>;
-
-/// A thin layer over quick-xml's writer (as in the modelDescription crate): every attribute
-/// value is escaped by `push_attribute`.
-struct Xml {
-    writer: Writer<Vec<u8>>,
-}
-
-impl Xml {
-    fn new() -> Result<Self> {
-        let mut writer = Writer::new_with_indent(Vec::new(), b' ', 2);
-        writer.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
-        Ok(Xml { writer })
-    }
-
-    fn element(name: &str, attributes: &Attributes) -> BytesStart<'static> {
-        let mut element = BytesStart::new(name.to_string());
-        for (key, value) in attributes {
-            element.push_attribute((*key, value.as_str()));
-        }
-        element
-    }
-
-    fn start(&mut self, name: &str, attributes: Attributes) -> Result<()> {
-        Ok(self
-            .writer
-            .write_event(Event::Start(Self::element(name, &attributes)))?)
-    }
-
-    fn empty(&mut self, name: &str, attributes: Attributes) -> Result<()> {
-        Ok(self
-            .writer
-            .write_event(Event::Empty(Self::element(name, &attributes)))?)
-    }
-
-    fn end(&mut self, name: &str) -> Result<()> {
-        Ok(self
-            .writer
-            .write_event(Event::End(BytesEnd::new(name.to_string())))?)
-    }
-
-    /// An XML comment (its text must not contain "--").
-    fn comment(&mut self, text: &str) -> Result<()> {
-        if text.contains("--") {
-            return Err(format!("an XML comment cannot contain \"--\": {text:?}").into());
-        }
-        Ok(self
-            .writer
-            .write_event(Event::Comment(BytesText::from_escaped(text)))?)
-    }
-
-    fn finish(self) -> Result<String> {
-        let mut bytes = self.writer.into_inner();
-        bytes.push(b'\n');
-        Ok(String::from_utf8(bytes)?)
-    }
 }
 
 #[cfg(test)]
