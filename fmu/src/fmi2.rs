@@ -7,7 +7,7 @@
 use crate::ffi::{self, array, array_mut, string, HostPtr};
 use crate::glue::{call, code};
 pub use crate::glue::{ERROR, FATAL};
-use crate::instance::{FmuModel, Instance, LogFn, Status};
+use crate::instance::{FmuModel, LogFn, Status};
 use crate::variables::Value;
 use std::ffi::{c_char, c_int, c_void};
 
@@ -95,21 +95,14 @@ pub unsafe fn instantiate<M: FmuModel>(
     let guid = unsafe { string(guid) }.unwrap_or_default();
     // SAFETY: as above.
     let resources = unsafe { string(resources) };
-    let resource_dir = ffi::resource_dir(resources.as_deref());
-    let instance = match Instance::<M>::new(
+    crate::glue::register_instance::<M>(
         name.as_deref().unwrap_or_default(),
+        "fmi2Instantiate",
         &guid,
+        resources.as_deref(),
         logging_on != 0,
-        resource_dir.clone().ok().flatten(),
         log,
-    ) {
-        Ok(instance) => instance,
-        Err(_) => return std::ptr::null_mut(), // already logged by Instance::new
-    };
-    if let Err(warning) = resource_dir {
-        instance.warn(&format!("fmi2Instantiate: {warning}"));
-    }
-    ffi::register(instance)
+    )
 }
 pub fn setup_experiment<M: FmuModel>(
     c: *mut c_void,

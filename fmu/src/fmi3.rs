@@ -8,7 +8,7 @@
 
 use crate::ffi::{self, array_mut, string, HostPtr};
 use crate::glue::{call, code};
-use crate::instance::{FmuModel, Instance, LogFn, Status};
+use crate::instance::{FmuModel, LogFn, Status};
 use crate::variables::Value;
 use std::ffi::{c_char, c_void, CString};
 
@@ -62,21 +62,14 @@ pub unsafe fn instantiate<M: FmuModel>(
         log(Status::Error, "logStatusError", "fmi3InstantiateCoSimulation: intermediate variables were requested, but this FMU provides no intermediate update");
         return std::ptr::null_mut();
     }
-    let resource_dir = ffi::resource_dir(resources.as_deref());
-    let instance = match Instance::<M>::new(
+    crate::glue::register_instance::<M>(
         &name,
+        "fmi3InstantiateCoSimulation",
         &token.unwrap_or_default(),
+        resources.as_deref(),
         logging_on != 0,
-        resource_dir.clone().ok().flatten(),
         log,
-    ) {
-        Ok(instance) => instance,
-        Err(_) => return std::ptr::null_mut(), // already logged by Instance::new
-    };
-    if let Err(warning) = resource_dir {
-        instance.warn(&format!("fmi3InstantiateCoSimulation: {warning}"));
-    }
-    ffi::register(instance)
+    )
 }
 
 /// fmi3InstantiateModelExchange / fmi3InstantiateScheduledExecution: not offered.

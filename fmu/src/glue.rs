@@ -3,7 +3,7 @@
 //! `name` is the C function's name, for the log messages.
 
 use crate::ffi::{self, array, array_mut};
-use crate::instance::{FmuModel, Instance, Status};
+use crate::instance::{FmuModel, Instance, LogFn, Status};
 use crate::variables::{Kind, Value};
 use std::ffi::{c_char, c_int, c_void, CString};
 
@@ -34,6 +34,34 @@ pub fn call<M: FmuModel>(
     f: impl FnOnce(&mut ffi::Slot<M>) -> Result<Status, Status>,
 ) -> c_int {
     ffi::with_slot::<M, c_int>(c, name, ERROR, FATAL, |slot| flatten(f(slot)))
+}
+
+/// The end of both APIs' instantiate: the instance with the host's logger, warned if the
+/// resource location is unreadable, registered and handed to the host (NULL if the token is
+/// wrong; Instance::new has logged why).
+pub fn register_instance<M: FmuModel>(
+    name: &str,
+    api_function: &str,
+    token: &str,
+    resources: Option<&str>,
+    logging_on: bool,
+    log: LogFn,
+) -> *mut c_void {
+    let resource_dir = ffi::resource_dir(resources);
+    let instance = match Instance::<M>::new(
+        name,
+        token,
+        logging_on,
+        resource_dir.clone().ok().flatten(),
+        log,
+    ) {
+        Ok(instance) => instance,
+        Err(_) => return std::ptr::null_mut(),
+    };
+    if let Err(warning) = resource_dir {
+        instance.warn(&format!("{api_function}: {warning}"));
+    }
+    ffi::register(instance)
 }
 
 /// FreeInstance: a pointer that is not a live instance is ignored (and said so on stderr).
