@@ -10,7 +10,7 @@ use crate::model::{BumperModel, State};
 use crate::params::{MassModel, Parameters};
 use crate::simulation::Peaks;
 use crate::solver::{Input, InputInterpolation, Method, Solver, SolverSettings};
-use crate::variables::{self, spec, Causality, ModelInfo, Value, Variable};
+use crate::variables::{self, spec, Causality, Kind, ModelInfo, Value, Variable};
 use nalgebra::Vector6;
 use std::sync::OnceLock;
 
@@ -579,19 +579,26 @@ impl BumperFmu {
         })
     }
 
-    /// Internal-state serialization: only what the table does not already hold.
-    fn encode_f64s(&self) -> Vec<f64> {
-        let mut v = Vec::with_capacity(64);
-        v.push(self.time);
-        v.extend(self.input.iter());
-        v.extend(self.input_derivative.iter());
-        v.extend(self.state.iter());
-        v.extend(self.peaks.load_acceleration.iter());
-        v.extend(self.peaks.base_acceleration.iter());
-        v.push(self.peaks.stroke);
-        v.push(self.peaks.strut_force);
-        v
+    /// The internal state that the variable table does not hold, as f64 words in their
+    /// serialization order (one list, for writing and for reading).
+    fn words_mut(&mut self) -> impl Iterator<Item = &mut f64> {
+        std::iter::once(&mut self.time)
+            .chain(self.input.iter_mut())
+            .chain(self.input_derivative.iter_mut())
+            .chain(self.state.iter_mut())
+            .chain(self.peaks.load_acceleration.iter_mut())
+            .chain(self.peaks.base_acceleration.iter_mut())
+            .chain([&mut self.peaks.stroke, &mut self.peaks.strut_force])
     }
+}
+
+/// Positions of the Real parameters in the table: serialized by value.
+fn real_parameters() -> impl Iterator<Item = usize> {
+    variables()
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Parameter && v.kind() == Kind::Real)
+        .map(|(i, _)| i)
 }
 
 impl FmuModel for BumperFmu {
@@ -753,15 +760,8 @@ impl FmuModel for BumperFmu {
     }
 
     fn encode_state(&self, out: &mut Vec<u8>) {
-        for i in 0..Self::variables().len() {
-            if let (
-                Variable {
-                    causality: Causality::Parameter,
-                    ..
-                },
-                Value::Real(v),
-            ) = (&Self::variables()[i], self.get(i))
-            {
+        for i in real_parameters() {
+            if let Value::Real(v) = self.get(i) {
                 out.extend_from_slice(&v.to_le_bytes());
             }
         }
@@ -769,7 +769,7 @@ impl FmuModel for BumperFmu {
         out.extend_from_slice(&self.method.to_le_bytes());
         out.push(self.exceeded as u8);
         out.push(self.model.is_some() as u8);
-        for v in self.encode_f64s() {
+        for v in self.clone().words_mut() {
             out.extend_from_slice(&v.to_le_bytes());
         }
         let dopri = self.solver.as_ref().map(|s| s.encode()).unwrap_or_default();
@@ -779,17 +779,8 @@ impl FmuModel for BumperFmu {
     fn decode_state(bytes: &[u8]) -> Result<Self, String> {
         let mut r = crate::instance::Reader::new(bytes);
         let mut m = BumperFmu::new();
-        for i in 0..Self::variables().len() {
-            if let (
-                Variable {
-                    causality: Causality::Parameter,
-                    ..
-                },
-                Value::Real(_),
-            ) = (&Self::variables()[i], m.get(i))
-            {
-                m.set(i, Value::Real(r.f64()?))?;
-            }
+        for i in real_parameters() {
+            m.set(i, Value::Real(r.f64()?))?;
         }
         m.parameters.mass_model = match r.i32()? {
             0 => MassModel::Paper,
@@ -799,29 +790,9 @@ impl FmuModel for BumperFmu {
         m.method = r.i32()?;
         m.exceeded = r.u8()? != 0;
         let initialized = r.u8()? != 0;
-        let mut f = m.encode_f64s();
-        for v in f.iter_mut() {
-            *v = r.f64()?;
+        for word in m.words_mut() {
+            *word = r.f64()?;
         }
-        let mut it = f.into_iter();
-        m.time = it.next().unwrap_or_default();
-        for i in 0..6 {
-            m.input[i] = it.next().unwrap_or_default();
-        }
-        for i in 0..6 {
-            m.input_derivative[i] = it.next().unwrap_or_default();
-        }
-        for i in 0..12 {
-            m.state[i] = it.next().unwrap_or_default();
-        }
-        for i in 0..6 {
-            m.peaks.load_acceleration[i] = it.next().unwrap_or_default();
-        }
-        for i in 0..6 {
-            m.peaks.base_acceleration[i] = it.next().unwrap_or_default();
-        }
-        m.peaks.stroke = it.next().unwrap_or_default();
-        m.peaks.strut_force = it.next().unwrap_or_default();
         if initialized {
             let time = m.time;
             m.initialize(time).map_err(|e| e.to_string())?;
