@@ -8,7 +8,7 @@
 use crate::instance::{FmuModel, ModelFailure, StepOutcome};
 use crate::model::{BumperModel, State};
 use crate::params::{MassModel, Parameters};
-use crate::simulation::Peaks;
+use crate::simulation::{Peaks, Sample};
 use crate::solver::{Input, InputInterpolation, Method, Solver, SolverSettings};
 use crate::variables::{self, spec, Causality, Kind, ModelInfo, Value, Variable};
 use nalgebra::Vector6;
@@ -411,6 +411,8 @@ pub struct BumperFmu {
     /// Built at initialization.
     model: Option<BumperModel>,
     solver: Option<Solver>,
+    /// The outputs at `time`, computed once per step (getters only read them).
+    outputs: Option<Sample>,
 }
 
 /// The input over one communication step: the value set by the master, extrapolated with the
@@ -449,20 +451,21 @@ impl BumperFmu {
     fn read(&self, slot: Slot) -> Value {
         let p = &self.parameters;
         let real = Value::Real;
-        let outputs = || self.model.as_ref();
         let modes = || self.model.as_ref().map(|m| &m.modes);
         match slot {
             Slot::Time => real(self.time),
             Slot::Base(i) => real(self.input[i]),
-            Slot::LoadAcceleration(i) => {
-                real(outputs().map_or(0.0, |m| m.load_acceleration(&self.state)[i]))
-            }
+            Slot::LoadAcceleration(i) => real(
+                self.outputs
+                    .as_ref()
+                    .map_or(0.0, |o| o.load_acceleration[i]),
+            ),
             Slot::Pose(i) => real(self.state[i]),
             Slot::Velocity(i) => real(self.state[6 + i]),
             Slot::StrutElongation(i) => {
-                real(outputs().map_or(0.0, |m| m.strut_elongation(&self.state)[i]))
+                real(self.outputs.as_ref().map_or(0.0, |o| o.strut_elongation[i]))
             }
-            Slot::StrutForce(i) => real(outputs().map_or(0.0, |m| m.strut_force(&self.state)[i])),
+            Slot::StrutForce(i) => real(self.outputs.as_ref().map_or(0.0, |o| o.strut_force[i])),
             Slot::Sar(i) => {
                 let base = self.peaks.base_acceleration[i];
                 real(if base > 0.0 {
@@ -625,6 +628,7 @@ impl FmuModel for BumperFmu {
             exceeded: false,
             model: None,
             solver: None,
+            outputs: None,
         }
     }
 
@@ -675,6 +679,7 @@ impl FmuModel for BumperFmu {
                     .replace("tolerance", "parameter solver.tolerance"),
             )
         })?;
+        self.outputs = Some(model.sample(start_time, &self.state, self.input));
         self.model = Some(model);
         self.solver = Some(solver);
         self.time = start_time;
@@ -725,10 +730,12 @@ impl FmuModel for BumperFmu {
         // The input applied from the step's start counts towards the running peaks; the state
         // there is the last step's end, already observed.
         peaks.update_base(&value);
+        let mut last = None;
         let mut observe = |t: f64, x: &State| {
             let base = value + slope * (t - time);
             let sample = model.sample(t, x, base);
             peaks.update(&base, &sample);
+            last = Some(sample);
             if !exceeded {
                 exceeded = (0..6).any(|i| sample.strut_elongation[i].abs() > limit * lengths[i]);
             }
@@ -737,6 +744,7 @@ impl FmuModel for BumperFmu {
             return Err(ModelFailure::Discard(e.to_string()));
         }
         let newly_exceeded = exceeded && !self.exceeded;
+        self.outputs = last.or(self.outputs);
         self.state = x;
         self.peaks = peaks;
         self.exceeded = exceeded;

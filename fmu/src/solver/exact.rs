@@ -85,7 +85,10 @@ pub fn step(
     let mut next = m.phi * x + m.gamma1 * u0;
     if interpolation == InputInterpolation::Linear {
         let slope = (input.before(t + h) - u0) / h;
-        next += m.gamma2 * slope;
+        // A held input (the usual co-simulation case) has no slope: skip the product.
+        if slope.iter().any(|v| *v != 0.0) {
+            next += m.gamma2 * slope;
+        }
     }
     next
 }
