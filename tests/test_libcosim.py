@@ -22,7 +22,7 @@ import pytest
 import pulses
 import runs
 
-pytest.importorskip("libcosimpy")
+import libcosimpy  # noqa: F401  (pinned in tests/requirements.txt: a missing engine fails, not skips)
 
 RELATIVE = 1e-6
 
