@@ -44,13 +44,7 @@ fn step_benches(c: &mut Criterion, model: &BumperModel) {
         .warm_up_time(Duration::from_secs(2));
     let u = Constant(input());
     for method in Method::ALL {
-        let mut solver = Solver::new(SolverSettings {
-            method,
-            max_step: H,
-            tolerance: 1e-6,
-            interpolation: InputInterpolation::Linear,
-        })
-        .expect("valid settings");
+        let mut solver = one_step_solver(method);
         let mut x = State::zeros();
         group.bench_function(method.name(), |b| {
             b.iter(|| {
@@ -77,6 +71,17 @@ fn step_benches(c: &mut Criterion, model: &BumperModel) {
     group.finish();
 }
 
+/// The solver of the one-step benchmarks: `method` with steps of H.
+fn one_step_solver(method: Method) -> Solver {
+    Solver::new(SolverSettings {
+        method,
+        max_step: H,
+        tolerance: 1e-6,
+        interpolation: InputInterpolation::Linear,
+    })
+    .expect("valid settings")
+}
+
 /// The step ratios again, Rust and C alternated in blocks of 0.2 ms (robust to the load of a
 /// shared machine changing between two criterion benchmarks).
 fn interleaved_steps(model: &BumperModel) {
@@ -85,13 +90,7 @@ fn interleaved_steps(model: &BumperModel) {
     let uc: [f64; 6] = input().as_slice().try_into().expect("six");
     let u = Constant(input());
     for method in Method::ALL {
-        let mut solver = Solver::new(SolverSettings {
-            method,
-            max_step: H,
-            tolerance: 1e-6,
-            interpolation: InputInterpolation::Linear,
-        })
-        .expect("valid settings");
+        let mut solver = one_step_solver(method);
         let (mut x, mut xc) = (State::zeros(), [0.0; 12]);
         let m = report::interleaved(
             || {

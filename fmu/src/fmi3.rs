@@ -6,7 +6,7 @@
 //! Input derivatives: FMI 3.0 has no counterpart of fmi2SetRealInputDerivatives in
 //! co-simulation, so through FMI 3 the input is held constant over each communication step.
 
-use crate::ffi::{self, array_mut, string, HostPtr};
+use crate::ffi::{array_mut, string, HostPtr};
 use crate::glue::{call, code};
 use crate::instance::{FmuModel, LogFn, Status};
 use crate::variables::Value;
@@ -144,10 +144,8 @@ pub unsafe fn do_step<M: FmuModel>(
     early_return: *mut u8,
     last_successful_time: *mut f64,
 ) -> i32 {
-    let status = crate::glue::do_step::<M>(c, "fmi3DoStep", current, step);
-    let time = ffi::with_slot::<M, Option<f64>>(c, "fmi3DoStep", None, None, |slot| {
-        Some(slot.instance.time())
-    });
+    // The flags are written whatever happens (the FMU never has events, never asks to stop
+    // and never returns early); the last successful time comes from the same, single call.
     // SAFETY: each pointer is NULL (skipped) or a writable output of the host.
     unsafe {
         for flag in [event_handling_needed, terminate_simulation, early_return] {
@@ -155,11 +153,15 @@ pub unsafe fn do_step<M: FmuModel>(
                 *flag = 0;
             }
         }
-        if let (false, Some(t)) = (last_successful_time.is_null(), time) {
-            *last_successful_time = t;
-        }
     }
-    status
+    call::<M>(c, "fmi3DoStep", |slot| {
+        let status = slot.instance.do_step(current, step);
+        if !last_successful_time.is_null() {
+            // SAFETY: non-NULL: a writable output of the host.
+            unsafe { *last_successful_time = slot.instance.time() };
+        }
+        Ok(status)
+    })
 }
 
 /// # Safety
