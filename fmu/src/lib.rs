@@ -4,47 +4,31 @@
 //! Eng. 2025, 13, 1007) as a plain Rust library: a hexapod of six spring-damper struts carrying
 //! a rigid load, driven by the motion of its base.
 //!
-//! - [`params`]: the parameters (paper Tables 1–2) and their validation;
-//! - [`geometry`]: hinge layout and the strut Jacobian (eq. 8–10);
-//! - [`matrices`]: stiffness, damping and mass (eq. 16–20);
-//! - [`modes`]: natural frequencies, mode shapes, modal damping;
-//! - [`model`]: the assembled equations of motion (eq. 31);
-//! - [`excitation`]: the double half-sine impact (eq. 21–22) and sampled records;
-//! - [`solver`]: RK4, Dormand–Prince 5(4) and the exact discretization;
-//! - [`simulation`]: the three-stage solution (4.2) and the peaks behind the SAR (eq. 33).
+//! The tree reads as the design:
+//! - [`physics`]: the core (parameters, geometry, matrices, modes, the model, excitations,
+//!   solvers, the offline run), a plain library with no FFI in it;
+//! - [`fmi`]: the FMI framework (the C ABI edge, the instance life cycle, variable tables);
+//! - [`models`]: the two FMUs built on both, the bumper and the ShockPulse source.
 //!
-//! The FMU side, kept apart from the physics:
-//! - [`variables`]: the vocabulary of a variable table (causality, units, the token);
-//! - [`bumper_fmu`]: the bumper's variable table and its binding to the core;
-//! - [`shock_pulse_fmu`]: the ShockPulse source FMU (the impact as an output);
-//! - [`instance`]: the life cycle shared by both APIs;
-//! - `fmi2`, `fmi3`: the C ABI glue.
+//! The physics modules are re-exported at the crate root (`stewart_bumper::params`, ...), the
+//! framework's and the models' under their earlier names too.
 
-pub mod bumper_fmu;
-pub mod excitation;
-pub mod geometry;
-pub mod instance;
-pub mod matrices;
-pub mod model;
-pub mod modes;
-pub mod params;
-pub mod shock_pulse_fmu;
-pub mod simulation;
-pub mod solver;
-pub mod variables;
+pub mod fmi;
+pub mod models;
+pub mod physics;
+
+pub use physics::{excitation, geometry, matrices, model, modes, params, simulation, solver};
+
+#[doc(hidden)]
+pub use fmi::{ffi, glue};
+pub use fmi::{fmi2, fmi3, instance, variables};
+pub use models::{bumper as bumper_fmu, shock_pulse as shock_pulse_fmu};
 
 pub use excitation::{Axis, Excitation, HalfSinePulse, Interpolation, SampledRecord};
 pub use model::{BumperModel, State};
 pub use params::{MassModel, ModelError, Parameters, STANDARD_GRAVITY};
 pub use simulation::{simulate, Peaks, RunResult, RunSettings, Sample, StageThree};
 pub use solver::{InputInterpolation, Method, Solver, SolverError, SolverSettings};
-
-#[doc(hidden)]
-pub mod ffi;
-pub mod fmi2;
-pub mod fmi3;
-#[doc(hidden)]
-pub mod glue;
 
 // One binary exports one model: the bumper by default, the ShockPulse source with
 // `--no-default-features --features shock-pulse` (what `cargo xtask fmu` builds for it).

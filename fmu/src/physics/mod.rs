@@ -1,0 +1,19 @@
+//! The physics core: the bumper's equations and their solution, with no FFI in it.
+//!
+//! - [`params`]: the parameters (paper Tables 1–2) and their validation;
+//! - [`geometry`]: hinge layout and the strut Jacobian (eq. 8–10);
+//! - [`matrices`]: stiffness, damping and mass (eq. 16–20);
+//! - [`modes`]: natural frequencies, mode shapes, modal damping;
+//! - [`model`]: the assembled equations of motion (eq. 31);
+//! - [`excitation`]: the double half-sine impact (eq. 21–22) and sampled records;
+//! - [`solver`]: RK4, Dormand–Prince 5(4) and the exact discretization;
+//! - [`simulation`]: the three-stage solution (4.2) and the peaks behind the SAR (eq. 33).
+
+pub mod excitation;
+pub mod geometry;
+pub mod matrices;
+pub mod model;
+pub mod modes;
+pub mod params;
+pub mod simulation;
+pub mod solver;
