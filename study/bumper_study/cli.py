@@ -1,0 +1,61 @@
+"""The `bumper-study` command."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .cases import make_cases
+from .spec import StudyError, load_study
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="bumper-study", description="Design and Monte Carlo studies of "
+                                "the StewartBumper FMU, run on a Dask cluster.")
+    sub = p.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run a study (only its missing cases when OUT has some)")
+    run.add_argument("study", type=Path, help="the study file (TOML)")
+    run.add_argument("--scheduler", metavar="ADDRESS",
+                     help="a running Dask scheduler (tcp://host:8786); default: a LocalCluster here")
+    run.add_argument("--workers", type=int, metavar="N",
+                     help="LocalCluster worker processes (default: the CPU count)")
+    run.add_argument("--out", type=Path, metavar="DIR",
+                     help="results folder (default: ./<study file name>-results)")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    check = sub.add_parser("check", help="check a study file and count its cases; runs nothing")
+    check.add_argument("study", type=Path)
+    return p
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        study = load_study(args.study)
+    except StudyError as e:
+        print(f"bumper-study: the study cannot run:\n{e}", file=sys.stderr)
+        return 2
+    if args.command == "check":
+        cases = make_cases(study)
+        print(f"{args.study}: OK: {study.design}, {cases.points.shape[0]} points x "
+              f"{len(study.scenarios)} scenarios = {cases.total} cases; FMU {study.fmu}")
+        return 0
+    if args.workers is not None and args.workers < 1:
+        print("bumper-study: --workers must be at least 1", file=sys.stderr)
+        return 2
+    if args.workers is not None and args.scheduler:
+        print("bumper-study: --workers is for the LocalCluster; a --scheduler has its own workers",
+              file=sys.stderr)
+        return 2
+    from .cluster import run_study
+
+    out = args.out or Path.cwd() / f"{args.study.stem}-results"
+    try:
+        run_study(study, out, scheduler=args.scheduler, workers=args.workers,
+                  progress=not args.no_progress)
+    except KeyboardInterrupt:
+        return 130
+    except RuntimeError as e:
+        print(f"bumper-study: {e}", file=sys.stderr)
+        return 1
+    return 0

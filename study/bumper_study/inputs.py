@@ -1,0 +1,78 @@
+"""What each scenario feeds the FMU: its inputs at the communication points t_i = i h.
+
+A scenario becomes `Inputs`: the FMU input names it drives, their values at t_0 .. t_{m-1}
+and their slopes over each step (for input = "linear", set with fmi2SetRealInputDerivatives,
+so the FMU sees straight lines between the points; zero for "hold"). From t_m on every input is
+zero for good (the pulse or record has ended). t_i is the product i h, not a running sum.
+
+* table3: the double half-sine of Tu et al. 2025, eq. 21-22 (SPEC section 5), for the measured
+  impact of Table 3 on one axis: amplitudes A_j = kappa p_j g_n (kappa = pi/4 by default);
+* half_sine: peak sin(pi (t - start) / duration) on [start, start + duration), m/s2;
+* record: the CSV's columns, linearly interpolated at the points, times scale; zero outside.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .spec import Scenario
+
+#: standard gravity [m/s2]
+G_N = 9.80665
+
+#: Table 3 of Tu et al. 2025 (SPEC section 1): triangle peaks p1, p2 [g], times t0, t1, t2 [s]
+TABLE3 = {
+    "z": (2015.0, -1119.0, 1e-3, 5e-3, 13e-3),  # vertical
+    "x": (1573.0, -344.0, 1e-3, 5e-3, 16e-3),   # horizontal
+    "y": (1573.0, -344.0, 1e-3, 5e-3, 16e-3),
+}
+
+
+@dataclass(frozen=True)
+class Inputs:
+    names: tuple
+    values: np.ndarray  # (m, k)
+    slopes: np.ndarray  # (m, k)
+
+
+def table3_pulse(t: np.ndarray, axis: str, kappa: float) -> np.ndarray:
+    p1, p2, t0, t1, t2 = TABLE3[axis]
+    a = np.zeros_like(t)
+    first = (t >= t0) & (t < t1)
+    second = (t >= t1) & (t < t2)
+    a[first] = kappa * p1 * G_N * np.sin(math.pi * (t[first] - t0) / (t1 - t0))
+    a[second] = kappa * p2 * G_N * np.sin(math.pi * (t[second] - t1) / (t2 - t1))
+    return a
+
+
+def half_sine(t: np.ndarray, peak: float, duration: float, start: float) -> np.ndarray:
+    a = np.zeros_like(t)
+    on = (t >= start) & (t < start + duration)
+    a[on] = peak * np.sin(math.pi * (t[on] - start) / duration)
+    return a
+
+
+def scenario_inputs(scenario: Scenario, stop_time: float, step: float, interpolation: str) -> Inputs:
+    n = int(round(stop_time / step))
+    t = np.arange(n + 1, dtype=float) * step
+    s = scenario.settings
+    if scenario.kind == "table3":
+        names = (f"base.a.{s['axis']}",)
+        values = table3_pulse(t, s["axis"], s["kappa"])[:, None]
+    elif scenario.kind == "half_sine":
+        names = (f"base.a.{s['axis']}",)
+        values = half_sine(t, s["peak"], s["duration"], s["start"])[:, None]
+    else:
+        names, data = scenario.record
+        values = np.stack([np.interp(t, data[:, 0], data[:, 1 + j], left=0.0, right=0.0)
+                           for j in range(len(names))], axis=1) * s["scale"]
+    nonzero = np.nonzero(np.any(values != 0.0, axis=1))[0]
+    m = 0 if nonzero.size == 0 else min(int(nonzero[-1]) + 1, n)
+    values = values[: m + 1]
+    slopes = (np.diff(values, axis=0) / step if interpolation == "linear"
+              else np.zeros((m, len(names))))
+    return Inputs(names=tuple(names), values=np.ascontiguousarray(values[:m]),
+                  slopes=np.ascontiguousarray(slopes[:m]))

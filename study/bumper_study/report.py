@@ -1,0 +1,211 @@
+"""report.md and its PNG plots, from the Parquet results of a complete study.
+
+* every study: the cases by status, the cases' own wall time, per scenario and kept output the
+  minimum, median and maximum over the cases that ran (OK and Warning);
+* a grid: heat maps of each kept output over the first two varied parameters, one panel per
+  scenario (the largest value over any further varied parameter; a line for one parameter);
+* a Monte Carlo study: per kept output, histograms and exceedance curves P(X > x) with a 95 %
+  Wilson score band, one per scenario, and for each [report] limit P(X > limit) with its 95 %
+  Wilson interval.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from pathlib import Path
+
+import numpy as np
+
+from .results import STATUSES, read_results
+from .spec import Study
+
+Z95 = 1.959963984540054
+
+
+def wilson(k: int | np.ndarray, n: int, z: float = Z95):
+    """(low, high) of the Wilson score interval for k successes out of n."""
+    p = np.asarray(k, dtype=float) / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return np.clip(centre - half, 0, 1), np.clip(centre + half, 0, 1)
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9.]+", "_", text).strip("_")
+
+
+def _fmt(x) -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "-"
+    return f"{x:.6g}"
+
+
+def _geometric(values: np.ndarray) -> bool:
+    return values.size > 2 and np.all(values > 0) and np.allclose(np.diff(np.log(values)),
+                                                                  np.log(values[1] / values[0]))
+
+
+def write_report(out: str | os.PathLike, study: Study) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out)
+    table = read_results(out)
+    col = {name: table.column(name).to_numpy(zero_copy_only=False) for name in table.column_names}
+    status = col["status"]
+    ran = np.isin(status, ["OK", "Warning"])
+    lines = [f"# Study {study.name}", "",
+             f"- study file: `{study.path}`", f"- FMU: `{study.fmu.name}` (GUID {study.guid})",
+             f"- design: {study.design}" + (f", N = {study.n}, seed = {study.seed}" if study.design == "monte_carlo" else ""),
+             f"- stop time {study.stop_time} s, communication step {study.step} s, input {study.input}",
+             f"- cases: {table.num_rows} (" + ", ".join(f"{s} {int(np.sum(status == s))}" for s in STATUSES) + ")",
+             f"- the cases' own wall time: {np.sum(col['wall_s']):.2f} s in all, "
+             f"{1e3 * np.mean(col['wall_s']):.2f} ms per case", ""]
+    failed = np.nonzero(~ran)[0]
+    if failed.size:
+        lines += ["Cases that did not run to the end (first 10):", "", "| case_id | scenario | status | message |",
+                  "| --- | --- | --- | --- |"]
+        for i in failed[:10]:
+            lines.append(f"| {col['case_id'][i]} | {col['scenario'][i]} | {status[i]} | "
+                         f"{str(col['message'][i]).replace('|', '/')[:300]} |")
+        lines.append("")
+    scenarios = [s.name for s in study.scenarios]
+    lines += ["| scenario | output | min | median | max |", "| --- | --- | --- | --- | --- |"]
+    for o in study.outputs:
+        for s in scenarios:
+            v = col[o.column][ran & (col["scenario"] == s)].astype(float)
+            stats = (np.min(v), np.median(v), np.max(v)) if v.size else (None,) * 3
+            lines.append(f"| {s} | `{o.column}` | " + " | ".join(_fmt(x) for x in stats) + " |")
+    lines.append("")
+    real_outputs = [o for o in study.outputs if col[o.column].dtype != bool]
+    if study.design == "grid":
+        lines += _grid_plots(plt, out, study, col, ran, scenarios, real_outputs)
+    elif study.design == "monte_carlo":
+        lines += _monte_carlo_plots(plt, out, study, col, ran, scenarios, real_outputs)
+    path = out / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def _grid_plots(plt, out, study, col, ran, scenarios, outputs) -> list[str]:
+    names = study.varied
+    lines = ["## Heat maps", ""]
+    if len(names) > 2:
+        lines += [f"Over {names[0]} and {names[1]}: the largest value over "
+                  f"{', '.join(names[2:])}.", ""]
+    for o in outputs:
+        fig, axes = plt.subplots(1, len(scenarios), figsize=(5.2 * len(scenarios), 4.2), squeeze=False)
+        for ax, s in zip(axes[0], scenarios):
+            pick = col["scenario"] == s
+            value = np.where(ran, col[o.column].astype(float), np.nan)
+            x = np.asarray(study.grid[names[0]], dtype=float)
+            if len(names) == 1:
+                v = np.full(x.size, np.nan)
+                for i, xv in enumerate(x):
+                    sel = pick & (col[names[0]] == xv)
+                    if np.any(sel):
+                        v[i] = np.nanmax(value[sel])
+                ax.plot(x, v, "o-")
+                ax.set_xlabel(names[0])
+                ax.set_ylabel(o.column)
+                if _geometric(x):
+                    ax.set_xscale("log")
+            else:
+                y = np.asarray(study.grid[names[1]], dtype=float)
+                grid = np.full((y.size, x.size), np.nan)
+                xi = np.searchsorted(x if x[0] < x[-1] else x[::-1], col[names[0]][pick])
+                yi = np.searchsorted(y if y[0] < y[-1] else y[::-1], col[names[1]][pick])
+                if x[0] > x[-1]:
+                    xi = x.size - 1 - xi
+                if y[0] > y[-1]:
+                    yi = y.size - 1 - yi
+                for a, b, val in zip(yi, xi, value[pick]):
+                    if not np.isnan(val):
+                        grid[a, b] = val if np.isnan(grid[a, b]) else max(grid[a, b], val)
+                mesh = ax.pcolormesh(_edges(x), _edges(y), grid, shading="flat", cmap="viridis")
+                fig.colorbar(mesh, ax=ax, label=o.column)
+                ax.set_xlabel(names[0])
+                ax.set_ylabel(names[1])
+                if _geometric(x):
+                    ax.set_xscale("log")
+                if _geometric(y):
+                    ax.set_yscale("log")
+            ax.set_title(f"{s}")
+        fig.suptitle(f"{o.column}: {study.name}")
+        fig.tight_layout()
+        name = f"heatmap-{_slug(o.column)}.png"
+        fig.savefig(out / name, dpi=90)
+        plt.close(fig)
+        lines += [f"![{o.column}]({name})", ""]
+    return lines
+
+
+def _edges(v: np.ndarray) -> np.ndarray:
+    v = np.sort(v)
+    if v.size == 1:
+        return np.array([v[0] * 0.9, v[0] * 1.1]) if v[0] else np.array([-0.5, 0.5])
+    if _geometric(v):
+        mid = np.sqrt(v[1:] * v[:-1])
+        return np.concatenate([[v[0] ** 2 / mid[0]], mid, [v[-1] ** 2 / mid[-1]]])
+    mid = (v[1:] + v[:-1]) / 2
+    return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+
+
+def _monte_carlo_plots(plt, out, study, col, ran, scenarios, outputs) -> list[str]:
+    lines = []
+    if study.limits:
+        lines += ["## Exceedance probabilities", "",
+                  "P(X > limit) over the cases that ran, with the 95 % Wilson score interval.", "",
+                  "| scenario | output | limit | cases | exceeding | P | 95 % interval |",
+                  "| --- | --- | --- | --- | --- | --- | --- |"]
+        for column, limit in study.limits.items():
+            for s in scenarios:
+                v = col[column][ran & (col["scenario"] == s)].astype(float)
+                if not v.size:
+                    continue
+                k = int(np.sum(v > limit))
+                lo, hi = wilson(k, v.size)
+                lines.append(f"| {s} | `{column}` | {limit:g} | {v.size} | {k} | {k / v.size:.4g} | "
+                             f"[{float(lo):.4g}, {float(hi):.4g}] |")
+        lines.append("")
+    lines += ["## Distributions", ""]
+    for o in outputs:
+        fig, (ax_h, ax_e) = plt.subplots(1, 2, figsize=(11, 4.2))
+        smallest = 1.0
+        for s in scenarios:
+            v = np.sort(col[o.column][ran & (col["scenario"] == s)].astype(float))
+            if not v.size:
+                continue
+            ax_h.hist(v, bins=min(50, max(5, int(np.sqrt(v.size)))), alpha=0.6, label=s)
+            n = v.size
+            exceed = n - np.arange(1, n + 1)  # cases above v[i]
+            p = exceed / n
+            lo, hi = wilson(exceed, n)
+            # The last point has P = 0, off a log axis: the curve ends at the largest value.
+            floor = 0.5 / n
+            line, = ax_e.step(v[:-1], p[:-1], where="post", label=s)
+            ax_e.fill_between(v[:-1], np.maximum(lo[:-1], floor), hi[:-1], step="post", alpha=0.25,
+                              color=line.get_color())
+            smallest = min(smallest, floor)
+        if o.column in study.limits:
+            for ax in (ax_h, ax_e):
+                ax.axvline(study.limits[o.column], color="k", ls="--", lw=1, label="limit")
+        ax_h.set_xlabel(o.column)
+        ax_h.set_ylabel("cases")
+        ax_h.legend()
+        ax_e.set_xlabel(o.column)
+        ax_e.set_ylabel("P(X > x), 95 % band")
+        ax_e.set_yscale("log")
+        ax_e.set_ylim(smallest, 1.05)
+        ax_e.legend()
+        fig.suptitle(f"{o.column}: {study.name}, N = {study.n}")
+        fig.tight_layout()
+        name = f"distribution-{_slug(o.column)}.png"
+        fig.savefig(out / name, dpi=90)
+        plt.close(fig)
+        lines += [f"![{o.column}]({name})", ""]
+    return lines

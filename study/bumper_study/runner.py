@@ -1,0 +1,309 @@
+"""Runs cases on one FMU instance through fmpy: the same code on a Dask worker and in-process.
+
+One `CaseRunner` holds one instantiated FMI 2 co-simulation FMU (fmpy's `FMU2Slave`) and runs
+case after case on it, calling fmi2Reset between them, so a case costs its parameters, its
+steps and its outputs, not an instantiation. The FMI functions are called through the ctypes
+functions fmpy loaded (`slave.dll.fmi2...`, argument types set by fmpy) with value-reference
+arrays built once, so that each communication step costs three foreign calls and little Python.
+
+A case's status is the worst FMI status of its calls: OK, Warning (the case ran; the FMU's
+message is kept, e.g. the small-motion validity warning), Discard or Error (the case stopped
+there; outputs are empty, the message says which call and what the FMU logged). After an Error
+the instance is freed and a new one instantiated for the next case.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import time
+from dataclasses import dataclass
+
+from .inputs import scenario_inputs
+from .spec import SCALE, Study
+
+_STATUS = {0: "OK", 1: "Warning", 2: "Discard", 3: "Error", 4: "Error", 5: "Error"}
+_TYPES = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Enumeration": ctypes.c_int,
+          "Boolean": ctypes.c_int}
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What a worker needs to run the study's cases, value references looked up from the
+    FMU's modelDescription.xml on the client. Picklable."""
+
+    fmu_name: str
+    guid: str
+    model_identifier: str
+    stop_time: float
+    step: float
+    linear: bool
+    fixed: tuple  # ((name, vr, type, value), ...)
+    varied: tuple  # ((name, vr | None, type), ...) in Cases.names order; vr None: scenario.scale
+    scenarios: tuple  # ((name, input vrs, values (m, k), slopes (m, k)), ...)
+    outputs: tuple  # ((column, vr, type, tracked), ...)
+
+
+def make_plan(study: Study) -> Plan:
+    var = study.variables
+    scenarios = []
+    for s in study.scenarios:
+        inputs = scenario_inputs(s, study.stop_time, study.step, study.input)
+        scenarios.append((s.name, tuple(var[n].value_reference for n in inputs.names),
+                          inputs.values, inputs.slopes))
+    return Plan(
+        fmu_name=study.fmu.name, guid=study.guid, model_identifier=study.model_identifier,
+        stop_time=study.stop_time, step=study.step, linear=study.input == "linear",
+        fixed=tuple((k, var[k].value_reference, var[k].type, v) for k, v in study.fixed.items()),
+        varied=tuple((k, None, "Real") if k == SCALE else (k, var[k].value_reference, var[k].type)
+                     for k in study.varied),
+        scenarios=tuple(scenarios),
+        outputs=tuple((o.column, var[o.source].value_reference, var[o.source].type, o.tracked)
+                      for o in study.outputs),
+    )
+
+
+class _Stop(Exception):
+    """A call returned Discard or Error: the case ends there."""
+
+
+class CaseRunner:
+    """One FMU instance running case after case (not thread-safe: one per thread)."""
+
+    def __init__(self, unzip_dir: str, plan: Plan, instance_name: str = "bumper-study"):
+        from fmpy.fmi2 import FMU2Slave
+
+        self.plan = plan
+        self.messages: list[str] = []
+        self.slave = FMU2Slave(guid=plan.guid, unzipDirectory=unzip_dir,
+                               modelIdentifier=plan.model_identifier, instanceName=instance_name)
+        self._callbacks = self._make_callbacks()
+        self._instantiate()
+        self._prepare_arrays()
+
+    # --- FMU plumbing --------------------------------------------------------------------
+
+    def _make_callbacks(self):
+        from fmpy import calloc, free
+        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+
+        def logger(env, instance, status, category, message):
+            text = message.decode(errors="replace") if message else ""
+            self.messages.append(f"[{_STATUS.get(status, status)}] {text}")
+
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:  # fmpy's C shim that formats the variadic message before our logger sees it
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(ctypes.byref(callbacks))
+        except Exception:
+            pass
+        return callbacks
+
+    def _instantiate(self):
+        self.slave.instantiate(callbacks=self._callbacks)
+        self.component = self.slave.component
+        self.fresh = True
+
+    def _prepare_arrays(self):
+        p = self.plan
+        dll = self.slave.dll
+        self._f = {name: getattr(dll, name) for name in (
+            "fmi2Reset", "fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean", "fmi2GetReal",
+            "fmi2GetInteger", "fmi2GetBoolean", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
+            "fmi2ExitInitializationMode", "fmi2DoStep", "fmi2SetRealInputDerivatives")}
+        self._one_vr = ctypes.c_uint * 1
+        self._inputs = []
+        for _, vrs, values, slopes in p.scenarios:
+            k = len(vrs)
+            self._inputs.append(((ctypes.c_uint * k)(*vrs), k, (ctypes.c_int * k)(*([1] * k)),
+                                 (ctypes.c_double * k)(), values.tolist(), slopes.tolist()))
+        self._outputs = [(column, (ctypes.c_uint * 1)(vr), type_, tracked)
+                         for column, vr, type_, tracked in p.outputs]
+        tracked = [vr for _, vr, type_, t in p.outputs if t]
+        self._tracked = ((ctypes.c_uint * len(tracked))(*tracked), len(tracked),
+                         (ctypes.c_double * len(tracked))()) if tracked else None
+
+    def _call(self, name: str, *args) -> int:
+        status = self._f[name](self.component, *args)
+        self.worst = max(self.worst, status)
+        if status >= 2:
+            raise _Stop(name)
+        return status
+
+    def _set(self, vr: int, type_: str, value) -> None:
+        array = self._one_vr(vr)
+        if type_ == "Real":
+            self._call("fmi2SetReal", array, 1, (ctypes.c_double * 1)(float(value)))
+        elif type_ == "Boolean":
+            self._call("fmi2SetBoolean", array, 1, (ctypes.c_int * 1)(int(bool(value))))
+        else:
+            self._call("fmi2SetInteger", array, 1, (ctypes.c_int * 1)(int(value)))
+
+    def _get(self, vr_array, type_: str):
+        out = _TYPES[type_]()
+        name = {"Real": "fmi2GetReal", "Boolean": "fmi2GetBoolean"}.get(type_, "fmi2GetInteger")
+        self._call(name, vr_array, 1, ctypes.byref(out))
+        if type_ == "Real":
+            return out.value
+        return bool(out.value) if type_ == "Boolean" else int(out.value)
+
+    # --- one case ------------------------------------------------------------------------
+
+    def run(self, case_id: int, scenario: int, varied: tuple) -> dict:
+        """Runs one case from the start and returns its result row."""
+        p = self.plan
+        started = time.perf_counter()
+        self.messages.clear()
+        self.worst = 0
+        row = {"case_id": int(case_id), "scenario": p.scenarios[scenario][0]}
+        for name, _, _, value in p.fixed:
+            row[name] = value
+        scale = 1.0
+        for (name, _, type_), value in zip(p.varied, varied):
+            row[name] = int(value) if type_ in ("Integer", "Enumeration") else (
+                bool(value) if type_ == "Boolean" else float(value))
+            if name == SCALE:
+                scale = float(value)
+        for column, *_ in p.outputs:
+            row[column] = None
+        failed_call = None
+        try:
+            if not self.fresh:
+                self._call("fmi2Reset")
+            self.fresh = False
+            for name, vr, type_, value in p.fixed:
+                self._set(vr, type_, value)
+            for (name, vr, type_), value in zip(p.varied, varied):
+                if vr is not None:
+                    self._set(vr, type_, value)
+            self._call("fmi2SetupExperiment", 0, ctypes.c_double(0.0), ctypes.c_double(0.0), 1,
+                       ctypes.c_double(p.stop_time))
+            self._call("fmi2EnterInitializationMode")
+            self._call("fmi2ExitInitializationMode")
+            peaks = self._steps(scenario, scale)
+            for column, vr_array, type_, tracked in self._outputs:
+                row[column] = peaks[column] if tracked else self._get(vr_array, type_)
+        except _Stop as stop:
+            failed_call = str(stop)
+            for column, *_ in p.outputs:
+                row[column] = None
+        except Exception as e:  # an fmpy/ctypes failure is this case's error, not the study's
+            failed_call = f"{type(e).__name__}: {e}"
+            self.worst = max(self.worst, 3)
+            for column, *_ in p.outputs:
+                row[column] = None
+        status = _STATUS.get(self.worst, "Error")
+        message = " | ".join(self.messages)
+        if failed_call is not None:
+            message = f"{failed_call} returned {status}" + (f": {message}" if message else "")
+        row["status"] = status
+        row["message"] = message
+        row["wall_s"] = time.perf_counter() - started
+        if self.worst >= 3:
+            self._renew()
+        return row
+
+    def _steps(self, scenario: int, scale: float) -> dict:
+        """The communication steps of one case: inputs set at each point while the scenario
+        drives them; once every input is zero for good and no output peak is tracked here, the
+        rest of the run is one doStep (the FMU still integrates at its solver.step inside it and
+        keeps its own running peaks)."""
+        p = self.plan
+        vrs, k, orders, buffer, values, slopes = self._inputs[scenario]
+        n = int(round(p.stop_time / p.step))
+        h = p.step
+        set_real = self._f["fmi2SetReal"]
+        set_derivatives = self._f["fmi2SetRealInputDerivatives"]
+        do_step = self._f["fmi2DoStep"]
+        component = self.component
+        tracked = self._tracked
+        peaks = {}
+        if tracked is not None:
+            t_vrs, t_n, t_buffer = tracked
+            peak = [0.0] * t_n
+            self._call("fmi2GetReal", t_vrs, t_n, t_buffer)
+            peak = [max(a, abs(b)) for a, b in zip(peak, t_buffer)]
+        m = len(values)
+        worst = self.worst
+        for i in range(n):
+            if i < m:
+                row = values[i]
+                for j in range(k):
+                    buffer[j] = row[j] * scale
+                worst = max(worst, set_real(component, vrs, k, buffer))
+                if p.linear:
+                    row = slopes[i]
+                    for j in range(k):
+                        buffer[j] = row[j] * scale
+                    worst = max(worst, set_derivatives(component, vrs, k, orders, buffer))
+            elif i == m:
+                for j in range(k):
+                    buffer[j] = 0.0
+                worst = max(worst, set_real(component, vrs, k, buffer))
+                if p.linear:
+                    worst = max(worst, set_derivatives(component, vrs, k, orders, buffer))
+                if tracked is None:
+                    worst = max(worst, do_step(component, ctypes.c_double(i * h),
+                                               ctypes.c_double(n * h - i * h), 1))
+                    self._check(worst, "fmi2DoStep", i * h)
+                    break
+            worst = max(worst, do_step(component, ctypes.c_double(i * h), ctypes.c_double(h), 1))
+            if worst >= 2:
+                self._check(worst, "fmi2DoStep", i * h)
+            if tracked is not None:
+                self._call("fmi2GetReal", t_vrs, t_n, t_buffer)
+                peak = [max(a, abs(b)) for a, b in zip(peak, t_buffer)]
+        self._check(worst, "a communication step", None)
+        if tracked is not None:
+            columns = [c for c, _, _, t in self.plan.outputs if t]
+            peaks = dict(zip(columns, peak))
+        return peaks
+
+    def _check(self, worst: int, call: str, t) -> None:
+        self.worst = max(self.worst, worst)
+        if worst >= 2:
+            raise _Stop(call if t is None else f"{call} at t = {t:.9g} s")
+
+    def _renew(self) -> None:
+        """After an Error the instance is freed and a new one made for the next case."""
+        try:
+            self.slave.freeInstance()
+        except Exception:
+            pass
+        self._instantiate()
+
+    def close(self) -> None:
+        try:
+            self.slave.freeInstance()
+        except Exception:
+            pass
+
+
+def extract_fmu(fmu_file: str, into: str) -> str:
+    """Unzips an FMU into a folder of this machine; returns the folder."""
+    from fmpy import extract
+
+    return extract(fmu_file, unzipdir=into)
+
+
+def run_serial(study: Study, case_ids=None, workdir: str | None = None) -> list[dict]:
+    """Runs cases one after the other in this process on one FMU instance (the reference the
+    tests compare a cluster's results with). All cases when case_ids is None."""
+    import tempfile
+
+    from .cases import make_cases
+
+    cases = make_cases(study)
+    plan = make_plan(study)
+    with tempfile.TemporaryDirectory(prefix="bumper-study-", dir=workdir) as tmp:
+        runner = CaseRunner(extract_fmu(str(study.fmu), tmp), plan)
+        try:
+            ids = range(cases.total) if case_ids is None else case_ids
+            return [runner.run(*cases.case(i)) for i in ids]
+        finally:
+            runner.close()
+

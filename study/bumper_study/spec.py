@@ -1,0 +1,695 @@
+"""The study file: TOML read, checked against the FMU's modelDescription.xml, made a `Study`.
+
+Every problem is found before anything runs and reported with the file and line that holds it
+(`StudyError`, all problems at once). The variable names are never listed here: they are read
+from the FMU's modelDescription.xml each time a study is loaded.
+
+Layout (see study/examples/ and the README section "Design and Monte Carlo studies"):
+
+    [study]        name, fmu, stop_time, step, input ("linear" | "hold"), batch
+    [parameters]   fixed parameter values, by FMU variable name
+    [grid]         varied parameters, a list or { linspace | logspace = [start, stop, n] } each
+    [monte_carlo]  n, seed, and [monte_carlo.vary]: { normal | uniform | lognormal |
+                   truncated_normal = {...} } per varied parameter
+    [[scenario]]   name and one of table3 = "x|y|z" (with kappa), half_sine = {...}, record = "f.csv"
+    [outputs]      keep = ["peak.load.a.z", "final.sar.z", ...]
+    [report]       limits = { "peak.stroke" = 0.15, ... } (exceedance probabilities)
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import json
+import math
+import os
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .toml_lines import LineIndex
+
+#: The FMU used when the study file names none (written by `cargo xtask fmu`).
+DEFAULT_FMU = Path("target") / "fmu" / "StewartBumper-fmi2.fmu"
+
+#: The tool's own varied quantity (not an FMU variable): a factor on the scenario's input.
+SCALE = "scenario.scale"
+
+#: What a kept output may say it keeps (see `Output`).
+KINDS = ("final", "peak")
+
+
+class StudyError(ValueError):
+    """A study file that cannot run; `problems` lists each as "FILE:LINE: what is wrong"."""
+
+    def __init__(self, problems: list[str]):
+        self.problems = list(problems)
+        super().__init__("\n".join(self.problems))
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One FMU variable as modelDescription.xml declares it."""
+
+    name: str
+    value_reference: int
+    type: str  # Real | Integer | Boolean | String | Enumeration
+    causality: str
+    variability: str
+    start: object
+    min: float | None
+    max: float | None
+
+
+@dataclass(frozen=True)
+class Distribution:
+    """A Monte Carlo draw: kind in normal | uniform | lognormal | truncated_normal."""
+
+    kind: str
+    args: dict
+
+    def draw(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        a = self.args
+        if self.kind == "normal":
+            return rng.normal(a["mean"], a["std"], n)
+        if self.kind == "uniform":
+            return rng.uniform(a["low"], a["high"], n)
+        if self.kind == "lognormal":
+            # X = median * exp(sigma Z), Z standard normal.
+            return a["median"] * np.exp(a["sigma"] * rng.standard_normal(n))
+        # truncated_normal: rejection from the normal, in draw order (deterministic per seed).
+        out = np.empty(0)
+        while out.size < n:
+            batch = rng.normal(a["mean"], a["std"], 2 * (n - out.size) + 16)
+            out = np.concatenate([out, batch[(batch >= a["low"]) & (batch <= a["high"])]])
+        return out[:n]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One excitation: its name, kind (table3 | half_sine | record) and settings."""
+
+    name: str
+    kind: str
+    settings: dict
+    #: for records: the CSV's input names and samples (time first), read at load time
+    record: tuple | None = None
+
+
+@dataclass(frozen=True)
+class Output:
+    """A kept output. `column` is as written in the study file, `<kind>.<variable>`:
+
+    * `final.V`: V at the stop time;
+    * `peak.V`: the largest |V| over the run. When the FMU has an output named `peak.V` (its
+      own running peak, taken at every internal solver step), that output's value at the stop
+      time is kept (`source` = that name, `tracked` False); otherwise the tool takes max |V|
+      over the communication points itself (`tracked` True).
+    """
+
+    column: str
+    kind: str
+    variable: str
+    source: str
+    tracked: bool
+
+
+@dataclass
+class Study:
+    path: Path
+    name: str
+    fmu: Path
+    stop_time: float
+    step: float
+    input: str
+    batch: int | None
+    fixed: dict
+    design: str  # grid | monte_carlo | single
+    grid: dict = field(default_factory=dict)
+    n: int = 1
+    seed: int | None = None
+    vary: dict = field(default_factory=dict)
+    scenarios: list = field(default_factory=list)
+    outputs: list = field(default_factory=list)
+    limits: dict = field(default_factory=dict)
+    variables: dict = field(default_factory=dict)
+    guid: str = ""
+    model_identifier: str = ""
+    fingerprint: str = ""
+
+    @property
+    def varied(self) -> list[str]:
+        return list(self.grid) if self.design == "grid" else list(self.vary)
+
+    @property
+    def parameters(self) -> list[str]:
+        """Parameter columns: fixed first, then varied, each in file order."""
+        return list(self.fixed) + self.varied
+
+
+def find_default_fmu(study_dir: Path) -> Path | None:
+    """`$CARGO_TARGET_DIR/fmu/...`, else target/fmu/... in the working folder or the study
+    file's folder or any of their parents."""
+    target = os.environ.get("CARGO_TARGET_DIR")
+    if target:
+        candidate = Path(target) / "fmu" / DEFAULT_FMU.name
+        if candidate.is_file():
+            return candidate.resolve()
+    for start in (Path.cwd(), study_dir):
+        for folder in (start.resolve(), *start.resolve().parents):
+            if (folder / DEFAULT_FMU).is_file():
+                return folder / DEFAULT_FMU
+    return None
+
+
+def read_variables(fmu: Path):
+    """(variables by name, guid, modelIdentifier, canInterpolateInputs) of an FMI 2 FMU."""
+    from fmpy import read_model_description
+
+    md = read_model_description(str(fmu))
+    if md.fmiVersion != "2.0" or md.coSimulation is None:
+        raise ValueError(f"{fmu}: bumper-study runs FMI 2.0 co-simulation FMUs "
+                         f"(this one is FMI {md.fmiVersion})")
+    variables = {
+        v.name: Variable(v.name, v.valueReference, v.type, v.causality, v.variability, v.start,
+                         None if v.min is None else float(v.min),
+                         None if v.max is None else float(v.max))
+        for v in md.modelVariables
+    }
+    return variables, md.guid, md.coSimulation.modelIdentifier, bool(md.coSimulation.canInterpolateInputs)
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+class _Checker:
+    """Collects problems, each with its line."""
+
+    def __init__(self, path: Path, index: LineIndex):
+        self.path, self.index, self.problems = path, index, []
+
+    def error(self, where: tuple, message: str) -> None:
+        line = self.index.line_of(where)
+        self.problems.append(f"{self.path}:{line if line else '?'}: {message}")
+
+    def keys(self, where: tuple, table: dict, allowed: set, required: tuple = ()) -> None:
+        label = ".".join(str(p) for p in where) or "top level"
+        for key in table:
+            if key not in allowed:
+                hint = difflib.get_close_matches(key, sorted(allowed), n=1)
+                self.error(where + (key,), f"unknown key {key!r} in [{label}]"
+                           + (f" (did you mean {hint[0]!r}?)" if hint else "")
+                           + f"; allowed: {', '.join(sorted(allowed))}")
+        for key in required:
+            if key not in table:
+                self.error(where, f"[{label}] needs {key!r}")
+
+    def positive(self, where: tuple, value, what: str) -> bool:
+        if not _number(value) or value <= 0:
+            self.error(where, f"{what} must be a positive number, got {value!r}")
+            return False
+        return True
+
+
+def _variable(check: _Checker, where: tuple, name: str, variables: dict, fmu: Path,
+              causality: tuple) -> Variable | None:
+    v = variables.get(name)
+    if v is None:
+        hint = difflib.get_close_matches(name, list(variables), n=1)
+        check.error(where, f"{name!r} is not a variable of {fmu.name} (its modelDescription.xml)"
+                    + (f"; did you mean {hint[0]!r}?" if hint else ""))
+        return None
+    if v.causality not in causality:
+        check.error(where, f"{name!r} is an {v.causality} of {fmu.name}, not "
+                    + " or ".join(f"a{'n' if c[0] in 'aeiou' else ''} {c}" for c in causality))
+        return None
+    return v
+
+
+def _in_range(check: _Checker, where: tuple, v: Variable, value: float, what: str = "") -> None:
+    if v.min is not None and value < v.min:
+        check.error(where, f"{v.name} = {value!r}{what} is below its minimum {v.min!r} "
+                    "(modelDescription.xml)")
+    if v.max is not None and value > v.max:
+        check.error(where, f"{v.name} = {value!r}{what} is above its maximum {v.max!r} "
+                    "(modelDescription.xml)")
+
+
+def _parameter_value(check, where, v: Variable, value):
+    """A fixed value of the right type, or None (problem recorded)."""
+    if v.type == "Real":
+        if not _number(value):
+            check.error(where, f"{v.name} is Real: expected a number, got {value!r}")
+            return None
+        _in_range(check, where, v, float(value))
+        return float(value)
+    if v.type in ("Integer", "Enumeration"):
+        if isinstance(value, bool) or not isinstance(value, int):
+            check.error(where, f"{v.name} is {v.type}: expected an integer, got {value!r}")
+            return None
+        _in_range(check, where, v, value)
+        return int(value)
+    if v.type == "Boolean":
+        if not isinstance(value, bool):
+            check.error(where, f"{v.name} is Boolean: expected true or false, got {value!r}")
+            return None
+        return value
+    check.error(where, f"{v.name} is a {v.type} parameter: bumper-study sets numbers and booleans only")
+    return None
+
+
+def _grid_values(check, where, v: Variable | None, spec) -> np.ndarray | None:
+    name = where[-1]
+    if isinstance(spec, list):
+        if not spec:
+            check.error(where, f"{name}: the list of values is empty")
+            return None
+        values = [_parameter_value(check, where, v, x) if v else (float(x) if _number(x) else None)
+                  for x in spec]
+        if any(x is None for x in values):
+            if v is None:
+                check.error(where, f"{name}: expected numbers, got {spec!r}")
+            return None
+        if len(set(values)) != len(values):
+            check.error(where, f"{name}: a value is repeated in the list")
+        return np.asarray(values)
+    if isinstance(spec, dict) and len(spec) == 1 and next(iter(spec)) in ("linspace", "logspace"):
+        kind, args = next(iter(spec.items()))
+        if not (isinstance(args, list) and len(args) == 3 and _number(args[0]) and _number(args[1])
+                and isinstance(args[2], int) and not isinstance(args[2], bool)):
+            check.error(where, f"{name}: {kind} = [start, stop, n] with numbers start, stop and an "
+                        f"integer n, got {args!r}")
+            return None
+        start, stop, n = args
+        if n < 1:
+            check.error(where, f"{name}: {kind} needs n >= 1 points, got {n}")
+            return None
+        if v is not None and v.type != "Real":
+            check.error(where, f"{name} is {v.type}: give its values as a list, not {kind}")
+            return None
+        if kind == "logspace" and (start <= 0 or stop <= 0):
+            check.error(where, f"{name}: logspace needs positive start and stop, got {start!r}, {stop!r}")
+            return None
+        if n > 1 and start == stop:
+            check.error(where, f"{name}: {kind} from {start!r} to the same value with {n} points")
+            return None
+        values = np.linspace(start, stop, n) if kind == "linspace" else np.geomspace(start, stop, n)
+        if v is not None:
+            for x in (min(start, stop), max(start, stop)):
+                _in_range(check, where, v, float(x))
+        return values
+    check.error(where, f"{name}: expected a list of values or {{ linspace = [start, stop, n] }} or "
+                f"{{ logspace = [start, stop, n] }}, got {spec!r}")
+    return None
+
+
+_DISTRIBUTIONS = {
+    "normal": ("mean", "std"),
+    "uniform": ("low", "high"),
+    "lognormal": ("median", "sigma"),
+    "truncated_normal": ("mean", "std", "low", "high"),
+}
+
+
+def _normal_cdf(x: float) -> float:
+    return 0.5 * (1.0 + math.erf(x / math.sqrt(2.0)))
+
+
+def _distribution(check, where, v: Variable | None, spec) -> Distribution | None:
+    name = where[-1]
+    if not (isinstance(spec, dict) and len(spec) == 1 and next(iter(spec)) in _DISTRIBUTIONS):
+        check.error(where, f"{name}: expected one of {{ normal = {{ mean, std }} }}, {{ uniform = "
+                    f"{{ low, high }} }}, {{ lognormal = {{ median, sigma }} }}, {{ truncated_normal = "
+                    f"{{ mean, std, low, high }} }}, got {spec!r}")
+        return None
+    kind, args = next(iter(spec.items()))
+    wanted = _DISTRIBUTIONS[kind]
+    if not isinstance(args, dict) or set(args) != set(wanted) or not all(_number(args[k]) for k in wanted):
+        check.error(where, f"{name}: {kind} takes exactly the numbers {', '.join(wanted)}, got {args!r}")
+        return None
+    if v is not None and v.type != "Real":
+        check.error(where, f"{name} is {v.type}: Monte Carlo draws are for Real parameters")
+        return None
+    a = {k: float(args[k]) for k in wanted}
+    ok = True
+    for k in ("std", "sigma", "median"):
+        if k in a and a[k] <= 0:
+            check.error(where, f"{name}: {kind} needs {k} > 0, got {a[k]!r}")
+            ok = False
+    if "low" in a and a["low"] >= a["high"]:
+        check.error(where, f"{name}: {kind} needs low < high, got low = {a['low']!r}, high = {a['high']!r}")
+        ok = False
+    if not ok:
+        return None
+    if kind == "truncated_normal":
+        mass = _normal_cdf((a["high"] - a["mean"]) / a["std"]) - _normal_cdf((a["low"] - a["mean"]) / a["std"])
+        if mass < 1e-3:
+            check.error(where, f"{name}: truncated_normal keeps only {mass:.2e} of the normal's "
+                        f"probability between low and high: an impossible range")
+            return None
+    if v is not None:
+        if kind in ("uniform", "truncated_normal"):
+            _in_range(check, where, v, a["low"], " (low)")
+            _in_range(check, where, v, a["high"], " (high)")
+        elif kind == "normal":
+            _in_range(check, where, v, a["mean"], " (mean)")
+        else:
+            _in_range(check, where, v, a["median"], " (median)")
+    return Distribution(kind, a)
+
+
+#: Table 3 impacts are along a body axis; half-sines too.
+AXES = ("x", "y", "z")
+
+
+def _scenario(check, where, spec, study_dir: Path, variables: dict, fmu: Path) -> Scenario | None:
+    if not isinstance(spec, dict):
+        check.error(where, "a [[scenario]] must be a table")
+        return None
+    kinds = [k for k in ("table3", "half_sine", "record") if k in spec]
+    check.keys(where, spec, {"name", "table3", "kappa", "half_sine", "record", "scale"}, ("name",))
+    name = spec.get("name")
+    if "name" in spec and (not isinstance(name, str) or not name):
+        check.error(where + ("name",), f"a scenario's name must be a non-empty string, got {name!r}")
+        return None
+    if len(kinds) != 1:
+        check.error(where, f"scenario {name!r} needs exactly one of table3, half_sine, record "
+                    f"(has {', '.join(kinds) or 'none'})")
+        return None
+    kind = kinds[0]
+    settings: dict = {}
+    if "kappa" in spec and kind != "table3":
+        check.error(where + ("kappa",), f"scenario {name!r}: kappa belongs to a table3 scenario")
+    if "scale" in spec and kind != "record":
+        check.error(where + ("scale",), f"scenario {name!r}: scale belongs to a record scenario")
+
+    def needs_input(axis: str, at: tuple) -> None:
+        _variable(check, at, f"base.a.{axis}", variables, fmu, ("input",))
+
+    if kind == "table3":
+        axis = spec["table3"]
+        if axis not in AXES:
+            check.error(where + ("table3",), f"scenario {name!r}: table3 is the impact's axis, "
+                        f"\"x\", \"y\" or \"z\", got {axis!r}")
+            return None
+        kappa = spec.get("kappa", math.pi / 4)
+        if not check.positive(where + ("kappa",), kappa, f"scenario {name!r}: kappa"):
+            return None
+        needs_input(axis, where + ("table3",))
+        settings = {"axis": axis, "kappa": float(kappa)}
+    elif kind == "half_sine":
+        hs = spec["half_sine"]
+        at = where + ("half_sine",)
+        if not isinstance(hs, dict):
+            check.error(at, f"scenario {name!r}: half_sine = {{ peak, duration, axis, start }}")
+            return None
+        check.keys(at, hs, {"peak", "duration", "start", "axis"}, ("peak", "duration", "axis"))
+        if "peak" in hs and not _number(hs["peak"]):
+            check.error(at, f"scenario {name!r}: half_sine peak [m/s2] must be a number, got {hs['peak']!r}")
+            return None
+        if "duration" in hs and not check.positive(at, hs["duration"], f"scenario {name!r}: half_sine duration"):
+            return None
+        start = hs.get("start", 0.0)
+        if not _number(start) or start < 0:
+            check.error(at, f"scenario {name!r}: half_sine start must be >= 0 s, got {start!r}")
+            return None
+        if hs.get("axis") not in AXES:
+            check.error(at, f"scenario {name!r}: half_sine axis must be \"x\", \"y\" or \"z\", got {hs.get('axis')!r}")
+            return None
+        if not {"peak", "duration"} <= set(hs):
+            return None
+        needs_input(hs["axis"], at)
+        settings = {"axis": hs["axis"], "peak": float(hs["peak"]), "duration": float(hs["duration"]),
+                    "start": float(start)}
+    else:
+        at = where + ("record",)
+        file = spec["record"]
+        if not isinstance(file, str):
+            check.error(at, f"scenario {name!r}: record is the path of a CSV file, got {file!r}")
+            return None
+        path = Path(file) if Path(file).is_absolute() else study_dir / file
+        scale = spec.get("scale", 1.0)
+        if not _number(scale):
+            check.error(where + ("scale",), f"scenario {name!r}: scale must be a number, got {scale!r}")
+            return None
+        record = _read_record(check, at, path, name, variables, fmu)
+        if record is None:
+            return None
+        settings = {"file": str(path), "scale": float(scale)}
+        return Scenario(name, kind, settings, record)
+    return Scenario(name, kind, settings)
+
+
+def _read_record(check, at, path: Path, name, variables, fmu):
+    """(input names, samples (n, 1 + k) with time first) of a record CSV with a header line."""
+    if not path.is_file():
+        check.error(at, f"scenario {name!r}: record file {str(path)!r} does not exist")
+        return None
+    with open(path) as f:
+        header = [h.strip() for h in f.readline().strip().split(",")]
+    if not header or header[0] != "time" or len(header) < 2:
+        check.error(at, f"scenario {name!r}: {path.name} must start with a header line "
+                    f"'time,<FMU input>,...', got {','.join(header)!r}")
+        return None
+    for column in header[1:]:
+        v = variables.get(column)
+        if v is None or v.causality != "input" or v.type != "Real":
+            check.error(at, f"scenario {name!r}: column {column!r} of {path.name} is not a Real input "
+                        f"of {fmu.name}")
+            return None
+    try:
+        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    except ValueError as e:
+        check.error(at, f"scenario {name!r}: {path.name} is not a numeric CSV: {e}")
+        return None
+    if data.shape[0] < 2 or data.shape[1] != len(header):
+        check.error(at, f"scenario {name!r}: {path.name} needs at least 2 rows of {len(header)} numbers")
+        return None
+    if not np.all(np.isfinite(data)):
+        check.error(at, f"scenario {name!r}: {path.name} holds a value that is not finite")
+        return None
+    if not np.all(np.diff(data[:, 0]) > 0):
+        check.error(at, f"scenario {name!r}: the times of {path.name} must increase strictly")
+        return None
+    return tuple(header[1:]), data
+
+
+def _outputs(check, where, keep, variables, fmu) -> list[Output]:
+    if not isinstance(keep, list) or not keep or not all(isinstance(k, str) for k in keep):
+        check.error(where, "keep must be a non-empty list of names like \"peak.load.a.z\", \"final.sar.z\"")
+        return []
+    outputs = []
+    for column in keep:
+        kind, _, variable = column.partition(".")
+        if kind not in KINDS or not variable:
+            check.error(where, f"kept output {column!r} must be final.<FMU output> or peak.<FMU output>")
+            continue
+        if column in [o.column for o in outputs]:
+            check.error(where, f"kept output {column!r} is listed twice")
+            continue
+        if kind == "peak" and f"peak.{variable}" in variables \
+                and variables[f"peak.{variable}"].causality == "output":
+            outputs.append(Output(column, kind, variable, f"peak.{variable}", False))
+            continue
+        v = _variable(check, where, variable, variables, fmu, ("output",))
+        if v is None:
+            continue
+        if kind == "peak" and v.type != "Real":
+            check.error(where, f"kept output {column!r}: {variable} is {v.type}; a peak needs a Real output")
+            continue
+        outputs.append(Output(column, kind, variable, variable, kind == "peak"))
+    return outputs
+
+
+def load_study(path: str | os.PathLike) -> Study:
+    """Reads and checks a study file; raises StudyError listing every problem with its line."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise StudyError([f"{path}: cannot read the study file: {e.strerror}"]) from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise StudyError([f"{path}: not valid TOML: {e}"]) from None
+    check = _Checker(path, LineIndex(text))
+    check.keys((), data, {"study", "parameters", "grid", "monte_carlo", "scenario", "outputs", "report"},
+               ("study", "scenario", "outputs"))
+    study_dir = path.resolve().parent
+    head = data.get("study", {})
+    if not isinstance(head, dict):
+        raise StudyError([f"{path}: [study] must be a table"])
+    check.keys(("study",), head, {"name", "fmu", "stop_time", "step", "input", "batch"}, ("stop_time", "step"))
+
+    # The FMU first: every name is checked against it.
+    if "fmu" in head:
+        fmu = Path(head["fmu"]) if isinstance(head["fmu"], str) else None
+        if fmu is None:
+            check.error(("study", "fmu"), f"fmu must be a path, got {head['fmu']!r}")
+            raise StudyError(check.problems)
+        fmu = fmu if fmu.is_absolute() else study_dir / fmu
+        if not fmu.is_file():
+            check.error(("study", "fmu"), f"FMU {str(fmu)!r} does not exist")
+            raise StudyError(check.problems)
+    else:
+        fmu = find_default_fmu(study_dir)
+        if fmu is None:
+            check.error(("study",), f"no fmu given and no {DEFAULT_FMU} found from here or the study's "
+                        "folder upwards (build it with `cargo xtask fmu`, or set [study] fmu)")
+            raise StudyError(check.problems)
+    try:
+        variables, guid, identifier, interpolates = read_variables(fmu)
+    except Exception as e:  # a broken FMU is a study problem, reported as such
+        check.error(("study",), f"cannot read {fmu}: {e}")
+        raise StudyError(check.problems)
+
+    stop_time, step = head.get("stop_time"), head.get("step")
+    times_ok = check.positive(("study", "stop_time"), stop_time, "stop_time [s]") if "stop_time" in head else False
+    times_ok = (check.positive(("study", "step"), step, "step (the communication step) [s]")
+                if "step" in head else False) and times_ok
+    if times_ok:
+        steps = stop_time / step
+        if step > stop_time:
+            check.error(("study", "step"), f"step = {step!r} s is longer than stop_time = {stop_time!r} s")
+        elif abs(steps - round(steps)) > 1e-9 * steps:
+            check.error(("study", "step"), f"stop_time = {stop_time!r} s is not a whole number of steps "
+                        f"of {step!r} s ({steps:.6g})")
+    interpolation = head.get("input", "linear")
+    if interpolation not in ("linear", "hold"):
+        check.error(("study", "input"), f"input must be \"linear\" (straight lines between the "
+                    f"communication points, as input derivatives) or \"hold\", got {interpolation!r}")
+    elif interpolation == "linear" and not interpolates:
+        check.error(("study", "input"), f"input = \"linear\" needs an FMU that can interpolate inputs; "
+                    f"{fmu.name} cannot (canInterpolateInputs=false): use \"hold\"")
+    batch = head.get("batch")
+    if batch is not None and (isinstance(batch, bool) or not isinstance(batch, int) or batch < 1):
+        check.error(("study", "batch"), f"batch (cases per Dask task) must be a positive integer, got {batch!r}")
+    name = head.get("name", path.stem)
+    if not isinstance(name, str):
+        check.error(("study", "name"), f"name must be a string, got {name!r}")
+
+    fixed = {}
+    params = data.get("parameters", {})
+    if not isinstance(params, dict):
+        check.error(("parameters",), "[parameters] must be a table of FMU parameter = value")
+        params = {}
+    for key, value in params.items():
+        v = _variable(check, ("parameters", key), key, variables, fmu, ("parameter",))
+        if v is not None:
+            value = _parameter_value(check, ("parameters", key), v, value)
+            if value is not None:
+                fixed[key] = value
+
+    def varied_variable(where, key):
+        if key == SCALE:
+            return None
+        if key in fixed:
+            check.error(where, f"{key} is both fixed in [parameters] and varied")
+        return _variable(check, where, key, variables, fmu, ("parameter",))
+
+    design, grid, vary, n, seed = "single", {}, {}, 1, None
+    if "grid" in data and "monte_carlo" in data:
+        check.error(("monte_carlo",), "a study is a [grid] or a [monte_carlo], not both")
+    elif "grid" in data:
+        design = "grid"
+        if not isinstance(data["grid"], dict) or not data["grid"]:
+            check.error(("grid",), "[grid] needs at least one varied parameter")
+        else:
+            for key, spec in data["grid"].items():
+                v = varied_variable(("grid", key), key)
+                if v is None and key != SCALE:
+                    continue
+                values = _grid_values(check, ("grid", key), v, spec)
+                if values is not None:
+                    grid[key] = values
+    elif "monte_carlo" in data:
+        design = "monte_carlo"
+        mc = data["monte_carlo"]
+        check.keys(("monte_carlo",), mc, {"n", "seed", "vary"}, ("n", "seed", "vary"))
+        n, seed = mc.get("n", 1), mc.get("seed", 0)
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            check.error(("monte_carlo", "n"), f"n (the number of draws) must be a positive integer, got {n!r}")
+            n = 1
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            check.error(("monte_carlo", "seed"), f"seed must be a non-negative integer, got {seed!r}")
+            seed = 0
+        table = mc.get("vary", {})
+        if not isinstance(table, dict) or ("vary" in mc and not table):
+            check.error(("monte_carlo", "vary"), "[monte_carlo.vary] needs at least one varied parameter")
+            table = {}
+        for key, spec in table.items():
+            v = varied_variable(("monte_carlo", "vary", key), key)
+            if v is None and key != SCALE:
+                continue
+            d = _distribution(check, ("monte_carlo", "vary", key), v, spec)
+            if d is not None:
+                vary[key] = d
+
+    scenarios = []
+    raw = data.get("scenario", [])
+    if not isinstance(raw, list) or not raw:
+        check.error(("scenario",), "the study needs at least one [[scenario]]")
+        raw = []
+    for i, spec in enumerate(raw):
+        s = _scenario(check, ("scenario", i), spec, study_dir, variables, fmu)
+        if s is None:
+            continue
+        if s.name in [t.name for t in scenarios]:
+            check.error(("scenario", i, "name"), f"scenario name {s.name!r} is used twice")
+        scenarios.append(s)
+
+    out = data.get("outputs", {})
+    outputs = []
+    if isinstance(out, dict):
+        check.keys(("outputs",), out, {"keep"}, ("keep",))
+        if "keep" in out:
+            outputs = _outputs(check, ("outputs", "keep"), out["keep"], variables, fmu)
+    else:
+        check.error(("outputs",), "[outputs] must be a table with keep = [...]")
+
+    limits = {}
+    rep = data.get("report", {})
+    if isinstance(rep, dict):
+        check.keys(("report",), rep, {"limits"})
+        for column, limit in (rep.get("limits") or {}).items():
+            if column not in [o.column for o in outputs]:
+                check.error(("report", "limits", column), f"limit on {column!r}, which is not a kept output")
+            elif not _number(limit):
+                check.error(("report", "limits", column), f"limit on {column!r} must be a number, got {limit!r}")
+            else:
+                limits[column] = float(limit)
+
+    if check.problems:
+        raise StudyError(check.problems)
+    study = Study(path=path, name=name, fmu=fmu, stop_time=float(stop_time), step=float(step),
+                  input=interpolation, batch=batch, fixed=fixed, design=design, grid=grid, n=n,
+                  seed=seed, vary=vary, scenarios=scenarios, outputs=outputs, limits=limits,
+                  variables=variables, guid=guid, model_identifier=identifier)
+    study.fingerprint = fingerprint(study)
+    return study
+
+
+def fingerprint(study: Study) -> str:
+    """SHA-256 over what decides the cases and their results: the FMU's bytes, the settings,
+    the parameters, the design, the scenarios (records by content) and the outputs."""
+    h = hashlib.sha256()
+    h.update(study.fmu.read_bytes())
+    content = {
+        "stop_time": study.stop_time, "step": study.step, "input": study.input,
+        "fixed": study.fixed, "design": study.design,
+        "grid": {k: [float(x) for x in v] for k, v in study.grid.items()},
+        "n": study.n, "seed": study.seed,
+        "vary": {k: [d.kind, d.args] for k, d in study.vary.items()},
+        "scenarios": [[s.name, s.kind, {k: v for k, v in s.settings.items() if k != "file"}]
+                      for s in study.scenarios],
+        "outputs": [o.column for o in study.outputs],
+    }
+    h.update(json.dumps(content, sort_keys=True, default=float).encode())
+    for s in study.scenarios:
+        if s.record is not None:
+            h.update(json.dumps(s.record[0]).encode())
+            h.update(np.ascontiguousarray(s.record[1]).tobytes())
+    return h.hexdigest()
