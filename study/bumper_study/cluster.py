@@ -25,7 +25,7 @@ from pathlib import Path
 from .cases import make_cases
 from .progress import Progress
 from .results import ResultStore
-from .runner import CaseRunner, extract_fmu, make_plan
+from .runner import CaseRunner, extract_fmu, failed_row, make_plan
 from .spec import Study
 
 try:
@@ -52,26 +52,37 @@ class StudyPlugin(WorkerPlugin):
         self.local = threading.local()
         self.runners = []
 
-    def runner(self) -> CaseRunner:
-        runner = getattr(self.local, "runner", None)
-        if runner is None:
+    def runner(self) -> tuple[CaseRunner, threading.Lock]:
+        """This thread's FMU and the lock held while it runs a batch."""
+        entry = getattr(self.local, "entry", None)
+        if entry is None:
             runner = CaseRunner(self.unzip_dir, self.plan,
                                 instance_name=f"{self.name}-{threading.get_ident()}")
-            self.local.runner = runner
-            self.runners.append(runner)
-        return runner
+            entry = (runner, threading.Lock())
+            self.local.entry = entry
+            self.runners.append(entry)
+        return entry
 
     def teardown(self, worker=None):
-        for runner in getattr(self, "runners", []):
-            runner.close()
+        """Frees the FMUs once their batches end (a cancelled task still runs to its end);
+        one still busy after a few seconds is left to the process's exit, never freed under
+        a running case."""
+        for runner, lock in getattr(self, "runners", []):
+            if lock.acquire(timeout=5):
+                runner.close()
+                runner.closed = True
+                lock.release()
 
 
 def run_batch(plugin_name: str, cases: list) -> list[dict]:
     """A Dask task: runs (case_id, scenario, varied values) cases on this worker's FMU."""
     from distributed import get_worker
 
-    runner = get_worker().plugins[plugin_name].runner()
-    return [runner.run(*case) for case in cases]
+    runner, lock = get_worker().plugins[plugin_name].runner()
+    with lock:
+        if getattr(runner, "closed", False):
+            raise RuntimeError("the study's plugin was removed from this worker")
+        return [runner.run(*case) for case in cases]
 
 
 def _batch_size(study: Study, missing: int, threads: int) -> int:
@@ -132,8 +143,9 @@ def _run_on_dask(study, cases, store, missing, scheduler, workers, progress, log
             f"{client.dashboard_link}")
         client.wait_for_workers(1, timeout=60)
         threads = sum(client.nthreads().values())
-        client.register_plugin(StudyPlugin(plugin_name, study.fmu.name, study.fmu.read_bytes(),
-                                           make_plan(study)), name=plugin_name)
+        plan = make_plan(study)
+        client.register_plugin(StudyPlugin(plugin_name, study.fmu.name, study.fmu.read_bytes(), plan),
+                               name=plugin_name)
         size = _batch_size(study, len(missing), threads)
         batches = [missing[i:i + size] for i in range(0, len(missing), size)]
         log(f"bumper-study: {len(client.nthreads())} workers, {threads} threads, "
@@ -142,8 +154,11 @@ def _run_on_dask(study, cases, store, missing, scheduler, workers, progress, log
         window = max(8, 4 * threads)
         pending = iter(batches)
 
+        in_flight = {}
+
         def submit(batch):
             key = f"{plugin_name}-{batch[0]}-{len(batch)}"
+            in_flight[key] = batch
             return client.submit(run_batch, plugin_name, [cases.case(i) for i in batch],
                                  key=key, pure=False)
 
@@ -153,7 +168,24 @@ def _run_on_dask(study, cases, store, missing, scheduler, workers, progress, log
             futures.append(future)
             queue.add(future)
         for future in queue:
-            rows = future.result()
+            batch = in_flight.pop(future.key)
+            try:
+                rows = future.result()
+            except Exception as error:
+                if future.status != "error":
+                    raise  # cancelled or lost with the scheduler: stop, resume later
+                if len(batch) > 1:
+                    # A task that killed its workers (KilledWorker) or raised: its cases again,
+                    # one per task, so that only the guilty one becomes an Error row.
+                    for case_id in batch:
+                        nxt = submit([case_id])
+                        futures.append(nxt)
+                        queue.add(nxt)
+                    futures.remove(future)
+                    continue
+                rows = [failed_row(plan, cases.case(batch[0]),
+                                   f"the task running this case failed on the cluster: "
+                                   f"{type(error).__name__}: {error}")]
             store.add(rows)
             ran += len(rows)
             bar.update(len(rows))

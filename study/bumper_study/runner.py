@@ -159,17 +159,8 @@ class CaseRunner:
         started = time.perf_counter()
         self.messages.clear()
         self.worst = 0
-        row = {"case_id": int(case_id), "scenario": p.scenarios[scenario][0]}
-        for name, _, _, value in p.fixed:
-            row[name] = value
-        scale = 1.0
-        for (name, _, type_), value in zip(p.varied, varied):
-            row[name] = int(value) if type_ in ("Integer", "Enumeration") else (
-                bool(value) if type_ == "Boolean" else float(value))
-            if name == SCALE:
-                scale = float(value)
-        for column, *_ in p.outputs:
-            row[column] = None
+        row = _base_row(p, (case_id, scenario, varied))
+        scale = row.get(SCALE, 1.0)
         failed_call = None
         try:
             if not self.fresh:
@@ -269,9 +260,10 @@ class CaseRunner:
             raise _Stop(call if t is None else f"{call} at t = {t:.9g} s")
 
     def _renew(self) -> None:
-        """After an Error the instance is freed and a new one made for the next case."""
+        """After an Error the instance is freed and a new one made for the next case (the
+        library stays loaded: fmpy's freeInstance would unload it under our function handles)."""
         try:
-            self.slave.freeInstance()
+            self.slave.fmi2FreeInstance(self.component)
         except Exception:
             pass
         self._instantiate()
@@ -281,6 +273,27 @@ class CaseRunner:
             self.slave.freeInstance()
         except Exception:
             pass
+
+
+def _base_row(plan: Plan, case: tuple) -> dict:
+    """case_id, scenario and parameter columns of a case; its outputs still empty."""
+    case_id, scenario, varied = case
+    row = {"case_id": int(case_id), "scenario": plan.scenarios[scenario][0]}
+    for name, _, _, value in plan.fixed:
+        row[name] = value
+    for (name, _, type_), value in zip(plan.varied, varied):
+        row[name] = int(value) if type_ in ("Integer", "Enumeration") else (
+            bool(value) if type_ == "Boolean" else float(value))
+    for column, *_ in plan.outputs:
+        row[column] = None
+    return row
+
+
+def failed_row(plan: Plan, case: tuple, message: str) -> dict:
+    """The Error row of a case that produced no row of its own (its task failed)."""
+    row = _base_row(plan, case)
+    row.update(status="Error", message=message, wall_s=None)
+    return row
 
 
 def extract_fmu(fmu_file: str, into: str) -> str:

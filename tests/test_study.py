@@ -1,0 +1,573 @@
+"""bumper-study (study/): studies of the FMI 2 FMU on a real Dask cluster.
+
+* A real cluster on this machine: `dask scheduler` and two `dask worker` processes on 127.0.0.1,
+  each worker in a folder of its own (the client's relative paths do not exist there); a
+  200-case study through `bumper-study run --scheduler`: every case exactly once, each equal bit
+  for bit to the same case run serially in this process (`bumper_study.run_serial`).
+* Fault: one worker SIGKILLed in the middle of a study: the study completes, every case once,
+  values unchanged. Resume: a study interrupted (SIGINT, as Ctrl-C) after about half its cases
+  and run again on the same folder computes only the rest and ends identical to the serial run.
+* A case whose FMU returns Error or Discard is a row with that status and the FMU's message.
+* The grid of `cargo xtask sweep`, reduced to 3 x 3 (its corners, edge midpoints and the paper's
+  bar: k = 11 000, 44 000, 176 000 N/m x c = 50, 200, 800 N.s/m, the three Table 3 impacts),
+  run with the sweep's solver settings (solver.method = 1 = RK4, solver.step = 0.1 ms) and the
+  FMU's stage III `continuous`, the pulse fed every 10 us as straight lines between samples,
+  against the physics core (`cargo xtask simulate`: the same solver settings, the analytic pulse
+  sampled every 1 us, linear between samples): SAR and peak stroke agree within 1e-3 relative.
+  The sweep itself integrates stage III `paper` (the base stops at the impact's end, SPEC
+  section 6) and has no option for `continuous`, so its CSV cannot be the reference here.
+* Bad study files: a table of files and the error each must give, with its line.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pulses
+import runs
+from conftest import ROOT
+
+sys.path.insert(0, str(ROOT / "study"))
+
+import bumper_study  # noqa: E402
+from bumper_study import StudyError, load_study, read_results, run_serial  # noqa: E402
+
+#: the environment of every process started here: study/ importable even when not installed
+ENV = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT / "study"), os.environ.get("PYTHONPATH", "")])}
+DASK = Path(sys.executable).parent / "dask"
+
+
+def write_study(folder: Path, fmu: Path, body: str, name: str = "study.toml") -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / name
+    path.write_text(f'[study]\nfmu = "{fmu}"\n' + body)
+    return path
+
+
+#: 10 x 10 points x 2 scenarios (Table 3 z and a record) = 200 cases, 0.1 ms communication step
+STUDY_200 = """\
+name = "two hundred"
+stop_time = 0.3
+step = 1e-4
+input = "linear"
+batch = 5
+
+[parameters]
+"solver.method" = 1
+"solver.step" = 1e-4
+
+[grid]
+"strut.k" = { linspace = [30000.0, 60000.0, 10] }
+"strut.c" = { logspace = [100.0, 400.0, 10] }
+
+[[scenario]]
+name = "table3 z"
+table3 = "z"
+
+[[scenario]]
+name = "record"
+record = "records/shock.csv"
+
+[outputs]
+keep = ["peak.load.a.z", "peak.stroke", "final.sar.z", "final.load.pose.z", "final.validity.exceeded"]
+"""
+
+#: 100 Monte Carlo draws x 2 scenarios = 200 cases at a 10 us communication step (slower cases,
+#: so that a worker can be killed and a run interrupted in the middle)
+STUDY_SLOW = """\
+name = "slow"
+stop_time = 0.1
+step = 1e-5
+input = "hold"
+batch = 2
+
+[parameters]
+"solver.method" = 3
+"solver.step" = 1e-5
+
+[monte_carlo]
+n = 100
+seed = 42
+
+[monte_carlo.vary]
+"strut.k" = { normal = { mean = 44000.0, std = 3000.0 } }
+"load.m" = { truncated_normal = { mean = 30.78, std = 2.0, low = 27.0, high = 34.0 } }
+
+[[scenario]]
+name = "x"
+table3 = "x"
+
+[[scenario]]
+name = "z"
+table3 = "z"
+kappa = 1.0
+
+[outputs]
+keep = ["peak.load.a.x", "peak.load.a.z", "peak.stroke", "peak.load.pose.z"]
+"""
+
+
+def _record(folder: Path) -> None:
+    """A recorded shock for the record scenario: 3 ms half-sine of 100 g on z, every 20 us."""
+    (folder / "records").mkdir(parents=True, exist_ok=True)
+    t = np.arange(301) * 2e-5
+    a = np.where(t < 3e-3, 100 * pulses.G_N * np.sin(math.pi * t / 3e-3), 0.0)
+    lines = ["time,base.a.z"] + [f"{float(x)!r},{float(y)!r}" for x, y in zip(t, a)]
+    (folder / "records" / "shock.csv").write_text("\n".join(lines) + "\n")
+
+
+@pytest.fixture(scope="module")
+def client_dir(tmp_path_factory, fmu2_path):
+    """The client's folder: the FMU copied there, the study files and their record."""
+    folder = tmp_path_factory.mktemp("client")
+    shutil.copy(fmu2_path, folder / fmu2_path.name)
+    _record(folder)
+    return folder
+
+
+@pytest.fixture(scope="module")
+def study_200(client_dir):
+    return write_study(client_dir, client_dir / "StewartBumper-fmi2.fmu", STUDY_200, "two_hundred.toml")
+
+
+@pytest.fixture(scope="module")
+def study_slow(client_dir):
+    return write_study(client_dir, client_dir / "StewartBumper-fmi2.fmu", STUDY_SLOW, "slow.toml")
+
+
+@pytest.fixture(scope="module")
+def serial_200(study_200):
+    return {r["case_id"]: r for r in run_serial(load_study(study_200))}
+
+
+@pytest.fixture(scope="module")
+def serial_slow(study_slow):
+    return {r["case_id"]: r for r in run_serial(load_study(study_slow))}
+
+
+class Cluster:
+    """`dask scheduler` and `dask worker` processes on 127.0.0.1, each in its own folder."""
+
+    def __init__(self, root: Path, workers: int = 2):
+        self.root = root
+        self.scheduler_file = root / "scheduler.json"
+        sched_dir = root / "scheduler"
+        sched_dir.mkdir(parents=True)
+        self.scheduler = subprocess.Popen(
+            [str(DASK), "scheduler", "--host", "127.0.0.1", "--port", "0", "--dashboard-address", ":0",
+             "--scheduler-file", str(self.scheduler_file)],
+            cwd=sched_dir, env=ENV, stdout=subprocess.DEVNULL, stderr=(root / "scheduler.log").open("w"))
+        deadline = time.monotonic() + 60
+        while not self.scheduler_file.is_file():
+            assert self.scheduler.poll() is None, (root / "scheduler.log").read_text()
+            assert time.monotonic() < deadline, "the dask scheduler did not start"
+            time.sleep(0.1)
+        import json
+
+        while True:
+            try:
+                self.address = json.loads(self.scheduler_file.read_text())["address"]
+                break
+            except (ValueError, KeyError):
+                time.sleep(0.1)
+        self.workers = [self._worker(i) for i in range(workers)]
+        from distributed import Client
+
+        with Client(self.address, timeout="30s") as client:
+            client.wait_for_workers(workers, timeout=60)
+
+    def _worker(self, i: int) -> subprocess.Popen:
+        folder = self.root / f"worker-{i}"
+        folder.mkdir()
+        return subprocess.Popen(
+            [str(DASK), "worker", self.address, "--nthreads", "1", "--no-nanny", "--name", f"w{i}",
+             "--local-directory", str(folder / "local"), "--no-dashboard"],
+            cwd=folder, env=ENV, stdout=subprocess.DEVNULL, stderr=(folder / "worker.log").open("w"))
+
+    def close(self) -> None:
+        for p in self.workers:  # nothing of theirs is kept: no need to wait for a clean exit
+            if p.poll() is None:
+                p.kill()
+        if self.scheduler.poll() is None:
+            self.scheduler.terminate()
+        for p in self.workers + [self.scheduler]:
+            try:
+                p.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    c = Cluster(tmp_path_factory.mktemp("cluster"))
+    yield c
+    c.close()
+
+
+def study_command(study: Path, out: Path, scheduler: str | None = None, workers: int | None = None):
+    cmd = [sys.executable, "-m", "bumper_study", "run", str(study), "--out", str(out), "--no-progress"]
+    if scheduler:
+        cmd += ["--scheduler", scheduler]
+    if workers:
+        cmd += ["--workers", str(workers)]
+    return cmd
+
+
+def run_cli(study: Path, out: Path, cwd: Path, **kw) -> subprocess.CompletedProcess:
+    proc = subprocess.run(study_command(study, out, **kw), cwd=cwd, env=ENV, capture_output=True,
+                          text=True, timeout=600)
+    assert proc.returncode == 0, f"bumper-study failed ({proc.returncode}):\n{proc.stderr}"
+    return proc
+
+
+def rows_by_case(out: Path) -> dict:
+    table = read_results(out)
+    ids = table.column("case_id").to_pylist()
+    assert len(ids) == len(set(ids)), "a case appears more than once"
+    return {r["case_id"]: r for r in table.to_pylist()}
+
+
+def assert_identical(rows: dict, reference: dict) -> None:
+    """Every case present once, every column but wall_s equal bit for bit (floats by their bits)."""
+    assert sorted(rows) == sorted(reference), (
+        f"cases differ: missing {sorted(set(reference) - set(rows))[:10]}, "
+        f"extra {sorted(set(rows) - set(reference))[:10]}")
+    for case_id, ref in reference.items():
+        row = rows[case_id]
+        for column, value in ref.items():
+            if column == "wall_s":
+                continue
+            got = row[column]
+            if isinstance(value, float):
+                assert np.float64(got).tobytes() == np.float64(value).tobytes(), (
+                    f"case {case_id} {column}: {got!r} on the cluster, {value!r} serially")
+            else:
+                assert got == value, f"case {case_id} {column}: {got!r} on the cluster, {value!r} serially"
+
+
+def parquet_rows(out: Path) -> int:
+    from bumper_study.results import done_case_ids
+
+    folder = out / "results"
+    return done_case_ids(folder).size if folder.is_dir() else 0
+
+
+# --- the real cluster ---------------------------------------------------------------------
+
+
+def test_cluster_runs_every_case_once_bit_identical_to_serial(cluster, client_dir, study_200, serial_200):
+    out = client_dir / "out-200"
+    proc = run_cli(study_200, out, cwd=client_dir, scheduler=cluster.address)
+    assert "200 cases (2 scenarios), 0 already" in proc.stderr
+    assert "dashboard http" in proc.stderr
+    rows = rows_by_case(out)
+    assert_identical(rows, serial_200)
+    # The study ran: the FMU's warnings are kept as Warning rows, not as failures.
+    assert {r["status"] for r in rows.values()} <= {"OK", "Warning"}
+    assert all(r["peak.load.a.z"] > 0 for r in rows.values())
+    report = (out / "report.md").read_text()
+    assert "cases: 200" in report and (out / "heatmap-peak.stroke.png").is_file()
+    # Run again: nothing is missing, nothing runs, the rows stay as they were.
+    again = run_cli(study_200, out, cwd=client_dir, scheduler=cluster.address)
+    assert "200 already in" in again.stderr and "0 to run" in again.stderr
+    assert_identical(rows_by_case(out), serial_200)
+
+
+def test_error_and_discard_cases_are_rows(cluster, client_dir):
+    """strut.k = 0 is within the modelDescription's range [0, inf) but the FMU refuses it at
+    initialization (Error); dopri45 with tolerance 1e-300 cannot take a step (Discard)."""
+    study = write_study(client_dir, client_dir / "StewartBumper-fmi2.fmu", """\
+stop_time = 0.02
+step = 1e-3
+
+[parameters]
+"solver.method" = 2
+
+[grid]
+"strut.k" = [0.0, 44000.0]
+"solver.tolerance" = [1e-6, 1e-300]
+
+[[scenario]]
+name = "z"
+table3 = "z"
+
+[outputs]
+keep = ["peak.load.a.z"]
+""", "faults.toml")
+    out = client_dir / "out-faults"
+    run_cli(study, out, cwd=client_dir, scheduler=cluster.address)
+    rows = rows_by_case(out)
+    assert [rows[i]["status"] for i in range(4)] == ["Error", "Error", "Warning", "Discard"], rows
+    assert "strut.k = 0" in rows[0]["message"] and "fmi2ExitInitializationMode" in rows[0]["message"]
+    assert "dopri45" in rows[3]["message"] and "fmi2DoStep" in rows[3]["message"]
+    assert rows[0]["peak.load.a.z"] is None and rows[2]["peak.load.a.z"] > 0
+    # The instance freed and made anew after an Error runs the next case as a fresh one would.
+    serial = {r["case_id"]: r for r in run_serial(load_study(study), [2])}
+    assert rows[2]["peak.load.a.z"] == serial[2]["peak.load.a.z"]
+
+
+def test_worker_killed_mid_study_completes_each_case_once(tmp_path, client_dir, study_slow, serial_slow):
+    cluster = Cluster(tmp_path / "cluster")
+    try:
+        out = client_dir / "out-killed"
+        proc = subprocess.Popen(study_command(study_slow, out, scheduler=cluster.address), cwd=client_dir,
+                                env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 120
+        while parquet_rows(out) == 0:
+            assert proc.poll() is None, proc.communicate()[1]
+            assert time.monotonic() < deadline, "no rows were written"
+            time.sleep(0.05)
+        cluster.workers[0].send_signal(signal.SIGKILL)
+        cluster.workers[0].wait(timeout=30)
+        at_kill = parquet_rows(out)
+        _, err = proc.communicate(timeout=300)
+        assert proc.returncode == 0, err
+        assert at_kill < 200, "the worker was killed after the study had ended"
+        assert_identical(rows_by_case(out), serial_slow)
+    finally:
+        cluster.close()
+
+
+def test_interrupted_study_resumes_with_only_the_missing_cases(cluster, client_dir, study_slow, serial_slow):
+    out = client_dir / "out-resumed"
+    proc = subprocess.Popen(study_command(study_slow, out, scheduler=cluster.address), cwd=client_dir,
+                            env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while parquet_rows(out) < 100:
+        assert proc.poll() is None, proc.communicate()[1]
+        assert time.monotonic() < deadline, "the study did not get half way"
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)  # Ctrl-C
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "stopped;" in err
+    kept = rows_by_case(out)
+    assert 100 <= len(kept) < 200, f"{len(kept)} rows kept"
+    first_parts = {p.name: p.read_bytes() for p in (out / "results").glob("part-*.parquet")}
+    again = run_cli(study_slow, out, cwd=client_dir, scheduler=cluster.address)
+    assert f"{len(kept)} already in {out}, {200 - len(kept)} to run" in again.stderr
+    # The first run's files are untouched; the second wrote only the missing cases.
+    for name, data in first_parts.items():
+        assert (out / "results" / name).read_bytes() == data
+    assert_identical(rows_by_case(out), serial_slow)
+
+
+def test_local_cluster_and_python_api(tmp_path, study_200, serial_200):
+    """Without --scheduler: a LocalCluster; the Python API does what the command does."""
+    out = tmp_path / "api"
+    result = bumper_study.run_study(load_study(study_200), out, workers=2, progress=False, log=lambda s: None)
+    assert result["total"] == 200 and result["ran"] == 200
+    assert_identical(rows_by_case(out), serial_200)
+
+
+def test_monte_carlo_draws_are_fixed_by_the_seed(study_slow):
+    """The cases are drawn on the client: the same seed gives the same points, another seed others;
+    the truncated normal stays in its bounds."""
+    a = bumper_study.make_cases(load_study(study_slow))
+    b = bumper_study.make_cases(load_study(study_slow))
+    assert a.points.tobytes() == b.points.tobytes()
+    assert a.points.shape == (100, 2) and a.total == 200
+    mass = a.points[:, a.names.index("load.m")]
+    assert mass.min() >= 27.0 and mass.max() <= 34.0
+    k = a.points[:, a.names.index("strut.k")]
+    assert abs(k.mean() - 44000) < 4 * 3000 / 10 and 0.5 * 3000 < k.std() < 1.5 * 3000
+
+
+def test_table3_input_is_the_papers_pulse(study_200):
+    """The study's Table 3 scenario feeds the double half-sine of eq. 21-22 as tests/pulses.py
+    computes it (independently) at the communication points."""
+    from bumper_study.inputs import scenario_inputs
+
+    study = load_study(study_200)
+    inputs = scenario_inputs(study.scenarios[0], study.stop_time, study.step, "linear")
+    t = pulses.sample_times(study.stop_time, study.step)[: len(inputs.values)]
+    expected = pulses.double_half_sine(t, pulses.TABLE3["z"])
+    assert inputs.names == ("base.a.z",)
+    np.testing.assert_allclose(inputs.values[:, 0], expected, rtol=1e-12, atol=1e-9)
+    assert 0.012 < len(inputs.values) * study.step <= 0.0131  # zero for good after t2 = 13 ms
+
+
+# --- against the physics core on the sweep's grid -------------------------------------------
+
+
+def sweep_grid(centre: float, n: int) -> list[float]:
+    """xtask/src/sweep.rs log_grid: centre * 4^(2 i / (n - 1) - 1)."""
+    return [centre * 4.0 ** (2.0 * i / (n - 1) - 1.0) for i in range(n)]
+
+
+def test_sweep_grid_agrees_with_the_core(tmp_path, fmu2_path):
+    ks, cs = sweep_grid(44000.0, 3), sweep_grid(200.0, 3)
+    study = write_study(tmp_path, fmu2_path, f"""\
+stop_time = 0.5
+step = 1e-5
+input = "linear"
+
+[parameters]
+"solver.method" = 1
+"solver.step" = 1e-4
+
+[grid]
+"strut.k" = {ks!r}
+"strut.c" = {cs!r}
+
+[[scenario]]
+name = "x"
+table3 = "x"
+
+[[scenario]]
+name = "y"
+table3 = "y"
+
+[[scenario]]
+name = "z"
+table3 = "z"
+
+[outputs]
+keep = ["peak.load.a.x", "peak.load.a.y", "peak.load.a.z", "peak.stroke"]
+""")
+    rows = run_serial(load_study(study))
+    assert len(rows) == 27
+    records = {}
+    for axis in pulses.AXES:
+        t = np.arange(int(round(pulses.TABLE3[axis].t2 / 1e-6)) + 2) * 1e-6
+        rec = np.zeros(t.size, dtype=[("time", float)] + [(f"base.a.{a}", float) for a in pulses.AXES])
+        rec["time"] = t
+        rec[f"base.a.{axis}"] = pulses.double_half_sine(t, pulses.TABLE3[axis])
+        records[axis] = pulses.write_csv(rec, tmp_path / f"fine-{axis}.csv")
+    worst = {"sar": 0.0, "stroke": 0.0}
+    for row in rows:
+        axis = row["scenario"]
+        core = runs.xtask_simulate(records[axis], (("strut.k", row["strut.k"]), ("strut.c", row["strut.c"]),
+                                                   ("solver.method", 1), ("solver.step", 1e-4)),
+                                   interpolation="--linear", duration=0.5).summary
+        i = pulses.AXES.index(axis)
+        sar_fmu = runs.table4_sar(row[f"peak.load.a.{axis}"], axis)
+        sar_core = runs.table4_sar(core["peak_load_a"][i], axis)
+        worst["sar"] = max(worst["sar"], abs(sar_fmu / sar_core - 1))
+        worst["stroke"] = max(worst["stroke"], abs(row["peak.stroke"] / core["peak_stroke"] - 1))
+    print(f"largest relative difference from the core: SAR {worst['sar']:.2e}, "
+          f"peak stroke {worst['stroke']:.2e}")
+    assert worst["sar"] < 1e-3 and worst["stroke"] < 1e-3, worst
+
+
+# --- bad study files ------------------------------------------------------------------------
+
+GOOD = {
+    "study": 'stop_time = 0.1\nstep = 1e-4\n',
+    "grid": '\n[grid]\n"strut.k" = [40000.0, 44000.0]\n',
+    "scenario": '\n[[scenario]]\nname = "z"\ntable3 = "z"\n',
+    "outputs": '\n[outputs]\nkeep = ["peak.load.a.z"]\n',
+}
+
+
+def compose(**parts) -> str:
+    merged = {**GOOD, **parts}
+    return "".join(merged[k] for k in ("study", "grid", "scenario", "outputs") if merged[k] is not None) \
+        + parts.get("extra", "")
+
+
+MC = '\n[monte_carlo]\nn = 10\nseed = 1\n[monte_carlo.vary]\n'
+
+BAD = [
+    # (what, file body after [study] fmu = ..., text of the line the error must name, words it must hold)
+    ("unknown key in [study]", compose(study='stop_time = 0.1\nstep = 1e-4\nstop = 1\n'), "stop = 1",
+     ["unknown key 'stop'", "did you mean 'step'"]),
+    ("unknown section", compose(extra='\n[grids]\n"strut.k" = [1.0]\n'), "[grids]", ["unknown key 'grids'"]),
+    ("unknown variable", compose(grid='\n[grid]\n"strut.kk" = [1.0, 2.0]\n'), '"strut.kk"',
+     ["'strut.kk' is not a variable of StewartBumper-fmi2.fmu", "did you mean 'strut.k'"]),
+    ("an output as a parameter", compose(extra='\n[parameters]\n"load.a.z" = 1.0\n'), '"load.a.z"',
+     ["'load.a.z' is an output", "not a parameter"]),
+    ("below the FMU's minimum", compose(grid='\n[grid]\n"strut.c" = [-5.0, 200.0]\n'), '"strut.c"',
+     ["strut.c = -5.0 is below its minimum 0.0"]),
+    ("above the FMU's maximum", compose(extra='\n[parameters]\n"solver.method" = 4\n'), '"solver.method"',
+     ["solver.method = 4 is above its maximum 3.0"]),
+    ("integer given as real", compose(extra='\n[parameters]\n"massModel" = 1.5\n'), '"massModel"',
+     ["massModel is Integer: expected an integer"]),
+    ("logspace through zero", compose(grid='\n[grid]\n"strut.k" = { logspace = [0.0, 1e5, 4] }\n'), "logspace",
+     ["logspace needs positive start and stop"]),
+    ("linspace without points", compose(grid='\n[grid]\n"strut.k" = { linspace = [1e4, 1e5, 0] }\n'), "linspace",
+     ["linspace needs n >= 1"]),
+    ("negative std", compose(grid=None, extra=MC + '"strut.k" = { normal = { mean = 44000.0, std = -1.0 } }\n'),
+     "normal", ["normal needs std > 0"]),
+    ("uniform low above high", compose(grid=None, extra=MC + '"strut.c" = { uniform = { low = 300.0, high = 100.0 } }\n'),
+     "uniform", ["uniform needs low < high"]),
+    ("truncation that keeps nothing", compose(grid=None, extra=MC + '"load.m" = { truncated_normal = { mean = 30.0, '
+                                              'std = 0.1, low = 40.0, high = 41.0 } }\n'), "truncated_normal",
+     ["impossible range"]),
+    ("no draws", compose(grid=None, extra=MC.replace("n = 10", "n = 0") + '"strut.k" = { uniform = { low = 1e4, '
+                         'high = 2e4 } }\n'), "n = 0", ["n (the number of draws) must be a positive integer"]),
+    ("grid and Monte Carlo", compose(extra=MC + '"strut.c" = { uniform = { low = 100.0, high = 300.0 } }\n'),
+     "[monte_carlo]", ["a [grid] or a [monte_carlo], not both"]),
+    ("step longer than the run", compose(study='stop_time = 0.1\nstep = 0.2\n'), "step = 0.2",
+     ["longer than stop_time"]),
+    ("stop time not a whole number of steps", compose(study='stop_time = 0.1\nstep = 3e-4\n'), "step = 3e-4",
+     ["not a whole number of steps"]),
+    ("negative stop time", compose(study='stop_time = -1.0\nstep = 1e-4\n'), "stop_time = -1.0",
+     ["stop_time [s] must be a positive number"]),
+    ("linear input without derivatives", compose(study='stop_time = 0.1\nstep = 1e-4\ninput = "spline"\n'),
+     'input = "spline"', ['input must be "linear"']),
+    ("unknown Table 3 axis", compose(scenario='\n[[scenario]]\nname = "w"\ntable3 = "w"\n'), 'table3 = "w"',
+     ["table3 is the impact's axis"]),
+    ("two kinds in one scenario", compose(scenario='\n[[scenario]]\nname = "both"\ntable3 = "z"\n'
+                                          'record = "r.csv"\n'), "[[scenario]]",
+     ["needs exactly one of table3, half_sine, record"]),
+    ("missing record", compose(scenario='\n[[scenario]]\nname = "r"\nrecord = "nowhere.csv"\n'), "nowhere.csv",
+     ["record file", "does not exist"]),
+    ("half-sine without duration", compose(scenario='\n[[scenario]]\nname = "h"\nhalf_sine = { peak = 100.0, '
+                                           'axis = "z" }\n'), "half_sine", ["needs 'duration'"]),
+    ("duplicate scenario name", compose(scenario='\n[[scenario]]\nname = "z"\ntable3 = "z"\n'
+                                        '\n[[scenario]]\nname = "z"  # again\ntable3 = "x"\n'), '# again',
+     ["scenario name 'z' is used twice"]),
+    ("unknown output", compose(outputs='\n[outputs]\nkeep = ["peak.load.a.w"]\n'), "keep",
+     ["'load.a.w' is not a variable"]),
+    ("output without final/peak", compose(outputs='\n[outputs]\nkeep = ["load.a.z"]\n'), "keep",
+     ["must be final.<FMU output> or peak.<FMU output>"]),
+    ("limit on an output not kept", compose(extra='\n[report]\nlimits = { "peak.stroke" = 0.1 }\n'), "limits",
+     ["limit on 'peak.stroke', which is not a kept output"]),
+    ("fixed and varied", compose(extra='\n[parameters]\n"strut.k" = 44000.0\n'), '"strut.k" = [',
+     ["strut.k is both fixed in [parameters] and varied"]),
+]
+
+
+@pytest.mark.parametrize("what,body,needle,words", BAD, ids=[b[0] for b in BAD])
+def test_bad_study_file_is_refused_naming_the_line(tmp_path, fmu2_path, what, body, needle, words):
+    path = write_study(tmp_path, fmu2_path, body)
+    line = next(i for i, text in enumerate(path.read_text().splitlines(), 1) if needle in text)
+    with pytest.raises(StudyError) as error:
+        load_study(path)
+    message = str(error.value)
+    assert f"{path}:{line}:" in message, f"{what}: expected line {line} in:\n{message}\n---\n" + "\n".join(
+        f"{i:3} {s}" for i, s in enumerate(path.read_text().splitlines(), 1))
+    for word in words:
+        assert word in message, f"{what}: {word!r} not in:\n{message}"
+
+
+def test_bad_study_file_runs_nothing(tmp_path, fmu2_path):
+    """The command refuses a bad file before starting any cluster and writes no results."""
+    path = write_study(tmp_path, fmu2_path, compose(grid='\n[grid]\n"strut.kk" = [1.0]\n'))
+    out = tmp_path / "out"
+    proc = subprocess.run(study_command(path, out), cwd=tmp_path, env=ENV, capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert f"{path}:7:" in proc.stderr and "strut.kk" in proc.stderr
+    assert not out.exists()
+
+
+def test_examples_are_valid_and_explicit(fmu2_path, monkeypatch):
+    """Every example loads against the built FMU and gives its stop time and step itself."""
+    examples = sorted((ROOT / "study" / "examples").glob("*.toml"))
+    assert examples
+    for path in examples:
+        text = path.read_text()
+        assert "\nstop_time = " in text and "\nstep = " in text, path
+        monkeypatch.setenv("CARGO_TARGET_DIR", str(fmu2_path.parent.parent))
+        assert load_study(path).fmu.name == fmu2_path.name
