@@ -7,7 +7,8 @@
 # Stages: system packages, Python venv (.venv, pinned from tests/requirements.txt), cargo fmt,
 # clippy, cargo test (release), cargo xtask paper, cargo xtask readme --check, the valgrind leak
 # check through the C ABI, cargo xtask fmu, cargo xtask ssp, pytest tests/ (the FMUs in fmpy and
-# libcosim, the SSP, the examples). Prints the time of each stage and a summary.
+# libcosim, the SSP, the examples, bumper-study on a Dask cluster). Prints the time of each
+# stage and a summary.
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -117,12 +118,23 @@ python_venv() {
     "${VENV}/bin/python" -m pip list --disable-pip-version-check --format=freeze | sed 's/^/  /'
 }
 
+# bumper-study (study/): installed editable into the venv, so `bumper-study` runs this checkout
+# (its dependencies are pinned in tests/requirements.txt; pip builds it with the pinned setuptools).
+study_package() {
+    if "${VENV}/bin/python" -c "import sys, bumper_study; sys.exit(not bumper_study.__file__.startswith('${ROOT}/study/'))" 2>/dev/null; then
+        echo "bumper-study is installed from study/"
+        return
+    fi
+    "${VENV}/bin/python" -m pip install --quiet --disable-pip-version-check --no-input --no-deps -e "${ROOT}/study"
+}
+
 pytest_run() {
     "${VENV}/bin/python" -m pytest tests/ -q
 }
 
 stage "system packages" system_packages
 stage "python venv" python_venv
+stage "bumper-study (study/)" study_package
 stage "cargo fmt --check" cargo fmt --all -- --check
 stage "cargo clippy" cargo clippy --workspace --all-targets -- -D warnings
 stage "cargo test --release" cargo test --workspace --release
