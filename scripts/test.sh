@@ -4,7 +4,8 @@
 #
 #   scripts/test.sh
 #
-# Stages: system packages, Python venv (.venv, pinned from tests/requirements.txt), cargo fmt,
+# Stages: system packages, Python venv (.venv, pinned from tests/requirements.txt), bumper-study
+# (study/, editable into .venv), cargo fmt,
 # clippy, cargo test (release), cargo xtask paper, cargo xtask readme --check, the valgrind leak
 # check through the C ABI, cargo xtask fmu, cargo xtask ssp, pytest tests/ (the FMUs in fmpy and
 # libcosim, the SSP, the examples, bumper-study on a Dask cluster). Prints the time of each

@@ -42,6 +42,13 @@ def _fmt(x) -> str:
     return f"{x:.6g}"
 
 
+def _log_axis(axis) -> None:
+    """A log axis labelled at its decades only (minor labels overlap on short spans)."""
+    from matplotlib.ticker import NullFormatter
+
+    axis.set_minor_formatter(NullFormatter())
+
+
 def _geometric(values: np.ndarray) -> bool:
     return values.size > 2 and np.all(values > 0) and np.allclose(np.diff(np.log(values)),
                                                                   np.log(values[1] / values[0]))
@@ -132,8 +139,10 @@ def _grid_plots(plt, out, study, col, ran, scenarios, outputs) -> list[str]:
                 ax.set_ylabel(names[1])
                 if _geometric(x):
                     ax.set_xscale("log")
+                    _log_axis(ax.xaxis)
                 if _geometric(y):
                     ax.set_yscale("log")
+                    _log_axis(ax.yaxis)
             ax.set_title(f"{s}")
         fig.suptitle(f"{o.column}: {study.name}")
         fig.tight_layout()
