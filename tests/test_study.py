@@ -360,6 +360,10 @@ def test_interrupted_study_resumes_with_only_the_missing_cases(cluster, client_d
     for name, data in first_parts.items():
         assert (out / "results" / name).read_bytes() == data
     assert_identical(rows_by_case(out), serial_slow)
+    # Complete now: the Monte Carlo report with its distributions.
+    report = (out / "report.md").read_text()
+    assert "design: monte_carlo, N = 100, seed = 42" in report and "## Distributions" in report
+    assert (out / "distribution-peak.stroke.png").is_file()
 
 
 def test_local_cluster_and_python_api(tmp_path, study_200, serial_200):
@@ -381,6 +385,19 @@ def test_monte_carlo_draws_are_fixed_by_the_seed(study_slow):
     assert mass.min() >= 27.0 and mass.max() <= 34.0
     k = a.points[:, a.names.index("strut.k")]
     assert abs(k.mean() - 44000) < 4 * 3000 / 10 and 0.5 * 3000 < k.std() < 1.5 * 3000
+
+
+def test_wilson_interval_of_the_report():
+    """The report's 95 % interval: for no success in n the Wilson upper bound is z^2 / (n + z^2);
+    for k of n it contains k / n and narrows as 1 / sqrt(n)."""
+    from bumper_study.report import Z95, wilson
+
+    lo, hi = wilson(0, 100)
+    assert lo == 0.0 and math.isclose(float(hi), Z95**2 / (100 + Z95**2), rel_tol=1e-12)
+    lo1, hi1 = wilson(30, 100)
+    lo2, hi2 = wilson(3000, 10000)
+    assert lo1 < 0.3 < hi1 and lo2 < 0.3 < hi2
+    assert math.isclose(float(hi1 - lo1) / float(hi2 - lo2), 10.0, rel_tol=0.02)
 
 
 def test_table3_input_is_the_papers_pulse(study_200):

@@ -43,9 +43,12 @@ def _fmt(x) -> str:
 
 
 def _log_axis(axis) -> None:
-    """A log axis labelled at its decades only (minor labels overlap on short spans)."""
-    from matplotlib.ticker import NullFormatter
+    """A log axis labelled at 1, 2 and 5 times the decades, as plain numbers (the default minor
+    labels overlap on a span of a decade or two)."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
+    axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     axis.set_minor_formatter(NullFormatter())
 
 
