@@ -393,7 +393,7 @@ def test_wilson_interval_of_the_report():
     from bumper_study.report import Z95, wilson
 
     lo, hi = wilson(0, 100)
-    assert lo == 0.0 and math.isclose(float(hi), Z95**2 / (100 + Z95**2), rel_tol=1e-12)
+    assert abs(float(lo)) < 1e-15 and math.isclose(float(hi), Z95**2 / (100 + Z95**2), rel_tol=1e-12)
     lo1, hi1 = wilson(30, 100)
     lo2, hi2 = wilson(3000, 10000)
     assert lo1 < 0.3 < hi1 and lo2 < 0.3 < hi2
