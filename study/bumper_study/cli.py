@@ -58,4 +58,8 @@ def main(argv=None) -> int:
     except RuntimeError as e:
         print(f"bumper-study: {e}", file=sys.stderr)
         return 1
+    except Exception as e:  # a lost scheduler and the like: the finished rows are kept
+        print(f"bumper-study: the study stopped: {type(e).__name__}: {e}\n"
+              "run the same command again to compute the missing cases", file=sys.stderr)
+        return 1
     return 0
