@@ -1,12 +1,13 @@
 //! What the FMI 2 and FMI 3 glue share at the C edge: the panic boundary, the registry of
-//! live instances, pointer and array checks, C strings. All `unsafe` of the crate is here and
+//! live instances (a lock-free slab), pointer and array checks, C strings. All `unsafe` of the crate is here and
 //! in the glue modules, each block with its justification.
 
 use crate::instance::{FmuModel, Instance, Snapshot, Status};
 use std::collections::BTreeSet;
 use std::ffi::{c_char, c_void, CStr};
+use std::any::TypeId;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::{Mutex, RwLock};
+use std::sync::atomic::{AtomicPtr, AtomicU64, AtomicU8, AtomicUsize, Ordering};
 
 /// Gives an exported function its panic boundary: the body runs under `catch_unwind` and a
 /// panic becomes `$fallback` (the function's error value), so no unwinding crosses into C.
@@ -36,9 +37,92 @@ macro_rules! ffi_fn {
     };
 }
 
-/// An instance as the host sees it: a pointer to this, created by `Box::into_raw`.
-pub struct Handle<M: FmuModel> {
-    pub inner: Mutex<Slot<M>>,
+/// The handles of live instances: a fixed slab of entries, each an atomic word (generation and
+/// state) and the boxed instance it owns.
+///
+/// A handle given to the host is not the instance's address but an address inside
+/// [`HANDLE_SPACE`], a static region of this library that is never read or written: its
+/// offset names the entry (offset / [`GENERATIONS`]) and the entry's generation modulo
+/// [`GENERATIONS`]. A call decodes the handle by arithmetic alone, so that
+///
+/// - NULL and foreign pointers (any address outside this library's region, a handle of another
+///   FMU library in the same process included) are refused without being dereferenced;
+/// - a freed handle is refused: freeing bumps the entry's generation, so the old handle no
+///   longer matches, even after the entry is reused by a new instance (unless it is reused
+///   exactly a multiple of [`GENERATIONS`] times in between);
+/// - a call claims its entry with one compare-and-swap from `IDLE` to `BUSY` and releases it with
+///   one store: a second thread calling the same instance meanwhile finds it `BUSY` and is
+///   refused (FMI allows one thread per instance at a time), and FreeInstance cannot free an
+///   instance another thread is inside. Instances on different entries share nothing: no global
+///   lock is taken on any call.
+///
+/// Trade-offs: at most [`CAPACITY`] instances live at once per process (instantiate returns
+/// NULL with a logged error beyond that), 1 MiB of address space is reserved (zero pages,
+/// never touched, so no memory is used), and stale-handle detection is modulo [`GENERATIONS`]
+/// reuses of one entry (a plain heap address, the scheme this replaced, is reused by the very
+/// next allocation).
+struct Entry {
+    /// `generation << 2 | state`.
+    word: AtomicU64,
+    /// The `Box<Handle<M>>` while the entry is live.
+    handle: AtomicPtr<()>,
+}
+
+/// Instances alive at once in one process.
+pub const CAPACITY: usize = 1024;
+/// Handle addresses per entry: a freed handle is recognised for this many reuses of its entry.
+pub const GENERATIONS: usize = 1024;
+
+const FREE: u64 = 0;
+const IDLE: u64 = 1;
+const BUSY: u64 = 2;
+
+static ENTRIES: [Entry; CAPACITY] = [const {
+    Entry {
+        word: AtomicU64::new(FREE),
+        handle: AtomicPtr::new(std::ptr::null_mut()),
+    }
+}; CAPACITY];
+
+/// Address space for handles: only the addresses of its bytes are used, never their content.
+static HANDLE_SPACE: [AtomicU8; CAPACITY * GENERATIONS] =
+    [const { AtomicU8::new(0) }; CAPACITY * GENERATIONS];
+
+/// Where the next instantiate starts looking for a free entry (spreads reuse over entries).
+static NEXT_ENTRY: AtomicUsize = AtomicUsize::new(0);
+
+fn generation(word: u64) -> u64 {
+    word >> 2
+}
+
+fn state(word: u64) -> u64 {
+    word & 3
+}
+
+fn pack(generation: u64, state: u64) -> u64 {
+    generation << 2 | state
+}
+
+fn handle_of(index: usize, generation: u64) -> *mut c_void {
+    let offset = index * GENERATIONS + (generation % GENERATIONS as u64) as usize;
+    HANDLE_SPACE[offset].as_ptr() as *mut c_void
+}
+
+/// The entry index and generation (modulo [`GENERATIONS`]) a handle names, by arithmetic on
+/// its address only; `None` for an address outside [`HANDLE_SPACE`].
+fn decode(ptr: *mut c_void) -> Option<(usize, u64)> {
+    let base = HANDLE_SPACE.as_ptr() as usize;
+    let offset = (ptr as usize).checked_sub(base)?;
+    (offset < HANDLE_SPACE.len())
+        .then(|| (offset / GENERATIONS, (offset % GENERATIONS) as u64))
+}
+
+/// What an entry holds: the model's type first, so that a handle of one model passed to the
+/// functions of another (possible only from Rust code that links both) is recognised.
+#[repr(C)]
+struct Handle<M: FmuModel> {
+    model: TypeId,
+    slot: Slot<M>,
 }
 
 /// The instance and the FMU states it has handed out (freed with it, so none can leak).
@@ -91,49 +175,137 @@ impl<M: FmuModel> Slot<M> {
     }
 }
 
-/// Addresses of the live handles of this process. A call with any other pointer (NULL, freed,
-/// foreign) is refused instead of dereferenced.
-static LIVE: RwLock<BTreeSet<usize>> = RwLock::new(BTreeSet::new());
 
-/// Boxes an instance and registers it; returns the pointer for the host.
-pub fn register<M: FmuModel>(instance: Instance<M>) -> *mut c_void {
-    let handle = Box::new(Handle::<M> {
-        inner: Mutex::new(Slot {
-            instance,
-            states: BTreeSet::new(),
-            strings: Vec::new(),
-        }),
-    });
-    let ptr = Box::into_raw(handle) as *mut c_void;
-    LIVE.write()
-        .unwrap_or_else(|e| e.into_inner())
-        .insert(ptr as usize);
-    ptr
+/// An entry claimed by one call: released (back to `IDLE`) when dropped, also on unwinding.
+struct Claim {
+    entry: &'static Entry,
+    generation: u64,
 }
 
-/// Unregisters and drops a handle with its FMU states. Returns false for a pointer that is not
-/// a live handle (already freed, NULL or foreign): nothing is touched then.
+impl Drop for Claim {
+    fn drop(&mut self) {
+        self.entry
+            .word
+            .store(pack(self.generation, IDLE), Ordering::Release);
+    }
+}
+
+/// Why a handle was refused.
+enum Refusal {
+    NotLive,
+    Busy,
+}
+
+/// Claims the live entry a handle names, for one call.
+fn claim(ptr: *mut c_void) -> Result<Claim, Refusal> {
+    let (index, wanted) = decode(ptr).ok_or(Refusal::NotLive)?;
+    let entry = &ENTRIES[index];
+    let word = entry.word.load(Ordering::Acquire);
+    if state(word) == FREE || generation(word) % GENERATIONS as u64 != wanted {
+        return Err(Refusal::NotLive);
+    }
+    if state(word) == BUSY {
+        return Err(Refusal::Busy);
+    }
+    let busy = pack(generation(word), BUSY);
+    match entry
+        .word
+        .compare_exchange(word, busy, Ordering::Acquire, Ordering::Relaxed)
+    {
+        Ok(_) => Ok(Claim {
+            entry,
+            generation: generation(word),
+        }),
+        // Another thread claimed or freed it between the load and the swap.
+        Err(now) if state(now) == BUSY && generation(now) == generation(word) => {
+            Err(Refusal::Busy)
+        }
+        Err(_) => Err(Refusal::NotLive),
+    }
+}
+
+/// Boxes an instance into a free entry; returns its handle for the host, or gives the instance
+/// back when all [`CAPACITY`] entries are in use.
+pub fn register<M: FmuModel>(instance: Instance<M>) -> Result<*mut c_void, Instance<M>> {
+    let start = NEXT_ENTRY.fetch_add(1, Ordering::Relaxed);
+    for k in 0..CAPACITY {
+        let index = (start + k) % CAPACITY;
+        let entry = &ENTRIES[index];
+        let word = entry.word.load(Ordering::Relaxed);
+        if state(word) != FREE {
+            continue;
+        }
+        let busy = pack(generation(word), BUSY);
+        if entry
+            .word
+            .compare_exchange(word, busy, Ordering::Acquire, Ordering::Relaxed)
+            .is_err()
+        {
+            continue;
+        }
+        let handle = Box::new(Handle::<M> {
+            model: TypeId::of::<M>(),
+            slot: Slot {
+                instance,
+                states: BTreeSet::new(),
+                strings: Vec::new(),
+            },
+        });
+        entry
+            .handle
+            .store(Box::into_raw(handle) as *mut (), Ordering::Relaxed);
+        entry
+            .word
+            .store(pack(generation(word), IDLE), Ordering::Release);
+        return Ok(handle_of(index, generation(word)));
+    }
+    Err(instance)
+}
+
+/// The handle of an entry this thread has claimed, if it holds an `M`.
+fn handle_mut<M: FmuModel>(claim: &mut Claim) -> Option<&mut Handle<M>> {
+    let raw = claim.entry.handle.load(Ordering::Relaxed) as *mut Handle<M>;
+    // SAFETY: a claimed live entry holds a pointer from `Box::into_raw` in `register`, not
+    // freed while the entry is claimed (unregister claims it first). `Handle` is repr(C) with
+    // the TypeId first, so reading it through `*const TypeId` is valid whatever the model.
+    let model = unsafe { *(raw as *const TypeId) };
+    // SAFETY: the TypeId says the box holds a Handle<M>; the claim makes this thread its only
+    // user until the claim is dropped.
+    (model == TypeId::of::<M>()).then(|| unsafe { &mut *raw })
+}
+
+/// Frees the instance behind a handle with its FMU states. Returns false for a handle that is
+/// not a live instance of `M` (already freed, NULL, foreign) or that another thread is inside:
+/// nothing is touched then.
 pub fn unregister<M: FmuModel>(ptr: *mut c_void) -> bool {
-    let mut live = LIVE.write().unwrap_or_else(|e| e.into_inner());
-    if !live.remove(&(ptr as usize)) {
+    let Ok(mut claim) = claim(ptr) else {
+        return false;
+    };
+    if handle_mut::<M>(&mut claim).is_none() {
         return false;
     }
-    // SAFETY: the pointer was registered by `register` from `Box::into_raw` of this exact type
-    // and has just been removed from the registry under its write lock, so no other call can be
-    // using it and this is its only release.
-    let handle = unsafe { Box::from_raw(ptr as *mut Handle<M>) };
-    let mut slot = handle.inner.into_inner().unwrap_or_else(|e| e.into_inner());
-    let states: Vec<usize> = slot.states.iter().copied().collect();
+    let raw = claim
+        .entry
+        .handle
+        .swap(std::ptr::null_mut(), Ordering::Relaxed) as *mut Handle<M>;
+    // The entry is free for reuse under the next generation; this handle no longer matches.
+    let next = claim.generation + 1;
+    claim.entry.word.store(pack(next, FREE), Ordering::Release);
+    std::mem::forget(claim);
+    // SAFETY: taken out of the entry while it was claimed by this thread, so this is the only
+    // release of the box `register` made.
+    let mut handle = unsafe { Box::from_raw(raw) };
+    let states: Vec<usize> = handle.slot.states.iter().copied().collect();
     for state in states {
-        slot.free_state("FreeInstance", state as *mut c_void);
+        handle.slot.free_state("FreeInstance", state as *mut c_void);
     }
     true
 }
 
-/// Runs `f` on the live instance behind `ptr`; `refused` is returned for a pointer that is not
-/// a live handle, or when another thread is inside a call on the same instance. A panic inside
-/// `f` is logged through the host's logger, puts the instance in the error state and returns
-/// `panicked`.
+/// Runs `f` on the live instance behind `ptr`; `refused` is returned for a handle that is not
+/// a live instance, or when another thread is inside a call on the same instance. A panic
+/// inside `f` is logged through the host's logger, puts the instance in the error state and
+/// returns `panicked`.
 pub fn with_slot<M: FmuModel, R>(
     ptr: *mut c_void,
     call: &str,
@@ -141,27 +313,23 @@ pub fn with_slot<M: FmuModel, R>(
     panicked: R,
     f: impl FnOnce(&mut Slot<M>) -> R,
 ) -> R {
-    let live = LIVE.read().unwrap_or_else(|e| e.into_inner());
-    if ptr.is_null() || !live.contains(&(ptr as usize)) {
-        eprintln!("{call}: {ptr:?} is not a live instance of this FMU (NULL, freed or foreign); call refused");
-        return refused;
-    }
-    // SAFETY: registered pointers come from `register` (Box::into_raw of this type) and stay
-    // valid while registered; the registry's read lock, held until the end of this function,
-    // keeps `unregister` from freeing it meanwhile.
-    let handle = unsafe { &*(ptr as *const Handle<M>) };
-    let mut slot = match handle.inner.try_lock() {
-        Ok(slot) => slot,
-        Err(std::sync::TryLockError::Poisoned(poisoned)) => {
-            handle.inner.clear_poison();
-            poisoned.into_inner()
+    let mut claim = match claim(ptr) {
+        Ok(claim) => claim,
+        Err(Refusal::NotLive) => {
+            eprintln!("{call}: {ptr:?} is not a live instance of this FMU (NULL, freed or foreign); call refused");
+            return refused;
         }
-        Err(std::sync::TryLockError::WouldBlock) => {
+        Err(Refusal::Busy) => {
             eprintln!("{call}: another thread is inside a call on this instance; call refused");
             return refused;
         }
     };
-    match catch_unwind(AssertUnwindSafe(|| f(&mut slot))) {
+    let Some(handle) = handle_mut::<M>(&mut claim) else {
+        eprintln!("{call}: {ptr:?} is an instance of another model; call refused");
+        return refused;
+    };
+    let slot = &mut handle.slot;
+    match catch_unwind(AssertUnwindSafe(|| f(slot))) {
         Ok(value) => value,
         Err(payload) => {
             let what = payload

@@ -61,7 +61,20 @@ pub fn register_instance<M: FmuModel>(
     if let Err(warning) = resource_dir {
         instance.warn(&format!("{api_function}: {warning}"));
     }
-    ffi::register(instance)
+    match ffi::register(instance) {
+        Ok(handle) => handle,
+        Err(instance) => {
+            instance.fail(
+                Status::Error,
+                &format!(
+                    "{api_function}: {} instances are alive in this process, the most it holds; \
+                     free one first",
+                    ffi::CAPACITY
+                ),
+            );
+            std::ptr::null_mut()
+        }
+    }
 }
 
 /// FreeInstance: a pointer that is not a live instance is ignored (and said so on stderr).
