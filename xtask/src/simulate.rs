@@ -77,7 +77,7 @@ pub fn run(args: &[String]) -> Result<()> {
     let settings = RunSettings {
         duration: duration.unwrap_or_else(|| *record.times().last().expect("two samples")),
         stage_three: StageThree::Continuous,
-        solver: fmu.solver_settings()?,
+        solver: fmu.solver_settings(),
         record_interval,
     };
     let result = simulate(&model, &record, &settings)?;
@@ -105,15 +105,7 @@ pub fn run(args: &[String]) -> Result<()> {
         std::fs::write(path, csv).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     }
     let p = &result.peaks;
-    let sar: Vec<f64> = (0..3)
-        .map(|i| {
-            if p.base_acceleration[i] > 0.0 {
-                p.load_acceleration[i] / p.base_acceleration[i]
-            } else {
-                0.0
-            }
-        })
-        .collect();
+    let sar: Vec<f64> = (0..3).map(|i| p.sar(i)).collect();
     let summary = serde_json::json!({
         "peak_load_a": &p.load_acceleration.as_slice()[..3],
         "peak_base_a": &p.base_acceleration.as_slice()[..3],

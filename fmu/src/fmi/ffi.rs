@@ -3,9 +3,9 @@
 //! in the glue modules, each block with its justification.
 
 use crate::instance::{FmuModel, Instance, Snapshot, Status};
+use std::any::TypeId;
 use std::collections::BTreeSet;
 use std::ffi::{c_char, c_void, CStr};
-use std::any::TypeId;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicPtr, AtomicU64, AtomicU8, AtomicUsize, Ordering};
 
@@ -113,8 +113,7 @@ fn handle_of(index: usize, generation: u64) -> *mut c_void {
 fn decode(ptr: *mut c_void) -> Option<(usize, u64)> {
     let base = HANDLE_SPACE.as_ptr() as usize;
     let offset = (ptr as usize).checked_sub(base)?;
-    (offset < HANDLE_SPACE.len())
-        .then(|| (offset / GENERATIONS, (offset % GENERATIONS) as u64))
+    (offset < HANDLE_SPACE.len()).then_some((offset / GENERATIONS, (offset % GENERATIONS) as u64))
 }
 
 /// What an entry holds: the model's type first, so that a handle of one model passed to the
@@ -175,7 +174,6 @@ impl<M: FmuModel> Slot<M> {
     }
 }
 
-
 /// An entry claimed by one call: released (back to `IDLE`) when dropped, also on unwinding.
 struct Claim {
     entry: &'static Entry,
@@ -217,9 +215,7 @@ fn claim(ptr: *mut c_void) -> Result<Claim, Refusal> {
             generation: generation(word),
         }),
         // Another thread claimed or freed it between the load and the swap.
-        Err(now) if state(now) == BUSY && generation(now) == generation(word) => {
-            Err(Refusal::Busy)
-        }
+        Err(now) if state(now) == BUSY && generation(now) == generation(word) => Err(Refusal::Busy),
         Err(_) => Err(Refusal::NotLive),
     }
 }

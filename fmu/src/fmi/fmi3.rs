@@ -20,7 +20,9 @@ pub type LogMessage = unsafe extern "C" fn(*mut c_void, i32, *const c_char, *con
 /// fmi3InstantiateCoSimulation.
 ///
 /// # Safety
-/// Strings must be NULL or NUL-terminated; `required` must hold `n_required` elements.
+/// `name`, `token` and `resources` must each be NULL or NUL-terminated; `log_message`, if
+/// given, must be callable with `environment`. (The array of required intermediate variables is
+/// not passed here: any `n_required` other than 0 is refused before it would be read.)
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn instantiate<M: FmuModel>(
     name: *const c_char,
@@ -75,7 +77,7 @@ pub unsafe fn instantiate<M: FmuModel>(
 /// fmi3InstantiateModelExchange / fmi3InstantiateScheduledExecution: not offered.
 ///
 /// # Safety
-/// `name` must be NULL or NUL-terminated.
+/// `log_message`, if given, must be callable with `environment`.
 pub unsafe fn refuse_instantiation(
     which: &str,
     environment: *mut c_void,

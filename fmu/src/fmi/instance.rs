@@ -5,20 +5,20 @@
 //! everything that decides lives here or in the model.
 
 use crate::variables::{
-    fnv1a, instantiation_token, Causality, Kind, ModelInfo, Value, Variable, LOG_CATEGORIES,
+    fnv1a, instantiation_token, Causality, Kind, ModelInfo, Table, Value, Variable, LOG_CATEGORIES,
 };
 
 /// A co-simulation model: its variable table and how to initialize and advance it.
-pub trait FmuModel: Clone + Send + 'static {
+pub trait FmuModel: Clone + Send + Sized + 'static {
     fn info() -> &'static ModelInfo;
-    /// The variables; a variable's value reference is its position in this slice.
-    fn variables() -> &'static [Variable];
+    /// The variable table; a variable's value reference is its position.
+    fn table() -> &'static Table<Self>;
+    /// The variables, in value-reference order.
+    fn variables() -> &'static [Variable] {
+        Self::table().variables()
+    }
     /// A model holding its start values.
     fn new() -> Self;
-    /// Current value of variable `index` (its type is the type of its start value).
-    fn get(&self, index: usize) -> Value;
-    /// Sets variable `index`; the instance has already checked causality, state and type.
-    fn set(&mut self, index: usize, value: Value) -> Result<(), String>;
     /// Sets the `order`-th time derivative of real input `index` for the next step.
     fn set_input_derivative(&mut self, index: usize, order: i32, value: f64) -> Result<(), String>;
     /// Leaves initialization mode: validates the parameters and builds what stepping needs.
@@ -27,12 +27,14 @@ pub trait FmuModel: Clone + Send + 'static {
     fn do_step(&mut self, time: f64, step: f64) -> Result<StepOutcome, ModelFailure>;
     /// The model's current time.
     fn time(&self) -> f64;
-    /// Appends the model's complete state.
-    fn encode_state(&self, out: &mut Vec<u8>);
-    /// Rebuilds a model from what [`encode_state`](Self::encode_state) wrote.
-    fn decode_state(bytes: &[u8]) -> Result<Self, String>;
-    /// The FMU's `resources/` directory, if the host gave a readable one (at instantiation and
-    /// again after every reset). Models that ship no data ignore it.
+    /// Appends the state that the table's stored variables do not hold (the FMU state is the
+    /// table's [`encode`](Table::encode) followed by this).
+    fn encode_hidden(&self, out: &mut Vec<u8>);
+    /// Reads what [`encode_hidden`](Self::encode_hidden) wrote, into a model whose stored
+    /// variables have just been decoded, and rebuilds what stepping needs.
+    fn decode_hidden(&mut self, r: &mut Reader) -> Result<(), String>;
+    /// The FMU's `resources/` directory, if the host gave a readable one (at instantiation,
+    /// after every reset and into every deserialized state). Models that ship no data ignore it.
     fn set_resources(&mut self, _dir: Option<&std::path::Path>) {}
 }
 
@@ -304,13 +306,13 @@ impl<M: FmuModel> Instance<M> {
                     ),
                 );
             }
-            write(i, self.model.get(index));
+            write(i, M::table().get(&self.model, index));
         }
         Status::Ok
     }
 
-    /// Sets variables. Every reference, type, causality and value is checked before anything
-    /// is stored, so a refused call changes nothing.
+    /// Sets variables. Every reference, type, causality and value of the call is checked
+    /// before anything is stored, so a refused call changes nothing.
     pub fn set(
         &mut self,
         call: &str,
@@ -346,7 +348,8 @@ impl<M: FmuModel> Instance<M> {
                     &format!("{call}: cannot set {}: {why}", var.name),
                 );
             }
-            if let Value::Real(v) = value(i) {
+            let value = value(i);
+            if let Value::Real(v) = value {
                 if !v.is_finite() {
                     return self.fail(
                         Status::Error,
@@ -357,11 +360,16 @@ impl<M: FmuModel> Instance<M> {
                     );
                 }
             }
-        }
-        for (i, &vr) in vrs.iter().enumerate() {
-            if let Err(message) = self.model.set(vr as usize, value(i)) {
-                return self.fail(Status::Error, &format!("{call}: {message}"));
+            if let Err(message) = M::table().check(vr as usize, &value) {
+                return self.fail(
+                    Status::Error,
+                    &format!("{call}: {message}; nothing was set"),
+                );
             }
+        }
+        // Every value passed: only now is anything stored.
+        for (i, &vr) in vrs.iter().enumerate() {
+            M::table().put(&mut self.model, vr as usize, &value(i));
         }
         Status::Ok
     }
@@ -557,7 +565,8 @@ impl<M: FmuModel> Instance<M> {
         out.push(snapshot.phase as u8);
         out.extend_from_slice(&snapshot.start_time.to_le_bytes());
         out.extend_from_slice(&snapshot.stop_time.unwrap_or(f64::NAN).to_le_bytes());
-        snapshot.model.encode_state(&mut out);
+        M::table().encode(&snapshot.model, &mut out);
+        snapshot.model.encode_hidden(&mut out);
         let sum = fnv1a(&out, 0xcbf29ce484222325);
         out.extend_from_slice(&sum.to_le_bytes());
         out
@@ -565,11 +574,11 @@ impl<M: FmuModel> Instance<M> {
 
     pub fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
         self.require("DeSerializeFMUState", Self::STATE_PHASES)?;
-        Self::parse(bytes)
+        Self::parse(bytes, self.resources.as_deref())
             .map_err(|m| self.fail(Status::Error, &format!("DeSerializeFMUState: {m}")))
     }
 
-    fn parse(bytes: &[u8]) -> Result<Snapshot<M>, String> {
+    fn parse(bytes: &[u8], resources: Option<&std::path::Path>) -> Result<Snapshot<M>, String> {
         if bytes.len() < MAGIC.len() + 8 || &bytes[..MAGIC.len()] != MAGIC {
             return Err("the data is not a serialized state of this FMU".into());
         }
@@ -594,7 +603,15 @@ impl<M: FmuModel> Instance<M> {
         };
         let start_time = r.f64()?;
         let stop = r.f64()?;
-        let model = M::decode_state(r.rest())?;
+        // The resources belong to the instance, not to the state: the restored model gets the
+        // directory of the instance it is restored into.
+        let mut model = M::new();
+        model.set_resources(resources);
+        M::table().decode(&mut model, &mut r)?;
+        model.decode_hidden(&mut r)?;
+        if !r.rest().is_empty() {
+            return Err("the state has trailing bytes".into());
+        }
         Ok(Snapshot {
             phase,
             model,
@@ -643,6 +660,11 @@ impl<'a> Reader<'a> {
         Ok(f64::from_le_bytes(
             self.take(8)?.try_into().expect("8 bytes"),
         ))
+    }
+
+    /// Bytes not read yet.
+    pub fn remaining(&self) -> usize {
+        self.bytes.len()
     }
 
     pub fn rest(&mut self) -> &'a [u8] {

@@ -92,98 +92,424 @@ impl Variable {
     }
 }
 
-/// One row of a model's variable table as the model writes it: what the variable is and where
-/// its value lives (`slot`). The value reference (the row's position), the start value (read
-/// from the model's defaults) and the FMI attributes that follow from the causality are added by
-/// [`build_table`], so that every model applies the same rules.
-pub struct Spec<S> {
-    pub name: String,
-    pub description: String,
-    pub causality: Causality,
-    pub unit: Option<&'static str>,
-    pub display_unit: Option<&'static str>,
-    pub min: Option<f64>,
-    pub max: Option<f64>,
-    pub slot: S,
-}
-
-/// A row without unit or range.
-pub fn spec<S>(
-    name: impl Into<String>,
-    description: impl Into<String>,
-    causality: Causality,
-    slot: S,
-) -> Spec<S> {
-    Spec {
-        name: name.into(),
-        description: description.into(),
-        causality,
-        unit: None,
-        display_unit: None,
-        min: None,
-        max: None,
-        slot,
+/// A Rust type a variable holds, with the FMI type it is exchanged as.
+pub trait Scalar: Sized + 'static {
+    const KIND: Kind;
+    fn to_value(&self) -> Value;
+    /// The value as this type, from a value of kind [`Self::KIND`]; an error names what is
+    /// wrong (an integer that is not one of an enumeration's codes).
+    fn from_value(value: &Value) -> Result<Self, String>;
+    /// The declared range (enumerations: their smallest and largest code).
+    fn range() -> (Option<f64>, Option<f64>) {
+        (None, None)
     }
 }
 
-impl<S> Spec<S> {
-    pub fn unit(mut self, unit: &'static str, display: Option<&'static str>) -> Self {
-        self.unit = Some(unit);
-        self.display_unit = display;
-        self
-    }
+fn wrong_kind(value: &Value, kind: Kind) -> String {
+    format!("{value:?} is not {kind:?}")
+}
 
-    pub fn range(mut self, min: Option<f64>, max: Option<f64>) -> Self {
-        self.min = min;
-        self.max = max;
-        self
+impl Scalar for f64 {
+    const KIND: Kind = Kind::Real;
+    fn to_value(&self) -> Value {
+        Value::Real(*self)
+    }
+    fn from_value(value: &Value) -> Result<Self, String> {
+        match value {
+            Value::Real(v) => Ok(*v),
+            other => Err(wrong_kind(other, Self::KIND)),
+        }
     }
 }
 
-/// The variable table of a model: value reference = position, start value = `start_of(slot)`,
-/// and variability / initial / whether the start is written from the causality (FMI 2 §2.2.7,
-/// FMI 3 §2.4.7): parameters fixed and exact, calculated parameters fixed and calculated,
-/// inputs with a start, outputs calculated; non-real outputs are discrete.
-pub fn build_table<S: Copy>(
-    specs: Vec<Spec<S>>,
-    start_of: impl Fn(S) -> Value,
-) -> Vec<(Variable, S)> {
-    specs
-        .into_iter()
-        .enumerate()
-        .map(|(position, r)| {
-            let (variability, initial, has_start) = match r.causality {
-                Causality::Independent => (Variability::Continuous, None, false),
-                Causality::Parameter => (Variability::Fixed, Some(Initial::Exact), true),
-                Causality::CalculatedParameter => {
-                    (Variability::Fixed, Some(Initial::Calculated), false)
+impl Scalar for i32 {
+    const KIND: Kind = Kind::Integer;
+    fn to_value(&self) -> Value {
+        Value::Integer(*self)
+    }
+    fn from_value(value: &Value) -> Result<Self, String> {
+        match value {
+            Value::Integer(v) => Ok(*v),
+            other => Err(wrong_kind(other, Self::KIND)),
+        }
+    }
+}
+
+impl Scalar for bool {
+    const KIND: Kind = Kind::Boolean;
+    fn to_value(&self) -> Value {
+        Value::Boolean(*self)
+    }
+    fn from_value(value: &Value) -> Result<Self, String> {
+        match value {
+            Value::Boolean(v) => Ok(*v),
+            other => Err(wrong_kind(other, Self::KIND)),
+        }
+    }
+}
+
+impl Scalar for String {
+    const KIND: Kind = Kind::String;
+    fn to_value(&self) -> Value {
+        Value::String(self.clone())
+    }
+    fn from_value(value: &Value) -> Result<Self, String> {
+        match value {
+            Value::String(v) => Ok(v.clone()),
+            other => Err(wrong_kind(other, Self::KIND)),
+        }
+    }
+}
+
+/// Makes an enum an Integer variable with the given codes and their names: the setter refuses
+/// any other integer, naming the codes, and the declared range is the codes' span.
+///
+/// ```ignore
+/// enumeration!(MassModel, "massModel", {
+///     1 => MassModel::Paper = "paper",
+///     2 => MassModel::RigidBody = "rigidBody",
+/// });
+/// ```
+#[macro_export]
+macro_rules! enumeration {
+    ($ty:ty, $name:literal, { $($code:literal => $variant:path = $label:literal),+ $(,)? }) => {
+        impl $crate::variables::Scalar for $ty {
+            const KIND: $crate::variables::Kind = $crate::variables::Kind::Integer;
+            fn to_value(&self) -> $crate::variables::Value {
+                $crate::variables::Value::Integer(match self { $($variant => $code),+ })
+            }
+            fn from_value(value: &$crate::variables::Value) -> Result<Self, String> {
+                match value {
+                    $($crate::variables::Value::Integer($code) => Ok($variant),)+
+                    $crate::variables::Value::Integer(other) => Err(format!(
+                        "{} must be {}, got {other}",
+                        $name,
+                        $crate::variables::list_codes(&[$(($code, $label)),+])
+                    )),
+                    other => Err(format!("{} must be an Integer, got {other:?}", $name)),
                 }
-                Causality::Input => (Variability::Continuous, None, true),
-                Causality::Output => (Variability::Continuous, Some(Initial::Calculated), false),
-            };
-            let start = start_of(r.slot);
-            let variability = match start {
-                Value::Real(_) => variability,
-                _ if variability == Variability::Continuous => Variability::Discrete,
-                _ => variability,
-            };
-            let variable = Variable {
-                name: r.name,
-                value_reference: position as u32,
-                description: r.description,
-                causality: r.causality,
+            }
+            fn range() -> (Option<f64>, Option<f64>) {
+                let codes = [$($code),+];
+                (
+                    codes.iter().min().map(|&c| c as f64),
+                    codes.iter().max().map(|&c| c as f64),
+                )
+            }
+        }
+    };
+}
+
+/// "1 (rk4), 2 (dopri45) or 3 (exact)".
+pub fn list_codes(codes: &[(i32, &str)]) -> String {
+    let items: Vec<String> = codes.iter().map(|(c, l)| format!("{c} ({l})")).collect();
+    match items.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+        _ => items.join(""),
+    }
+}
+
+type Getter<M> = Box<dyn Fn(&M) -> Value + Send + Sync>;
+type Putter<M> = Box<dyn Fn(&mut M, &Value) + Send + Sync>;
+
+/// Where a variable's value lives in model `M`: read and written through one place.
+pub struct Field<M> {
+    kind: Kind,
+    range: (Option<f64>, Option<f64>),
+    get: Getter<M>,
+    check: fn(&Value) -> Result<(), String>,
+    put: Putter<M>,
+}
+
+impl<M> Field<M> {
+    /// A field read by `get` and written by `put` (which cannot fail: every value that
+    /// [`Scalar::from_value`] accepts is stored).
+    pub fn new<T: Scalar>(
+        get: impl Fn(&M) -> T + Send + Sync + 'static,
+        put: impl Fn(&mut M, T) + Send + Sync + 'static,
+    ) -> Self {
+        Field {
+            kind: T::KIND,
+            range: T::range(),
+            get: Box::new(move |m| get(m).to_value()),
+            check: |v| T::from_value(v).map(drop),
+            put: Box::new(move |m, v| {
+                if let Ok(x) = T::from_value(v) {
+                    put(m, x)
+                }
+            }),
+        }
+    }
+}
+
+/// A field of the model (`self.<path>`) as a [`Field`], written once for reading and writing.
+/// Used where `Self` is the model.
+///
+/// ```ignore
+/// field!(parameters.strut.k)   // reads and writes self.parameters.strut.k
+/// ```
+#[macro_export]
+macro_rules! field {
+    ($($path:tt)+) => {
+        $crate::variables::Field::new(
+            move |m: &Self| m.$($path)+.clone(),
+            move |m: &mut Self, v| m.$($path)+ = v,
+        )
+    };
+}
+
+/// How a row reaches its value.
+enum Access<M> {
+    /// Stored in the model: read, written by setters where the causality allows, and saved in
+    /// FMU states (outputs that are state, such as the pose and the running peaks, too).
+    Stored(Field<M>),
+    /// Computed from what is stored: read only, not saved.
+    Derived(Getter<M>),
+}
+
+/// One row of a model's table: the variable (name, value reference, FMI attributes, start
+/// value) and where its value lives.
+pub struct Row<M> {
+    pub variable: Variable,
+    access: Access<M>,
+}
+
+/// The variable table of a model: the one description from which the getters, the setters
+/// with their checks, the FMU-state encoding, both modelDescription.xml files and the
+/// documentation follow. A variable's value reference is its position.
+pub struct Table<M> {
+    rows: Vec<Row<M>>,
+    variables: Vec<Variable>,
+}
+
+/// Builds a [`Table`]: one call per variable, in value-reference order.
+pub struct TableBuilder<M> {
+    rows: Vec<Row<M>>,
+    defaults: M,
+}
+
+/// The FMI attributes that follow from the causality (FMI 2 §2.2.7, FMI 3 §2.4.7): parameters
+/// fixed and exact, calculated parameters fixed and calculated, inputs with a start, outputs
+/// calculated; non-real outputs discrete.
+fn attributes(causality: Causality, kind: Kind) -> (Variability, Option<Initial>, bool) {
+    let (variability, initial, has_start) = match causality {
+        Causality::Independent => (Variability::Continuous, None, false),
+        Causality::Parameter => (Variability::Fixed, Some(Initial::Exact), true),
+        Causality::CalculatedParameter => (Variability::Fixed, Some(Initial::Calculated), false),
+        Causality::Input => (Variability::Continuous, None, true),
+        Causality::Output => (Variability::Continuous, Some(Initial::Calculated), false),
+    };
+    let variability = match (kind, variability) {
+        (Kind::Real, v) => v,
+        (_, Variability::Continuous) => Variability::Discrete,
+        (_, v) => v,
+    };
+    (variability, initial, has_start)
+}
+
+impl<M> TableBuilder<M> {
+    /// A builder whose start values are those of `defaults` (the model as `new` makes it).
+    pub fn new(defaults: M) -> Self {
+        TableBuilder {
+            rows: Vec::new(),
+            defaults,
+        }
+    }
+
+    fn push(
+        &mut self,
+        name: String,
+        causality: Causality,
+        description: &str,
+        kind: Kind,
+        access: Access<M>,
+    ) -> &mut Row<M> {
+        let start = match &access {
+            Access::Stored(f) => (f.get)(&self.defaults),
+            Access::Derived(get) => get(&self.defaults),
+        };
+        let range = match &access {
+            Access::Stored(f) => f.range,
+            Access::Derived(_) => (None, None),
+        };
+        let (variability, initial, has_start) = attributes(causality, kind);
+        self.rows.push(Row {
+            variable: Variable {
+                name,
+                value_reference: self.rows.len() as u32,
+                description: description.split_whitespace().collect::<Vec<_>>().join(" "),
+                causality,
                 variability,
                 initial,
                 start,
                 has_start,
-                unit: r.unit,
-                display_unit: r.display_unit,
-                min: r.min,
-                max: r.max,
-            };
-            (variable, r.slot)
+                unit: None,
+                display_unit: None,
+                min: range.0,
+                max: range.1,
+            },
+            access,
+        });
+        self.rows.last_mut().expect("just pushed")
+    }
+
+    /// A variable stored in the model at `field`. Descriptions may be wrapped in the source:
+    /// runs of white space become one space.
+    pub fn stored(
+        &mut self,
+        name: impl Into<String>,
+        causality: Causality,
+        description: &str,
+        field: Field<M>,
+    ) -> &mut Row<M> {
+        let kind = field.kind;
+        self.push(
+            name.into(),
+            causality,
+            description,
+            kind,
+            Access::Stored(field),
+        )
+    }
+
+    /// A variable computed from the model by `get`: never set, not saved in FMU states.
+    pub fn derived<T: Scalar>(
+        &mut self,
+        name: impl Into<String>,
+        causality: Causality,
+        description: &str,
+        get: impl Fn(&M) -> T + Send + Sync + 'static,
+    ) -> &mut Row<M> {
+        let get: Getter<M> = Box::new(move |m| get(m).to_value());
+        self.push(
+            name.into(),
+            causality,
+            description,
+            T::KIND,
+            Access::Derived(get),
+        )
+    }
+
+    pub fn build(self) -> Table<M> {
+        let variables = self.rows.iter().map(|r| r.variable.clone()).collect();
+        Table {
+            rows: self.rows,
+            variables,
+        }
+    }
+}
+
+impl<M> Row<M> {
+    /// The unit (one of [`UNITS`]) and its preferred display unit.
+    pub fn unit(&mut self, unit: &'static str, display: Option<&'static str>) -> &mut Self {
+        self.variable.unit = Some(unit);
+        self.variable.display_unit = display;
+        self
+    }
+
+    /// The declared range (written to the XML; the model checks it at initialization).
+    pub fn range(&mut self, min: Option<f64>, max: Option<f64>) -> &mut Self {
+        self.variable.min = min;
+        self.variable.max = max;
+        self
+    }
+}
+
+impl<M> Table<M> {
+    /// The variables, in value-reference order.
+    pub fn variables(&self) -> &[Variable] {
+        &self.variables
+    }
+
+    /// The value reference of the variable named `name`.
+    pub fn find(&self, name: &str) -> Option<usize> {
+        self.variables.iter().position(|v| v.name == name)
+    }
+
+    /// The current value of variable `index`.
+    pub fn get(&self, model: &M, index: usize) -> Value {
+        match &self.rows[index].access {
+            Access::Stored(f) => (f.get)(model),
+            Access::Derived(get) => get(model),
+        }
+    }
+
+    /// Whether `value` can be stored in variable `index` (its kind and, for enumerations, its
+    /// codes); nothing is stored. Derived variables cannot be set.
+    pub fn check(&self, index: usize, value: &Value) -> Result<(), String> {
+        let row = &self.rows[index];
+        match &row.access {
+            Access::Stored(f) => (f.check)(value),
+            Access::Derived(_) => Err(format!(
+                "{} is computed and cannot be set",
+                row.variable.name
+            )),
+        }
+    }
+
+    /// Stores a value that [`check`](Self::check) accepted.
+    pub fn put(&self, model: &mut M, index: usize, value: &Value) {
+        if let Access::Stored(f) = &self.rows[index].access {
+            (f.put)(model, value)
+        }
+    }
+
+    /// Checks and stores one value (for tools that configure the model by name).
+    pub fn set(&self, model: &mut M, index: usize, value: &Value) -> Result<(), String> {
+        self.check(index, value)?;
+        self.put(model, index, value);
+        Ok(())
+    }
+
+    fn stored(&self) -> impl Iterator<Item = (&Variable, &Field<M>)> {
+        self.rows.iter().filter_map(|r| match &r.access {
+            Access::Stored(f) => Some((&r.variable, f)),
+            Access::Derived(_) => None,
         })
-        .collect()
+    }
+
+    /// Appends every stored variable's value, in value-reference order (the FMU state's
+    /// variable part: one list for writing and reading).
+    pub fn encode(&self, model: &M, out: &mut Vec<u8>) {
+        for (_, f) in self.stored() {
+            match (f.get)(model) {
+                Value::Real(v) => out.extend_from_slice(&v.to_le_bytes()),
+                Value::Integer(v) => out.extend_from_slice(&v.to_le_bytes()),
+                Value::Boolean(v) => out.push(v as u8),
+                Value::String(v) => {
+                    out.extend_from_slice(&(v.len() as u32).to_le_bytes());
+                    out.extend_from_slice(v.as_bytes());
+                }
+            }
+        }
+    }
+
+    /// Reads what [`encode`](Self::encode) wrote into `model`, checking every value as a setter
+    /// would; an error names the variable.
+    pub fn decode(&self, model: &mut M, r: &mut crate::instance::Reader) -> Result<(), String> {
+        for (variable, f) in self.stored() {
+            let value = match f.kind {
+                Kind::Real => Value::Real(r.f64()?),
+                Kind::Integer => Value::Integer(r.i32()?),
+                Kind::Boolean => match r.u8()? {
+                    0 => Value::Boolean(false),
+                    1 => Value::Boolean(true),
+                    other => return Err(format!("{}: {other} is not a Boolean", variable.name)),
+                },
+                Kind::String => {
+                    let n = r.u32()? as usize;
+                    let bytes = r.take(n)?.to_vec();
+                    Value::String(
+                        String::from_utf8(bytes)
+                            .map_err(|_| format!("{}: the text is not UTF-8", variable.name))?,
+                    )
+                }
+            };
+            (f.check)(&value).map_err(|e| format!("{}: {e}", variable.name))?;
+            (f.put)(model, &value);
+        }
+        Ok(())
+    }
 }
 
 /// A unit with its SI base-unit exponents and display units (FMI UnitDefinitions).
@@ -200,7 +526,7 @@ pub struct Unit {
     pub display_units: &'static [DisplayUnit],
 }
 
-/// A display unit: displayed value = factor · value + offset.
+/// A display unit: displayed value = factor · value (no offset: none of the units needs one).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DisplayUnit {
     pub name: &'static str,

@@ -5,52 +5,15 @@
 //! communication step; the relative equation (eq. 31) is integrated throughout (the FMU cannot
 //! know when an impact ends, so it does not switch to the paper's stage III).
 
-use crate::instance::{FmuModel, ModelFailure, StepOutcome};
+use crate::instance::{FmuModel, ModelFailure, Reader, StepOutcome};
 use crate::model::{BumperModel, State};
 use crate::params::{MassModel, Parameters};
 use crate::simulation::{Peaks, Sample};
 use crate::solver::{Input, InputInterpolation, Method, Solver, SolverSettings};
-use crate::variables::{self, spec, Causality, Kind, ModelInfo, Value, Variable};
+use crate::variables::{Causality, Field, Kind, ModelInfo, Table, TableBuilder, Value, Variable};
+use crate::{enumeration, field};
 use nalgebra::Vector6;
 use std::sync::OnceLock;
-
-/// Where a variable's value lives in [`BumperFmu`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Slot {
-    Time,
-    /// Base acceleration at O, component 0..6 (linear x, y, z; angular x, y, z).
-    Base(usize),
-    /// Absolute load acceleration at C, 0..6.
-    LoadAcceleration(usize),
-    /// Relative pose, 0..6.
-    Pose(usize),
-    /// Relative pose rate, 0..6.
-    Velocity(usize),
-    StrutElongation(usize),
-    StrutForce(usize),
-    Sar(usize),
-    PeakLoad(usize),
-    PeakBase(usize),
-    PeakStroke,
-    ValidityExceeded,
-    H,
-    Ra,
-    Rb,
-    AlphaM,
-    BetaS,
-    K,
-    C,
-    Mass,
-    Inertia(usize, usize),
-    Com(usize),
-    MassModel,
-    SolverMethod,
-    SolverStep,
-    SolverTolerance,
-    StrokeLimit,
-    ModeFrequency(usize),
-    ModeDamping(usize),
-}
 
 /// Model metadata shared by both modelDescriptions.
 pub const INFO: ModelInfo = ModelInfo {
@@ -69,335 +32,369 @@ pub const INFO: ModelInfo = ModelInfo {
 const AXES: [&str; 3] = ["x", "y", "z"];
 const ROTATIONS: [&str; 3] = ["rx", "ry", "rz"];
 
-fn build_table() -> Vec<(Variable, Slot)> {
-    use Causality::*;
-    let mut t = Vec::new();
-    t.push(spec("time", "Simulation time", Independent, Slot::Time).unit("s", None));
-    for (i, a) in AXES.iter().enumerate() {
-        t.push(
-            spec(
+enumeration!(MassModel, "massModel", {
+    1 => MassModel::Paper = "paper",
+    2 => MassModel::RigidBody = "rigidBody",
+});
+enumeration!(Method, "solver.method", {
+    1 => Method::Rk4 = "rk4",
+    2 => Method::DormandPrince45 = "dopri45",
+    3 => Method::Exact = "exact",
+});
+
+impl BumperFmu {
+    /// The variable table: one row per variable, in value-reference order.
+    fn build_table() -> Table<BumperFmu> {
+        use Causality::*;
+        let mut t = TableBuilder::new(BumperFmu::new());
+        t.stored("time", Independent, "Simulation time", field!(time))
+            .unit("s", None);
+        for (i, a) in AXES.iter().enumerate() {
+            t.stored(
                 format!("base.a.{a}"),
-                format!("Base linear acceleration at O along {a} (hull side, absolute)"),
                 Input,
-                Slot::Base(i),
+                &format!("Base linear acceleration at O along {a} (hull side, absolute)"),
+                Self::base_input(i),
             )
-            .unit("m/s2", Some("g")),
-        );
-    }
-    for (i, a) in AXES.iter().enumerate() {
-        t.push(
-            spec(
+            .unit("m/s2", Some("g"));
+        }
+        for (i, a) in AXES.iter().enumerate() {
+            t.stored(
                 format!("base.alpha.{a}"),
-                format!("Base angular acceleration about {a} (small rotation)"),
                 Input,
-                Slot::Base(3 + i),
+                &format!("Base angular acceleration about {a} (small rotation)"),
+                Self::base_input(3 + i),
             )
-            .unit("rad/s2", None),
-        );
-    }
-    for (i, a) in AXES.iter().enumerate() {
-        t.push(
-            spec(
+            .unit("rad/s2", None);
+        }
+        for (i, a) in AXES.iter().enumerate() {
+            t.derived(
                 format!("load.a.{a}"),
-                format!(
+                Output,
+                &format!(
                     "Absolute linear acceleration of the load at its centre of mass C along {a}"
                 ),
-                Output,
-                Slot::LoadAcceleration(i),
+                move |m: &Self| m.outputs.map_or(0.0, |o| o.load_acceleration[i]),
             )
-            .unit("m/s2", Some("g")),
-        );
-    }
-    for (i, a) in AXES.iter().enumerate() {
-        t.push(
-            spec(
+            .unit("m/s2", Some("g"));
+        }
+        for (i, a) in AXES.iter().enumerate() {
+            t.derived(
                 format!("load.alpha.{a}"),
-                format!("Absolute angular acceleration of the load about {a}"),
                 Output,
-                Slot::LoadAcceleration(3 + i),
+                &format!("Absolute angular acceleration of the load about {a}"),
+                move |m: &Self| m.outputs.map_or(0.0, |o| o.load_acceleration[3 + i]),
             )
-            .unit("rad/s2", None),
-        );
-    }
-    for (i, a) in AXES.iter().enumerate() {
-        t.push(
-            spec(
+            .unit("rad/s2", None);
+        }
+        for (i, a) in AXES.iter().enumerate() {
+            t.stored(
                 format!("load.pose.{a}"),
-                format!("Displacement of C relative to the base along {a}"),
                 Output,
-                Slot::Pose(i),
+                &format!("Displacement of C relative to the base along {a}"),
+                field!(state[i]),
             )
-            .unit("m", Some("mm")),
-        );
-    }
-    for (i, a) in ROTATIONS.iter().enumerate() {
-        t.push(
-            spec(
+            .unit("m", Some("mm"));
+        }
+        for (i, a) in ROTATIONS.iter().enumerate() {
+            t.stored(
                 format!("load.pose.{a}"),
-                format!(
+                Output,
+                &format!(
                     "Small rotation of the load relative to the base about {}",
                     AXES[i]
                 ),
-                Output,
-                Slot::Pose(3 + i),
+                field!(state[3 + i]),
             )
-            .unit("rad", Some("deg")),
-        );
-    }
-    for (i, a) in AXES.iter().enumerate() {
-        t.push(
-            spec(
+            .unit("rad", Some("deg"));
+        }
+        for (i, a) in AXES.iter().enumerate() {
+            t.stored(
                 format!("load.v.{a}"),
-                format!("Velocity of C relative to the base along {a}"),
                 Output,
-                Slot::Velocity(i),
+                &format!("Velocity of C relative to the base along {a}"),
+                field!(state[6 + i]),
             )
-            .unit("m/s", None),
-        );
-    }
-    for (i, a) in AXES.iter().enumerate() {
-        t.push(
-            spec(
+            .unit("m/s", None);
+        }
+        for (i, a) in AXES.iter().enumerate() {
+            t.stored(
                 format!("load.omega.{a}"),
-                format!("Angular velocity of the load relative to the base about {a}"),
                 Output,
-                Slot::Velocity(3 + i),
+                &format!("Angular velocity of the load relative to the base about {a}"),
+                field!(state[9 + i]),
             )
-            .unit("rad/s", None),
-        );
-    }
-    for i in 0..6 {
-        t.push(
-            spec(
+            .unit("rad/s", None);
+        }
+        for i in 0..6 {
+            t.derived(
                 format!("strut[{}].elongation", i + 1),
-                format!(
+                Output,
+                &format!(
                     "Elongation of strut {} from its static length (positive = extension)",
                     i + 1
                 ),
-                Output,
-                Slot::StrutElongation(i),
+                move |m: &Self| m.outputs.map_or(0.0, |o| o.strut_elongation[i]),
             )
-            .unit("m", Some("mm")),
-        );
-    }
-    for i in 0..6 {
-        t.push(
-            spec(
+            .unit("m", Some("mm"));
+        }
+        for i in 0..6 {
+            t.derived(
                 format!("strut[{}].force", i + 1),
-                format!(
+                Output,
+                &format!(
                     "Axial force of strut {}, k·Δl + c·Δl' (positive = tension)",
                     i + 1
                 ),
-                Output,
-                Slot::StrutForce(i),
+                move |m: &Self| m.outputs.map_or(0.0, |o| o.strut_force[i]),
             )
-            .unit("N", None),
-        );
-    }
-    for (i, a) in AXES.iter().enumerate() {
-        t.push(spec(format!("sar.{a}"), format!("Shock acceleration ratio on {a} (eq. 33): running peak of |load.a.{a}| over running peak of |base.a.{a}|; 0 while base.a.{a} has been 0"), Output, Slot::Sar(i)).unit("1", Some("%")));
-    }
-    for (i, a) in AXES.iter().enumerate() {
-        t.push(
-            spec(
+            .unit("N", None);
+        }
+        for (i, a) in AXES.iter().enumerate() {
+            t.derived(
+                format!("sar.{a}"),
+                Output,
+                &format!(
+                    "Shock acceleration ratio on {a} (eq. 33): running peak of |load.a.{a}| over \
+                     running peak of |base.a.{a}|; 0 while base.a.{a} has been 0"
+                ),
+                move |m: &Self| m.peaks.sar(i),
+            )
+            .unit("1", Some("%"));
+        }
+        for (i, a) in AXES.iter().enumerate() {
+            t.stored(
                 format!("peak.load.a.{a}"),
-                format!("Running peak of |load.a.{a}|"),
                 Output,
-                Slot::PeakLoad(i),
+                &format!("Running peak of |load.a.{a}|"),
+                field!(peaks.load_acceleration[i]),
             )
-            .unit("m/s2", Some("g")),
-        );
-    }
-    for (i, a) in AXES.iter().enumerate() {
-        t.push(
-            spec(
+            .unit("m/s2", Some("g"));
+        }
+        for (i, a) in AXES.iter().enumerate() {
+            t.stored(
                 format!("peak.base.a.{a}"),
-                format!("Running peak of |base.a.{a}| as applied"),
                 Output,
-                Slot::PeakBase(i),
+                &format!("Running peak of |base.a.{a}| as applied"),
+                field!(peaks.base_acceleration[i]),
             )
-            .unit("m/s2", Some("g")),
-        );
-    }
-    t.push(
-        spec(
+            .unit("m/s2", Some("g"));
+        }
+        t.stored(
             "peak.stroke",
-            "Largest |strut elongation| of any strut so far (rattle space used)",
             Output,
-            Slot::PeakStroke,
+            "Largest |strut elongation| of any strut so far (rattle space used)",
+            field!(peaks.stroke),
         )
-        .unit("m", Some("mm")),
-    );
-    t.push(spec("validity.exceeded", "True once any strut's |elongation| has exceeded validity.strokeLimit times its static length: the small-motion (constant Jacobian) assumption no longer holds", Output, Slot::ValidityExceeded));
-    t.push(
-        spec(
+        .unit("m", Some("mm"));
+        t.stored(
+            "validity.exceeded",
+            Output,
+            "True once any strut's |elongation| has exceeded validity.strokeLimit times its static \
+             length: the small-motion (constant Jacobian) assumption no longer holds",
+            field!(exceeded),
+        );
+        t.stored(
             "geometry.h",
+            Parameter,
             "Height between the lower and upper hinge planes (Table 1)",
-            Parameter,
-            Slot::H,
+            field!(parameters.geometry.h),
         )
         .unit("m", Some("mm"))
-        .range(Some(0.0), None),
-    );
-    t.push(
-        spec(
+        .range(Some(0.0), None);
+        t.stored(
             "geometry.Ra",
+            Parameter,
             "Radius of the mobile (top) hinge circle (Table 1)",
-            Parameter,
-            Slot::Ra,
+            field!(parameters.geometry.ra),
         )
         .unit("m", Some("mm"))
-        .range(Some(0.0), None),
-    );
-    t.push(
-        spec(
+        .range(Some(0.0), None);
+        t.stored(
             "geometry.Rb",
-            "Radius of the static (base) hinge circle (Table 1)",
             Parameter,
-            Slot::Rb,
+            "Radius of the static (base) hinge circle (Table 1)",
+            field!(parameters.geometry.rb),
         )
         .unit("m", Some("mm"))
-        .range(Some(0.0), None),
-    );
-    t.push(
-        spec(
+        .range(Some(0.0), None);
+        t.stored(
             "geometry.alpha_m",
+            Parameter,
             "Half-flare angle of the hinge pairs on the mobile platform (Table 1)",
-            Parameter,
-            Slot::AlphaM,
+            field!(parameters.geometry.alpha_m),
         )
-        .unit("rad", Some("deg")),
-    );
-    t.push(
-        spec(
+        .unit("rad", Some("deg"));
+        t.stored(
             "geometry.beta_s",
+            Parameter,
             "Half-flare angle of the hinge pairs on the base (Table 1)",
-            Parameter,
-            Slot::BetaS,
+            field!(parameters.geometry.beta_s),
         )
-        .unit("rad", Some("deg")),
-    );
-    t.push(
-        spec(
+        .unit("rad", Some("deg"));
+        t.stored(
             "strut.k",
-            "Axial stiffness of one buffer bar (Table 2)",
             Parameter,
-            Slot::K,
+            "Axial stiffness of one buffer bar (Table 2)",
+            field!(parameters.strut.k),
         )
         .unit("N/m", None)
-        .range(Some(0.0), None),
-    );
-    t.push(
-        spec(
+        .range(Some(0.0), None);
+        t.stored(
             "strut.c",
-            "Axial damping of one buffer bar (Table 2)",
             Parameter,
-            Slot::C,
+            "Axial damping of one buffer bar (Table 2)",
+            field!(parameters.strut.c),
         )
         .unit("N.s/m", None)
-        .range(Some(0.0), None),
-    );
-    t.push(
-        spec(
+        .range(Some(0.0), None);
+        t.stored(
             "load.m",
-            "Mass of the load: navigation unit plus mobile platform (Table 2)",
             Parameter,
-            Slot::Mass,
+            "Mass of the load: navigation unit plus mobile platform (Table 2)",
+            field!(parameters.load.mass),
         )
         .unit("kg", None)
-        .range(Some(0.0), None),
-    );
-    for (name, i, j) in [
-        ("xx", 0, 0),
-        ("yy", 1, 1),
-        ("zz", 2, 2),
-        ("xy", 0, 1),
-        ("xz", 0, 2),
-        ("yz", 1, 2),
-    ] {
-        t.push(spec(format!("load.I.{name}"), format!("Element ({}, {}) of the load's inertia tensor about C in Cxyz, as printed in Table 2 (not a product of inertia to negate)", AXES[i], AXES[j]), Parameter, Slot::Inertia(i, j)).unit("kg.m2", None));
-    }
-    for (i, a) in AXES.iter().enumerate() {
-        t.push(
-            spec(
+        .range(Some(0.0), None);
+        for (name, i, j) in [
+            ("xx", 0, 0),
+            ("yy", 1, 1),
+            ("zz", 2, 2),
+            ("xy", 0, 1),
+            ("xz", 0, 2),
+            ("yz", 1, 2),
+        ] {
+            t.stored(
+                format!("load.I.{name}"),
+                Parameter,
+                &format!(
+                    "Element ({}, {}) of the load's inertia tensor about C in Cxyz, as printed in \
+                     Table 2 (not a product of inertia to negate)",
+                    AXES[i], AXES[j]
+                ),
+                // The tensor is symmetric: one parameter sets both elements.
+                Field::new(
+                    move |m: &Self| m.parameters.load.inertia[(i, j)],
+                    move |m: &mut Self, v| {
+                        m.parameters.load.inertia[(i, j)] = v;
+                        m.parameters.load.inertia[(j, i)] = v;
+                    },
+                ),
+            )
+            .unit("kg.m2", None);
+        }
+        for (i, a) in AXES.iter().enumerate() {
+            t.stored(
                 format!("load.p.{a}"),
-                format!(
+                Parameter,
+                &format!(
                     "Position of the load's centre of mass C in the base frame OXYZ, {a} (Table 2)"
                 ),
-                Parameter,
-                Slot::Com(i),
+                field!(parameters.load.com[i]),
             )
-            .unit("m", Some("mm")),
-        );
-    }
-    t.push(spec("massModel", "Mass matrix: 1 = paper (eq. 18-20, I_O with the parallel-axis term), 2 = rigidBody (I_C, consistent with coordinates about C)", Parameter, Slot::MassModel).range(Some(1.0), Some(2.0)));
-    t.push(spec("solver.method", "Integrator: 1 = rk4 (classical Runge-Kutta, fixed step solver.step, the paper's method), 2 = dopri45 (Dormand-Prince 5(4), error control to solver.tolerance, steps <= solver.step), 3 = exact (matrix exponential; exact for the input held or linear over a step)", Parameter, Slot::SolverMethod).range(Some(1.0), Some(3.0)));
-    t.push(
-        spec(
-            "solver.step",
-            "Largest internal step (the fixed step of rk4)",
+            .unit("m", Some("mm"));
+        }
+        t.stored(
+            "massModel",
             Parameter,
-            Slot::SolverStep,
+            "Mass matrix: 1 = paper (eq. 18-20, I_O with the parallel-axis term), 2 = rigidBody \
+             (I_C, consistent with coordinates about C)",
+            field!(parameters.mass_model),
+        );
+        t.stored(
+            "solver.method",
+            Parameter,
+            "Integrator: 1 = rk4 (classical Runge-Kutta, fixed step solver.step, the paper's \
+             method), 2 = dopri45 (Dormand-Prince 5(4), error control to solver.tolerance, steps \
+             <= solver.step), 3 = exact (matrix exponential; exact for the input held or linear \
+             over a step)",
+            field!(method),
+        );
+        t.stored(
+            "solver.step",
+            Parameter,
+            "Largest internal step (the fixed step of rk4)",
+            field!(max_step),
         )
         .unit("s", Some("ms"))
-        .range(Some(MIN_SOLVER_STEP), None),
-    );
-    t.push(
-        spec(
+        .range(Some(MIN_SOLVER_STEP), None);
+        t.stored(
             "solver.tolerance",
-            "dopri45: bound on the local error relative to the size of the motion so far",
             Parameter,
-            Slot::SolverTolerance,
+            "dopri45: bound on the local error relative to the size of the motion so far",
+            field!(tolerance),
         )
         .unit("1", None)
-        .range(Some(0.0), Some(1.0)),
-    );
-    t.push(spec("validity.strokeLimit", "Fraction of a strut's static length beyond which the small-motion assumption is taken as violated (SPEC 7.7): logStatusWarning once and validity.exceeded", Parameter, Slot::StrokeLimit).unit("1", Some("%")).range(Some(0.0), None));
-    for i in 0..6 {
-        t.push(
-            spec(
+        .range(Some(0.0), Some(1.0));
+        t.stored(
+            "validity.strokeLimit",
+            Parameter,
+            "Fraction of a strut's static length beyond which the small-motion assumption is \
+             taken as violated (SPEC 7.7): logStatusWarning once and validity.exceeded",
+            field!(stroke_limit),
+        )
+        .unit("1", Some("%"))
+        .range(Some(0.0), None);
+        for i in 0..6 {
+            t.derived(
                 format!("mode[{}].frequency", i + 1),
-                format!(
+                CalculatedParameter,
+                &format!(
                     "Natural frequency of mode {} (K phi = w^2 M phi, ascending)",
                     i + 1
                 ),
-                CalculatedParameter,
-                Slot::ModeFrequency(i),
+                move |m: &Self| {
+                    m.model
+                        .as_ref()
+                        .map_or(0.0, |model| model.modes.frequencies_hz()[i])
+                },
             )
-            .unit("Hz", None),
-        );
-    }
-    for i in 0..6 {
-        t.push(
-            spec(
+            .unit("Hz", None);
+        }
+        for i in 0..6 {
+            t.derived(
                 format!("mode[{}].damping", i + 1),
-                format!("Modal damping ratio of mode {}, (c/k) w / 2", i + 1),
                 CalculatedParameter,
-                Slot::ModeDamping(i),
+                &format!("Modal damping ratio of mode {}, (c/k) w / 2", i + 1),
+                move |m: &Self| {
+                    m.model
+                        .as_ref()
+                        .map_or(0.0, |model| model.modes.damping_ratio[i])
+                },
             )
-            .unit("1", None),
-        );
+            .unit("1", None);
+        }
+        t.build()
     }
-    let defaults = BumperFmu::new();
-    variables::build_table(t, |slot| defaults.read(slot))
+
+    /// Base input component `i`: setting its value ends any derivative given for it before
+    /// (a value set without a new derivative is held, never ramped with an old slope).
+    fn base_input(i: usize) -> Field<BumperFmu> {
+        Field::new(
+            move |m: &Self| m.input[i],
+            move |m: &mut Self, v| {
+                m.input[i] = v;
+                m.input_derivative[i] = 0.0;
+            },
+        )
+    }
 }
 
-fn table() -> &'static [(Variable, Slot)] {
-    static TABLE: OnceLock<Vec<(Variable, Slot)>> = OnceLock::new();
-    TABLE.get_or_init(build_table)
+fn table() -> &'static Table<BumperFmu> {
+    static TABLE: OnceLock<Table<BumperFmu>> = OnceLock::new();
+    TABLE.get_or_init(BumperFmu::build_table)
 }
 
 /// The variables of the bumper FMU, in value-reference order.
 pub fn variables() -> &'static [Variable] {
-    static VARIABLES: OnceLock<Vec<Variable>> = OnceLock::new();
-    VARIABLES.get_or_init(|| table().iter().map(|(v, _)| v.clone()).collect())
+    table().variables()
 }
 
 /// The co-simulation model of the bumper.
 #[derive(Clone, Debug)]
 pub struct BumperFmu {
     parameters: Parameters,
-    method: i32,
+    method: Method,
     max_step: f64,
     tolerance: f64,
     stroke_limit: f64,
@@ -438,131 +435,30 @@ impl Input for HeldInput<'_> {
 /// The smallest solver.step accepted at initialization [s].
 pub const MIN_SOLVER_STEP: f64 = 1e-9;
 
-fn method_of(code: i32) -> Option<Method> {
-    match code {
-        1 => Some(Method::Rk4),
-        2 => Some(Method::DormandPrince45),
-        3 => Some(Method::Exact),
-        _ => None,
-    }
-}
-
 impl BumperFmu {
-    fn read(&self, slot: Slot) -> Value {
-        let p = &self.parameters;
-        let real = Value::Real;
-        let modes = || self.model.as_ref().map(|m| &m.modes);
-        match slot {
-            Slot::Time => real(self.time),
-            Slot::Base(i) => real(self.input[i]),
-            Slot::LoadAcceleration(i) => real(
-                self.outputs
-                    .as_ref()
-                    .map_or(0.0, |o| o.load_acceleration[i]),
-            ),
-            Slot::Pose(i) => real(self.state[i]),
-            Slot::Velocity(i) => real(self.state[6 + i]),
-            Slot::StrutElongation(i) => {
-                real(self.outputs.as_ref().map_or(0.0, |o| o.strut_elongation[i]))
-            }
-            Slot::StrutForce(i) => real(self.outputs.as_ref().map_or(0.0, |o| o.strut_force[i])),
-            Slot::Sar(i) => {
-                let base = self.peaks.base_acceleration[i];
-                real(if base > 0.0 {
-                    self.peaks.load_acceleration[i] / base
-                } else {
-                    0.0
-                })
-            }
-            Slot::PeakLoad(i) => real(self.peaks.load_acceleration[i]),
-            Slot::PeakBase(i) => real(self.peaks.base_acceleration[i]),
-            Slot::PeakStroke => real(self.peaks.stroke),
-            Slot::ValidityExceeded => Value::Boolean(self.exceeded),
-            Slot::H => real(p.geometry.h),
-            Slot::Ra => real(p.geometry.ra),
-            Slot::Rb => real(p.geometry.rb),
-            Slot::AlphaM => real(p.geometry.alpha_m),
-            Slot::BetaS => real(p.geometry.beta_s),
-            Slot::K => real(p.strut.k),
-            Slot::C => real(p.strut.c),
-            Slot::Mass => real(p.load.mass),
-            Slot::Inertia(i, j) => real(p.load.inertia[(i, j)]),
-            Slot::Com(i) => real(p.load.com[i]),
-            Slot::MassModel => Value::Integer(match p.mass_model {
-                MassModel::Paper => 1,
-                MassModel::RigidBody => 2,
-            }),
-            Slot::SolverMethod => Value::Integer(self.method),
-            Slot::SolverStep => real(self.max_step),
-            Slot::SolverTolerance => real(self.tolerance),
-            Slot::StrokeLimit => real(self.stroke_limit),
-            Slot::ModeFrequency(i) => real(modes().map_or(0.0, |m| m.frequencies_hz()[i])),
-            Slot::ModeDamping(i) => real(modes().map_or(0.0, |m| m.damping_ratio[i])),
-        }
-    }
-
-    fn write(&mut self, slot: Slot, value: Value) -> Result<(), String> {
-        let p = &mut self.parameters;
-        match (slot, value) {
-            (Slot::Base(i), Value::Real(v)) => self.input[i] = v,
-            (Slot::H, Value::Real(v)) => p.geometry.h = v,
-            (Slot::Ra, Value::Real(v)) => p.geometry.ra = v,
-            (Slot::Rb, Value::Real(v)) => p.geometry.rb = v,
-            (Slot::AlphaM, Value::Real(v)) => p.geometry.alpha_m = v,
-            (Slot::BetaS, Value::Real(v)) => p.geometry.beta_s = v,
-            (Slot::K, Value::Real(v)) => p.strut.k = v,
-            (Slot::C, Value::Real(v)) => p.strut.c = v,
-            (Slot::Mass, Value::Real(v)) => p.load.mass = v,
-            (Slot::Inertia(i, j), Value::Real(v)) => {
-                // The tensor is symmetric: one parameter sets both elements.
-                p.load.inertia[(i, j)] = v;
-                p.load.inertia[(j, i)] = v;
-            }
-            (Slot::Com(i), Value::Real(v)) => p.load.com[i] = v,
-            (Slot::MassModel, Value::Integer(v)) => {
-                p.mass_model = match v {
-                    1 => MassModel::Paper,
-                    2 => MassModel::RigidBody,
-                    _ => {
-                        return Err(format!(
-                            "massModel must be 1 (paper) or 2 (rigidBody), got {v}"
-                        ))
-                    }
-                }
-            }
-            (Slot::SolverMethod, Value::Integer(v)) => {
-                if method_of(v).is_none() {
-                    return Err(format!(
-                        "solver.method must be 1 (rk4), 2 (dopri45) or 3 (exact), got {v}"
-                    ));
-                }
-                self.method = v;
-            }
-            (Slot::SolverStep, Value::Real(v)) => self.max_step = v,
-            (Slot::SolverTolerance, Value::Real(v)) => self.tolerance = v,
-            (Slot::StrokeLimit, Value::Real(v)) => self.stroke_limit = v,
-            (slot, value) => return Err(format!("{slot:?} cannot be set to {value:?}")),
-        }
-        Ok(())
-    }
-
     /// Sets a parameter or input by its FMU name, as an importer would (for tools and tests
     /// that must configure the core exactly like the FMU).
     pub fn set_by_name(&mut self, name: &str, value: f64) -> Result<(), String> {
-        let index = variables()
-            .iter()
-            .position(|v| v.name == name)
+        let index = table()
+            .find(name)
             .ok_or_else(|| format!("no variable named {name:?}"))?;
-        let value = match variables()[index].start {
-            Value::Real(_) => Value::Real(value),
-            Value::Integer(_) if value.fract() == 0.0 && value.abs() <= i32::MAX as f64 => {
+        let variable = &variables()[index];
+        if !matches!(variable.causality, Causality::Parameter | Causality::Input) {
+            return Err(format!(
+                "{name} is {:?}, not a parameter or input",
+                variable.causality
+            ));
+        }
+        let value = match variable.kind() {
+            Kind::Real => Value::Real(value),
+            Kind::Integer if value.fract() == 0.0 && value.abs() <= i32::MAX as f64 => {
                 Value::Integer(value as i32)
             }
-            Value::Integer(_) => return Err(format!("{name} is an integer, got {value}")),
-            Value::Boolean(_) => Value::Boolean(value != 0.0),
-            Value::String(_) => return Err(format!("{name} is a string")),
+            Kind::Integer => return Err(format!("{name} is an integer, got {value}")),
+            Kind::Boolean => Value::Boolean(value != 0.0),
+            Kind::String => return Err(format!("{name} is a string")),
         };
-        self.write(table()[index].1, value)
+        table().set(self, index, &value)
     }
 
     /// The model parameters as currently set.
@@ -572,36 +468,14 @@ impl BumperFmu {
 
     /// The solver settings as currently set (`solver.method`, `solver.step`,
     /// `solver.tolerance`), with the input linear over each step as the FMU reads it.
-    pub fn solver_settings(&self) -> Result<SolverSettings, String> {
-        Ok(SolverSettings {
-            method: method_of(self.method)
-                .ok_or_else(|| format!("solver.method = {} is not 1, 2 or 3", self.method))?,
+    pub fn solver_settings(&self) -> SolverSettings {
+        SolverSettings {
+            method: self.method,
             max_step: self.max_step,
             tolerance: self.tolerance,
             interpolation: InputInterpolation::Linear,
-        })
+        }
     }
-
-    /// The internal state that the variable table does not hold, as f64 words in their
-    /// serialization order (one list, for writing and for reading).
-    fn words_mut(&mut self) -> impl Iterator<Item = &mut f64> {
-        std::iter::once(&mut self.time)
-            .chain(self.input.iter_mut())
-            .chain(self.input_derivative.iter_mut())
-            .chain(self.state.iter_mut())
-            .chain(self.peaks.load_acceleration.iter_mut())
-            .chain(self.peaks.base_acceleration.iter_mut())
-            .chain([&mut self.peaks.stroke, &mut self.peaks.strut_force])
-    }
-}
-
-/// Positions of the Real parameters in the table: serialized by value.
-fn real_parameters() -> impl Iterator<Item = usize> {
-    variables()
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| v.causality == Causality::Parameter && v.kind() == Kind::Real)
-        .map(|(i, _)| i)
 }
 
 impl FmuModel for BumperFmu {
@@ -609,14 +483,14 @@ impl FmuModel for BumperFmu {
         &INFO
     }
 
-    fn variables() -> &'static [Variable] {
-        variables()
+    fn table() -> &'static Table<Self> {
+        table()
     }
 
     fn new() -> Self {
         BumperFmu {
             parameters: Parameters::paper(),
-            method: 1,
+            method: Method::Rk4,
             max_step: 1e-5,
             tolerance: 1e-6,
             stroke_limit: 0.1,
@@ -632,25 +506,23 @@ impl FmuModel for BumperFmu {
         }
     }
 
-    fn get(&self, index: usize) -> Value {
-        self.read(table()[index].1)
-    }
-
-    fn set(&mut self, index: usize, value: Value) -> Result<(), String> {
-        self.write(table()[index].1, value)
-    }
-
     fn set_input_derivative(&mut self, index: usize, order: i32, value: f64) -> Result<(), String> {
-        match (table()[index].1, order) {
-            (Slot::Base(i), 1) => {
-                self.input_derivative[i] = value;
-                Ok(())
-            }
-            (Slot::Base(_), _) => Err(format!(
-                "only first-order input derivatives are supported, got order {order}"
-            )),
-            _ => Err(format!("{} is not a real input", table()[index].0.name)),
+        let variable = &variables()[index];
+        if variable.causality != Causality::Input {
+            return Err(format!("{} is not a real input", variable.name));
         }
+        // The table lists the six base inputs in component order.
+        let i = variables()[..index]
+            .iter()
+            .filter(|v| v.causality == Causality::Input)
+            .count();
+        if order != 1 {
+            return Err(format!(
+                "only first-order input derivatives are supported, got order {order}"
+            ));
+        }
+        self.input_derivative[i] = value;
+        Ok(())
     }
 
     fn initialize(&mut self, start_time: f64) -> Result<(), ModelFailure> {
@@ -662,7 +534,7 @@ impl FmuModel for BumperFmu {
                 self.stroke_limit
             )));
         }
-        let settings = self.solver_settings().map_err(ModelFailure::Invalid)?;
+        let settings = self.solver_settings();
         // Below this an internal step takes the master's time, not the model's: 1e-9 s is
         // 1e4 times finer than the paper's step and still 1e6 steps per millisecond.
         if self.max_step.is_finite() && self.max_step > 0.0 && self.max_step < MIN_SOLVER_STEP {
@@ -749,6 +621,9 @@ impl FmuModel for BumperFmu {
         self.peaks = peaks;
         self.exceeded = exceeded;
         self.time = time + step;
+        // An input derivative is for the communication step that follows it (FMI 2 §4.2.1):
+        // the next step holds the value last set unless the master gives a new derivative.
+        self.input_derivative = Vector6::zeros();
         Ok(StepOutcome {
             warning: newly_exceeded.then(|| {
                 format!(
@@ -767,48 +642,41 @@ impl FmuModel for BumperFmu {
         self.time
     }
 
-    fn encode_state(&self, out: &mut Vec<u8>) {
-        for i in real_parameters() {
-            if let Value::Real(v) = self.get(i) {
-                out.extend_from_slice(&v.to_le_bytes());
-            }
-        }
-        out.extend_from_slice(&(self.parameters.mass_model as i32).to_le_bytes());
-        out.extend_from_slice(&self.method.to_le_bytes());
-        out.push(self.exceeded as u8);
-        out.push(self.model.is_some() as u8);
-        for v in self.clone().words_mut() {
+    fn encode_hidden(&self, out: &mut Vec<u8>) {
+        for v in self
+            .input_derivative
+            .iter()
+            .chain([&self.peaks.strut_force])
+        {
             out.extend_from_slice(&v.to_le_bytes());
         }
-        let dopri = self.solver.as_ref().map(|s| s.encode()).unwrap_or_default();
-        out.extend_from_slice(&dopri);
+        out.push(self.model.is_some() as u8);
+        if let Some(solver) = &self.solver {
+            out.extend_from_slice(&solver.encode());
+        }
     }
 
-    fn decode_state(bytes: &[u8]) -> Result<Self, String> {
-        let mut r = crate::instance::Reader::new(bytes);
-        let mut m = BumperFmu::new();
-        for i in real_parameters() {
-            m.set(i, Value::Real(r.f64()?))?;
+    fn decode_hidden(&mut self, r: &mut Reader) -> Result<(), String> {
+        for v in self.input_derivative.iter_mut() {
+            *v = r.f64()?;
         }
-        m.parameters.mass_model = match r.i32()? {
-            0 => MassModel::Paper,
-            1 => MassModel::RigidBody,
-            other => return Err(format!("mass model {other} in the state is not known")),
+        self.peaks.strut_force = r.f64()?;
+        let initialized = match r.u8()? {
+            0 => false,
+            1 => true,
+            other => {
+                return Err(format!(
+                    "initialized flag {other} in the state is not 0 or 1"
+                ))
+            }
         };
-        m.method = r.i32()?;
-        m.exceeded = r.u8()? != 0;
-        let initialized = r.u8()? != 0;
-        for word in m.words_mut() {
-            *word = r.f64()?;
-        }
         if initialized {
-            let time = m.time;
-            m.initialize(time).map_err(|e| e.to_string())?;
-            m.time = time;
-            if let Some(s) = m.solver.as_mut() {
-                s.decode(r.rest())?;
+            let time = self.time;
+            self.initialize(time).map_err(|e| e.to_string())?;
+            if let Some(solver) = self.solver.as_mut() {
+                solver.decode(r.rest())?;
             }
         }
-        Ok(m)
+        Ok(())
     }
 }

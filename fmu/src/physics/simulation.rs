@@ -88,6 +88,18 @@ impl Peaks {
         }
     }
 
+    /// The shock acceleration ratio (eq. 33) on component `i`: the peak |load acceleration|
+    /// over the peak |base acceleration| as applied; 0 while the base has been at rest. (The
+    /// paper's SAR over the Table 3 triangle peak is this ratio's numerator over `p1`.)
+    pub fn sar(&self, i: usize) -> f64 {
+        let base = self.base_acceleration[i];
+        if base > 0.0 {
+            self.load_acceleration[i] / base
+        } else {
+            0.0
+        }
+    }
+
     /// Takes the applied base acceleration and a sample into the running peaks.
     pub fn update(&mut self, base: &Vector6<f64>, sample: &Sample) {
         self.update_base(base);
