@@ -308,12 +308,18 @@ fn attributes(causality: Causality, kind: Kind) -> (Variability, Option<Initial>
 }
 
 impl<M> TableBuilder<M> {
-    /// A builder whose start values are those of `defaults` (the model as `new` makes it).
-    pub fn new(defaults: M) -> Self {
-        TableBuilder {
+    /// A builder whose start values are those of `defaults` (the model as `new` makes it),
+    /// with the independent variable `time` [s], stored at `time`, as value reference 0 (every
+    /// model has it, first).
+    pub fn new(defaults: M, time: Field<M>) -> Self {
+        let mut builder = TableBuilder {
             rows: Vec::new(),
             defaults,
-        }
+        };
+        builder
+            .stored("time", Causality::Independent, "Simulation time", time)
+            .unit("s", None);
+        builder
     }
 
     fn push(

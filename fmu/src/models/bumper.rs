@@ -46,9 +46,7 @@ impl BumperFmu {
     /// The variable table: one row per variable, in value-reference order.
     fn build_table() -> Table<BumperFmu> {
         use Causality::*;
-        let mut t = TableBuilder::new(BumperFmu::new());
-        t.stored("time", Independent, "Simulation time", field!(time))
-            .unit("s", None);
+        let mut t = TableBuilder::new(BumperFmu::new(), field!(time));
         for (i, a) in AXES.iter().enumerate() {
             t.stored(
                 format!("base.a.{a}"),

@@ -50,9 +50,7 @@ impl ShockPulseFmu {
     /// The variable table: one row per variable, in value-reference order.
     fn build_table() -> Table<ShockPulseFmu> {
         use Causality::*;
-        let mut t = TableBuilder::new(ShockPulseFmu::new());
-        t.stored("time", Independent, "Simulation time", field!(time))
-            .unit("s", None);
+        let mut t = TableBuilder::new(ShockPulseFmu::new(), field!(time));
         for (i, a) in ["x", "y", "z"].iter().enumerate() {
             t.derived(
                 format!("a.{a}"),
