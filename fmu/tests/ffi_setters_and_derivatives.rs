@@ -91,3 +91,29 @@ fn an_input_derivative_expires_with_its_step() {
     assert!((f.real("peak.base.a.x") - 2.0).abs() < 1e-12);
     assert_eq!(f.real("base.a.x"), 1.0);
 }
+
+/// Issue 10 item 5 at the FMU: after a reset, a new `strut.k` and the exact method, the run is
+/// bit-identical to a fresh instance's (no matrices of the old model are reused).
+#[test]
+fn reset_with_a_new_stiffness_repeats_a_fresh_exact_run() {
+    for api in APIS {
+        let exact = |f: &mut Fmu| {
+            assert_eq!(f.set_int(&[vr("solver.method")], &[3]), OK);
+        };
+        let mut reused = Fmu::initialized(api, exact);
+        run_pulse(&mut reused, 0, 1e-4, 50);
+        assert_eq!(reused.reset(), OK);
+        exact(&mut reused);
+        assert_eq!(reused.set_real(&[vr("strut.k")], &[60_000.0]), OK);
+        assert_eq!(reused.enter_init(0.0, None), OK);
+        assert_eq!(reused.exit_init(), OK);
+        let mut fresh = Fmu::initialized(api, |f| {
+            exact(f);
+            assert_eq!(f.set_real(&[vr("strut.k")], &[60_000.0]), OK);
+        });
+        let (a, sa) = run_pulse(&mut reused, 0, 1e-4, 80);
+        let (b, sb) = run_pulse(&mut fresh, 0, 1e-4, 80);
+        assert_eq!(sa, sb);
+        assert_bits_eq(&a, &b, "reset + new strut.k vs fresh");
+    }
+}
