@@ -379,8 +379,8 @@ fn solver_refuses_a_nan_input() {
     assert!(matches!(err, SolverError::NonFinite { .. }), "{err:?}");
 }
 
-/// RK4 far beyond its stability limit (ω_max h ≈ 15 with h = 0.1 s) blows up: an error, not a
-/// panic, not infinities in the result.
+/// RK4 far beyond its stability limit (ω_max h ≈ 15 with h = 0.1 s): refused by the run, and an
+/// error, not a panic, not infinities in the result, from a solver driven without the check.
 #[test]
 fn rk4_blow_up_is_an_error() {
     let model = BumperModel::new(Parameters::paper()).unwrap();
@@ -397,11 +397,30 @@ fn rk4_blow_up_is_an_error() {
         },
         ..RunSettings::default()
     };
-    let err = simulate(&model, &pulse, &settings).expect_err("blow-up not detected");
+    // The run refuses the step up front (issue 10 item 1) ...
+    let err = simulate(&model, &pulse, &settings).expect_err("step beyond the limit accepted");
+    assert!(
+        matches!(err, SolverError::BeyondStabilityLimit { step, .. } if step == 0.1),
+        "wrong error {err:?}"
+    );
+    // ... and a solver driven without that check still stops at the first non-finite state.
+    let mut solver = Solver::new(settings.solver).unwrap();
+    let input = common::AtCom {
+        model: &model,
+        excitation: &pulse,
+    };
+    let mut x = State::zeros();
+    let err = solver
+        .advance(&model, &mut x, 0.0, 100.0, &input, &mut |_, _| {})
+        .expect_err("blow-up not detected");
     match err {
         SolverError::NonFinite { time } => assert!(time > 0.013 && time < 100.0, "t = {time}"),
         other => panic!("wrong error {other:?}"),
     }
+    assert!(
+        x.iter().all(|v| v.is_finite()),
+        "the last good state is kept"
+    );
 }
 
 #[test]

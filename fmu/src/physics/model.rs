@@ -30,6 +30,18 @@ pub struct BumperModel {
     pub acceleration_map: AccelerationMap,
 }
 
+/// The error for parameters whose dynamics overflow or underflow, with the values involved.
+fn extreme_dynamics(parameters: &Parameters, what: &'static str) -> ModelError {
+    let moments = parameters.load.inertia.symmetric_eigenvalues();
+    ModelError::ExtremeDynamics {
+        k: parameters.strut.k,
+        c: parameters.strut.c,
+        mass: parameters.load.mass,
+        inertia: (moments.min(), moments.max()),
+        what,
+    }
+}
+
 impl BumperModel {
     /// Validates the parameters and builds the model. Fails with an error naming the parameter.
     pub fn new(parameters: Parameters) -> Result<Self, ModelError> {
@@ -42,17 +54,16 @@ impl BumperModel {
         let damping = matrices::damping(&jacobian, &parameters.strut);
         let mass = matrices::mass(&parameters.load, parameters.mass_model);
         let c_over_k = parameters.strut.c / parameters.strut.k;
+        let extreme = |what| extreme_dynamics(&parameters, what);
         // M is positive definite after validation (m > 0, I_C SPD, the parallel-axis term is PSD)
-        // and K is after the conditioning check; a failure here is a rounding-level degeneracy.
-        let modes = modes::solve(&stiffness, &mass, c_over_k).ok_or(
-            ModelError::IllConditionedGeometry {
-                condition_number: f64::INFINITY,
-                limit: geometry::JACOBIAN_CONDITION_LIMIT,
-            },
-        )?;
+        // and K is after the conditioning check: modes fail only when the values overflow or
+        // underflow in floating point, which the parameters cause, not the geometry.
+        let modes = modes::solve(&stiffness, &mass, c_over_k)
+            .ok_or_else(|| extreme("the natural frequencies are not finite and positive"))?;
         let mass_inv = mass
             .try_inverse()
-            .expect("M is symmetric positive definite after validation");
+            .filter(|m| m.iter().all(|v| v.is_finite()))
+            .ok_or_else(|| extreme("the mass matrix cannot be inverted"))?;
         let mut acceleration_map = AccelerationMap::zeros();
         acceleration_map
             .fixed_view_mut::<6, 6>(0, 0)
@@ -60,6 +71,9 @@ impl BumperModel {
         acceleration_map
             .fixed_view_mut::<6, 6>(0, 6)
             .copy_from(&(-mass_inv * damping));
+        if !acceleration_map.iter().all(|v| v.is_finite()) || !c_over_k.is_finite() {
+            return Err(extreme("M⁻¹K or M⁻¹C is not finite"));
+        }
         Ok(BumperModel {
             parameters,
             hexapod,

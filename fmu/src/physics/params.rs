@@ -204,6 +204,17 @@ pub enum ModelError {
     InertiaNotSpd { reason: String },
     /// The strut Jacobian is singular or too ill-conditioned for the linear model to be trusted.
     IllConditionedGeometry { condition_number: f64, limit: f64 },
+    /// The stiffness and inertia parameters are individually valid but so extreme together
+    /// that the natural frequencies or the equations of motion are not finite positive numbers
+    /// in floating point (e.g. `load.m` = 1e-300 with `strut.k` = 44000).
+    ExtremeDynamics {
+        k: f64,
+        c: f64,
+        mass: f64,
+        /// Smallest and largest principal moment of `load.I` [kg·m²].
+        inertia: (f64, f64),
+        what: &'static str,
+    },
     /// Pulse times of the double half-sine are not strictly increasing.
     PulseTimes { t0: f64, t1: f64, t2: f64 },
     /// A sampled base-acceleration record is malformed.
@@ -232,6 +243,19 @@ impl fmt::Display for ModelError {
                 "geometry (geometry.h, geometry.Ra, geometry.Rb, geometry.alpha_m, geometry.beta_s, \
                  load.p) gives a singular or ill-conditioned strut Jacobian: condition number \
                  {condition_number:.3e} exceeds the limit {limit:.0e}"
+            ),
+            ModelError::ExtremeDynamics {
+                k,
+                c,
+                mass,
+                inertia,
+                what,
+            } => write!(
+                f,
+                "parameters strut.k = {k:e} N/m, strut.c = {c:e} N·s/m, load.m = {mass:e} kg and \
+                 load.I (principal moments {:e} to {:e} kg·m²) are too extreme together: {what} \
+                 (outside the range of double precision); bring them towards physical values",
+                inertia.0, inertia.1
             ),
             ModelError::PulseTimes { t0, t1, t2 } => write!(
                 f,

@@ -145,7 +145,8 @@ impl BumperModel {
 }
 
 /// Runs the three stages from rest: stages I and II (t < t₂, the impact) with the relative
-/// equation (eq. 31), stage III as `settings.stage_three` says.
+/// equation (eq. 31), stage III as `settings.stage_three` says (only if the run lasts until
+/// t₂). Refuses solver settings beyond the stability limit of the method for the model.
 pub fn simulate(
     model: &BumperModel,
     excitation: &dyn Excitation,
@@ -160,7 +161,7 @@ pub fn simulate(
             ),
         });
     }
-    let mut solver = Solver::new(settings.solver)?;
+    let mut solver = Solver::for_model(settings.solver, model)?;
     let input = AtCom { model, excitation };
     let mut x = State::zeros();
     let mut peaks = Peaks::default();
@@ -184,7 +185,10 @@ pub fn simulate(
     observe(0.0, &x);
     let impact_end = excitation.end_time().min(settings.duration);
     solver.advance(model, &mut x, 0.0, impact_end, &input, &mut observe)?;
-    if settings.stage_three == StageThree::Paper {
+    // A run that ends before the impact does (duration < t₂) has no stage III: the paper's
+    // jump to the absolute state belongs to the end of the impact, not to the end of the run.
+    let stage_three_reached = excitation.end_time() <= settings.duration;
+    if settings.stage_three == StageThree::Paper && stage_three_reached {
         // Eq. 37: stage III starts from the absolute state q = q_u + u, q̇ = q̇_u + u̇.
         let (v, d) = excitation.motion(impact_end);
         let (v, d) = (model.carry_to_com(&v), model.carry_to_com(&d));

@@ -48,6 +48,15 @@ const E: [f64; 7] = [
     -1.0 / 40.0,
 ];
 
+/// The tableau of the fifth-order solution that [`Control::step`] advances with (stages 1–6,
+/// weights A[6]), for its stability polynomial.
+pub fn tableau() -> (Vec<&'static [f64]>, Vec<f64>) {
+    (
+        A[..6].iter().map(|row| &row[..]).collect(),
+        A[6][..6].to_vec(),
+    )
+}
+
 /// Step-size controller state carried from step to step.
 #[derive(Clone, Debug)]
 pub struct Control {

@@ -5,7 +5,7 @@
 //! exponential of the augmented matrix [[A, B, 0], [0, 0, I], [0, 0, 0]] h (Van Loan).
 
 use super::Input;
-use crate::model::{BumperModel, State};
+use crate::model::{AccelerationMap, BumperModel, State};
 use nalgebra::{DMatrix, SMatrix};
 
 /// How the input is read over one step of the exact method.
@@ -52,8 +52,13 @@ impl Matrices {
 /// Matrices per step size, for the few step sizes a run uses (the regular step, the last step
 /// before a breakpoint or a communication point). Bounded, so that a master with ever-changing
 /// communication steps cannot grow it without limit.
+///
+/// The entries belong to one model: the cache keeps the dynamics they were computed from (the
+/// acceleration map, all that Φ, Γ₁, Γ₂ depend on) and starts afresh when asked for another
+/// model, so that a solver reused with changed parameters never steps with stale matrices.
 #[derive(Clone, Debug, Default)]
 pub struct Cache {
+    model: Option<AccelerationMap>,
     entries: Vec<Matrices>,
 }
 
@@ -61,6 +66,10 @@ const CACHE_CAPACITY: usize = 8;
 
 impl Cache {
     pub fn get(&mut self, model: &BumperModel, h: f64) -> &Matrices {
+        if self.model.as_ref() != Some(&model.acceleration_map) {
+            self.model = Some(model.acceleration_map);
+            self.entries.clear();
+        }
         if let Some(i) = self.entries.iter().position(|m| m.h == h) {
             return &self.entries[i];
         }

@@ -5,6 +5,7 @@
 mod dopri;
 mod exact;
 mod rk4;
+pub mod stability;
 
 use crate::model::{BumperModel, State};
 use nalgebra::Vector6;
@@ -82,6 +83,18 @@ pub enum SolverError {
     StepTooSmall { time: f64, step: f64 },
     /// Settings that cannot work (non-positive or non-finite step or tolerance).
     Settings { reason: String },
+    /// `solver.step` (the fixed step of RK4, the step-size cap of dopri45) is beyond the
+    /// method's linear stability limit for the model: the solution would grow without bound
+    /// while every step succeeds ([`stability`]).
+    BeyondStabilityLimit {
+        method: Method,
+        /// The step asked for [s].
+        step: f64,
+        /// The largest stable step [s].
+        limit: f64,
+        /// Natural frequency |λ|/2π of the mode that sets the limit [Hz].
+        frequency_hz: f64,
+    },
 }
 
 impl fmt::Display for SolverError {
@@ -97,11 +110,44 @@ impl fmt::Display for SolverError {
                 "dopri45 could not meet its tolerance at t = {time} s with a step of {step:e} s"
             ),
             SolverError::Settings { reason } => write!(f, "solver settings: {reason}"),
+            SolverError::BeyondStabilityLimit {
+                method,
+                step,
+                limit,
+                frequency_hz,
+            } => write!(
+                f,
+                "parameter solver.step = {step} s is beyond the stability limit of {} for this \
+                 model, {limit:.6e} s (set by the mode at {frequency_hz:.1} Hz): the solution \
+                 would grow without bound; choose solver.step <= {limit:.6e} s or \
+                 solver.method = 3 (exact)",
+                method.name()
+            ),
         }
     }
 }
 
 impl std::error::Error for SolverError {}
+
+impl SolverSettings {
+    /// Refuses a `max_step` (`solver.step`) beyond the linear stability limit of an explicit
+    /// method for `model` (RK4: the fixed step; dopri45: the cap on its steps). The exact
+    /// method is stable for every step. Call it once the model is known (initialization).
+    pub fn check_stability(&self, model: &BumperModel) -> Result<(), SolverError> {
+        let Some(limit) = stability::stability_limit(model, self.method) else {
+            return Ok(());
+        };
+        if self.max_step > limit.step {
+            return Err(SolverError::BeyondStabilityLimit {
+                method: self.method,
+                step: self.max_step,
+                limit: limit.step,
+                frequency_hz: limit.eigenvalue.norm() / (2.0 * std::f64::consts::PI),
+            });
+        }
+        Ok(())
+    }
+}
 
 /// Work done by a solver, for reports and benchmarks.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -149,6 +195,14 @@ impl Solver {
             dopri: dopri::Control::new(settings.max_step),
             stats: SolverStats::default(),
         })
+    }
+
+    /// [`new`](Self::new) for one model, with [`SolverSettings::check_stability`]: what an
+    /// initialization calls.
+    pub fn for_model(settings: SolverSettings, model: &BumperModel) -> Result<Self, SolverError> {
+        let solver = Solver::new(settings)?;
+        settings.check_stability(model)?;
+        Ok(solver)
     }
 
     pub fn settings(&self) -> &SolverSettings {

@@ -14,3 +14,10 @@ pub fn step(model: &BumperModel, x: &State, t: f64, h: f64, input: &dyn Input) -
     let k4 = model.derivative(&(x + k3 * h), &input.before(t + h));
     x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0)
 }
+
+/// The Butcher tableau of [`step`] (a strictly lower triangular, b the weights), for its
+/// stability polynomial.
+pub fn tableau() -> (Vec<&'static [f64]>, Vec<f64>) {
+    const A: [&[f64]; 4] = [&[], &[0.5], &[0.0, 0.5], &[0.0, 0.0, 1.0]];
+    (A.to_vec(), vec![1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0])
+}

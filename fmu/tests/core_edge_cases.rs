@@ -1,0 +1,138 @@
+//! Issue 10 items 5–7 in the core: the exact solver's matrices belong to their model, a run
+//! that ends inside the impact has no stage III, and parameters whose dynamics overflow are
+//! named as such.
+
+mod common;
+
+use common::AtCom;
+use stewart_bumper::excitation::KAPPA_EQUAL_VELOCITY;
+use stewart_bumper::model::State;
+use stewart_bumper::*;
+
+fn exact() -> SolverSettings {
+    SolverSettings {
+        method: Method::Exact,
+        max_step: 1e-4,
+        ..SolverSettings::default()
+    }
+}
+
+fn run_exact(solver: &mut Solver, model: &BumperModel, pulse: &HalfSinePulse) -> Vec<State> {
+    let input = AtCom {
+        model,
+        excitation: pulse,
+    };
+    let mut x = State::zeros();
+    let mut states = Vec::new();
+    solver
+        .advance(model, &mut x, 0.0, 0.02, &input, &mut |_, x| {
+            states.push(*x)
+        })
+        .unwrap();
+    states
+}
+
+/// Item 5: a solver reused after its model changed (a reset and a new strut.k) steps with the
+/// new model's matrices: bit-identical to a fresh solver.
+#[test]
+fn exact_solver_reused_with_a_new_strut_k_matches_a_fresh_one() {
+    let pulse = HalfSinePulse::table3(Axis::Z, KAPPA_EQUAL_VELOCITY)
+        .validated()
+        .unwrap();
+    let first = BumperModel::new(Parameters::paper()).unwrap();
+    let mut changed = Parameters::paper();
+    changed.strut.k *= 2.0;
+    let second = BumperModel::new(changed).unwrap();
+
+    let mut reused = Solver::new(exact()).unwrap();
+    let before = run_exact(&mut reused, &first, &pulse);
+    let after = run_exact(&mut reused, &second, &pulse);
+    let fresh = run_exact(&mut Solver::new(exact()).unwrap(), &second, &pulse);
+    assert_eq!(after.len(), fresh.len());
+    for (a, b) in after.iter().zip(&fresh) {
+        for (x, y) in a.iter().zip(b.iter()) {
+            assert_eq!(x.to_bits(), y.to_bits(), "stale matrices used");
+        }
+    }
+    // And the change matters: the two models give different motions.
+    assert_ne!(before.last(), after.last());
+}
+
+/// Item 6: with duration < t₂ the run ends inside the impact; the paper's stage III jump must
+/// not be applied at the end of the run, so paper and continuous stage III give the same run.
+#[test]
+fn a_run_ending_before_the_pulse_has_no_stage_three() {
+    let model = BumperModel::new(Parameters::paper()).unwrap();
+    let pulse = HalfSinePulse::table3(Axis::Z, KAPPA_EQUAL_VELOCITY)
+        .validated()
+        .unwrap();
+    assert!(pulse.t2 > 0.01);
+    let run = |stage_three| {
+        simulate(
+            &model,
+            &pulse,
+            &RunSettings {
+                duration: 0.01,
+                stage_three,
+                solver: exact(),
+                record_interval: 1e-4,
+            },
+        )
+        .unwrap()
+    };
+    let paper = run(StageThree::Paper);
+    let continuous = run(StageThree::Continuous);
+    assert_eq!(paper.peaks, continuous.peaks);
+    assert_eq!(paper.samples, continuous.samples);
+    assert!(paper.samples.last().unwrap().t <= 0.01);
+    // At the end of the impact (duration ≥ t₂) the two stage III models do differ.
+    let long = |stage_three| {
+        simulate(
+            &model,
+            &pulse,
+            &RunSettings {
+                duration: pulse.t2 + 0.01,
+                stage_three,
+                solver: exact(),
+                record_interval: 1e-4,
+            },
+        )
+        .unwrap()
+    };
+    assert_ne!(
+        long(StageThree::Paper).peaks,
+        long(StageThree::Continuous).peaks
+    );
+}
+
+/// Item 7: extreme but individually valid load.m (subnormal), strut.k or load.I make the modes or the
+/// equations of motion non-finite; the error names those parameters, not the geometry.
+#[test]
+fn extreme_mass_or_stiffness_is_not_reported_as_geometry() {
+    type Change = fn(&mut Parameters);
+    let cases: [(&str, Change); 5] = [
+        ("load.m = 1e-310", |p| p.load.mass = 1e-310),
+        ("strut.k = 1e308", |p| p.strut.k = 1e308),
+        ("strut.k = 1e-320", |p| p.strut.k = 1e-320),
+        ("load.I = 1e-310 (rigid-body mass model)", |p| {
+            p.load.inertia *= 1e-310;
+            p.mass_model = MassModel::RigidBody;
+        }),
+        ("strut.c = 1e308", |p| p.strut.c = 1e308),
+    ];
+    for (what, change) in cases {
+        let mut p = Parameters::paper();
+        change(&mut p);
+        assert!(p.validate().is_ok(), "{what}: valid one by one");
+        let err = BumperModel::new(p).unwrap_err();
+        assert!(
+            matches!(err, ModelError::ExtremeDynamics { .. }),
+            "{what}: {err:?}"
+        );
+        let message = err.to_string();
+        for name in ["strut.k", "load.m", "load.I"] {
+            assert!(message.contains(name), "{what}: {message}");
+        }
+        assert!(!message.contains("geometry"), "{what}: {message}");
+    }
+}
