@@ -1,21 +1,27 @@
-//! `cargo xtask fmu`: builds the cdylib in release and packages the two co-simulation FMUs.
+//! `cargo xtask fmu`: builds the cdylib in release, once per model, and packages the four
+//! co-simulation FMUs: the bumper and the ShockPulse source, each for FMI 2.0 and FMI 3.0.
 //!
 //! Writes, under `target/fmu/`:
 //!
 //! - `StewartBumper-fmi2.fmu`: `modelDescription.xml` (FMI 2.0 CS), `binaries/linux64/StewartBumper.so`,
-//!   `documentation/index.html`, `model.png`;
+//!   `documentation/index.html`, `model.png`, and an empty `resources/` folder (the model needs
+//!   none; importers then pass a resource location that exists);
 //! - `StewartBumper-fmi3.fmu`: `modelDescription.xml` (FMI 3.0 CS),
 //!   `binaries/x86_64-linux/StewartBumper.so`, `documentation/index.html`,
-//!   `terminalsAndIcons/icon.png`;
-//! - both with an empty `resources/` folder (the model needs none; importers then pass a
-//!   resource location that exists);
+//!   `terminalsAndIcons/icon.png`, and the empty `resources/`;
+//! - `ShockPulse-fmi2.fmu` and `ShockPulse-fmi3.fmu`: the same layout with `ShockPulse.so`
+//!   (the library built with `--no-default-features --features shock-pulse`, in
+//!   `target/shock-pulse/`), and `resources/record.csv`, the default `table.file` (a copy of
+//!   `examples/data/synthetic_vertical_shock.csv`);
 //! - `modelDescription-fmi2.xml`, `modelDescription-fmi3.xml`, `index-fmi2.html`,
-//!   `index-fmi3.html` and `icon.png`: copies for inspection.
+//!   `index-fmi3.html` (and the same prefixed `ShockPulse-`) and `icon.png`: copies for
+//!   inspection.
 //!
-//! Both modelDescriptions are rendered by the `model-description` crate from the variable table
-//! in `stewart_bumper::bumper_fmu`; the documentation's variable table comes from the same table,
-//! and its validation tables from `target/paper/table4.json` (written by `cargo xtask paper`,
-//! which is run first when the file is missing).
+//! The modelDescriptions are rendered by the `model-description` crate from the variable tables
+//! in `stewart_bumper::bumper_fmu` and `stewart_bumper::shock_pulse_fmu`; the documentation's
+//! variable tables come from the same tables, and the bumper's validation tables from
+//! `target/paper/table4.json` (written by `cargo xtask paper`, which is run first when the file
+//! is missing).
 
 use crate::{paths, reject_unknown, Result};
 use model_description::{escape, fmi2, fmi3, real, Description};
