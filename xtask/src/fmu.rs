@@ -17,10 +17,10 @@
 //! and its validation tables from `target/paper/table4.json` (written by `cargo xtask paper`,
 //! which is run first when the file is missing).
 
+use crate::table4::{self, Table4Json};
 use crate::{paths, reject_unknown, Result};
 use model_description::{escape, fmi2, fmi3, real, Description};
 use plotters::prelude::*;
-use serde_json::Value as Json;
 use std::fmt::Write as _;
 use std::fs;
 use std::io::Write as _;
@@ -230,7 +230,7 @@ fn shock_pulse_documentation(d: &Description, package: &Package) -> String {
 }
 
 /// `target/paper/table4.json`, produced by `cargo xtask paper` first if it is missing.
-fn read_table4() -> Result<Option<Json>> {
+fn read_table4() -> Result<Option<Table4Json>> {
     let path = paths::paper_dir().join("table4.json");
     if !path.exists() {
         println!(
@@ -239,18 +239,14 @@ fn read_table4() -> Result<Option<Json>> {
         );
         crate::paper::run(&[])?;
     }
-    match fs::read_to_string(&path) {
-        Ok(text) => Ok(Some(
-            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", paths::display(&path)))?,
-        )),
-        Err(e) => {
-            eprintln!(
-                "warning: {}: {e}; the documentation has no validation table",
-                paths::display(&path)
-            );
-            Ok(None)
-        }
+    if let Err(e) = fs::metadata(&path) {
+        eprintln!(
+            "warning: {}: {e}; the documentation has no validation table",
+            paths::display(&path)
+        );
+        return Ok(None);
     }
+    Table4Json::read(&path).map(Some)
 }
 
 /// A deterministic archive (fixed timestamps, an empty `resources/` folder, then the entries in
@@ -456,178 +452,6 @@ fn variable_table(html: &mut String, variables: &[Variable]) {
     html.push_str("</tbody>\n</table>\n");
 }
 
-/// A number of a JSON object, with `decimals` decimals, or "–".
-fn num(object: &Json, key: &str, decimals: usize) -> String {
-    match object.get(key).and_then(Json::as_f64) {
-        Some(x) => format!("{x:.decimals$}"),
-        None => "–".to_string(),
-    }
-}
-
-/// A string of a JSON object, escaped, or "–".
-fn text(object: &Json, key: &str) -> String {
-    match object.get(key) {
-        Some(Json::String(s)) => esc(s),
-        Some(Json::Bool(b)) => b.to_string(),
-        Some(other) if !other.is_null() => esc(&other.to_string()),
-        _ => "–".to_string(),
-    }
-}
-
-fn validation_tables(html: &mut String, table4: &Json) {
-    let empty = Vec::new();
-    let array = |key: &str| {
-        table4
-            .get(key)
-            .and_then(Json::as_array)
-            .unwrap_or(&empty)
-            .clone()
-    };
-    let paper = array("paper");
-    let reference = |direction: &str| {
-        paper
-            .iter()
-            .find(|p| p.get("direction").and_then(Json::as_str) == Some(direction))
-            .cloned()
-    };
-    let _ = writeln!(
-        html,
-        "<p>{}</p>",
-        table4
-            .get("description")
-            .and_then(Json::as_str)
-            .map(esc)
-            .unwrap_or_default()
-    );
-    if let Some(settings) = table4.get("settings") {
-        let _ = writeln!(
-            html,
-            "<p>Core solver: {} with step {} s, {} s simulated per impact.</p>",
-            text(settings, "method"),
-            settings
-                .get("step_s")
-                .and_then(Json::as_f64)
-                .map(real)
-                .unwrap_or_default(),
-            settings
-                .get("duration_s")
-                .and_then(Json::as_f64)
-                .map(real)
-                .unwrap_or_default(),
-        );
-    }
-
-    html.push_str("<h3>Table 4 of the paper beside this model</h3>\n");
-    html.push_str(
-        "<p>SAR(p₁) = peak |load acceleration| over the triangle peak p₁ of Table 3 (eq. 33), as Table 4 \
-         divides; SAR(in) = the same over the peak of the half-sine actually applied (κ p₁). The rows in \
-         bold are the defaults (κ = π/4, paper mass model, paper stage III). Δ: difference in \
-         percentage points from the paper's theoretical and experimental SAR.</p>\n",
-    );
-    html.push_str(
-        "<table>\n<thead><tr><th>impact</th><th>mass model</th><th>κ</th><th>stage III</th>\
-         <th>ü<sub>max</sub> [g]</th><th>p̈<sub>max</sub> [g]</th><th>SAR(p₁) [%]</th><th>SAR(in) [%]</th>\
-         <th>paper theory SAR [%]</th><th>paper experiment SAR [%]</th><th>Δ theory [pp]</th>\
-         <th>Δ experiment [pp]</th><th>peak stroke [mm]</th><th>stroke / length [%]</th></tr></thead>\n<tbody>\n",
-    );
-    for case in array("cases") {
-        let direction = case.get("direction").and_then(Json::as_str).unwrap_or("");
-        let paper_row = reference(direction).unwrap_or(Json::Null);
-        let default = case
-            .get("is_default")
-            .and_then(Json::as_bool)
-            .unwrap_or(false);
-        let _ = writeln!(
-            html,
-            "<tr{}><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
-             <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            if default { " class=\"default\"" } else { "" },
-            esc(direction),
-            text(&case, "mass_model"),
-            text(&case, "kappa_label"),
-            text(&case, "stage_three"),
-            num(&case, "peak_load_acceleration_g", 2),
-            num(&case, "triangle_peak_g", 0),
-            num(&case, "sar_triangle_percent", 3),
-            num(&case, "sar_applied_percent", 3),
-            num(&paper_row, "theory_sar_percent", 2),
-            num(&paper_row, "experiment_sar_percent", 2),
-            num(&case, "diff_theory_pp", 2),
-            num(&case, "diff_experiment_pp", 2),
-            num(&case, "peak_stroke_mm", 1),
-            num(&case, "peak_stroke_percent_of_length", 1),
-        );
-    }
-    html.push_str("</tbody>\n</table>\n");
-    html.push_str(
-        "<p>The peak strokes are those of the Table 3 accelerations read literally in g; at such \
-         strokes the constant-Jacobian (small-motion) assumption does not hold, which the FMU \
-         reports through <code>validity.exceeded</code> and a logStatusWarning (SPEC §7 item 7). \
-         Being linear, the model gives the same SAR for any scale of the impact.</p>\n",
-    );
-
-    let models = array("models");
-    if !models.is_empty() {
-        html.push_str("<h3>Natural frequencies and modal damping</h3>\n<table>\n<thead><tr><th>mass model</th>");
-        for i in 1..=6 {
-            let _ = write!(html, "<th>f<sub>{i}</sub> [Hz] (ζ<sub>{i}</sub>)</th>");
-        }
-        html.push_str("</tr></thead>\n<tbody>\n");
-        for model in &models {
-            let _ = write!(html, "<tr><td>{}</td>", text(model, "mass_model"));
-            let column = |key: &str| {
-                model
-                    .get(key)
-                    .and_then(Json::as_array)
-                    .cloned()
-                    .unwrap_or_default()
-            };
-            let (f, z) = (column("frequencies_hz"), column("damping_ratios"));
-            for i in 0..6 {
-                let get = |a: &Vec<Json>| a.get(i).and_then(Json::as_f64);
-                match (get(&f), get(&z)) {
-                    (Some(f), Some(z)) => {
-                        let _ = write!(html, "<td>{f:.3} ({z:.4})</td>");
-                    }
-                    _ => html.push_str("<td>–</td>"),
-                }
-            }
-            html.push_str("</tr>\n");
-        }
-        html.push_str("</tbody>\n</table>\n");
-    }
-
-    let checks = array("checks");
-    if !checks.is_empty() {
-        html.push_str(
-            "<h3>Checks of the specification (SPEC §7)</h3>\n<table>\n<thead><tr><th>item</th>\
-             <th>check</th><th>value</th><th>target</th><th>deviation</th><th>tolerance</th>\
-             <th>result</th></tr></thead>\n<tbody>\n",
-        );
-        for check in &checks {
-            let passed = check.get("passed").and_then(Json::as_bool);
-            let unit = text(check, "deviation_unit");
-            let _ = writeln!(
-                html,
-                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{} {unit}</td><td>{} {unit}</td><td class=\"{}\">{}</td></tr>",
-                text(check, "spec"),
-                text(check, "description"),
-                num(check, "value", 4),
-                num(check, "target", 4),
-                num(check, "deviation", 3),
-                num(check, "tolerance", 3),
-                if passed == Some(true) { "pass" } else { "fail" },
-                match passed {
-                    Some(true) => "passed",
-                    Some(false) => "FAILED",
-                    None => "–",
-                },
-            );
-        }
-        html.push_str("</tbody>\n</table>\n");
-    }
-}
-
 const STYLE: &str = "body{font-family:sans-serif;max-width:72em;margin:2em auto;padding:0 1em;line-height:1.45;color:#222}\
 table{border-collapse:collapse;margin:1em 0;font-size:90%}th,td{border:1px solid #bbb;padding:.25em .5em;vertical-align:top;text-align:left}\
 th{background:#eef2f6}tr.default td{font-weight:bold}tr.input td:nth-child(4){color:#0a5}tr.output td:nth-child(4){color:#05b}\
@@ -681,7 +505,7 @@ absolute coordinates (eq. 32, 37). An FMU cannot know when an impact ends, so it
 throughout (the paper's <code>continuous</code> reading of stage III), from rest at the start time.</p>
 "#;
 
-fn documentation(d: &Description, package: &Package, table4: Option<&Json>) -> String {
+fn documentation(d: &Description, package: &Package, table4: Option<&Table4Json>) -> String {
     let info = d.info;
     let mut html = String::new();
     let _ = write!(
@@ -737,7 +561,7 @@ fn documentation(d: &Description, package: &Package, table4: Option<&Json>) -> S
     variable_table(&mut html, d.variables);
     html.push_str("<h2>Validation</h2>\n");
     match table4 {
-        Some(table4) => validation_tables(&mut html, table4),
+        Some(t) => table4::html::validation(&mut html, t),
         None => html.push_str(
             "<p>No validation table: <code>target/paper/table4.json</code> was not available when this FMU \
              was packaged (run <code>cargo xtask paper</code>, then <code>cargo xtask fmu</code>).</p>\n",

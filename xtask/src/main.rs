@@ -10,6 +10,7 @@ mod readme;
 mod simulate;
 mod ssp;
 mod sweep;
+mod table4;
 
 use std::process::ExitCode;
 
