@@ -1,6 +1,7 @@
 //! fmi2DoStep through the C ABI of the built shared library, as a co-simulation master calls it
 //! (fmi2SetReal of base.a.z, fmi2DoStep over 1e-5 s, fmi2GetReal of load.a.z, per step),
-//! against the plain-C RK4 loop doing the same per step (BENCHMARKS.md).
+//! against the fair plain-C RK4 loop doing the same per step (`c/rk4_fair.c`), and the naive C
+//! loop of the earlier figures beside it (BENCHMARKS.md).
 //!
 //! `cargo build --release -p stewart-bumper && cargo bench -p stewart-bumper-bench --bench dostep`
 
@@ -8,18 +9,26 @@ use criterion::{black_box, Criterion, Throughput};
 use std::time::{Duration, SystemTime};
 use stewart_bumper::excitation::Excitation;
 use stewart_bumper_bench::fmu::{library_path, Lib, Slave};
-use stewart_bumper_bench::{paper_model, report, z_impact, Dense};
+use stewart_bumper_bench::{paper_model, report, z_impact, Dense, FairC};
 
 /// Communication step [s].
 const H: f64 = 1e-5;
 /// Steps per benchmark iteration: 20 ms, the z impact (0–13 ms) and its aftermath. Each
 /// iteration continues from the state the previous one left (a repeated impact).
 const STEPS: usize = 2000;
+/// The FMU's methods benchmarked: solver.method, name, goal of the interleaved ratio to the
+/// fair C loop (issue 9; none for dopri45).
+const METHODS: [(i32, &str, f64); 3] = [
+    (1, "rk4", 1.0),
+    (2, "dopri45", f64::INFINITY),
+    (3, "exact", 0.6),
+];
 
 fn main() {
     let started = SystemTime::now();
     let model = paper_model();
     let dense = Dense::new(&model);
+    let fair = FairC::paper();
     let pulse = z_impact();
     let a_z: Vec<f64> = (0..STEPS)
         .map(|k| pulse.acceleration(k as f64 * H)[2])
@@ -30,8 +39,12 @@ fn main() {
     // The outputs agree before anything is timed: from rest over one pass of the impact.
     let mut x = [0.0; 12];
     let mut reference = vec![0.0; STEPS];
-    dense.c_rk4_run(&mut x, &a_z, H, &mut reference);
+    fair.rk4_run(&mut x, &a_z, H, &mut reference);
     let peak = reference.iter().fold(0.0_f64, |m, y| m.max(y.abs()));
+    let mut x = [0.0; 12];
+    let mut naive = vec![0.0; STEPS];
+    dense.naive_rk4_run(&mut x, &a_z, H, &mut naive);
+    assert_eq!(naive, reference, "the fair and the naive C loops disagree");
     for (method, name) in [(1, "rk4"), (3, "exact")] {
         let mut s = Slave::new(&lib, method, H);
         let worst = a_z
@@ -39,7 +52,9 @@ fn main() {
             .zip(&reference)
             .map(|(&a, &y)| (s.step(a, H) - y).abs() / peak)
             .fold(0.0, f64::max);
-        println!("  FMU {name} vs C RK4: largest difference of load.a.z {worst:.1e} of its peak");
+        println!(
+            "  FMU {name} vs the C RK4 loops: largest difference of load.a.z {worst:.1e} of its peak"
+        );
         assert!(worst < 1e-6, "the FMU ({name}) and the C loop disagree");
     }
 
@@ -56,13 +71,19 @@ fn main() {
     let mut out = vec![0.0; STEPS];
     group.bench_function("c_rk4", |b| {
         b.iter(|| {
-            dense.c_rk4_run(&mut x, black_box(&a_z), H, &mut out);
+            fair.rk4_run(&mut x, black_box(&a_z), H, &mut out);
             black_box(out[STEPS - 1])
         })
     });
-    for (method, name) in [(1, "fmu_rk4"), (3, "fmu_exact")] {
+    group.bench_function("c_rk4_naive", |b| {
+        b.iter(|| {
+            dense.naive_rk4_run(&mut x, black_box(&a_z), H, &mut out);
+            black_box(out[STEPS - 1])
+        })
+    });
+    for (method, name, _) in METHODS {
         let mut s = Slave::new(&lib, method, H);
-        group.bench_function(name, |b| {
+        group.bench_function(format!("fmu_{name}"), |b| {
             b.iter(|| {
                 let mut last = 0.0;
                 for &a in black_box(&a_z) {
@@ -78,36 +99,64 @@ fn main() {
     // The same ratios with the FMU and the C loop alternated in blocks (robust to the load of
     // a shared machine changing between two criterion benchmarks).
     println!("\ninterleaved, 600 rounds of 2 ms blocks (one pass of {STEPS} steps each), medians:");
-    for (method, name, goal) in [(1, "doStep rk4", 1.2), (3, "doStep exact", 0.5)] {
+    let mut x = [0.0; 12];
+    let mut xn = [0.0; 12];
+    let mut out_naive = vec![0.0; STEPS];
+    let m = report::interleaved(
+        || fair.rk4_run(&mut x, black_box(&a_z), H, &mut out),
+        || dense.naive_rk4_run(&mut xn, black_box(&a_z), H, &mut out_naive),
+        Duration::from_millis(2),
+        600,
+    );
+    report::print_interleaved("fair C RK4 loop / naive C RK4 loop", m, f64::INFINITY);
+    for (method, name, goal) in METHODS {
         let mut s = Slave::new(&lib, method, H);
-        let mut x = [0.0; 12];
         let m = report::interleaved(
             || {
                 for &a in black_box(&a_z) {
                     black_box(s.step(a, H));
                 }
             },
-            || dense.c_rk4_run(&mut x, black_box(&a_z), H, &mut out),
+            || fair.rk4_run(&mut x, black_box(&a_z), H, &mut out),
             Duration::from_millis(2),
             600,
         );
-        report::print_interleaved(&format!("{name} / C RK4 loop"), m, goal);
+        report::print_interleaved(&format!("doStep {name} / fair C RK4 loop"), m, goal);
+        let m = report::interleaved(
+            || {
+                for &a in black_box(&a_z) {
+                    black_box(s.step(a, H));
+                }
+            },
+            || dense.naive_rk4_run(&mut xn, black_box(&a_z), H, &mut out_naive),
+            Duration::from_millis(2),
+            600,
+        );
+        report::print_interleaved(
+            &format!("doStep {name} / naive C RK4 loop"),
+            m,
+            f64::INFINITY,
+        );
     }
-    report::print_ratios(
-        started,
-        &[
+    let ids: Vec<(String, String, f64)> = METHODS
+        .iter()
+        .map(|&(_, name, goal)| {
             (
-                "doStep rk4 / C RK4 loop",
-                "dostep/fmu_rk4",
-                "dostep/c_rk4",
-                1.2,
-            ),
-            (
-                "doStep exact / C RK4 loop",
-                "dostep/fmu_exact",
-                "dostep/c_rk4",
-                0.5,
-            ),
-        ],
+                format!("doStep {name} / fair C RK4 loop"),
+                format!("dostep/fmu_{name}"),
+                goal,
+            )
+        })
+        .collect();
+    let mut ratios: Vec<(&str, &str, &str, f64)> = vec![(
+        "fair C RK4 loop / naive C RK4 loop",
+        "dostep/c_rk4",
+        "dostep/c_rk4_naive",
+        f64::INFINITY,
+    )];
+    ratios.extend(
+        ids.iter()
+            .map(|(label, id, goal)| (label.as_str(), id.as_str(), "dostep/c_rk4", *goal)),
     );
+    report::print_ratios(started, &ratios);
 }

@@ -1,5 +1,6 @@
-//! One internal step of each solver against the plain-C RK4 step, and the paper's z impact end
-//! to end with each solver at equal accuracy (BENCHMARKS.md).
+//! One internal step of each solver against the fair plain-C RK4 step (`c/rk4_fair.c`, the
+//! naive one beside it), and the paper's z impact end to end with each solver at equal
+//! accuracy (BENCHMARKS.md).
 //!
 //! `cargo bench -p stewart-bumper-bench --bench solvers`
 
@@ -9,7 +10,8 @@ use std::time::{Duration, SystemTime};
 use stewart_bumper::model::{BumperModel, State};
 use stewart_bumper::solver::{Input, InputInterpolation, Method, Solver, SolverSettings};
 use stewart_bumper_bench::{
-    coarsest_meeting, paper_model, peak_z, reference_peak_z, report, run_settings, Dense, Trial,
+    coarsest_meeting, paper_model, peak_z, reference_peak_z, report, run_settings, Dense, FairC,
+    Trial,
 };
 
 /// Step of the single-step benchmarks [s] (the FMU's default solver.step).
@@ -64,9 +66,14 @@ fn step_benches(c: &mut Criterion, model: &BumperModel) {
     }
     let dense = Dense::new(model);
     let uc: [f64; 6] = input().as_slice().try_into().expect("six");
+    let fair = FairC::paper();
     let mut x = [0.0; 12];
     group.bench_function("c_rk4", |b| {
-        b.iter(|| dense.c_rk4_step(&mut x, &uc, &uc, &uc, black_box(H)))
+        b.iter(|| fair.rk4_step(&mut x, &uc, &uc, &uc, black_box(H)))
+    });
+    let mut x = [0.0; 12];
+    group.bench_function("c_rk4_naive", |b| {
+        b.iter(|| dense.naive_rk4_step(&mut x, &uc, &uc, &uc, black_box(H)))
     });
     group.finish();
 }
@@ -87,8 +94,17 @@ fn one_step_solver(method: Method) -> Solver {
 fn interleaved_steps(model: &BumperModel) {
     println!("\ninterleaved, 2000 rounds of 0.2 ms blocks, medians:");
     let dense = Dense::new(model);
+    let fair = FairC::paper();
     let uc: [f64; 6] = input().as_slice().try_into().expect("six");
     let u = Constant(input());
+    let (mut xf, mut xn) = ([0.0; 12], [0.0; 12]);
+    let m = report::interleaved(
+        || fair.rk4_step(&mut xf, &uc, &uc, &uc, black_box(H)),
+        || dense.naive_rk4_step(&mut xn, &uc, &uc, &uc, black_box(H)),
+        Duration::from_micros(200),
+        2000,
+    );
+    report::print_interleaved("fair C RK4 step / naive C RK4 step", m, f64::INFINITY);
     for method in Method::ALL {
         let mut solver = one_step_solver(method);
         let (mut x, mut xc) = (State::zeros(), [0.0; 12]);
@@ -98,7 +114,7 @@ fn interleaved_steps(model: &BumperModel) {
                     .advance(model, &mut x, 0.0, black_box(H), &u, &mut |_, _| {})
                     .expect("finite");
             },
-            || dense.c_rk4_step(&mut xc, &uc, &uc, &uc, black_box(H)),
+            || fair.rk4_step(&mut xc, &uc, &uc, &uc, black_box(H)),
             Duration::from_micros(200),
             2000,
         );
@@ -107,7 +123,11 @@ fn interleaved_steps(model: &BumperModel) {
         } else {
             f64::INFINITY
         };
-        report::print_interleaved(&format!("{} step / C RK4 step", method.name()), m, goal);
+        report::print_interleaved(
+            &format!("{} step / fair C RK4 step", method.name()),
+            m,
+            goal,
+        );
     }
 }
 
@@ -188,15 +208,21 @@ fn main() {
     report::print_ratios(
         started,
         &[
-            ("rk4 step / C RK4 step", "step/rk4", "step/c_rk4", 1.0),
             (
-                "dopri45 step / C RK4 step",
+                "fair C RK4 step / naive C RK4 step",
+                "step/c_rk4",
+                "step/c_rk4_naive",
+                f64::INFINITY,
+            ),
+            ("rk4 step / fair C RK4 step", "step/rk4", "step/c_rk4", 1.0),
+            (
+                "dopri45 step / fair C RK4 step",
                 "step/dopri45",
                 "step/c_rk4",
                 f64::INFINITY,
             ),
             (
-                "exact step / C RK4 step",
+                "exact step / fair C RK4 step",
                 "step/exact",
                 "step/c_rk4",
                 f64::INFINITY,

@@ -1,7 +1,10 @@
 //! Helpers of the benchmarks in `benches/` (see BENCHMARKS.md at the repository root):
 //!
 //! - [`Dense`]: the model as the dense matrices A (12×12) and B (12×6) of ẋ = A x + B u, and
-//!   safe wrappers of the plain-C RK4 baseline in `c/rk4.c` (compiled by `build.rs`);
+//!   safe wrappers of the naive plain-C RK4 baseline in `c/rk4_naive.c`;
+//! - [`FairC`]: the fair C baseline of `c/rk4_fair.c` (static matrices, `restrict`, the loop
+//!   in the unit of its step), the one every ratio of BENCHMARKS.md is taken against; both C
+//!   files are compiled by `build.rs` with -O2;
 //! - [`peak_z`], [`reference_peak_z`] and [`coarsest_meeting`]: the paper's z impact end to end
 //!   and the search for the coarsest setting of each solver that meets a given accuracy;
 //! - [`fmu`]: a minimal FMI 2.0 co-simulation host over the built shared library.
@@ -9,6 +12,7 @@
 pub mod fmu;
 pub mod report;
 
+use std::sync::OnceLock;
 use stewart_bumper::excitation::{Axis, HalfSinePulse, KAPPA_EQUAL_VELOCITY};
 use stewart_bumper::model::{BumperModel, State};
 use stewart_bumper::params::Parameters;
@@ -17,7 +21,10 @@ use stewart_bumper::solver::{InputInterpolation, Method, SolverSettings};
 
 mod c {
     extern "C" {
-        pub fn c_rk4_step(
+        pub fn c_fair_init(a: *const f64, b: *const f64);
+        pub fn c_fair_rk4_step(x: *mut f64, u0: *const f64, um: *const f64, u1: *const f64, h: f64);
+        pub fn c_fair_rk4_run(x: *mut f64, a_z: *const f64, n: usize, h: f64, out: *mut f64);
+        pub fn c_naive_rk4_step(
             a: *const f64,
             b: *const f64,
             x: *mut f64,
@@ -26,7 +33,7 @@ mod c {
             u1: *const f64,
             h: f64,
         );
-        pub fn c_rk4_run(
+        pub fn c_naive_rk4_run(
             a: *const f64,
             b: *const f64,
             x: *mut f64,
@@ -65,8 +72,8 @@ impl Dense {
         Dense { a, b }
     }
 
-    /// One RK4 step of the C baseline: u0 = u(t), um = u(t + h/2), u1 = u(t + h).
-    pub fn c_rk4_step(
+    /// One RK4 step of the naive C baseline: u0 = u(t), um = u(t + h/2), u1 = u(t + h).
+    pub fn naive_rk4_step(
         &self,
         x: &mut [f64; 12],
         u0: &[f64; 6],
@@ -76,7 +83,7 @@ impl Dense {
     ) {
         // SAFETY: every pointer refers to an array of the length the C function reads or writes.
         unsafe {
-            c::c_rk4_step(
+            c::c_naive_rk4_step(
                 self.a.as_ptr(),
                 self.b.as_ptr(),
                 x.as_mut_ptr(),
@@ -88,13 +95,13 @@ impl Dense {
         }
     }
 
-    /// The C co-simulation loop: per step, base z acceleration `a_z[k]` held over the step, one
-    /// RK4 step of size h, the load's z acceleration into `out[k]`.
-    pub fn c_rk4_run(&self, x: &mut [f64; 12], a_z: &[f64], h: f64, out: &mut [f64]) {
+    /// The naive C co-simulation loop: per step, base z acceleration `a_z[k]` held over the
+    /// step, one RK4 step of size h, the load's z acceleration into `out[k]`.
+    pub fn naive_rk4_run(&self, x: &mut [f64; 12], a_z: &[f64], h: f64, out: &mut [f64]) {
         assert_eq!(a_z.len(), out.len());
         // SAFETY: `a_z` and `out` have `n` elements, the other arrays their fixed lengths.
         unsafe {
-            c::c_rk4_run(
+            c::c_naive_rk4_run(
                 self.a.as_ptr(),
                 self.b.as_ptr(),
                 x.as_mut_ptr(),
@@ -104,6 +111,43 @@ impl Dense {
                 out.as_mut_ptr(),
             )
         }
+    }
+}
+
+/// The fair C baseline, set up with the paper's model. Its matrices live in static storage of
+/// `c/rk4_fair.c` (that is what makes it fair), so there is one, for the paper's model only,
+/// set once by [`FairC::paper`].
+pub struct FairC {
+    _set_up: (),
+}
+
+impl FairC {
+    /// The fair baseline with the matrices of [`paper_model`].
+    pub fn paper() -> &'static FairC {
+        static FAIR: OnceLock<FairC> = OnceLock::new();
+        FAIR.get_or_init(|| {
+            let dense = Dense::new(&paper_model());
+            // SAFETY: 144 and 72 doubles, the sizes c_fair_init reads; OnceLock runs this once,
+            // before any step can read the static matrices it writes.
+            unsafe { c::c_fair_init(dense.a.as_ptr(), dense.b.as_ptr()) };
+            FairC { _set_up: () }
+        })
+    }
+
+    /// One RK4 step: u0 = u(t), um = u(t + h/2), u1 = u(t + h).
+    pub fn rk4_step(&self, x: &mut [f64; 12], u0: &[f64; 6], um: &[f64; 6], u1: &[f64; 6], h: f64) {
+        // SAFETY: fixed-length arrays of the sizes the C function reads; `x`, written, is a
+        // unique borrow, so it aliases none of the inputs (the `restrict` contract).
+        unsafe { c::c_fair_rk4_step(x.as_mut_ptr(), u0.as_ptr(), um.as_ptr(), u1.as_ptr(), h) }
+    }
+
+    /// The co-simulation loop: per step, base z acceleration `a_z[k]` held over the step, one
+    /// RK4 step of size h, the load's z acceleration into `out[k]`.
+    pub fn rk4_run(&self, x: &mut [f64; 12], a_z: &[f64], h: f64, out: &mut [f64]) {
+        assert_eq!(a_z.len(), out.len());
+        // SAFETY: `a_z` and `out` have `n` elements and `x` 12; `x` and `out` are unique
+        // borrows, so no two of the three arrays alias (the `restrict` contract).
+        unsafe { c::c_fair_rk4_run(x.as_mut_ptr(), a_z.as_ptr(), a_z.len(), h, out.as_mut_ptr()) }
     }
 }
 
@@ -218,13 +262,14 @@ mod tests {
     }
 
     #[test]
-    fn c_step_equals_the_rust_step_to_rounding() {
+    fn c_steps_equal_the_rust_step_to_rounding() {
         let model = paper_model();
         let dense = Dense::new(&model);
         let u = Vector6::new(1.0, -2.0, 3.0e3, 0.5, -0.25, 0.125);
         let mut x =
             State::from_fn(|i, _| 1e-3 * (i as f64 + 1.0) * if i % 2 == 0 { 1.0 } else { -1.0 });
         let mut xc: [f64; 12] = x.as_slice().try_into().unwrap();
+        let mut xf = xc;
         let uc: [f64; 6] = u.as_slice().try_into().unwrap();
         let h = 1e-5;
         let mut solver = Solver::new(SolverSettings {
@@ -237,10 +282,33 @@ mod tests {
             solver
                 .advance(&model, &mut x, 0.0, h, &Constant(u), &mut |_, _| {})
                 .unwrap();
-            dense.c_rk4_step(&mut xc, &uc, &uc, &uc, h);
+            dense.naive_rk4_step(&mut xc, &uc, &uc, &uc, h);
+            FairC::paper().rk4_step(&mut xf, &uc, &uc, &uc, h);
         }
         let d = max_relative_difference(&x, &xc);
-        assert!(d < 1e-12, "Rust and C RK4 differ by {d:e}");
+        assert!(d < 1e-12, "Rust and naive C RK4 differ by {d:e}");
+        let d = max_relative_difference(&x, &xf);
+        assert!(d < 1e-12, "Rust and fair C RK4 differ by {d:e}");
+    }
+
+    /// The fair loop sums in the naive loop's order, so the two agree to the last bit; and it
+    /// applies all six inputs (one held on z here, as in the doStep benchmark).
+    #[test]
+    fn fair_and_naive_loops_agree_bit_for_bit() {
+        let dense = Dense::new(&paper_model());
+        let pulse = z_impact();
+        let a_z: Vec<f64> = (0..500)
+            .map(|k| {
+                stewart_bumper::excitation::Excitation::acceleration(&pulse, k as f64 * 1e-5)[2]
+            })
+            .collect();
+        let (mut xn, mut xf) = ([0.0; 12], [0.0; 12]);
+        let (mut yn, mut yf) = (vec![0.0; 500], vec![0.0; 500]);
+        dense.naive_rk4_run(&mut xn, &a_z, 1e-5, &mut yn);
+        FairC::paper().rk4_run(&mut xf, &a_z, 1e-5, &mut yf);
+        assert!(yn.iter().any(|y| *y != 0.0));
+        assert_eq!(yn, yf);
+        assert_eq!(xn, xf);
     }
 
     #[test]
