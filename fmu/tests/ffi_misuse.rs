@@ -530,44 +530,55 @@ fn misuse_invalid_parameters() {
     });
 }
 
-/// RK4 with solver.step = 0.5 s, far beyond its stability limit (ω_max h ≈ 2.8 for RK4; the
-/// bumper's highest mode is at some hundred Hz): the first steps grow wildly but stay finite,
-/// then the state overflows: Discard, and the last good state is kept.
+/// Issue 10 item 1: RK4 beyond its stability limit used to run with every step OK while the
+/// answer grew without bound (0.02 s: 1.6e10 m/s² at the load by 2.4 s for a 1 g input). A
+/// solver.step beyond the limit of the chosen explicit method for this model is refused at
+/// initialization, naming the parameter and the limit; just below it, a held 1 g input gives at
+/// most 2 g at the load, as the linear oscillator must.
 #[test]
-fn misuse_numerical_blow_up() {
+fn misuse_solver_step_beyond_the_stability_limit() {
     each_api(|api| {
-        let mut f = Fmu::initialized(api, |f| {
-            assert_eq!(f.set_int(&[vr("solver.method")], &[1]), OK);
-            assert_eq!(f.set_real(&[vr("solver.step")], &[0.5]), OK);
-        });
-        f.set_inputs(&[0.0, 0.0, 9.81, 0.0, 0.0, 0.0]);
-        let h = 0.5;
-        let mut k = 0;
-        let status = loop {
-            let before = f.snapshot();
-            let s = f.do_step(k as f64 * h, h);
-            if s != OK && s != WARNING {
-                let after = f.snapshot();
-                assert_bits_eq(&[after], &[before], "last good state kept");
-                break s;
+        for (method, step) in [(1, 0.02), (1, 0.5), (2, 0.5)] {
+            let mut f = Fmu::new(api);
+            assert_eq!(f.set_int(&[vr("solver.method")], &[method]), OK);
+            assert_eq!(f.set_real(&[vr("solver.step")], &[step]), OK);
+            assert_eq!(f.enter_init(0.0, None), OK);
+            assert_eq!(f.exit_init(), ERROR, "method {method}, step {step}");
+            let message = f.log.expect(
+                ERROR,
+                &[
+                    "parameter solver.step",
+                    "beyond the stability limit",
+                    "choose solver.step <=",
+                ],
+            );
+            assert_eq!(f.do_step(0.0, step), ERROR, "no step in the error state");
+            // The limit the message names is accepted (just below it) and the answer is bounded.
+            let limit: f64 = message
+                .split("choose solver.step <= ")
+                .nth(1)
+                .and_then(|rest| rest.split_whitespace().next())
+                .and_then(|number| number.parse().ok())
+                .expect("the limit in the message");
+            assert!(limit > 0.0 && limit < step);
+            if method == 1 {
+                assert_eq!(f.reset(), OK);
+                assert_eq!(f.set_real(&[vr("solver.step")], &[0.999 * limit]), OK);
+                assert_eq!(f.enter_init(0.0, None), OK);
+                assert_eq!(f.exit_init(), OK, "just below the limit");
+                f.set_inputs(&[9.80665, 0.0, 0.0, 0.0, 0.0, 0.0]);
+                let h = 0.999 * limit;
+                for k in 0..(2.4 / h) as usize {
+                    assert!(f.do_step(k as f64 * h, h) <= WARNING);
+                    let a = f.real("load.a.x").abs();
+                    assert!(
+                        a <= 2.0 * 9.80665 * (1.0 + 1e-9),
+                        "t = {}: {a} m/s²",
+                        k as f64 * h
+                    );
+                }
             }
-            k += 1;
-            assert!(k < 1000, "rk4 at 0.5 s never diverged");
-        };
-        eprintln!("{api:?}: rk4 at h = 0.5 s: step {k} returned {status}");
-        assert!(k > 0, "some steps succeed before the overflow");
-        assert!(status == DISCARD || status == ERROR);
-        f.log
-            .expect(status, &["non-finite", "the state before the step is kept"]);
-        // The time did not move past the last good step; retrying gives the same answer.
-        assert_eq!(f.real("time"), k as f64 * h);
-        assert_eq!(f.do_step(k as f64 * h, h), status);
-        // Terminate and reset work; reused with a sane step, it runs.
-        assert_eq!(f.terminate(), OK);
-        assert_eq!(f.reset(), OK);
-        assert_eq!(f.enter_init(0.0, None), OK);
-        assert_eq!(f.exit_init(), OK);
-        assert_eq!(f.do_step(0.0, 1e-3), OK);
+        }
     });
 }
 

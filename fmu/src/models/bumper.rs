@@ -542,7 +542,7 @@ impl FmuModel for BumperFmu {
                 self.max_step
             )));
         }
-        let solver = Solver::new(settings).map_err(|e| {
+        let solver = Solver::for_model(settings, &model).map_err(|e| {
             ModelFailure::Invalid(
                 e.to_string()
                     .replace("max_step", "parameter solver.step")
