@@ -47,13 +47,18 @@ pub fn print_ratios(since: SystemTime, ratios: &[(&str, &str, &str, f64)]) {
     }
 }
 
-/// The result of [`interleaved`]: medians over the rounds.
+/// The result of [`interleaved`]: medians over the rounds, and the fastest block of each.
 #[derive(Clone, Copy, Debug)]
 pub struct Interleaved {
     pub a_ns: f64,
     pub b_ns: f64,
     /// Median of the per-round ratios a / b.
     pub ratio: f64,
+    /// The fastest block of each [ns per call]: other work on the machine only ever adds
+    /// time, so the minima estimate the unloaded times; their ratio is a second, load-robust
+    /// figure beside the median ratio.
+    pub a_min_ns: f64,
+    pub b_min_ns: f64,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -111,7 +116,10 @@ pub fn interleaved(
         tb.push(y);
         r.push(x / y);
     }
+    let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
     Interleaved {
+        a_min_ns: min(&ta),
+        b_min_ns: min(&tb),
         a_ns: median(ta),
         b_ns: median(tb),
         ratio: median(r),
@@ -121,10 +129,14 @@ pub fn interleaved(
 /// Prints one interleaved comparison.
 pub fn print_interleaved(label: &str, m: Interleaved, goal: f64) {
     println!(
-        "  {label}: {:.1} ns / {:.1} ns, median ratio {:.3} (goal <= {goal}: {})",
+        "  {label}: {:.1} ns / {:.1} ns, median ratio {:.3} (goal <= {goal}: {}); fastest \
+         blocks {:.1} ns / {:.1} ns, ratio {:.3}",
         m.a_ns,
         m.b_ns,
         m.ratio,
-        if m.ratio <= goal { "met" } else { "NOT met" }
+        if m.ratio <= goal { "met" } else { "NOT met" },
+        m.a_min_ns,
+        m.b_min_ns,
+        m.a_min_ns / m.b_min_ns
     );
 }
