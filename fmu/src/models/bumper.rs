@@ -72,7 +72,7 @@ impl BumperFmu {
                 &format!(
                     "Absolute linear acceleration of the load at its centre of mass C along {a}"
                 ),
-                move |m: &Self| m.outputs.map_or(0.0, |o| o.load_acceleration[i]),
+                move |m: &Self| m.outputs.as_ref().map_or(0.0, |o| o.load_acceleration[i]),
             )
             .unit("m/s2", Some("g"));
         }
@@ -81,7 +81,11 @@ impl BumperFmu {
                 format!("load.alpha.{a}"),
                 Output,
                 &format!("Absolute angular acceleration of the load about {a}"),
-                move |m: &Self| m.outputs.map_or(0.0, |o| o.load_acceleration[3 + i]),
+                move |m: &Self| {
+                    m.outputs
+                        .as_ref()
+                        .map_or(0.0, |o| o.load_acceleration[3 + i])
+                },
             )
             .unit("rad/s2", None);
         }
@@ -132,7 +136,7 @@ impl BumperFmu {
                     "Elongation of strut {} from its static length (positive = extension)",
                     i + 1
                 ),
-                move |m: &Self| m.outputs.map_or(0.0, |o| o.strut_elongation[i]),
+                move |m: &Self| m.outputs.as_ref().map_or(0.0, |o| o.strut_elongation[i]),
             )
             .unit("m", Some("mm"));
         }
@@ -144,7 +148,7 @@ impl BumperFmu {
                     "Axial force of strut {}, k·Δl + c·Δl' (positive = tension)",
                     i + 1
                 ),
-                move |m: &Self| m.outputs.map_or(0.0, |o| o.strut_force[i]),
+                move |m: &Self| m.outputs.as_ref().map_or(0.0, |o| o.strut_force[i]),
             )
             .unit("N", None);
         }

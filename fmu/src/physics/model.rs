@@ -28,7 +28,14 @@ pub struct BumperModel {
     pub modes: Modes,
     /// [−M⁻¹K, −M⁻¹C], the whole of the dynamics apart from the input.
     pub acceleration_map: AccelerationMap,
+    /// Unique to each call of [`BumperModel::new`] (clones share it): what caches of matrices
+    /// derived from the model are keyed by, one integer compare instead of 72. (Change a model
+    /// by building a new one: editing its public matrices in place keeps the identity.)
+    identity: u64,
 }
+
+/// The source of [`BumperModel::identity`].
+static NEXT_IDENTITY: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 /// The error for parameters whose dynamics overflow or underflow, with the values involved.
 fn extreme_dynamics(parameters: &Parameters, what: &'static str) -> ModelError {
@@ -75,6 +82,7 @@ impl BumperModel {
             return Err(extreme("M⁻¹K or M⁻¹C is not finite"));
         }
         Ok(BumperModel {
+            identity: NEXT_IDENTITY.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             parameters,
             hexapod,
             jacobian,
@@ -88,6 +96,11 @@ impl BumperModel {
 
     /// Carries a base quantity (linear; angular) from O to C (SPEC §4): ü = [a_O + ε × p ; ε].
     /// The same linear map carries base velocity and displacement (small rotations).
+    /// Equal for a model and its clones, different for every model built by [`new`](Self::new).
+    pub fn identity(&self) -> u64 {
+        self.identity
+    }
+
     pub fn carry_to_com(&self, at_o: &Vector6<f64>) -> Vector6<f64> {
         let p = self.parameters.load.com;
         let angular: Vector3<f64> = at_o.fixed_rows::<3>(3).into();

@@ -5,7 +5,7 @@
 //! exponential of the augmented matrix [[A, B, 0], [0, 0, I], [0, 0, 0]] h (Van Loan).
 
 use super::Input;
-use crate::model::{AccelerationMap, BumperModel, State};
+use crate::model::{BumperModel, State};
 use nalgebra::{DMatrix, SMatrix};
 
 /// How the input is read over one step of the exact method.
@@ -53,12 +53,13 @@ impl Matrices {
 /// before a breakpoint or a communication point). Bounded, so that a master with ever-changing
 /// communication steps cannot grow it without limit.
 ///
-/// The entries belong to one model: the cache keeps the dynamics they were computed from (the
-/// acceleration map, all that Φ, Γ₁, Γ₂ depend on) and starts afresh when asked for another
-/// model, so that a solver reused with changed parameters never steps with stale matrices.
+/// The entries belong to one model: the cache is keyed by the model's
+/// [`identity`](BumperModel::identity) (new for every model built, shared by its clones) and
+/// starts afresh when asked for another model, so that a solver reused with changed parameters
+/// never steps with stale matrices.
 #[derive(Clone, Debug, Default)]
 pub struct Cache {
-    model: Option<AccelerationMap>,
+    model: Option<u64>,
     entries: Vec<Matrices>,
 }
 
@@ -66,8 +67,8 @@ const CACHE_CAPACITY: usize = 8;
 
 impl Cache {
     pub fn get(&mut self, model: &BumperModel, h: f64) -> &Matrices {
-        if self.model.as_ref() != Some(&model.acceleration_map) {
-            self.model = Some(model.acceleration_map);
+        if self.model != Some(model.identity()) {
+            self.model = Some(model.identity());
             self.entries.clear();
         }
         if let Some(i) = self.entries.iter().position(|m| m.h == h) {
