@@ -277,6 +277,10 @@ def test_cluster_runs_every_case_once_bit_identical_to_serial(cluster, client_di
     assert all(r["peak.load.a.z"] > 0 for r in rows.values())
     report = (out / "report.md").read_text()
     assert "cases: 200" in report and (out / "heatmap-peak.stroke.png").is_file()
+    # Each worker ran the FMU the tool sent it, written into the worker's own folder.
+    for i in range(2):
+        shipped = list((cluster.root / f"worker-{i}" / "local").rglob("StewartBumper-fmi2.fmu"))
+        assert shipped and shipped[0].read_bytes() == (client_dir / "StewartBumper-fmi2.fmu").read_bytes()
     # Run again: nothing is missing, nothing runs, the rows stay as they were.
     again = run_cli(study_200, out, cwd=client_dir, scheduler=cluster.address)
     assert "200 already in" in again.stderr and "0 to run" in again.stderr
