@@ -378,6 +378,37 @@ def test_local_cluster_and_python_api(tmp_path, study_200, serial_200):
     assert_identical(rows_by_case(out), serial_200)
 
 
+def test_a_failing_task_becomes_error_rows_of_its_own_cases(tmp_path, study_200, serial_200, monkeypatch):
+    """A task that raises (as one whose case crashes its workers ends in KilledWorker) is split
+    into one task per case; only the case that still fails becomes an Error row, the study ends.
+    In-process workers, so that the task function can be replaced here."""
+    from distributed import Client, LocalCluster
+
+    import bumper_study.cluster as cluster_module
+
+    real = cluster_module.run_batch
+
+    def failing(plugin_name, cases):
+        if any(case[0] == 7 for case in cases):
+            raise RuntimeError("case 7 broke its task")
+        return real(plugin_name, cases)
+
+    monkeypatch.setattr(cluster_module, "run_batch", failing)
+    study = load_study(study_200)
+    study.batch = 4
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as local, \
+            Client(local):
+        result = cluster_module.run_study(study, tmp_path / "out", scheduler=local.scheduler_address,
+                                          progress=False, report=False, log=lambda s: None)
+    assert result["ran"] == 200
+    rows = rows_by_case(tmp_path / "out")
+    assert sorted(rows) == list(range(200))
+    assert rows[7]["status"] == "Error" and "RuntimeError: case 7 broke its task" in rows[7]["message"]
+    assert rows[7]["peak.load.a.z"] is None and rows[7]["strut.k"] == serial_200[7]["strut.k"]
+    for case_id in (4, 5, 6, 8):  # the failed batch's other cases ran alone, as they would anyway
+        assert rows[case_id]["peak.load.a.z"] == serial_200[case_id]["peak.load.a.z"]
+
+
 def test_monte_carlo_draws_are_fixed_by_the_seed(study_slow):
     """The cases are drawn on the client: the same seed gives the same points, another seed others;
     the truncated normal stays in its bounds."""
