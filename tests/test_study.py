@@ -306,7 +306,7 @@ name = "z"
 table3 = "z"
 
 [outputs]
-keep = ["peak.load.a.z"]
+keep = ["peak.load.a.z", "final.validity.exceeded"]
 """, "faults.toml")
     out = client_dir / "out-faults"
     run_cli(study, out, cwd=client_dir, scheduler=cluster.address)
@@ -315,6 +315,9 @@ keep = ["peak.load.a.z"]
     assert "strut.k = 0" in rows[0]["message"] and "fmi2ExitInitializationMode" in rows[0]["message"]
     assert "dopri45" in rows[3]["message"] and "fmi2DoStep" in rows[3]["message"]
     assert rows[0]["peak.load.a.z"] is None and rows[2]["peak.load.a.z"] > 0
+    assert rows[3]["final.validity.exceeded"] is None and rows[2]["final.validity.exceeded"] is True
+    report = (out / "report.md").read_text()  # written with empty cells among the values
+    assert "Error 2" in report and "Discard 1" in report and "Cases that did not run" in report
     # The instance freed and made anew after an Error runs the next case as a fresh one would.
     serial = {r["case_id"]: r for r in run_serial(load_study(study), [2])}
     assert rows[2]["peak.load.a.z"] == serial[2]["peak.load.a.z"]

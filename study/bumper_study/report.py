@@ -52,6 +52,13 @@ def _log_axis(axis) -> None:
     axis.set_minor_formatter(NullFormatter())
 
 
+def _floats(values: np.ndarray) -> np.ndarray:
+    """A column as floats, its empty cells (cases that did not run) NaN."""
+    if values.dtype == object:
+        return np.array([np.nan if v is None else float(v) for v in values])
+    return values.astype(float)
+
+
 def _geometric(values: np.ndarray) -> bool:
     return values.size > 2 and np.all(values > 0) and np.allclose(np.diff(np.log(values)),
                                                                   np.log(values[1] / values[0]))
@@ -87,11 +94,11 @@ def write_report(out: str | os.PathLike, study: Study) -> Path:
     lines += ["| scenario | output | min | median | max |", "| --- | --- | --- | --- | --- |"]
     for o in study.outputs:
         for s in scenarios:
-            v = col[o.column][ran & (col["scenario"] == s)].astype(float)
+            v = _floats(col[o.column][ran & (col["scenario"] == s)])
             stats = (np.min(v), np.median(v), np.max(v)) if v.size else (None,) * 3
             lines.append(f"| {s} | `{o.column}` | " + " | ".join(_fmt(x) for x in stats) + " |")
     lines.append("")
-    real_outputs = [o for o in study.outputs if col[o.column].dtype != bool]
+    real_outputs = [o for o in study.outputs if study.variables[o.source].type == "Real"]
     if study.design == "grid":
         lines += _grid_plots(plt, out, study, col, ran, scenarios, real_outputs)
     elif study.design == "monte_carlo":
@@ -111,7 +118,7 @@ def _grid_plots(plt, out, study, col, ran, scenarios, outputs) -> list[str]:
         fig, axes = plt.subplots(1, len(scenarios), figsize=(5.2 * len(scenarios), 4.2), squeeze=False)
         for ax, s in zip(axes[0], scenarios):
             pick = col["scenario"] == s
-            value = np.where(ran, col[o.column].astype(float), np.nan)
+            value = np.where(ran, _floats(col[o.column]), np.nan)
             x = np.asarray(study.grid[names[0]], dtype=float)
             if len(names) == 1:
                 v = np.full(x.size, np.nan)
@@ -176,7 +183,7 @@ def _monte_carlo_plots(plt, out, study, col, ran, scenarios, outputs) -> list[st
                   "| --- | --- | --- | --- | --- | --- | --- |"]
         for column, limit in study.limits.items():
             for s in scenarios:
-                v = col[column][ran & (col["scenario"] == s)].astype(float)
+                v = _floats(col[column][ran & (col["scenario"] == s)])
                 if not v.size:
                     continue
                 k = int(np.sum(v > limit))
@@ -189,7 +196,7 @@ def _monte_carlo_plots(plt, out, study, col, ran, scenarios, outputs) -> list[st
         fig, (ax_h, ax_e) = plt.subplots(1, 2, figsize=(11, 4.2))
         smallest = 1.0
         for s in scenarios:
-            v = np.sort(col[o.column][ran & (col["scenario"] == s)].astype(float))
+            v = np.sort(_floats(col[o.column][ran & (col["scenario"] == s)]))
             if not v.size:
                 continue
             ax_h.hist(v, bins=min(50, max(5, int(np.sqrt(v.size)))), alpha=0.6, label=s)
