@@ -18,6 +18,8 @@ import ctypes
 import time
 from dataclasses import dataclass
 
+import numpy as np
+
 from .inputs import scenario_inputs
 from .spec import SCALE, Study
 
@@ -120,7 +122,8 @@ class CaseRunner:
         for _, vrs, values, slopes in p.scenarios:
             k = len(vrs)
             self._inputs.append(((ctypes.c_uint * k)(*vrs), k, (ctypes.c_int * k)(*([1] * k)),
-                                 (ctypes.c_double * k)(), values.tolist(), slopes.tolist()))
+                                 (ctypes.c_double * k)(), values, slopes))
+        self._arrays = {}
         self._outputs = [(column, (ctypes.c_uint * 1)(vr), type_, tracked)
                          for column, vr, type_, tracked in p.outputs]
         tracked = [vr for _, vr, type_, t in p.outputs if t]
@@ -202,62 +205,61 @@ class CaseRunner:
         """The communication steps of one case: inputs set at each point while the scenario
         drives them; once every input is zero for good and no output peak is tracked here, the
         rest of the run is one doStep (the FMU still integrates at its solver.step inside it and
-        keeps its own running peaks)."""
+        keeps its own running peaks). Returns the peaks the tool tracked."""
         p = self.plan
-        vrs, k, orders, buffer, values, slopes = self._inputs[scenario]
+        vrs, k, orders, zeros, values, slopes = self._pulse(scenario, scale)
         n = int(round(p.stop_time / p.step))
         h = p.step
         set_real = self._f["fmi2SetReal"]
-        set_derivatives = self._f["fmi2SetRealInputDerivatives"]
+        set_derivatives = self._f["fmi2SetRealInputDerivatives"] if p.linear else None
         do_step = self._f["fmi2DoStep"]
-        component = self.component
-        tracked = self._tracked
-        peaks = {}
-        if tracked is not None:
-            t_vrs, t_n, t_buffer = tracked
-            peak = [0.0] * t_n
-            self._call("fmi2GetReal", t_vrs, t_n, t_buffer)
-            peak = [max(a, abs(b)) for a, b in zip(peak, t_buffer)]
-        m = len(values)
-        worst = self.worst
-        for i in range(n):
-            if i < m:
-                row = values[i]
-                for j in range(k):
-                    buffer[j] = row[j] * scale
-                worst = max(worst, set_real(component, vrs, k, buffer))
-                if p.linear:
-                    row = slopes[i]
-                    for j in range(k):
-                        buffer[j] = row[j] * scale
-                    worst = max(worst, set_derivatives(component, vrs, k, orders, buffer))
-            elif i == m:
-                for j in range(k):
-                    buffer[j] = 0.0
-                worst = max(worst, set_real(component, vrs, k, buffer))
-                if p.linear:
-                    worst = max(worst, set_derivatives(component, vrs, k, orders, buffer))
-                if tracked is None:
-                    worst = max(worst, do_step(component, ctypes.c_double(i * h),
-                                               ctypes.c_double(n * h - i * h), 1))
-                    self._check(worst, "fmi2DoStep", i * h)
-                    break
-            worst = max(worst, do_step(component, ctypes.c_double(i * h), ctypes.c_double(h), 1))
-            if worst >= 2:
-                self._check(worst, "fmi2DoStep", i * h)
-            if tracked is not None:
-                self._call("fmi2GetReal", t_vrs, t_n, t_buffer)
-                peak = [max(a, abs(b)) for a, b in zip(peak, t_buffer)]
-        self._check(worst, "a communication step", None)
-        if tracked is not None:
-            columns = [c for c, _, _, t in self.plan.outputs if t]
-            peaks = dict(zip(columns, peak))
-        return peaks
+        c = self.component
+        peaks = _Peaks(self, self._tracked)
+        pulse = min(len(values), n)
+        for i in range(pulse):
+            status = set_real(c, vrs, k, values[i])
+            if status:
+                self._status(status, "fmi2SetReal", i * h)
+            if set_derivatives is not None:
+                status = set_derivatives(c, vrs, k, orders, slopes[i])
+                if status:
+                    self._status(status, "fmi2SetRealInputDerivatives", i * h)
+            status = do_step(c, i * h, h, 1)
+            if status:
+                self._status(status, "fmi2DoStep", i * h)
+            peaks.read()
+        if pulse == n:
+            return peaks.values()
+        self._status(set_real(c, vrs, k, zeros), "fmi2SetReal", pulse * h)
+        if set_derivatives is not None:
+            self._status(set_derivatives(c, vrs, k, orders, zeros), "fmi2SetRealInputDerivatives",
+                         pulse * h)
+        if not peaks.tracking:
+            self._status(do_step(c, pulse * h, n * h - pulse * h, 1), "fmi2DoStep", pulse * h)
+            return peaks.values()
+        for i in range(pulse, n):
+            status = do_step(c, i * h, h, 1)
+            if status:
+                self._status(status, "fmi2DoStep", i * h)
+            peaks.read()
+        return peaks.values()
 
-    def _check(self, worst: int, call: str, t) -> None:
-        self.worst = max(self.worst, worst)
-        if worst >= 2:
-            raise _Stop(call if t is None else f"{call} at t = {t:.9g} s")
+    def _pulse(self, scenario: int, scale: float) -> tuple:
+        """A scenario's input arrays, one ctypes array per point: built once per scenario for
+        scale 1, anew for a case with another scenario.scale."""
+        vrs, k, orders, zeros, values, slopes = self._inputs[scenario]
+        if scale == 1.0:
+            arrays = self._arrays.get(scenario)
+            if arrays is None:
+                arrays = self._arrays[scenario] = _arrays(values, slopes, k, 1.0)
+        else:
+            arrays = _arrays(values, slopes, k, scale)
+        return (vrs, k, orders, zeros) + arrays
+
+    def _status(self, status: int, call: str, t: float) -> None:
+        self.worst = max(self.worst, status)
+        if status >= 2:
+            raise _Stop(f"{call} at t = {t:.9g} s")
 
     def _renew(self) -> None:
         """After an Error the instance is freed and a new one made for the next case (the
@@ -273,6 +275,33 @@ class CaseRunner:
             self.slave.freeInstance()
         except Exception:
             pass
+
+
+def _arrays(values: np.ndarray, slopes: np.ndarray, k: int, scale: float) -> tuple:
+    row = ctypes.c_double * k
+    return ([row(*v) for v in (values * scale).tolist()], [row(*v) for v in (slopes * scale).tolist()])
+
+
+class _Peaks:
+    """max |V| over the communication points of the outputs the tool tracks itself."""
+
+    def __init__(self, runner: "CaseRunner", tracked):
+        self.runner, self.tracking = runner, tracked is not None
+        if self.tracking:
+            self.vrs, self.n, self.buffer = tracked
+            self.peak = [0.0] * self.n
+            self.read()
+
+    def read(self) -> None:
+        if self.tracking:
+            self.runner._call("fmi2GetReal", self.vrs, self.n, self.buffer)
+            self.peak = [max(a, abs(b)) for a, b in zip(self.peak, self.buffer)]
+
+    def values(self) -> dict:
+        if not self.tracking:
+            return {}
+        columns = [c for c, _, _, t in self.runner.plan.outputs if t]
+        return dict(zip(columns, self.peak))
 
 
 def _base_row(plan: Plan, case: tuple) -> dict:
