@@ -431,7 +431,7 @@ def test_wilson_interval_of_the_report():
     from bumper_study.report import Z95, wilson
 
     lo, hi = wilson(0, 100)
-    assert abs(float(lo)) < 1e-15 and math.isclose(float(hi), Z95**2 / (100 + Z95**2), rel_tol=1e-12)
+    assert float(lo) == 0.0 and math.isclose(float(hi), Z95**2 / (100 + Z95**2), rel_tol=1e-12)
     lo1, hi1 = wilson(30, 100)
     lo2, hi2 = wilson(3000, 10000)
     assert lo1 < 0.3 < hi1 and lo2 < 0.3 < hi2
@@ -615,6 +615,28 @@ def test_bad_study_file_runs_nothing(tmp_path, fmu2_path):
     assert proc.returncode == 2
     assert f"{path}:7:" in proc.stderr and "strut.kk" in proc.stderr
     assert not out.exists()
+
+
+def test_monte_carlo_example_reports_exceedance_probabilities(tmp_path, fmu2_path, monkeypatch):
+    """study/examples/monte_carlo.toml end to end on a LocalCluster: the report's P(X > limit)
+    for each [report] limit is the share of the rows above it, with a Wilson interval around it."""
+    from bumper_study.report import wilson
+
+    monkeypatch.setenv("CARGO_TARGET_DIR", str(fmu2_path.parent.parent))
+    study = load_study(ROOT / "study" / "examples" / "monte_carlo.toml")
+    out = tmp_path / "mc"
+    bumper_study.run_study(study, out, workers=2, progress=False, log=lambda s: None)
+    table = read_results(out)
+    assert table.num_rows == 1000 and set(table.column("status").to_pylist()) <= {"OK", "Warning"}
+    report = (out / "report.md").read_text()
+    for column, limit in study.limits.items():
+        values = np.array(table.column(column).to_pylist())
+        k = int(np.sum(values > limit))
+        lo, hi = wilson(k, values.size)
+        row = (f"| z | `{column}` | {limit:g} | {values.size} | {k} | {k / values.size:.4g} | "
+               f"[{float(lo):.4g}, {float(hi):.4g}] |")
+        assert row in report, f"{row} not in the report:\n{report}"
+    assert (out / "distribution-peak.stroke.png").is_file()
 
 
 def test_examples_are_valid_and_explicit(fmu2_path, monkeypatch):

@@ -26,10 +26,13 @@ Z95 = 1.959963984540054
 
 def wilson(k: int | np.ndarray, n: int, z: float = Z95):
     """(low, high) of the Wilson score interval for k successes out of n."""
-    p = np.asarray(k, dtype=float) / n
+    k = np.asarray(k, dtype=float)
+    p = k / n
     centre = (p + z * z / (2 * n)) / (1 + z * z / n)
     half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return np.clip(centre - half, 0, 1), np.clip(centre + half, 0, 1)
+    # Exactly 0 for k = 0 and 1 for k = n (the formula leaves a rounding residue there).
+    return (np.where(k == 0, 0.0, np.clip(centre - half, 0, 1)),
+            np.where(k == n, 1.0, np.clip(centre + half, 0, 1)))
 
 
 def _slug(text: str) -> str:
