@@ -277,6 +277,10 @@ def test_cluster_runs_every_case_once_bit_identical_to_serial(cluster, client_di
     assert all(r["peak.load.a.z"] > 0 for r in rows.values())
     report = (out / "report.md").read_text()
     assert "cases: 200" in report and (out / "heatmap-peak.stroke.png").is_file()
+    # Each worker ran the FMU the tool sent it, written into the worker's own folder.
+    for i in range(2):
+        shipped = list((cluster.root / f"worker-{i}" / "local").rglob("StewartBumper-fmi2.fmu"))
+        assert shipped and shipped[0].read_bytes() == (client_dir / "StewartBumper-fmi2.fmu").read_bytes()
     # Run again: nothing is missing, nothing runs, the rows stay as they were.
     again = run_cli(study_200, out, cwd=client_dir, scheduler=cluster.address)
     assert "200 already in" in again.stderr and "0 to run" in again.stderr
@@ -302,7 +306,7 @@ name = "z"
 table3 = "z"
 
 [outputs]
-keep = ["peak.load.a.z"]
+keep = ["peak.load.a.z", "final.validity.exceeded"]
 """, "faults.toml")
     out = client_dir / "out-faults"
     run_cli(study, out, cwd=client_dir, scheduler=cluster.address)
@@ -311,6 +315,9 @@ keep = ["peak.load.a.z"]
     assert "strut.k = 0" in rows[0]["message"] and "fmi2ExitInitializationMode" in rows[0]["message"]
     assert "dopri45" in rows[3]["message"] and "fmi2DoStep" in rows[3]["message"]
     assert rows[0]["peak.load.a.z"] is None and rows[2]["peak.load.a.z"] > 0
+    assert rows[3]["final.validity.exceeded"] is None and rows[2]["final.validity.exceeded"] is True
+    report = (out / "report.md").read_text()  # written with empty cells among the values
+    assert "Error 2" in report and "Discard 1" in report and "Cases that did not run" in report
     # The instance freed and made anew after an Error runs the next case as a fresh one would.
     serial = {r["case_id"]: r for r in run_serial(load_study(study), [2])}
     assert rows[2]["peak.load.a.z"] == serial[2]["peak.load.a.z"]
@@ -374,6 +381,37 @@ def test_local_cluster_and_python_api(tmp_path, study_200, serial_200):
     assert_identical(rows_by_case(out), serial_200)
 
 
+def test_a_failing_task_becomes_error_rows_of_its_own_cases(tmp_path, study_200, serial_200, monkeypatch):
+    """A task that raises (as one whose case crashes its workers ends in KilledWorker) is split
+    into one task per case; only the case that still fails becomes an Error row, the study ends.
+    In-process workers, so that the task function can be replaced here."""
+    from distributed import Client, LocalCluster
+
+    import bumper_study.cluster as cluster_module
+
+    real = cluster_module.run_batch
+
+    def failing(plugin_name, cases):
+        if any(case[0] == 7 for case in cases):
+            raise RuntimeError("case 7 broke its task")
+        return real(plugin_name, cases)
+
+    monkeypatch.setattr(cluster_module, "run_batch", failing)
+    study = load_study(study_200)
+    study.batch = 4
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as local, \
+            Client(local):
+        result = cluster_module.run_study(study, tmp_path / "out", scheduler=local.scheduler_address,
+                                          progress=False, report=False, log=lambda s: None)
+    assert result["ran"] == 200
+    rows = rows_by_case(tmp_path / "out")
+    assert sorted(rows) == list(range(200))
+    assert rows[7]["status"] == "Error" and "RuntimeError: case 7 broke its task" in rows[7]["message"]
+    assert rows[7]["peak.load.a.z"] is None and rows[7]["strut.k"] == serial_200[7]["strut.k"]
+    for case_id in (4, 5, 6, 8):  # the failed batch's other cases ran alone, as they would anyway
+        assert rows[case_id]["peak.load.a.z"] == serial_200[case_id]["peak.load.a.z"]
+
+
 def test_monte_carlo_draws_are_fixed_by_the_seed(study_slow):
     """The cases are drawn on the client: the same seed gives the same points, another seed others;
     the truncated normal stays in its bounds."""
@@ -393,7 +431,7 @@ def test_wilson_interval_of_the_report():
     from bumper_study.report import Z95, wilson
 
     lo, hi = wilson(0, 100)
-    assert abs(float(lo)) < 1e-15 and math.isclose(float(hi), Z95**2 / (100 + Z95**2), rel_tol=1e-12)
+    assert float(lo) == 0.0 and math.isclose(float(hi), Z95**2 / (100 + Z95**2), rel_tol=1e-12)
     lo1, hi1 = wilson(30, 100)
     lo2, hi2 = wilson(3000, 10000)
     assert lo1 < 0.3 < hi1 and lo2 < 0.3 < hi2
@@ -577,6 +615,28 @@ def test_bad_study_file_runs_nothing(tmp_path, fmu2_path):
     assert proc.returncode == 2
     assert f"{path}:7:" in proc.stderr and "strut.kk" in proc.stderr
     assert not out.exists()
+
+
+def test_monte_carlo_example_reports_exceedance_probabilities(tmp_path, fmu2_path, monkeypatch):
+    """study/examples/monte_carlo.toml end to end on a LocalCluster: the report's P(X > limit)
+    for each [report] limit is the share of the rows above it, with a Wilson interval around it."""
+    from bumper_study.report import wilson
+
+    monkeypatch.setenv("CARGO_TARGET_DIR", str(fmu2_path.parent.parent))
+    study = load_study(ROOT / "study" / "examples" / "monte_carlo.toml")
+    out = tmp_path / "mc"
+    bumper_study.run_study(study, out, workers=2, progress=False, log=lambda s: None)
+    table = read_results(out)
+    assert table.num_rows == 1000 and set(table.column("status").to_pylist()) <= {"OK", "Warning"}
+    report = (out / "report.md").read_text()
+    for column, limit in study.limits.items():
+        values = np.array(table.column(column).to_pylist())
+        k = int(np.sum(values > limit))
+        lo, hi = wilson(k, values.size)
+        row = (f"| z | `{column}` | {limit:g} | {values.size} | {k} | {k / values.size:.4g} | "
+               f"[{float(lo):.4g}, {float(hi):.4g}] |")
+        assert row in report, f"{row} not in the report:\n{report}"
+    assert (out / "distribution-peak.stroke.png").is_file()
 
 
 def test_examples_are_valid_and_explicit(fmu2_path, monkeypatch):
