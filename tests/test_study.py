@@ -12,15 +12,14 @@
   bar: k = 11 000, 44 000, 176 000 N/m x c = 50, 200, 800 N.s/m, the three Table 3 impacts),
   run with the sweep's solver settings (solver.method = 1 = RK4, solver.step = 0.1 ms) and the
   FMU's stage III `continuous`, the pulse fed every 10 us as straight lines between samples,
-  against the physics core (`cargo xtask simulate`: the same solver settings, the analytic pulse
-  sampled every 1 us, linear between samples): SAR and peak stroke agree within 1e-3 relative.
-  The sweep itself integrates stage III `paper` (the base stops at the impact's end, SPEC
-  section 6) and has no option for `continuous`, so its CSV cannot be the reference here.
+  against the sweep's own CSV (`cargo xtask sweep --grid 3x3 --stage-three continuous`: the same
+  solver settings, the analytic pulse): SAR and peak stroke agree within 1e-3 relative.
 * Bad study files: a table of files and the error each must give, with its line.
 """
 
 from __future__ import annotations
 
+import csv
 import math
 import os
 import shutil
@@ -460,7 +459,7 @@ def sweep_grid(centre: float, n: int) -> list[float]:
     return [centre * 4.0 ** (2.0 * i / (n - 1) - 1.0) for i in range(n)]
 
 
-def test_sweep_grid_agrees_with_the_core(tmp_path, fmu2_path):
+def test_sweep_grid_agrees_with_the_sweep(tmp_path, fmu2_path):
     ks, cs = sweep_grid(44000.0, 3), sweep_grid(200.0, 3)
     study = write_study(tmp_path, fmu2_path, f"""\
 stop_time = 0.5
@@ -492,25 +491,25 @@ keep = ["peak.load.a.x", "peak.load.a.y", "peak.load.a.z", "peak.stroke"]
 """)
     rows = run_serial(load_study(study))
     assert len(rows) == 27
-    records = {}
-    for axis in pulses.AXES:
-        t = np.arange(int(round(pulses.TABLE3[axis].t2 / 1e-6)) + 2) * 1e-6
-        rec = np.zeros(t.size, dtype=[("time", float)] + [(f"base.a.{a}", float) for a in pulses.AXES])
-        rec["time"] = t
-        rec[f"base.a.{axis}"] = pulses.double_half_sine(t, pulses.TABLE3[axis])
-        records[axis] = pulses.write_csv(rec, tmp_path / f"fine-{axis}.csv")
+    # The sweep on the same 3 x 3 grid, with the FMU's reading of stage III (the relative equation
+    # throughout): its CSV is the reference.
+    subprocess.run(runs._xtask() + ["sweep", "--grid", "3x3", "--stage-three", "continuous"],
+                   cwd=ROOT, check=True, capture_output=True, text=True)
+    sweep = {}
+    with open(ROOT / "target" / "sweep" / "sweep.csv", newline="") as f:
+        for r in csv.DictReader(f):
+            key = (round(float(r["k_N_per_m"])), round(float(r["c_Ns_per_m"]), 2), r["impact"])
+            sweep[key] = r
+    assert len(sweep) == 27
     worst = {"sar": 0.0, "stroke": 0.0}
     for row in rows:
         axis = row["scenario"]
-        core = runs.xtask_simulate(records[axis], (("strut.k", row["strut.k"]), ("strut.c", row["strut.c"]),
-                                                   ("solver.method", 1), ("solver.step", 1e-4)),
-                                   interpolation="--linear", duration=0.5).summary
-        i = pulses.AXES.index(axis)
-        sar_fmu = runs.table4_sar(row[f"peak.load.a.{axis}"], axis)
-        sar_core = runs.table4_sar(core["peak_load_a"][i], axis)
-        worst["sar"] = max(worst["sar"], abs(sar_fmu / sar_core - 1))
-        worst["stroke"] = max(worst["stroke"], abs(row["peak.stroke"] / core["peak_stroke"] - 1))
-    print(f"largest relative difference from the core: SAR {worst['sar']:.2e}, "
+        ref = sweep[(round(row["strut.k"]), round(row["strut.c"], 2), axis)]
+        sar_fmu_percent = 100.0 * runs.table4_sar(row[f"peak.load.a.{axis}"], axis)
+        worst["sar"] = max(worst["sar"], abs(sar_fmu_percent / float(ref["sar_percent"]) - 1))
+        stroke_mm = row["peak.stroke"] * 1e3
+        worst["stroke"] = max(worst["stroke"], abs(stroke_mm / float(ref["peak_stroke_mm"]) - 1))
+    print(f"largest relative difference from the sweep: SAR {worst['sar']:.2e}, "
           f"peak stroke {worst['stroke']:.2e}")
     assert worst["sar"] < 1e-3 and worst["stroke"] < 1e-3, worst
 

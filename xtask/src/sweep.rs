@@ -1,6 +1,6 @@
 //! `cargo xtask sweep`: a design chart for buffer bars. The three Table 3 impacts on a grid of
 //! strut stiffness k × damping c, each run 0.5 s with the paper's other parameters and defaults
-//! (κ = π/4, paper mass model, stage III `paper`); writes `target/sweep/` with sweep.csv and
+//! (κ = π/4, paper mass model, stage III `paper` unless `--stage-three continuous`); writes `target/sweep/` with sweep.csv and
 //! heat maps of SAR and peak stroke (sar.png, stroke.png), one panel per impact.
 //!
 //! The grid is log-spaced over a factor of 4 either side of the paper's bar (k = 44 000 N/m,
@@ -26,7 +26,7 @@ use std::time::Instant;
 use stewart_bumper::excitation::KAPPA_EQUAL_VELOCITY;
 use stewart_bumper::{
     simulate, Axis, BumperModel, HalfSinePulse, InputInterpolation, Method, Parameters,
-    RunSettings, SolverSettings, STANDARD_GRAVITY,
+    RunSettings, SolverSettings, StageThree, STANDARD_GRAVITY,
 };
 
 const HELP: &str = "\
@@ -37,6 +37,9 @@ usage: cargo xtask sweep [--grid NKxNC] [--method rk4|exact|dopri45] [--step H]
            each point runs the three Table 3 impacts (x, y, z) for 0.5 s
   --method the solver (default rk4; exact: the matrix exponential, input linear over a step)
   --step   its (largest) step [s] (default 1e-4; dopri45 keeps its default tolerance 1e-8)
+  --stage-three paper | continuous
+           the reading of stage III (default paper: the base stops at the pulse's end;
+           continuous: the relative equation throughout, as the FMU integrates it)
 
 Writes target/sweep/sweep.csv, sar.png and stroke.png; prints cases per second and the SAR error
 of the sweep's step against a fine reference (exact solver, 1e-6 s) on a few cases.";
@@ -81,9 +84,10 @@ fn model(k: f64, c: f64) -> Result<BumperModel> {
     Ok(BumperModel::new(p)?)
 }
 
-fn settings(method: Method, step: f64) -> RunSettings {
+fn settings(method: Method, step: f64, stage_three: StageThree) -> RunSettings {
     RunSettings {
         duration: DURATION,
+        stage_three,
         solver: SolverSettings {
             method,
             max_step: step,
@@ -92,7 +96,6 @@ fn settings(method: Method, step: f64) -> RunSettings {
         },
         // Peaks are taken at every step; no samples are kept.
         record_interval: DURATION,
-        ..RunSettings::default()
     }
 }
 
@@ -100,10 +103,10 @@ fn run_case(
     model: &BumperModel,
     (k, c): (f64, f64),
     axis: Axis,
-    (method, step): (Method, f64),
+    (method, step, stage): (Method, f64, StageThree),
 ) -> Result<Case> {
     let pulse = HalfSinePulse::table3(axis, KAPPA_EQUAL_VELOCITY).validated()?;
-    let r = simulate(model, &pulse, &settings(method, step))?;
+    let r = simulate(model, &pulse, &settings(method, step, stage))?;
     let peak = r.peaks.load_acceleration[axis.index()];
     Ok(Case {
         k,
@@ -120,6 +123,7 @@ fn run_case(
 pub fn run(args: &[String]) -> Result<()> {
     let (mut nk, mut nc, mut step) = (40usize, 40usize, DEFAULT_STEP);
     let mut method = Method::Rk4;
+    let mut stage = StageThree::Paper;
     let mut it = args.iter();
     while let Some(arg) = it.next() {
         let mut value = || {
@@ -156,6 +160,15 @@ pub fn run(args: &[String]) -> Result<()> {
                         UsageError(format!("--method {v:?}: expected rk4, exact or dopri45"))
                     })?;
             }
+            "--stage-three" => {
+                let v = value()?;
+                stage = StageThree::ALL
+                    .into_iter()
+                    .find(|s| s.name() == v.as_str())
+                    .ok_or_else(|| {
+                        UsageError(format!("--stage-three {v:?}: expected paper or continuous"))
+                    })?;
+            }
             "-h" | "--help" => {
                 println!("{HELP}");
                 return Ok(());
@@ -185,7 +198,9 @@ pub fn run(args: &[String]) -> Result<()> {
             let m = model(k, c).map_err(|e| e.to_string())?;
             Axis::ALL
                 .iter()
-                .map(|&axis| run_case(&m, (k, c), axis, (method, step)).map_err(|e| e.to_string()))
+                .map(|&axis| {
+                    run_case(&m, (k, c), axis, (method, step, stage)).map_err(|e| e.to_string())
+                })
                 .collect()
         })
         .collect::<std::result::Result<Vec<Vec<Case>>, String>>()?
@@ -210,7 +225,7 @@ pub fn run(args: &[String]) -> Result<()> {
         );
     }
 
-    check_accuracy(&ks, &cs, (method, step))?;
+    check_accuracy(&ks, &cs, (method, step, stage))?;
 
     let dir = paths::target_dir().join("sweep");
     fs::create_dir_all(&dir)?;
@@ -237,7 +252,11 @@ pub fn run(args: &[String]) -> Result<()> {
 
 /// The SAR error of the sweep's step against the fine reference, at the grid's corners and
 /// the grid point nearest the paper's bar, for each impact; printed, and an error beyond 1 %.
-fn check_accuracy(ks: &[f64], cs: &[f64], (method, step): (Method, f64)) -> Result<()> {
+fn check_accuracy(
+    ks: &[f64],
+    cs: &[f64],
+    (method, step, stage): (Method, f64, StageThree),
+) -> Result<()> {
     let nearest = |v: &[f64], x: f64| {
         *v.iter()
             .min_by(|a, b| (*a / x).ln().abs().total_cmp(&(*b / x).ln().abs()))
@@ -259,8 +278,9 @@ fn check_accuracy(ks: &[f64], cs: &[f64], (method, step): (Method, f64)) -> Resu
         .flat_map(|&(k, c)| Axis::ALL.par_iter().map(move |&axis| (k, c, axis)))
         .map(|(k, c, axis)| -> std::result::Result<_, String> {
             let m = model(k, c).map_err(|e| e.to_string())?;
-            let coarse = run_case(&m, (k, c), axis, (method, step)).map_err(|e| e.to_string())?;
-            let fine = run_case(&m, (k, c), axis, (Method::Exact, REFERENCE_STEP))
+            let coarse =
+                run_case(&m, (k, c), axis, (method, step, stage)).map_err(|e| e.to_string())?;
+            let fine = run_case(&m, (k, c), axis, (Method::Exact, REFERENCE_STEP, stage))
                 .map_err(|e| e.to_string())?;
             Ok((k, c, axis, coarse.sar_percent, fine.sar_percent))
         })
