@@ -201,6 +201,35 @@ pub fn max_relative_difference(a: &State, b: &[f64; 12]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The record of the SRS benchmark: 1 s at 100 kHz of a decaying sum of five sines
+/// a(t) = Σ A_j e^(−t/τ_j) sin(2π f_j t) [m/s²] (the same formula as `bench/srs_endaq.py`), and
+/// its sample interval.
+pub fn srs_bench_record() -> (Vec<f64>, f64) {
+    let h = 1e-5;
+    let parts = SRS_BENCH_PARTS;
+    let record = (0..100_000)
+        .map(|k| {
+            let t = k as f64 * h;
+            parts
+                .iter()
+                .map(|&(a, f, tau)| {
+                    a * (-t / tau).exp() * (2.0 * std::f64::consts::PI * f * t).sin()
+                })
+                .sum()
+        })
+        .collect();
+    (record, h)
+}
+
+/// (amplitude [m/s²], frequency [Hz], decay time [s]) of the SRS benchmark record.
+pub const SRS_BENCH_PARTS: [(f64, f64, f64); 5] = [
+    (50.0, 7.0, 0.3),
+    (300.0, 45.0, 0.1),
+    (800.0, 230.0, 0.03),
+    (1500.0, 1100.0, 0.01),
+    (600.0, 4700.0, 0.004),
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;

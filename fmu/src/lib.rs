@@ -17,7 +17,7 @@ pub mod fmi;
 pub mod models;
 pub mod physics;
 
-pub use physics::{excitation, geometry, matrices, model, modes, params, simulation, solver};
+pub use physics::{excitation, geometry, matrices, model, modes, params, simulation, solver, srs};
 
 #[doc(hidden)]
 pub use fmi::{ffi, glue};
