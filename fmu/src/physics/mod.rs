@@ -15,6 +15,7 @@ pub mod matrices;
 pub mod model;
 pub mod modes;
 pub mod params;
+pub mod shock_synthesis;
 pub mod simulation;
 pub mod solver;
 pub mod srs;
