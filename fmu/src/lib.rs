@@ -6,7 +6,8 @@
 //!
 //! The tree reads as the design:
 //! - [`physics`]: the core (parameters, geometry, matrices, modes, the model, excitations,
-//!   solvers, the offline run), a plain library with no FFI in it;
+//!   solvers, the offline run, shock response spectra and spectrum-matched shocks), a plain
+//!   library with no FFI in it;
 //! - [`fmi`]: the FMI framework (the C ABI edge, the instance life cycle, variable tables);
 //! - [`models`]: the two FMUs built on both, the bumper and the ShockPulse source.
 //!
@@ -17,7 +18,9 @@ pub mod fmi;
 pub mod models;
 pub mod physics;
 
-pub use physics::{excitation, geometry, matrices, model, modes, params, simulation, solver, srs};
+pub use physics::{
+    excitation, geometry, matrices, model, modes, params, shock_synthesis, simulation, solver, srs,
+};
 
 #[doc(hidden)]
 pub use fmi::{ffi, glue};

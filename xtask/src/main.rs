@@ -8,6 +8,7 @@ mod paths;
 mod plot;
 mod readme;
 mod simulate;
+mod spectra;
 mod ssp;
 mod sweep;
 
@@ -30,6 +31,9 @@ subcommands:
                     StewartBumper-fmi3.fmu (modelDescription, binary, documentation, icon)
   simulate          the core's answer for a base-acceleration record, configured with the FMU's
                     variable names (--help for the options)
+  srs               the shock response spectrum of every column of a record CSV (--help)
+  shock             a shock synthesized to match a D-V-A design spectrum, with its SRS plot
+                    (--help)
   ssp               write target/fmu/BumperShockTest.ssp: ShockPulse driving StewartBumper (SSP 1.0,
                     both FMI 2 FMUs, one .ssv per Table 3 impact; builds the FMUs if missing)
   sweep             strut stiffness x damping x the Table 3 impacts: target/sweep/ (--help)
@@ -50,6 +54,8 @@ fn main() -> ExitCode {
         "paper" => paper::run(rest),
         "readme" => readme::run(rest),
         "simulate" => simulate::run(rest),
+        "srs" => spectra::run_srs(rest),
+        "shock" => spectra::run_shock(rest),
         "ssp" => ssp::run(rest),
         "sweep" => sweep::run(rest),
         "help" | "-h" | "--help" => {

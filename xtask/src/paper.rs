@@ -351,6 +351,7 @@ pub fn run(args: &[String]) -> Result<()> {
         draw_figure(&path, axis, figure, &runs)?;
         written.push(path);
     }
+    written.extend(crate::spectra::write_paper_spectra(&dir)?);
     let validation_path = dir.join("validation.md");
     fs::write(&validation_path, readme::section(&from_json))?;
     written.push(validation_path);
@@ -363,7 +364,7 @@ pub fn run(args: &[String]) -> Result<()> {
         paths::display(&dir)
     );
     println!("  table4.json, validation.md, {csv_count} CSV (<direction>_<variant>.csv),");
-    println!("  figure9_x.png, figure10_y.png, figure11_z.png");
+    println!("  figure9_x.png, figure10_y.png, figure11_z.png, spectra.csv, spectra.png");
     println!(
         "wall time: {:.2} s (simulation {:.2} s, {} RK4 runs)",
         started.elapsed().as_secs_f64(),

@@ -24,7 +24,7 @@ pub struct Style {
 }
 
 impl Style {
-    fn shape(&self) -> ShapeStyle {
+    pub fn shape(&self) -> ShapeStyle {
         let colour = if self.colour == GREY {
             RGBColor(120, 120, 120)
         } else {
