@@ -1,5 +1,5 @@
 //! The shock response spectrum of a 1 s record sampled at 100 kHz on the 1/12-octave grid
-//! 1 Hz–10 kHz (161 frequencies), maximax absolute acceleration at ζ = 0.05, residual response
+//! 1 Hz–10 kHz (160 frequencies), maximax absolute acceleration at ζ = 0.05, residual response
 //! included; `bench/srs_endaq.py` times endaq-python's `shock_spectrum` on the same record
 //! (BENCHMARKS.md).
 //!
@@ -19,7 +19,7 @@ fn main() {
         .sample_size(20)
         .measurement_time(Duration::from_secs(10))
         .warm_up_time(Duration::from_secs(2));
-    group.bench_function("core_1s_100kHz_161f", |b| {
+    group.bench_function("core_1s_100kHz_160f", |b| {
         b.iter(|| {
             shock_response_spectrum(
                 black_box(&record),

@@ -639,21 +639,25 @@ fn acceleration_lanes<const L: usize>(
         }
         (u2, u1) = (u1, u0);
     }
-    std::array::from_fn(|i| {
-        let (mut y1, mut y2, mut u1, mut u2) = (y1[i], y2[i], u1, u2);
-        let mut peaks = ResponsePeaks {
-            max_acceleration: max_a[i],
-            min_acceleration: min_a[i],
-            max_displacement: 0.0,
-        };
-        let c = &filters[i];
-        for _ in 0..=residual_steps(frequencies[i], damping, h) {
-            let y = c.b1 * u1 + c.b2 * u2 - c.a1 * y1 - c.a2 * y2;
-            (y2, y1) = (y1, y);
-            (u2, u1) = (u1, 0.0);
-            peaks.update(y, 0.0);
+    // The residual response, the lanes again side by side: step k counts for lane i while
+    // k ≤ its own residual length (the fall to 0, then one damped period of zeros).
+    let lengths: [usize; L] = std::array::from_fn(|i| residual_steps(frequencies[i], damping, h));
+    let longest = lengths.iter().copied().max().unwrap_or(0);
+    for k in 0..=longest {
+        for i in 0..L {
+            let y = b1[i] * u1 + b2[i] * u2 - a1[i] * y1[i] - a2[i] * y2[i];
+            y2[i] = y1[i];
+            y1[i] = y;
+            let counts = k <= lengths[i];
+            max_a[i] = if counts && y > max_a[i] { y } else { max_a[i] };
+            min_a[i] = if counts && y < min_a[i] { y } else { min_a[i] };
         }
-        peaks
+        (u2, u1) = (u1, 0.0);
+    }
+    std::array::from_fn(|i| ResponsePeaks {
+        max_acceleration: max_a[i],
+        min_acceleration: min_a[i],
+        max_displacement: 0.0,
     })
 }
 
