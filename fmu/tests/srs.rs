@@ -121,6 +121,10 @@ fn vertical_mode_is_a_one_degree_of_freedom_oscillator() {
     let base: Vec<f64> = run.samples.iter().map(|s| s.base_acceleration[2]).collect();
     let srs = shock_response_spectrum(&base, h, &[f_z], zeta_z, SpectrumKind::Maximax).unwrap()[0];
     let peak = run.peaks.load_acceleration[2];
+    eprintln!(
+        "z mode {f_z:.4} Hz, ζ {zeta_z:.4}: peak |load.a.z| {peak:.6e}, SRS {srs:.6e}, {:+.2e}",
+        peak / srs - 1.0
+    );
     assert!(
         (peak / srs - 1.0).abs() < 1e-3,
         "f_z {f_z:.4} Hz, ζ_z {zeta_z:.4}: peak |load.a.z| {peak}, SRS {srs}"
