@@ -230,7 +230,7 @@ usage: cargo xtask shock --dva D0 V0 A0 --fmin F --fmax F --out RECORD.csv [--du
   --dva D0 V0 A0  the target SRS (maximax, zeta = 0.05): min(D0 w^2, V0 w, A0), D0 [m],
                   V0 [m/s], A0 [m/s2]
   --fmin --fmax   the band [Hz] whose 1/12-octave points must lie within +-1.5 dB
-  --duration      length [s] (default 8/fmin); --seed (default 1); --axis (default z)
+  --duration      length [s] (default 16/fmin); --seed (default 1); --axis (default z)
   --sample-rate   [Hz] (default 20 fmax, at least 1 kHz)
 
 Writes RECORD.csv (time, a_x, a_y, a_z [m/s2], the shock on the chosen axis: what

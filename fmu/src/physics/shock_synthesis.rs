@@ -154,9 +154,11 @@ pub fn default_sample_rate(fmax: f64) -> f64 {
     (20.0 * fmax).max(1000.0)
 }
 
-/// Five periods of the band's bottom, 5/fmin [s]: room for three of its wavelets end to end.
+/// Sixteen periods of the band's bottom, 16/fmin [s]: room for wavelets of nine half-cycles
+/// there, narrow enough for each to govern its own part of the spectrum (shorter histories, down
+/// to [`minimum_duration`], need broad wavelets and converge less readily).
 pub fn default_duration(fmin: f64) -> f64 {
-    8.0 / fmin
+    16.0 / fmin
 }
 
 /// The shortest history that can carry a wavelet at fmin: three half-cycles, 1.5/fmin [s].
@@ -306,8 +308,10 @@ impl SplitMix64 {
     }
 }
 
-/// γ of the amplitude update: below 1 because neighbouring wavelets share their response.
+/// The first γ of the amplitude update: below 1 because neighbouring wavelets share their
+/// response; then adapted per wavelet between MIN_GAIN and 1.
 const UPDATE_EXPONENT: f64 = 0.7;
+const MIN_GAIN: f64 = 0.05;
 /// The iteration aims inside the tolerance by this margin [dB], so that a spectrum computed
 /// elsewhere (other padding, other rounding) still lies within it.
 const MARGIN_DB: f64 = 0.5;
@@ -356,6 +360,8 @@ pub fn synthesize(
     let goal_db = TOLERANCE_DB - MARGIN_DB;
     let mut best: Option<(f64, Vec<Wavelet>)> = None;
     let mut iterations = 0;
+    let mut gains = vec![UPDATE_EXPONENT; wavelets.len()];
+    let mut last_errors = vec![0.0; wavelets.len()];
     loop {
         let record = sample(&wavelets, samples, h);
         let srs = shock_response_spectrum(
@@ -379,8 +385,9 @@ pub fn synthesize(
         }
         iterations += 1;
         // Each wavelet answers for the dB errors of the points within its bandwidth, weighted
-        // by a Gaussian of σ = 1/N octave about its frequency.
-        for w in wavelets.iter_mut() {
+        // by a Gaussian of σ = 1/N octave about its frequency; its own gain γ halves when that
+        // error changes sign (an overshoot) and grows by a fifth while it keeps its sign.
+        for ((w, gain), previous) in wavelets.iter_mut().zip(&mut gains).zip(&mut last_errors) {
             let sigma = 1.0 / w.half_cycles as f64;
             let (mut sum, mut weight) = (0.0, 0.0);
             for (&f, &e) in frequencies.iter().zip(&errors) {
@@ -389,7 +396,14 @@ pub fn synthesize(
                 sum += k * e;
                 weight += k;
             }
-            w.amplitude *= 10f64.powf(-UPDATE_EXPONENT * sum / weight / 20.0);
+            let error = sum / weight;
+            *gain = if error * *previous < 0.0 {
+                (*gain * 0.5).max(MIN_GAIN)
+            } else {
+                (*gain * 1.2).min(1.0)
+            };
+            *previous = error;
+            w.amplitude *= 10f64.powf(-*gain * error / 20.0);
         }
     }
     let (_, wavelets) = best.expect("one iteration at least");
