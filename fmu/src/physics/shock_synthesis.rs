@@ -12,8 +12,8 @@
 //! not overlap in time; the signs are seeded random too (splitmix64), so a seed gives the same
 //! history everywhere. The amplitudes are adjusted iteratively, A ← A · 10^(−γ ē/20) with ē
 //! the Gaussian-weighted mean dB error of the points within the wavelet's bandwidth (so that
-//! neighbours share a misfit instead of one starving another), until every point of the band is
-//! within the goal. A last correction by two smooth windows makes the *sampled* record's final
+//! neighbours share a misfit instead of one starving another) and γ per wavelet, halved when ē
+//! changes sign, until every point of the band is within the goal (±1 dB, to leave a margin). A last correction by two smooth windows makes the *sampled* record's final
 //! velocity and displacement (trapezoidal, i.e. exact for straight lines between samples) zero
 //! to rounding.
 //!

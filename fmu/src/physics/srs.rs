@@ -60,6 +60,9 @@ pub enum SrsError {
     },
     /// [`RunningSrs::advance`] was given a number of inputs other than its channels.
     Channels { expected: usize, found: usize },
+    /// [`RunningSrs::set_state`] was given a state of the wrong length or with a non-finite
+    /// value.
+    State { expected: usize, found: usize },
 }
 
 impl fmt::Display for SrsError {
@@ -102,6 +105,11 @@ impl fmt::Display for SrsError {
             SrsError::Channels { expected, found } => {
                 write!(f, "expected {expected} input channels, found {found}")
             }
+            SrsError::State { expected, found } => write!(
+                f,
+                "a running SRS state of {expected} finite values was expected, got {found} \
+                 values (or a non-finite one)"
+            ),
         }
     }
 }
@@ -848,9 +856,77 @@ impl RunningSrs {
             .collect()
     }
 
+    /// The spectrum of `kind` for `channel` if its input fell linearly from `last_input` to 0
+    /// over one step of the last [`advance`](Self::advance)'s length and stayed 0 for one damped period (the residual
+    /// response, as in [`spectrum`]); the bank is unchanged.
+    pub fn values_with_residual(
+        &self,
+        channel: usize,
+        kind: SpectrumKind,
+        last_input: f64,
+    ) -> Vec<f64> {
+        let n = self.frequencies.len();
+        self.oscillators[channel * n..(channel + 1) * n]
+            .iter()
+            .zip(&self.coefficients)
+            .map(|(oscillator, c)| {
+                let mut o = oscillator.clone();
+                o.coefficients = *c;
+                o.peaks_with_residual(last_input)
+                    .value(kind, 2.0 * PI * o.frequency)
+            })
+            .collect()
+    }
+
     /// Back to rest, peaks cleared.
     pub fn reset(&mut self) {
         self.oscillators.iter_mut().for_each(SrsOscillator::reset);
+    }
+
+    /// Values per oscillator in [`state`](Self::state): z, ż and the three peaks.
+    pub const STATE_PER_OSCILLATOR: usize = 5;
+
+    /// The bank's state as plain numbers (for an FMU's get/serialize state): per channel, per
+    /// frequency, z, ż, max ẍ, min ẍ, max |z|.
+    pub fn state(&self) -> Vec<f64> {
+        self.oscillators
+            .iter()
+            .flat_map(|o| {
+                [
+                    o.z,
+                    o.v,
+                    o.peaks.max_acceleration,
+                    o.peaks.min_acceleration,
+                    o.peaks.max_displacement,
+                ]
+            })
+            .collect()
+    }
+
+    /// Restores a [`state`](Self::state) of a bank with the same frequencies and channels;
+    /// refused (nothing changed) when the length is wrong or a value is not finite.
+    pub fn set_state(&mut self, values: &[f64]) -> Result<(), SrsError> {
+        let expected = self.oscillators.len() * Self::STATE_PER_OSCILLATOR;
+        if values.len() != expected || values.iter().any(|v| !v.is_finite()) {
+            return Err(SrsError::State {
+                expected,
+                found: values.len(),
+            });
+        }
+        for (o, chunk) in self
+            .oscillators
+            .iter_mut()
+            .zip(values.chunks_exact(Self::STATE_PER_OSCILLATOR))
+        {
+            o.z = chunk[0];
+            o.v = chunk[1];
+            o.peaks = ResponsePeaks {
+                max_acceleration: chunk[2],
+                min_acceleration: chunk[3],
+                max_displacement: chunk[4],
+            };
+        }
+        Ok(())
     }
 }
 
@@ -1010,6 +1086,64 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn running_bank_follows_steps_of_varying_length() {
+        // A piecewise-linear input on a 1 ms grid; one bank steps the grid, the other splits
+        // every interval into two or three unequal steps along the same straight lines. The
+        // recursion is exact for linear input, so both end in the same state.
+        let freqs = octave_grid(2.0, 200.0, 3).unwrap();
+        let mut uniform = RunningSrs::new(&freqs, 0.05, 2).unwrap();
+        let mut irregular = uniform.clone();
+        let h = 1e-3;
+        let input = |k: usize| [((k * 37 % 11) as f64) - 5.0, (k as f64 * 0.05).cos()];
+        for k in 0..600 {
+            let (a, b) = (input(k), input(k + 1));
+            uniform.advance(h, &a, &b).unwrap();
+            let cuts: &[f64] = if k % 2 == 0 {
+                &[0.0, 0.3, 1.0]
+            } else {
+                &[0.0, 0.1, 0.75, 1.0]
+            };
+            for w in cuts.windows(2) {
+                let at = |s: f64| [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])];
+                irregular
+                    .advance((w[1] - w[0]) * h, &at(w[0]), &at(w[1]))
+                    .unwrap();
+            }
+        }
+        for (x, y) in uniform
+            .state()
+            .iter()
+            .zip(irregular.state().iter())
+            .step_by(5)
+        {
+            assert!((x - y).abs() <= 1e-9 * x.abs().max(1e-6), "z {x} vs {y}");
+        }
+        // Its spectrum with the residual response is the record's (same samples, same h).
+        let record: Vec<f64> = (1..=600).map(|k| input(k)[0]).collect();
+        let mut bank = RunningSrs::new(&freqs, 0.05, 1).unwrap();
+        let mut previous = 0.0;
+        for &a in &record {
+            bank.advance(h, &[previous], &[a]).unwrap();
+            previous = a;
+        }
+        let offline = spectrum(&record, h, &freqs, 0.05).unwrap();
+        for kind in SpectrumKind::ALL {
+            assert_eq!(
+                bank.values_with_residual(0, kind, previous),
+                offline.values(kind),
+                "{kind:?}"
+            );
+        }
+        // And its state survives a round trip; a bad state is refused and changes nothing.
+        let mut copy = RunningSrs::new(&freqs, 0.05, 1).unwrap();
+        copy.set_state(&bank.state()).unwrap();
+        assert_eq!(copy.state(), bank.state());
+        let before = copy.clone();
+        assert!(copy.set_state(&[0.0; 3]).is_err());
+        assert_eq!(copy, before);
     }
 
     #[test]
