@@ -780,7 +780,7 @@ impl RunningSrs {
         for &f in frequencies {
             check_frequency(f)?;
         }
-        // Placeholder step of a third of the shortest period; replaced at the first advance.
+        // Placeholder step (a sixth of the shortest period) until the first advance sets it.
         let h =
             MAX_FREQUENCY_OVER_SAMPLE_RATE * 0.5 / frequencies.iter().cloned().fold(0.0, f64::max);
         let coefficients: Vec<StepCoefficients> = frequencies
