@@ -11,7 +11,8 @@
 //!   acceleration at C, relative pose, strut forces);
 //! - `figure9_x.png`, `figure10_y.png`, `figure11_z.png`: input pulse and load acceleration in g
 //!   over time in ms, in the manner of the paper's Figures 9–11;
-//! - `validation.md`: the README's validation section, generated from `table4.json`.
+//! - `validation.md`: the README's validation section, generated from `table4.json`;
+//! - `spectra.csv`, `spectra.png`: the impacts' shock response spectra (`spectra.rs`).
 //!
 //! In the stage III `paper` reading the base is taken to stop at its initial position when the
 //! impact ends (eq. 37), so after t₂ the "relative pose" of the CSV is the pose relative to that

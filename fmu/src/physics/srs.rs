@@ -844,7 +844,8 @@ impl RunningSrs {
         Ok(())
     }
 
-    /// The value of `kind` so far for `channel` at frequency index `k`.
+    /// The value of `kind` so far for `channel` at frequency index `k` (panics if either is out
+    /// of range).
     pub fn value(&self, channel: usize, k: usize, kind: SpectrumKind) -> f64 {
         self.oscillators[channel * self.frequencies.len() + k].value(kind)
     }
