@@ -756,14 +756,16 @@ fn finish(
 /// A bank of oscillators over a frequency grid for several input channels, stepped along a
 /// simulation: [`advance`](Self::advance) takes each step's length and the inputs at both of
 /// its ends (linear in between), of any length and varying from step to step. Coefficients are
-/// shared by the channels and recomputed only when the step length changes; no allocation after
-/// construction.
+/// shared by the channels and cached for the last two step lengths (recomputed, a fraction of a
+/// microsecond per frequency, only for a third); no allocation after construction.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunningSrs {
     frequencies: Vec<f64>,
     damping: f64,
     channels: usize,
     coefficients: Vec<StepCoefficients>,
+    /// The coefficients of the step length used before the current one.
+    spare: Vec<StepCoefficients>,
     /// Per channel, per frequency: `channel * frequencies.len() + k`.
     oscillators: Vec<SrsOscillator>,
 }
@@ -797,6 +799,7 @@ impl RunningSrs {
             frequencies: frequencies.to_vec(),
             damping,
             channels,
+            spare: coefficients.clone(),
             coefficients,
             oscillators,
         })
@@ -830,9 +833,14 @@ impl RunningSrs {
             check_input(a, b)?;
         }
         if h != self.coefficients[0].h {
-            for (c, &f) in self.coefficients.iter_mut().zip(&self.frequencies) {
-                *c = StepCoefficients::new(2.0 * PI * f, self.damping, h);
+            // Two step lengths are kept: a fixed solver step and the shorter last step of a
+            // communication interval then alternate without recomputing.
+            if h != self.spare[0].h {
+                for (c, &f) in self.spare.iter_mut().zip(&self.frequencies) {
+                    *c = StepCoefficients::new(2.0 * PI * f, self.damping, h);
+                }
             }
+            std::mem::swap(&mut self.coefficients, &mut self.spare);
         }
         let n = self.frequencies.len();
         for (channel, (&a, &b)) in start.iter().zip(end).enumerate() {
