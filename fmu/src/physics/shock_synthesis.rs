@@ -10,7 +10,7 @@
 //! wavelet starts where the previous one ends (the first at a seeded random time, wrapping round
 //! the duration), so that wavelets next in frequency, whose responses share an oscillator, do
 //! not overlap in time; the signs are seeded random too (splitmix64), so a seed gives the same
-//! history everywhere. The amplitudes are adjusted iteratively, A ← A · 10^(−γ ē/20) with ē
+//! history (bit for bit on one platform; libm may differ in the last bits elsewhere). The amplitudes are adjusted iteratively, A ← A · 10^(−γ ē/20) with ē
 //! the Gaussian-weighted mean dB error of the points within the wavelet's bandwidth (so that
 //! neighbours share a misfit instead of one starving another) and γ per wavelet, halved when ē
 //! changes sign, until every point of the band is within the goal (±1 dB, to leave a margin). A last correction by two smooth windows makes the *sampled* record's final
