@@ -621,6 +621,26 @@ mod tests {
     }
 
     #[test]
+    fn a_table_target_is_met_too() {
+        // A table rising at 6 dB/octave to 200 Hz, then flat: the spectrum is recomputed here.
+        let table = Target::Table(vec![(10.0, 100.0), (200.0, 2000.0), (1000.0, 2000.0)]);
+        let shock = synthesize(&table, &SynthesisSettings::band(20.0, 800.0)).unwrap();
+        let srs = shock_response_spectrum(
+            &shock.acceleration,
+            shock.sample_interval,
+            &shock.frequencies,
+            0.05,
+            SpectrumKind::Maximax,
+        )
+        .unwrap();
+        for (&f, s) in shock.frequencies.iter().zip(&srs) {
+            let t = table.value(f).unwrap();
+            let db = 20.0 * (s / t).log10();
+            assert!(db.abs() <= TOLERANCE_DB, "{f} Hz: {db:+.2} dB");
+        }
+    }
+
+    #[test]
     fn a_seed_gives_the_same_history() {
         let settings = SynthesisSettings {
             seed: 7,
