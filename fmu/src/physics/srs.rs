@@ -766,8 +766,11 @@ pub struct RunningSrs {
     coefficients: Vec<StepCoefficients>,
     /// The coefficients of the step length used before the current one.
     spare: Vec<StepCoefficients>,
-    /// Per channel, per frequency: `channel * frequencies.len() + k`.
-    oscillators: Vec<SrsOscillator>,
+    /// Oscillator states and peaks, frequency-major: index `k * channels + channel`, so that
+    /// one frequency's coefficients serve its channels side by side.
+    z: Vec<f64>,
+    v: Vec<f64>,
+    peaks: Vec<ResponsePeaks>,
 }
 
 impl RunningSrs {
@@ -789,19 +792,16 @@ impl RunningSrs {
             .iter()
             .map(|&f| StepCoefficients::new(2.0 * PI * f, damping, h))
             .collect();
-        let mut oscillators = Vec::with_capacity(channels * frequencies.len());
-        for _ in 0..channels {
-            for &f in frequencies {
-                oscillators.push(SrsOscillator::new(f, damping, h)?);
-            }
-        }
+        let n = channels * frequencies.len();
         Ok(RunningSrs {
             frequencies: frequencies.to_vec(),
             damping,
             channels,
             spare: coefficients.clone(),
             coefficients,
-            oscillators,
+            z: vec![0.0; n],
+            v: vec![0.0; n],
+            peaks: vec![ResponsePeaks::default(); n],
         })
     }
 
@@ -842,20 +842,33 @@ impl RunningSrs {
             }
             std::mem::swap(&mut self.coefficients, &mut self.spare);
         }
-        let n = self.frequencies.len();
-        for (channel, (&a, &b)) in start.iter().zip(end).enumerate() {
-            let bank = &mut self.oscillators[channel * n..(channel + 1) * n];
-            for (oscillator, c) in bank.iter_mut().zip(&self.coefficients) {
-                oscillator.step_with(c, a, b);
+        let m = self.channels;
+        for (k, c) in self.coefficients.iter().enumerate() {
+            let range = k * m..(k + 1) * m;
+            let (z, v) = (&mut self.z[range.clone()], &mut self.v[range.clone()]);
+            let peaks = &mut self.peaks[range];
+            for ch in 0..m {
+                let (zn, vn) = c.advance(z[ch], v[ch], start[ch], end[ch]);
+                z[ch] = zn;
+                v[ch] = vn;
+                peaks[ch].update(c.absolute_acceleration(zn, vn), zn);
             }
         }
         Ok(())
     }
 
+    fn index(&self, channel: usize, k: usize) -> usize {
+        assert!(
+            channel < self.channels && k < self.frequencies.len(),
+            "index out of range"
+        );
+        k * self.channels + channel
+    }
+
     /// The value of `kind` so far for `channel` at frequency index `k` (panics if either is out
     /// of range).
     pub fn value(&self, channel: usize, k: usize, kind: SpectrumKind) -> f64 {
-        self.oscillators[channel * self.frequencies.len() + k].value(kind)
+        self.peaks[self.index(channel, k)].value(kind, 2.0 * PI * self.frequencies[k])
     }
 
     /// The spectrum of `kind` so far for `channel`.
@@ -866,47 +879,54 @@ impl RunningSrs {
     }
 
     /// The spectrum of `kind` for `channel` if its input fell linearly from `last_input` to 0
-    /// over one step of the last [`advance`](Self::advance)'s length and stayed 0 for one damped period (the residual
-    /// response, as in [`spectrum`]); the bank is unchanged.
+    /// over one step of the last [`advance`](Self::advance)'s length and stayed 0 for one
+    /// damped period (the residual response, as in [`spectrum`]); the bank is unchanged.
     pub fn values_with_residual(
         &self,
         channel: usize,
         kind: SpectrumKind,
         last_input: f64,
     ) -> Vec<f64> {
-        let n = self.frequencies.len();
-        self.oscillators[channel * n..(channel + 1) * n]
+        self.coefficients
             .iter()
-            .zip(&self.coefficients)
-            .map(|(oscillator, c)| {
-                let mut o = oscillator.clone();
-                o.coefficients = *c;
-                o.peaks_with_residual(last_input)
-                    .value(kind, 2.0 * PI * o.frequency)
+            .zip(&self.frequencies)
+            .enumerate()
+            .map(|(k, (c, &f))| {
+                let i = self.index(channel, k);
+                let (mut z, mut v, mut peaks) = (self.z[i], self.v[i], self.peaks[i]);
+                let mut u0 = last_input;
+                for _ in 0..=residual_steps(f, self.damping, c.h) {
+                    (z, v) = c.advance(z, v, u0, 0.0);
+                    peaks.update(c.absolute_acceleration(z, v), z);
+                    u0 = 0.0;
+                }
+                peaks.value(kind, 2.0 * PI * f)
             })
             .collect()
     }
 
     /// Back to rest, peaks cleared.
     pub fn reset(&mut self) {
-        self.oscillators.iter_mut().for_each(SrsOscillator::reset);
+        self.z.fill(0.0);
+        self.v.fill(0.0);
+        self.peaks.fill(ResponsePeaks::default());
     }
 
     /// Values per oscillator in [`state`](Self::state): z, ż and the three peaks.
     pub const STATE_PER_OSCILLATOR: usize = 5;
 
-    /// The bank's state as plain numbers (for an FMU's get/serialize state): per channel, per
-    /// frequency, z, ż, max ẍ, min ẍ, max |z|.
+    /// The bank's state as plain numbers (for an FMU's get/serialize state): per frequency, per
+    /// channel, z, ż, max ẍ, min ẍ, max |z|.
     pub fn state(&self) -> Vec<f64> {
-        self.oscillators
-            .iter()
-            .flat_map(|o| {
+        (0..self.z.len())
+            .flat_map(|i| {
+                let p = &self.peaks[i];
                 [
-                    o.z,
-                    o.v,
-                    o.peaks.max_acceleration,
-                    o.peaks.min_acceleration,
-                    o.peaks.max_displacement,
+                    self.z[i],
+                    self.v[i],
+                    p.max_acceleration,
+                    p.min_acceleration,
+                    p.max_displacement,
                 ]
             })
             .collect()
@@ -915,21 +935,17 @@ impl RunningSrs {
     /// Restores a [`state`](Self::state) of a bank with the same frequencies and channels;
     /// refused (nothing changed) when the length is wrong or a value is not finite.
     pub fn set_state(&mut self, values: &[f64]) -> Result<(), SrsError> {
-        let expected = self.oscillators.len() * Self::STATE_PER_OSCILLATOR;
+        let expected = self.z.len() * Self::STATE_PER_OSCILLATOR;
         if values.len() != expected || values.iter().any(|v| !v.is_finite()) {
             return Err(SrsError::State {
                 expected,
                 found: values.len(),
             });
         }
-        for (o, chunk) in self
-            .oscillators
-            .iter_mut()
-            .zip(values.chunks_exact(Self::STATE_PER_OSCILLATOR))
-        {
-            o.z = chunk[0];
-            o.v = chunk[1];
-            o.peaks = ResponsePeaks {
+        for (i, chunk) in values.chunks_exact(Self::STATE_PER_OSCILLATOR).enumerate() {
+            self.z[i] = chunk[0];
+            self.v[i] = chunk[1];
+            self.peaks[i] = ResponsePeaks {
                 max_acceleration: chunk[2],
                 min_acceleration: chunk[3],
                 max_displacement: chunk[4],
