@@ -11,7 +11,8 @@
 //!   acceleration at C, relative pose, strut forces);
 //! - `figure9_x.png`, `figure10_y.png`, `figure11_z.png`: input pulse and load acceleration in g
 //!   over time in ms, in the manner of the paper's Figures 9–11;
-//! - `validation.md`: the README's validation section, generated from `table4.json`.
+//! - `validation.md`: the README's validation section, generated from `table4.json`;
+//! - `spectra.csv`, `spectra.png`: the impacts' shock response spectra (`spectra.rs`).
 //!
 //! In the stage III `paper` reading the base is taken to stop at its initial position when the
 //! impact ends (eq. 37), so after t₂ the "relative pose" of the CSV is the pose relative to that
@@ -136,7 +137,7 @@ pub fn run(args: &[String]) -> Result<()> {
         paths::display(&dir)
     );
     println!("  table4.json, validation.md, {csv_count} CSV (<direction>_<variant>.csv),");
-    println!("  figure9_x.png, figure10_y.png, figure11_z.png");
+    println!("  figure9_x.png, figure10_y.png, figure11_z.png, spectra.csv, spectra.png");
     println!(
         "wall time: {:.2} s (simulation {:.2} s, {} RK4 runs)",
         started.elapsed().as_secs_f64(),
@@ -222,6 +223,7 @@ fn write_outputs(dir: &Path, table: &Table4Json, runs: &[Run]) -> Result<Vec<Pat
         draw_figure(&path, axis, figure, runs)?;
         written.push(path);
     }
+    written.extend(crate::spectra::write_paper_spectra(dir)?);
     // validation.md from the JSON as written, exactly what `cargo xtask readme` will read.
     let from_json: Table4Json = serde_json::from_str(&json)?;
     let validation_path = dir.join("validation.md");
