@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Instruction counts of one communication step (BENCHMARKS.md, "Instruction counts"):
-# fmi2SetReal + fmi2DoStep + fmi2GetReal through the FMU's C ABI for each solver.method, and
-# one step of the fair and the naive C RK4 loops, counted by valgrind's callgrind (exact and
+# fmi2SetReal + fmi2DoStep + fmi2GetReal through the FMU's C ABI for each solver.method, one
+# step of the fair and the naive C RK4 loops, and one fmi2SetReal or fmi2GetReal alone, counted by valgrind's callgrind (exact and
 # free of the machine's load). Each is run for N1 and N2 steps; per step = (I(N2) - I(N1)) /
 # (N2 - N1), so that loading, instantiating and the input's setup cancel.
 #
@@ -26,17 +26,19 @@ count() { # what steps -> total instructions (Ir) of the whole run
     awk '/^totals:/ {print $2}' "$out/$1.$2"
 }
 
-echo "instructions per step, (I(N2) - I(N1)) / (N2 - N1), N1 = $N1, N2 = $N2 (valgrind $(valgrind --version | sed 's/valgrind-//'))"
+echo "instructions per step (per call for SetReal, GetReal alone), (I(N2) - I(N1)) / (N2 - N1), N1 = $N1, N2 = $N2 (valgrind $(valgrind --version | sed 's/valgrind-//'))"
 declare -A per
-for what in c-fair c-naive rk4 dopri45 exact; do
+for what in c-fair c-naive rk4 dopri45 exact set get; do
     i1=$(count "$what" "$N1")
     i2=$(count "$what" "$N2")
     per[$what]=$(( (i2 - i1) / (N2 - N1) ))
 done
-printf '%-26s %8s %14s %14s\n' "" "Ir/step" "/ fair C loop" "/ naive C loop"
-for what in c-fair c-naive rk4 dopri45 exact; do
+printf '%-26s %8s %14s %14s\n' "" "Ir/call" "/ fair C loop" "/ naive C loop"
+for what in c-fair c-naive rk4 dopri45 exact set get; do
     case $what in
         c-*) label="C RK4 loop, ${what#c-}" ;;
+        set) label="one fmi2SetReal alone" ;;
+        get) label="one fmi2GetReal alone" ;;
         *) label="doStep, $what" ;;
     esac
     awk -v l="$label" -v p="${per[$what]}" -v f="${per[c-fair]}" -v n="${per[c-naive]}" \

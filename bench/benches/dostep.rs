@@ -94,6 +94,16 @@ fn main() {
         });
     }
     group.finish();
+    // One fmi2SetReal or fmi2GetReal of one variable (issue 9's goal: <= 20 ns each).
+    let mut group = c.benchmark_group("call");
+    group
+        .sample_size(200)
+        .measurement_time(Duration::from_secs(5))
+        .warm_up_time(Duration::from_secs(1));
+    let mut s = Slave::new(&lib, 1, H);
+    group.bench_function("fmi2SetReal", |b| b.iter(|| s.set_input(black_box(1.0))));
+    group.bench_function("fmi2GetReal", |b| b.iter(|| s.output()));
+    group.finish();
     c.final_summary();
 
     // The same ratios with the FMU and the C loop alternated in blocks (robust to the load of
@@ -159,4 +169,10 @@ fn main() {
             .map(|(label, id, goal)| (label.as_str(), id.as_str(), "dostep/c_rk4", *goal)),
     );
     report::print_ratios(started, &ratios);
+    for name in ["fmi2SetReal", "fmi2GetReal"] {
+        match report::median_ns(&format!("call/{name}"), started) {
+            Some(ns) => println!("  one {name} of one variable: {ns:.1} ns (goal <= 20 ns)"),
+            None => println!("  one {name}: not measured in this run"),
+        }
+    }
 }

@@ -4,7 +4,9 @@
 //!
 //! - `rk4`, `dopri45`, `exact`: through the FMU's C ABI (fmi2SetReal of base.a.z, fmi2DoStep,
 //!   fmi2GetReal of load.a.z per step) with that `solver.method`;
-//! - `c-fair`, `c-naive`: the fair or the naive C RK4 loop.
+//! - `c-fair`, `c-naive`: the fair or the naive C RK4 loop;
+//! - `set`, `get`: that many fmi2SetReal of base.a.z, or fmi2GetReal of load.a.z, alone (no
+//!   doStep), on an instance in step mode.
 //!
 //! `steps` must be a multiple of 2000 (one pass of the impact, repeated from the state the
 //! previous pass left). Everything else (loading the library, instantiating, the input) is
@@ -22,7 +24,7 @@ const PASS: usize = 2000;
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let usage =
-        "usage: dostep_calls <rk4|dopri45|exact|c-fair|c-naive> <steps, a multiple of 2000>";
+        "usage: dostep_calls <rk4|dopri45|exact|c-fair|c-naive|set|get> <steps, a multiple of 2000>";
     let (what, steps) = match args.as_slice() {
         [what, steps] => (what.as_str(), steps.parse::<usize>().expect(usage)),
         _ => panic!("{usage}"),
@@ -61,6 +63,19 @@ fn main() {
                     dense.naive_rk4_run(&mut x, black_box(&a_z), H, &mut out);
                 }
                 last = out[PASS - 1];
+            }
+        }
+        "set" | "get" => {
+            let lib = Lib::load();
+            let mut slave = Slave::new(&lib, 1, H);
+            for _ in 0..passes {
+                for &a in black_box(&a_z) {
+                    if what == "set" {
+                        slave.set_input(a);
+                    } else {
+                        last = slave.output();
+                    }
+                }
             }
         }
         _ => panic!("{usage}"),

@@ -205,6 +205,26 @@ impl<'a> Slave<'a> {
     }
 }
 
+impl Slave<'_> {
+    /// One fmi2SetReal of base.a.z alone.
+    #[inline]
+    pub fn set_input(&mut self, a_z: f64) {
+        // SAFETY: a live instance in step mode; one-element arrays for one value reference.
+        let status = unsafe { (self.lib.set_real)(self.c, &self.input, 1, &a_z) };
+        assert_eq!(status, 0, "fmi2SetReal returned status {status}");
+    }
+
+    /// One fmi2GetReal of load.a.z alone.
+    #[inline]
+    pub fn output(&mut self) -> f64 {
+        let mut out = 0.0;
+        // SAFETY: a live instance in step mode; one-element arrays for one value reference.
+        let status = unsafe { (self.lib.get_real)(self.c, &self.output, 1, &mut out) };
+        assert_eq!(status, 0, "fmi2GetReal returned status {status}");
+        out
+    }
+}
+
 impl Drop for Slave<'_> {
     fn drop(&mut self) {
         // SAFETY: the instance was created by this library and is freed once.
