@@ -17,7 +17,9 @@ pub mod fmi;
 pub mod models;
 pub mod physics;
 
-pub use physics::{excitation, geometry, matrices, model, modes, params, simulation, solver};
+pub use physics::{
+    excitation, geometry, large_motion, matrices, model, modes, params, simulation, solver,
+};
 
 #[doc(hidden)]
 pub use fmi::{ffi, glue};
@@ -25,6 +27,7 @@ pub use fmi::{fmi2, fmi3, instance, variables};
 pub use models::{bumper as bumper_fmu, shock_pulse as shock_pulse_fmu};
 
 pub use excitation::{Axis, Excitation, HalfSinePulse, Interpolation, SampledRecord};
+pub use large_motion::{EndStops, Kinematics, LargeMotion, NonlinearModel, Plant};
 pub use model::{BumperModel, State};
 pub use params::{MassModel, ModelError, Parameters, STANDARD_GRAVITY};
 pub use simulation::{simulate, Peaks, RunResult, RunSettings, Sample, StageThree};

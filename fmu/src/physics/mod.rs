@@ -7,10 +7,12 @@
 //! - [`model`]: the assembled equations of motion (eq. 31);
 //! - [`excitation`]: the double half-sine impact (eq. 21–22) and sampled records;
 //! - [`solver`]: RK4, Dormand–Prince 5(4) and the exact discretization;
+//! - [`large_motion`]: nonlinear kinematics, end stops and gravity preload (issue 11);
 //! - [`simulation`]: the three-stage solution (4.2) and the peaks behind the SAR (eq. 33).
 
 pub mod excitation;
 pub mod geometry;
+pub mod large_motion;
 pub mod matrices;
 pub mod model;
 pub mod modes;

@@ -204,6 +204,11 @@ pub enum ModelError {
     InertiaNotSpd { reason: String },
     /// The strut Jacobian is singular or too ill-conditioned for the linear model to be trusted.
     IllConditionedGeometry { condition_number: f64, limit: f64 },
+    /// Settings that cannot go together (e.g. nonlinear kinematics with the paper's mass model).
+    Incompatible {
+        parameters: &'static str,
+        reason: String,
+    },
     /// Pulse times of the double half-sine are not strictly increasing.
     PulseTimes { t0: f64, t1: f64, t2: f64 },
     /// A sampled base-acceleration record is malformed.
@@ -233,6 +238,9 @@ impl fmt::Display for ModelError {
                  load.p) gives a singular or ill-conditioned strut Jacobian: condition number \
                  {condition_number:.3e} exceeds the limit {limit:.0e}"
             ),
+            ModelError::Incompatible { parameters, reason } => {
+                write!(f, "parameters {parameters}: {reason}")
+            }
             ModelError::PulseTimes { t0, t1, t2 } => write!(
                 f,
                 "pulse times must be finite and strictly increasing (t0 < t1 < t2), got \

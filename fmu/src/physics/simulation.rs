@@ -1,9 +1,12 @@
 //! The paper's three-stage solution (4.2; SPEC §6) and the peaks it is judged by (eq. 33).
 
 use crate::excitation::Excitation;
+use crate::large_motion::{stops, LinearWithStops, NonlinearModel, Outputs, Plant};
 use crate::model::{BumperModel, State};
-use crate::solver::{Input, Solver, SolverError, SolverSettings, SolverStats};
-use nalgebra::Vector6;
+use crate::solver::{
+    FirstOrderSystem, Input, Mode, Solver, SolverError, SolverSettings, SolverStats,
+};
+use nalgebra::{SVector, Vector3, Vector6};
 
 /// What happens after the impact ends (stage III, t ≥ t₂).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -63,7 +66,12 @@ pub struct Sample {
     /// Rate of the relative pose.
     pub velocity: Vector6<f64>,
     pub strut_elongation: Vector6<f64>,
+    /// Total axial force (spring, damper and stop) [N, tension positive].
     pub strut_force: Vector6<f64>,
+    /// The end stops' part of the strut force [N].
+    pub stop_force: Vector6<f64>,
+    /// The stops in contact (bit i: strut i + 1 in compression, bit 6 + i in extension).
+    pub in_stop: Mode,
 }
 
 /// Peaks over the whole run (all stages), each the largest absolute value.
@@ -78,6 +86,12 @@ pub struct Peaks {
     pub stroke: f64,
     /// Largest |f| of any strut [N].
     pub strut_force: f64,
+    /// Entries into an end stop, per strut and per entry.
+    pub stop_contacts: u64,
+    /// Largest |f_stop| of any strut [N].
+    pub stop_force: f64,
+    /// The stops in contact at the last update (to count the entries).
+    pub in_stop: Mode,
 }
 
 impl Peaks {
@@ -97,6 +111,9 @@ impl Peaks {
         }
         self.stroke = self.stroke.max(sample.strut_elongation.amax());
         self.strut_force = self.strut_force.max(sample.strut_force.amax());
+        self.stop_force = self.stop_force.max(sample.stop_force.amax());
+        self.stop_contacts += u64::from(stops::entries(self.in_stop, sample.in_stop));
+        self.in_stop = sample.in_stop;
     }
 }
 
@@ -108,20 +125,28 @@ pub struct RunResult {
     pub stats: SolverStats,
 }
 
+/// Carries a base quantity (linear; angular) from O to C (SPEC §4): [a_O + ε × p ; ε].
+pub fn carry(p: &Vector3<f64>, at_o: &Vector6<f64>) -> Vector6<f64> {
+    let angular: Vector3<f64> = at_o.fixed_rows::<3>(3).into();
+    let linear = at_o.fixed_rows::<3>(0) + angular.cross(p);
+    Vector6::new(
+        linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
+    )
+}
+
 /// The excitation carried to C as the solver's input.
-struct AtCom<'a> {
-    model: &'a BumperModel,
-    excitation: &'a dyn Excitation,
+pub struct AtCom<'a> {
+    pub com: Vector3<f64>,
+    pub excitation: &'a dyn Excitation,
 }
 
 impl Input for AtCom<'_> {
     fn at(&self, t: f64) -> Vector6<f64> {
-        self.model.carry_to_com(&self.excitation.acceleration(t))
+        carry(&self.com, &self.excitation.acceleration(t))
     }
 
     fn before(&self, t: f64) -> Vector6<f64> {
-        self.model
-            .carry_to_com(&self.excitation.acceleration_before(t))
+        carry(&self.com, &self.excitation.acceleration_before(t))
     }
 
     fn next_breakpoint(&self, t: f64) -> Option<f64> {
@@ -129,18 +154,106 @@ impl Input for AtCom<'_> {
     }
 }
 
+/// A system [`simulate`] can run: its rest state, its outputs and the paper's stage III.
+pub trait Simulated<const N: usize>: FirstOrderSystem<N> {
+    /// C's nominal position p (where the input is carried to).
+    fn com(&self) -> Vector3<f64>;
+    /// The state at rest in the nominal pose.
+    fn rest(&self) -> SVector<f64, N>;
+    fn outputs_of(&self, x: &SVector<f64, N>) -> Outputs;
+    /// Eq. 37: the base returns to where it started and stops, the load keeping its absolute
+    /// motion (base velocity and displacement at O given).
+    fn stop_base(
+        &self,
+        x: &mut SVector<f64, N>,
+        velocity: &Vector6<f64>,
+        displacement: &Vector6<f64>,
+    );
+}
+
+/// The linear relative state jumps by the base's motion carried to C.
+fn stop_base_linear(
+    p: &Vector3<f64>,
+    x: &mut State,
+    velocity: &Vector6<f64>,
+    displacement: &Vector6<f64>,
+) {
+    let (v, d) = (carry(p, velocity), carry(p, displacement));
+    for i in 0..6 {
+        x[i] += d[i];
+        x[6 + i] += v[i];
+    }
+}
+
+impl Simulated<12> for BumperModel {
+    fn com(&self) -> Vector3<f64> {
+        self.parameters.load.com
+    }
+    fn rest(&self) -> State {
+        State::zeros()
+    }
+    fn outputs_of(&self, x: &State) -> Outputs {
+        self.outputs(x)
+    }
+    fn stop_base(&self, x: &mut State, velocity: &Vector6<f64>, displacement: &Vector6<f64>) {
+        stop_base_linear(&self.parameters.load.com, x, velocity, displacement)
+    }
+}
+
+impl Simulated<12> for LinearWithStops {
+    fn com(&self) -> Vector3<f64> {
+        self.model.parameters.load.com
+    }
+    fn rest(&self) -> State {
+        State::zeros()
+    }
+    fn outputs_of(&self, x: &State) -> Outputs {
+        self.outputs(x)
+    }
+    fn stop_base(&self, x: &mut State, velocity: &Vector6<f64>, displacement: &Vector6<f64>) {
+        stop_base_linear(&self.model.parameters.load.com, x, velocity, displacement)
+    }
+}
+
+impl Simulated<16> for NonlinearModel {
+    fn com(&self) -> Vector3<f64> {
+        NonlinearModel::com(self)
+    }
+    fn rest(&self) -> SVector<f64, 16> {
+        NonlinearModel::rest_state()
+    }
+    fn outputs_of(&self, x: &SVector<f64, 16>) -> Outputs {
+        self.outputs(x)
+    }
+    fn stop_base(
+        &self,
+        x: &mut SVector<f64, 16>,
+        velocity: &Vector6<f64>,
+        displacement: &Vector6<f64>,
+    ) {
+        NonlinearModel::stop_base(self, x, velocity, displacement)
+    }
+}
+
+/// The sample of outputs `o` at time t under base acceleration `base` (at O).
+pub fn sample_of(t: f64, o: &Outputs, base: Vector6<f64>) -> Sample {
+    Sample {
+        t,
+        base_acceleration: base,
+        load_acceleration: o.load_acceleration,
+        pose: o.pose,
+        velocity: o.velocity,
+        strut_elongation: o.strut_elongation,
+        strut_force: o.strut_force,
+        stop_force: o.stop_force,
+        in_stop: o.mode,
+    }
+}
+
 impl BumperModel {
     /// The sample of state x at time t under base acceleration `base` (at O).
     pub fn sample(&self, t: f64, x: &State, base: Vector6<f64>) -> Sample {
-        Sample {
-            t,
-            base_acceleration: base,
-            load_acceleration: self.load_acceleration(x),
-            pose: x.fixed_rows::<6>(0).into(),
-            velocity: x.fixed_rows::<6>(6).into(),
-            strut_elongation: self.strut_elongation(x),
-            strut_force: self.strut_force(x),
-        }
+        sample_of(t, &self.outputs(x), base)
     }
 }
 
@@ -148,6 +261,28 @@ impl BumperModel {
 /// equation (eq. 31), stage III as `settings.stage_three` says.
 pub fn simulate(
     model: &BumperModel,
+    excitation: &dyn Excitation,
+    settings: &RunSettings,
+) -> Result<RunResult, SolverError> {
+    simulate_system(model, excitation, settings)
+}
+
+/// [`simulate`] for any plant: the linear model with or without stops, or the nonlinear one.
+pub fn simulate_plant(
+    plant: &Plant,
+    excitation: &dyn Excitation,
+    settings: &RunSettings,
+) -> Result<RunResult, SolverError> {
+    match plant {
+        Plant::Linear(m) => simulate_system(m, excitation, settings),
+        Plant::LinearWithStops(m) => simulate_system(m, excitation, settings),
+        Plant::Nonlinear(m) => simulate_system(m, excitation, settings),
+    }
+}
+
+/// The three stages for one system (see [`simulate`]).
+pub fn simulate_system<S: Simulated<N>, const N: usize>(
+    system: &S,
     excitation: &dyn Excitation,
     settings: &RunSettings,
 ) -> Result<RunResult, SolverError> {
@@ -161,17 +296,20 @@ pub fn simulate(
         });
     }
     let mut solver = Solver::new(settings.solver)?;
-    let input = AtCom { model, excitation };
-    let mut x = State::zeros();
+    let input = AtCom {
+        com: system.com(),
+        excitation,
+    };
+    let mut x = system.rest();
     let mut peaks = Peaks::default();
     // Reserve for the expected samples, but not beyond a bound: a huge duration/interval ratio
     // must grow the vector as it goes, not abort on one giant allocation up front.
     let expected = (settings.duration / settings.record_interval).min(1e6) as usize + 2;
     let mut samples = Vec::with_capacity(expected);
     let mut next_record: u64 = 0;
-    let mut observe = |t: f64, x: &State| {
+    let mut observe = |t: f64, x: &SVector<f64, N>| {
         let base = excitation.acceleration(t);
-        let sample = model.sample(t, x, base);
+        let sample = sample_of(t, &system.outputs_of(x), base);
         peaks.update(&base, &sample);
         // Sample k is due at k · interval (a product, not a running sum, so that rounding
         // cannot drift past a step and drop a row).
@@ -183,19 +321,15 @@ pub fn simulate(
     };
     observe(0.0, &x);
     let impact_end = excitation.end_time().min(settings.duration);
-    solver.advance(model, &mut x, 0.0, impact_end, &input, &mut observe)?;
+    solver.advance(system, &mut x, 0.0, impact_end, &input, &mut observe)?;
     if settings.stage_three == StageThree::Paper {
         // Eq. 37: stage III starts from the absolute state q = q_u + u, q̇ = q̇_u + u̇.
         let (v, d) = excitation.motion(impact_end);
-        let (v, d) = (model.carry_to_com(&v), model.carry_to_com(&d));
-        for i in 0..6 {
-            x[i] += d[i];
-            x[6 + i] += v[i];
-        }
+        system.stop_base(&mut x, &v, &d);
         observe(impact_end, &x);
     }
     solver.advance(
-        model,
+        system,
         &mut x,
         impact_end,
         settings.duration,

@@ -3,8 +3,8 @@
 //! advanced with the fifth-order weights; the difference to the fourth-order ones estimates the
 //! local error.
 
-use super::{Input, SolverError};
-use crate::model::{BumperModel, State};
+use super::{FirstOrderSystem, Input, Mode, SolverError};
+use nalgebra::SVector;
 
 const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
 const A: [[f64; 6]; 7] = [
@@ -48,39 +48,90 @@ const E: [f64; 7] = [
     -1.0 / 40.0,
 ];
 
+/// Largest state dimension the controller keeps error scales for.
+pub const MAX_DIM: usize = 16;
+
 /// Step-size controller state carried from step to step.
 #[derive(Clone, Debug)]
 pub struct Control {
     /// Proposed size of the next step.
     h: f64,
     /// Largest |x_i| seen so far: the scale of each component in the error norm.
-    peak: State,
+    peak: [f64; MAX_DIM],
+    /// How many components `peak` holds (the state dimension, once a step was taken).
+    dim: usize,
+}
+
+/// One Dormand–Prince step of size h without error control (the fifth-order solution and the
+/// embedded error estimate, per component), the right-hand side held in `mode`.
+#[inline]
+pub fn stages<S: FirstOrderSystem<N>, const N: usize>(
+    system: &S,
+    mode: Mode,
+    x: &SVector<f64, N>,
+    t: f64,
+    h: f64,
+    input: &dyn Input,
+) -> (SVector<f64, N>, SVector<f64, N>) {
+    let mut k = [SVector::<f64, N>::zeros(); 7];
+    for s in 0..7 {
+        let mut xs = *x;
+        for (j, kj) in k.iter().enumerate().take(s) {
+            if A[s][j] != 0.0 {
+                xs += kj * (A[s][j] * h);
+            }
+        }
+        // Stages 6 and 7 sit at the step's end (C = 1): they see the input from below.
+        let u = if C[s] == 1.0 {
+            input.before(t + h)
+        } else {
+            input.at(t + C[s] * h)
+        };
+        k[s] = system.derivative(mode, &xs, &u);
+    }
+    // Stage 7 is evaluated at the fifth-order solution (A[6] are its weights).
+    let mut next = *x;
+    for (j, kj) in k.iter().enumerate().take(6) {
+        next += kj * (A[6][j] * h);
+    }
+    let mut error = SVector::<f64, N>::zeros();
+    for (s, ks) in k.iter().enumerate() {
+        if E[s] != 0.0 {
+            error += ks * (E[s] * h);
+        }
+    }
+    (next, error)
 }
 
 impl Control {
     pub fn new(max_step: f64) -> Self {
         Control {
             h: max_step,
-            peak: State::zeros(),
+            peak: [0.0; MAX_DIM],
+            dim: 0,
         }
     }
 
     pub fn to_f64s(&self) -> Vec<f64> {
         std::iter::once(self.h)
-            .chain(self.peak.iter().copied())
+            .chain(self.peak[..self.dim].iter().copied())
             .collect()
     }
 
     pub fn from_f64s(values: &[f64]) -> Result<Self, String> {
-        if values.len() != 13 {
+        if values.is_empty() || values.len() > MAX_DIM + 1 {
             return Err(format!(
-                "solver state has {} values, expected 13",
-                values.len()
+                "solver state has {} values, expected 1 to {}",
+                values.len(),
+                MAX_DIM + 1
             ));
         }
+        let mut peak = [0.0; MAX_DIM];
+        peak[..values.len() - 1].copy_from_slice(&values[1..]);
         Ok(Control {
             h: values[0],
-            peak: State::from_column_slice(&values[1..]),
+            peak,
+            dim: values.len() - 1,
         })
     }
 
@@ -88,60 +139,48 @@ impl Control {
         self.h
     }
 
-    /// Takes one accepted step of at most `h` (retrying smaller after a rejection).
-    /// Returns the new state, the step taken and the number of rejected attempts.
-    pub fn step(
+    /// Takes one accepted step of at most `h` (retrying smaller after a rejection), the
+    /// right-hand side held in `mode`. Returns the new state, the step taken and the number of
+    /// rejected attempts.
+    #[allow(clippy::too_many_arguments)]
+    pub fn step<S: FirstOrderSystem<N>, const N: usize>(
         &mut self,
-        model: &BumperModel,
-        x: &State,
+        system: &S,
+        mode: Mode,
+        x: &SVector<f64, N>,
         t: f64,
         h: f64,
         input: &dyn Input,
         tolerance: f64,
-    ) -> Result<(State, f64, u64), SolverError> {
+    ) -> Result<(SVector<f64, N>, f64, u64), SolverError> {
+        assert!(
+            N <= MAX_DIM,
+            "dopri45 keeps error scales for {MAX_DIM} states"
+        );
+        if self.dim != N {
+            self.peak = [0.0; MAX_DIM];
+            self.dim = N;
+        }
         let clipped = h < self.h;
         let mut h = h;
         let mut rejected = 0;
         loop {
-            let mut k = [State::zeros(); 7];
-            for s in 0..7 {
-                let mut xs = *x;
-                for (j, kj) in k.iter().enumerate().take(s) {
-                    if A[s][j] != 0.0 {
-                        xs += kj * (A[s][j] * h);
-                    }
-                }
-                // Stages 6 and 7 sit at the step's end (C = 1): they see the input from below.
-                let u = if C[s] == 1.0 {
-                    input.before(t + h)
-                } else {
-                    input.at(t + C[s] * h)
-                };
-                k[s] = model.derivative(&xs, &u);
-            }
-            // Stage 7 is evaluated at the fifth-order solution (A[6] are its weights).
-            let mut next = *x;
-            for (j, kj) in k.iter().enumerate().take(6) {
-                next += kj * (A[6][j] * h);
-            }
-            // Scale of each group (pose, velocity): the largest magnitude any of its components
-            // has reached, so the error is relative to the size of the motion, not of one
-            // component that happens to pass through zero.
-            let mut scale = [0.0f64; 2];
-            for i in 0..12 {
-                let g = i / 6;
-                scale[g] = scale[g]
-                    .max(x[i].abs())
-                    .max(next[i].abs())
-                    .max(self.peak[i]);
-            }
+            let (next, error) = stages(system, mode, x, t, h, input);
+            // Scale of each group (e.g. pose, velocity): the largest magnitude any of its
+            // components has reached, so the error is relative to the size of the motion, not
+            // of one component that happens to pass through zero.
             let mut err: f64 = 0.0;
-            for i in 0..12 {
-                let e: f64 = (0..7).map(|s| E[s] * k[s][i]).sum::<f64>() * h;
-                let sc = tolerance * scale[i / 6];
+            for &(start, end) in S::ERROR_GROUPS {
+                let mut scale = 0.0f64;
+                for i in start..end {
+                    scale = scale.max(x[i].abs()).max(next[i].abs()).max(self.peak[i]);
+                }
+                let sc = tolerance * scale;
                 // A group still exactly at rest has no scale; its estimate is zero then too.
                 if sc > 0.0 {
-                    err = err.max(e.abs() / sc);
+                    for i in start..end {
+                        err = err.max(error[i].abs() / sc);
+                    }
                 }
             }
             if next.iter().any(|v| !v.is_finite()) {
@@ -163,7 +202,7 @@ impl Control {
                 (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
             };
             if err <= 1.0 {
-                for i in 0..12 {
+                for i in 0..N {
                     self.peak[i] = self.peak[i].max(next[i].abs());
                 }
                 let grown = h * fac;

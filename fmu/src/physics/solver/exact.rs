@@ -4,7 +4,7 @@
 //! Φ = e^{Ah}, Γ₁ = ∫₀ʰ e^{Aσ} dσ B and Γ₂ = ∫₀ʰ e^{Aσ}(h − σ) dσ B. All three are blocks of the
 //! exponential of the augmented matrix [[A, B, 0], [0, 0, I], [0, 0, 0]] h (Van Loan).
 
-use super::Input;
+use super::{FirstOrderSystem, Input, Mode};
 use crate::model::{BumperModel, State};
 use nalgebra::{DMatrix, SMatrix};
 
@@ -73,7 +73,7 @@ impl Cache {
 }
 
 /// One exact step of size h from (t, x).
-pub fn step(
+fn step(
     m: &Matrices,
     x: &State,
     t: f64,
@@ -91,4 +91,32 @@ pub fn step(
         }
     }
     next
+}
+
+/// The linear model of eq. 31 as a first-order system: ẋ = A x + B u, the one system with an
+/// exact discretization.
+impl FirstOrderSystem<12> for BumperModel {
+    /// Pose and velocity (as before the generic solver: one scale for each).
+    const ERROR_GROUPS: &'static [(usize, usize)] = &[(0, 6), (6, 12)];
+
+    #[inline]
+    fn derivative(&self, _mode: Mode, x: &State, u: &nalgebra::Vector6<f64>) -> State {
+        BumperModel::derivative(self, x, u)
+    }
+
+    fn exact_step(
+        &self,
+        cache: &mut Cache,
+        x: &State,
+        t: f64,
+        h: f64,
+        input: &dyn Input,
+        interpolation: InputInterpolation,
+    ) -> Option<State> {
+        Some(step(cache.get(self, h), x, t, h, input, interpolation))
+    }
+
+    fn has_exact(&self) -> bool {
+        true
+    }
 }

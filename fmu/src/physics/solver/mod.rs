@@ -1,16 +1,29 @@
-//! Time integration of the relative equation of motion (eq. 31) behind one interface:
-//! classical RK4 with a fixed step (the paper's method), Dormand–Prince 5(4) with step-size
-//! control, and the exact discretization of the linear system (matrix exponential).
+//! Time integration behind one interface: classical RK4 with a fixed step (the paper's
+//! method) and Dormand–Prince 5(4) with step-size control, for any [`FirstOrderSystem`] (the
+//! linear model of eq. 31, with or without end stops, and the large-motion model), and the
+//! exact discretization (matrix exponential), which only the linear model without stops has.
+//!
+//! Systems with end stops switch their right-hand side at contact onset and release; an
+//! internal step that would cross such a switch is cut to end just past it (located by
+//! bisection to [`EVENT_RESOLUTION`]), so that the answer converges at the method's order.
 
 mod dopri;
 mod exact;
 mod rk4;
+mod system;
 
-use crate::model::{BumperModel, State};
-use nalgebra::Vector6;
+use nalgebra::{SVector, Vector6};
 use std::fmt;
 
-pub use exact::InputInterpolation;
+pub use exact::{Cache as ExactCache, InputInterpolation};
+pub use system::{FirstOrderSystem, Mode};
+
+/// Width of the time bracket in which a contact onset or release is located [s]: the step
+/// that meets it ends at most this much after the switch.
+pub const EVENT_RESOLUTION: f64 = 1e-10;
+
+/// Why a system refuses the exact method (the message of the error).
+pub const EXACT_LINEAR_ONLY: &str = "the exact discretization (solver.method = 3) exists only for      the linear model without end stops (kinematics = 1, stop.enable = false): choose rk4 (1)      or dopri45 (2)";
 
 /// Which integrator advances the state.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -108,6 +121,8 @@ impl std::error::Error for SolverError {}
 pub struct SolverStats {
     pub steps: u64,
     pub rejected: u64,
+    /// Steps cut short at a contact onset or release.
+    pub events: u64,
 }
 
 /// An integrator with its caches (the exact method's matrices per step size, the adaptive
@@ -178,19 +193,25 @@ impl Solver {
         Ok(())
     }
 
-    /// Advances `x` from `t` to `t_end`, ending steps on the input's breakpoints, and calls
-    /// `observe(t, x)` after every internal step. On error `x` holds the last good state.
-    pub fn advance(
+    /// Advances `x` from `t` to `t_end`, ending steps on the input's breakpoints and on the
+    /// system's mode switches, and calls `observe(t, x)` after every internal step. On error
+    /// `x` holds the last good state.
+    pub fn advance<S: FirstOrderSystem<N>, const N: usize>(
         &mut self,
-        model: &BumperModel,
-        x: &mut State,
+        system: &S,
+        x: &mut SVector<f64, N>,
         t: f64,
         t_end: f64,
         input: &dyn Input,
-        observe: &mut dyn FnMut(f64, &State),
+        observe: &mut dyn FnMut(f64, &SVector<f64, N>),
     ) -> Result<(), SolverError> {
+        if self.settings.method == Method::Exact && !system.has_exact() {
+            return Err(SolverError::Settings {
+                reason: EXACT_LINEAR_ONLY.into(),
+            });
+        }
         let control = self.dopri.clone();
-        let result = self.advance_steps(model, x, t, t_end, input, observe);
+        let result = self.advance_steps(system, x, t, t_end, input, observe);
         if result.is_err() {
             // A failed advance leaves the controller as it was, so that a retry (or a
             // restored FMU state) continues exactly as if the failed call had not happened.
@@ -199,15 +220,16 @@ impl Solver {
         result
     }
 
-    fn advance_steps(
+    fn advance_steps<S: FirstOrderSystem<N>, const N: usize>(
         &mut self,
-        model: &BumperModel,
-        x: &mut State,
+        system: &S,
+        x: &mut SVector<f64, N>,
         t: f64,
         t_end: f64,
         input: &dyn Input,
-        observe: &mut dyn FnMut(f64, &State),
+        observe: &mut dyn FnMut(f64, &SVector<f64, N>),
     ) -> Result<(), SolverError> {
+        let events = system.has_events();
         let mut t = t;
         while t < t_end {
             let mut limit = t_end;
@@ -226,23 +248,30 @@ impl Solver {
             } else {
                 proposal
             };
-            let (next, taken) = match self.settings.method {
-                Method::Rk4 => (rk4::step(model, x, t, h, input), h),
+            let mode = if events { system.mode(x) } else { 0 };
+            let (mut next, mut taken) = match self.settings.method {
+                Method::Rk4 => (rk4::step(system, mode, x, t, h, input), h),
                 Method::Exact => {
-                    let m = self.exact.get(model, h);
-                    (
-                        exact::step(m, x, t, h, input, self.settings.interpolation),
-                        h,
-                    )
+                    let next = system
+                        .exact_step(&mut self.exact, x, t, h, input, self.settings.interpolation)
+                        .ok_or_else(|| SolverError::Settings {
+                            reason: EXACT_LINEAR_ONLY.into(),
+                        })?;
+                    (next, h)
                 }
                 Method::DormandPrince45 => {
                     let (next, taken, rejected) =
                         self.dopri
-                            .step(model, x, t, h, input, self.settings.tolerance)?;
+                            .step(system, mode, x, t, h, input, self.settings.tolerance)?;
                     self.stats.rejected += rejected;
                     (next, taken)
                 }
             };
+            if events && next.iter().all(|v| v.is_finite()) && system.mode(&next) != mode {
+                (next, taken) = self.locate_switch(system, mode, x, t, taken, input);
+                self.stats.events += 1;
+            }
+            system.project(&mut next);
             if next.iter().any(|v| !v.is_finite()) {
                 return Err(SolverError::NonFinite { time: t + taken });
             }
@@ -252,5 +281,36 @@ impl Solver {
             observe(t, x);
         }
         Ok(())
+    }
+
+    /// The first mode switch within a step of size `h` from (t, x): bisection on the step
+    /// size, keeping a bracket [lo, hi] whose lower end stays in `mode` and whose upper end
+    /// has left it, down to [`EVENT_RESOLUTION`]. Returns the state at t + hi and hi.
+    fn locate_switch<S: FirstOrderSystem<N>, const N: usize>(
+        &self,
+        system: &S,
+        mode: Mode,
+        x: &SVector<f64, N>,
+        t: f64,
+        h: f64,
+        input: &dyn Input,
+    ) -> (SVector<f64, N>, f64) {
+        let plain_step = |tau: f64| match self.settings.method {
+            Method::DormandPrince45 => dopri::stages(system, mode, x, t, tau, input).0,
+            _ => rk4::step(system, mode, x, t, tau, input),
+        };
+        let (mut lo, mut hi) = (0.0, h);
+        let mut at_hi = plain_step(h);
+        while hi - lo > EVENT_RESOLUTION {
+            let mid = 0.5 * (lo + hi);
+            let at_mid = plain_step(mid);
+            if system.mode(&at_mid) == mode {
+                lo = mid;
+            } else {
+                hi = mid;
+                at_hi = at_mid;
+            }
+        }
+        (at_hi, hi)
     }
 }

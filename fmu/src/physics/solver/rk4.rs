@@ -1,16 +1,23 @@
 //! Classical fourth-order Runge–Kutta (the paper's method, 4.2).
 
-use super::Input;
-use crate::model::{BumperModel, State};
+use super::{FirstOrderSystem, Input, Mode};
+use nalgebra::SVector;
 
-/// One RK4 step of size h from (t, x).
+/// One RK4 step of size h from (t, x), the right-hand side held in `mode`.
 #[inline]
-pub fn step(model: &BumperModel, x: &State, t: f64, h: f64, input: &dyn Input) -> State {
+pub fn step<S: FirstOrderSystem<N>, const N: usize>(
+    system: &S,
+    mode: Mode,
+    x: &SVector<f64, N>,
+    t: f64,
+    h: f64,
+    input: &dyn Input,
+) -> SVector<f64, N> {
     let half = 0.5 * h;
     let u_mid = input.at(t + half);
-    let k1 = model.derivative(x, &input.at(t));
-    let k2 = model.derivative(&(x + k1 * half), &u_mid);
-    let k3 = model.derivative(&(x + k2 * half), &u_mid);
-    let k4 = model.derivative(&(x + k3 * h), &input.before(t + h));
+    let k1 = system.derivative(mode, x, &input.at(t));
+    let k2 = system.derivative(mode, &(x + k1 * half), &u_mid);
+    let k3 = system.derivative(mode, &(x + k2 * half), &u_mid);
+    let k4 = system.derivative(mode, &(x + k3 * h), &input.before(t + h));
     x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0)
 }

@@ -1,0 +1,121 @@
+//! Three-vectors and unit quaternions over a generic scalar (f64 or a dual number), the few
+//! operations the large-motion right-hand side needs.
+
+use super::Scalar;
+
+pub type V3<T> = [T; 3];
+/// (w, x, y, z), w the scalar part.
+pub type Quat<T> = [T; 4];
+
+#[inline]
+pub fn lift<T: Scalar>(v: &[f64; 3]) -> V3<T> {
+    [T::from(v[0]), T::from(v[1]), T::from(v[2])]
+}
+
+#[inline]
+pub fn add<T: Scalar>(a: V3<T>, b: V3<T>) -> V3<T> {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+#[inline]
+pub fn sub<T: Scalar>(a: V3<T>, b: V3<T>) -> V3<T> {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+#[inline]
+pub fn scale<T: Scalar>(a: V3<T>, s: T) -> V3<T> {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+
+#[inline]
+pub fn dot<T: Scalar>(a: V3<T>, b: V3<T>) -> T {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+#[inline]
+pub fn cross<T: Scalar>(a: V3<T>, b: V3<T>) -> V3<T> {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// M v for a constant 3×3 matrix (rows).
+#[inline]
+pub fn mat_vec<T: Scalar>(m: &[[f64; 3]; 3], v: V3<T>) -> V3<T> {
+    std::array::from_fn(|r| v[0] * m[r][0] + v[1] * m[r][1] + v[2] * m[r][2])
+}
+
+/// R(q) v: v rotated by the unit quaternion q, v + 2w (u × v) + 2 u × (u × v).
+#[inline]
+pub fn rotate<T: Scalar>(q: Quat<T>, v: V3<T>) -> V3<T> {
+    let u = [q[1], q[2], q[3]];
+    let uv = cross(u, v);
+    let uuv = cross(u, uv);
+    let two = T::from(2.0);
+    add(v, scale(add(scale(uv, q[0]), uuv), two))
+}
+
+/// R(q)ᵀ v: the inverse rotation (by the conjugate).
+#[inline]
+pub fn rotate_back<T: Scalar>(q: Quat<T>, v: V3<T>) -> V3<T> {
+    rotate([q[0], -q[1], -q[2], -q[3]], v)
+}
+
+/// q̇ = ½ q ⊗ (0, w) for the angular velocity w in the rotated (body) axes.
+#[inline]
+pub fn quat_rate<T: Scalar>(q: Quat<T>, w: V3<T>) -> Quat<T> {
+    let half = T::from(0.5);
+    let u = [q[1], q[2], q[3]];
+    let v = add(scale(w, q[0]), cross(u, w));
+    [-dot(u, w) * half, v[0] * half, v[1] * half, v[2] * half]
+}
+
+/// The rotation vector θ of a unit quaternion (angle |θ| ≤ π about θ/|θ|).
+pub fn rotation_vector(q: &[f64; 4]) -> [f64; 3] {
+    let (w, u) = if q[0] < 0.0 {
+        (-q[0], [-q[1], -q[2], -q[3]])
+    } else {
+        (q[0], [q[1], q[2], q[3]])
+    };
+    let s = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+    // θ = 2 atan2(s, w) u / s, whose limit for s → 0 is 2 u / w.
+    let factor = if s < 1e-12 {
+        2.0 / w
+    } else {
+        2.0 * s.atan2(w) / s
+    };
+    [u[0] * factor, u[1] * factor, u[2] * factor]
+}
+
+/// The unit quaternion of a rotation vector θ.
+pub fn from_rotation_vector(theta: &[f64; 3]) -> [f64; 4] {
+    let angle = (theta[0] * theta[0] + theta[1] * theta[1] + theta[2] * theta[2]).sqrt();
+    if angle < 1e-12 {
+        let n = (1.0 + 0.25 * angle * angle).sqrt();
+        return [
+            1.0 / n,
+            0.5 * theta[0] / n,
+            0.5 * theta[1] / n,
+            0.5 * theta[2] / n,
+        ];
+    }
+    let s = (0.5 * angle).sin() / angle;
+    [
+        (0.5 * angle).cos(),
+        theta[0] * s,
+        theta[1] * s,
+        theta[2] * s,
+    ]
+}
+
+/// Hamilton product a ⊗ b.
+pub fn quat_mul(a: &[f64; 4], b: &[f64; 4]) -> [f64; 4] {
+    [
+        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+    ]
+}

@@ -1,0 +1,59 @@
+//! The first-order system the explicit integrators advance: ẋ = f(mode, x, u(t)).
+//!
+//! RK4 and Dormand–Prince take any such system (the linear model of eq. 31, the linear model
+//! with end stops, the large-motion model); the exact discretization needs the linear model
+//! itself and is offered only by it ([`FirstOrderSystem::exact_step`]).
+//!
+//! A *mode* is the set of end stops in contact. Within one internal step the right-hand side
+//! is evaluated in the mode of the step's start, so that it is smooth over the step; the solver
+//! ends a step where the mode changes (contact onset or release), located by bisection.
+
+use super::{exact, Input, InputInterpolation};
+use nalgebra::{SVector, Vector6};
+
+/// The set of end stops in contact: bit i (i = 0..5) is strut i + 1 past its compression stop,
+/// bit 6 + i past its extension stop. Zero for a system without stops.
+pub type Mode = u16;
+
+/// A system of N first-order equations driven by the six-vector input ü at C.
+pub trait FirstOrderSystem<const N: usize> {
+    /// Ranges `(start, end)` of components that share one error scale in dopri45 (the largest
+    /// magnitude any of them has reached), e.g. the pose and the velocity.
+    const ERROR_GROUPS: &'static [(usize, usize)];
+
+    /// Whether the right-hand side depends on a mode that switches during a run (end stops).
+    fn has_events(&self) -> bool {
+        false
+    }
+
+    /// The mode of state x (which stops it is past).
+    fn mode(&self, _x: &SVector<f64, N>) -> Mode {
+        0
+    }
+
+    /// ẋ in the given mode.
+    fn derivative(&self, mode: Mode, x: &SVector<f64, N>, u: &Vector6<f64>) -> SVector<f64, N>;
+
+    /// Brings a state back onto its manifold after a step (a unit quaternion); nothing for a
+    /// state in a vector space.
+    fn project(&self, _x: &mut SVector<f64, N>) {}
+
+    /// One step of the exact discretization, for the systems that have one (the linear model
+    /// without stops); `None` for the others.
+    fn exact_step(
+        &self,
+        _cache: &mut exact::Cache,
+        _x: &SVector<f64, N>,
+        _t: f64,
+        _h: f64,
+        _input: &dyn Input,
+        _interpolation: InputInterpolation,
+    ) -> Option<SVector<f64, N>> {
+        None
+    }
+
+    /// Whether [`exact_step`](Self::exact_step) is available.
+    fn has_exact(&self) -> bool {
+        false
+    }
+}
