@@ -10,9 +10,9 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use stewart_bumper::bumper_fmu::BumperFmu;
 use stewart_bumper::instance::FmuModel;
-use stewart_bumper::{
-    simulate, BumperModel, Interpolation, RunSettings, SampledRecord, StageThree,
-};
+use stewart_bumper::large_motion::{stops, Kinematics, LargeMotion};
+use stewart_bumper::simulation::simulate_plant;
+use stewart_bumper::{Interpolation, Plant, RunSettings, SampledRecord, StageThree};
 
 const HELP: &str = "\
 usage: cargo xtask simulate --input RECORD.csv [--hold | --linear] [--set NAME=VALUE]...
@@ -22,12 +22,47 @@ usage: cargo xtask simulate --input RECORD.csv [--hold | --linear] [--set NAME=V
                [rad/s2]) per row, header optional
   --hold       each sample held until the next (what a master without input derivatives feeds
                the FMU; default); --linear: straight lines between samples
-  --set        a parameter by its FMU name, e.g. --set strut.k=50000 --set solver.method=3
+  --set        a parameter by its FMU name, e.g. --set strut.k=50000 --set solver.method=3;
+               also the large-motion settings (issue 11, the FMU's coming names): kinematics
+               (1 linear, 2 nonlinear), stop.enable (0/1), stop.compression, stop.extension
+               [m], stop.k [N/m], stop.c [N.s/m], gravity [m/s2]
   --duration   end time (default: the record's last time)
   --record-interval  spacing of the output rows (default 1e-5 s)
   --out        the time history (default: stdout gets only the summary)
 
-Prints a JSON summary: peaks of |load.a|, |base.a|, the stroke, and the SAR per axis.";
+Prints a JSON summary: peaks of |load.a|, |base.a|, the stroke, the SAR per axis, the stop
+contacts and the peak stop force.";
+
+/// Applies one of the large-motion settings; false if `name` is not one of them.
+fn set_large_motion(settings: &mut LargeMotion, name: &str, value: f64) -> Result<bool> {
+    let s = &mut settings.stops;
+    match name {
+        "kinematics" => {
+            if value.fract() != 0.0 {
+                return Err(UsageError(format!("kinematics must be 1 or 2, got {value}")).into());
+            }
+            settings.kinematics = Kinematics::from_code(value as i64)?;
+        }
+        "stop.enable" => {
+            s.enable = match value {
+                0.0 => false,
+                1.0 => true,
+                _ => {
+                    return Err(
+                        UsageError(format!("stop.enable must be 0 or 1, got {value}")).into(),
+                    )
+                }
+            }
+        }
+        "stop.compression" => s.compression = value,
+        "stop.extension" => s.extension = value,
+        "stop.k" => s.k = value,
+        "stop.c" => s.c = value,
+        "gravity" => settings.gravity = value,
+        _ => return Ok(false),
+    }
+    Ok(true)
+}
 
 pub fn run(args: &[String]) -> Result<()> {
     let mut input: Option<PathBuf> = None;
@@ -36,6 +71,7 @@ pub fn run(args: &[String]) -> Result<()> {
     let mut duration: Option<f64> = None;
     let mut record_interval = 1e-5;
     let mut fmu = BumperFmu::new();
+    let mut large = LargeMotion::default();
     let mut it = args.iter();
     let number = |flag: &str, v: Option<&String>| -> Result<f64> {
         let v = v.ok_or_else(|| UsageError(format!("{flag} needs a value")))?;
@@ -58,8 +94,10 @@ pub fn run(args: &[String]) -> Result<()> {
                     .split_once('=')
                     .ok_or_else(|| UsageError(format!("--set {spec:?}: expected NAME=VALUE")))?;
                 let value = number(&format!("--set {name}"), Some(&value.to_string()))?;
-                fmu.set_by_name(name, value)
-                    .map_err(|e| UsageError(format!("--set {spec}: {e}")))?;
+                if !set_large_motion(&mut large, name, value)? {
+                    fmu.set_by_name(name, value)
+                        .map_err(|e| UsageError(format!("--set {spec}: {e}")))?;
+                }
             }
             "-h" | "--help" => {
                 println!("{HELP}");
@@ -73,21 +111,24 @@ pub fn run(args: &[String]) -> Result<()> {
         .map_err(|e| format!("cannot read {}: {e}", input.display()))?;
     let record = SampledRecord::from_csv(&text, 1.0, interpolation)
         .map_err(|e| format!("{}: {e}", input.display()))?;
-    let model = BumperModel::new(*fmu.parameters())?;
+    let plant = Plant::new(*fmu.parameters(), large)?;
     let settings = RunSettings {
         duration: duration.unwrap_or_else(|| *record.times().last().expect("two samples")),
         stage_three: StageThree::Continuous,
         solver: fmu.solver_settings()?,
         record_interval,
     };
-    let result = simulate(&model, &record, &settings)?;
+    large.check_method(settings.solver.method)?;
+    let result = simulate_plant(&plant, &record, &settings)?;
     if let Some(path) = &out {
         let mut csv = String::from(
             "time,load.a.x,load.a.y,load.a.z,load.alpha.x,load.alpha.y,load.alpha.z,\
              load.pose.x,load.pose.y,load.pose.z,load.pose.rx,load.pose.ry,load.pose.rz",
         );
-        for i in 1..=6 {
-            write!(csv, ",strut[{i}].force")?;
+        for what in ["force", "elongation", "stopForce", "inStop"] {
+            for i in 1..=6 {
+                write!(csv, ",strut[{i}].{what}")?;
+            }
         }
         csv.push('\n');
         for s in &result.samples {
@@ -97,8 +138,13 @@ pub fn run(args: &[String]) -> Result<()> {
                 .iter()
                 .chain(s.pose.iter())
                 .chain(s.strut_force.iter())
+                .chain(s.strut_elongation.iter())
+                .chain(s.stop_force.iter())
             {
                 write!(csv, ",{v:e}")?;
+            }
+            for flag in stops::in_stop(s.in_stop) {
+                write!(csv, ",{}", u8::from(flag))?;
             }
             csv.push('\n');
         }
@@ -120,6 +166,9 @@ pub fn run(args: &[String]) -> Result<()> {
         "peak_stroke": p.stroke,
         "peak_strut_force": p.strut_force,
         "sar": sar,
+        "stop_contacts": p.stop_contacts,
+        "peak_stop_force": p.stop_force,
+        "kinematics": large.kinematics.code(),
         "steps": result.stats.steps,
     });
     println!("{}", serde_json::to_string_pretty(&summary)?);
