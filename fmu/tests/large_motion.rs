@@ -578,3 +578,57 @@ fn bad_settings_are_refused_naming_the_parameter() {
     assert!(err.contains("exact") && err.contains("kinematics"), "{err}");
     assert_eq!(x, before, "a refused advance changes nothing");
 }
+
+#[test]
+fn plant_interface_advances_like_simulate_and_checks_states() {
+    let params = rigid_body();
+    let pulse = scaled_pulse(Axis::Z, 200.0);
+    let settings = RunSettings {
+        duration: 0.05,
+        stage_three: StageThree::Continuous,
+        ..RunSettings::default()
+    };
+    let stops = EndStops {
+        enable: true,
+        compression: 0.01,
+        ..EndStops::default()
+    };
+    for large in [
+        LargeMotion::default(),
+        LargeMotion {
+            stops,
+            ..LargeMotion::default()
+        },
+        nonlinear(stops, 0.0),
+    ] {
+        let plant = Plant::new(params, large).unwrap();
+        let reference = simulate_plant(&plant, &pulse, &settings).unwrap().peaks;
+        let input = stewart_bumper::simulation::AtCom {
+            com: params.load.com,
+            excitation: &pulse,
+        };
+        let mut x = plant.rest();
+        let mut s = solver(Method::Rk4, 1e-5, 1e-8);
+        let (mut stroke, mut contacts, mut mode) = (0.0f64, 0u64, 0);
+        plant
+            .advance(&mut s, &mut x, 0.0, 0.05, &input, &mut |_, o| {
+                stroke = stroke.max(o.strut_elongation.amax());
+                contacts += u64::from(stewart_bumper::large_motion::stops::entries(mode, o.mode));
+                mode = o.mode;
+            })
+            .unwrap();
+        assert_eq!(stroke, reference.stroke, "{large:?}");
+        assert_eq!(contacts, reference.stop_contacts, "{large:?}");
+        // States round-trip through their components; a wrong length or a NaN is refused.
+        let back = plant.state_from(x.as_slice()).unwrap();
+        assert_eq!(plant.outputs(&back).pose, plant.outputs(&x).pose);
+        let n = x.as_slice().len();
+        assert!(plant
+            .state_from(&vec![0.0; n + 1])
+            .unwrap_err()
+            .contains("components"));
+        let mut bad = x.as_slice().to_vec();
+        bad[0] = f64::NAN;
+        assert!(plant.state_from(&bad).is_err());
+    }
+}

@@ -3,6 +3,7 @@
 //! A plain dispatcher on the first argument, one module per subcommand; no CLI crate.
 
 mod fmu;
+mod large_motion;
 mod paper;
 mod paths;
 mod plot;

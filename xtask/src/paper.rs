@@ -356,6 +356,10 @@ pub fn run(args: &[String]) -> Result<()> {
     written.push(validation_path);
 
     print!("{}", render(&table));
+    // Issue 11: the same impacts with large-motion kinematics and end stops.
+    let (large_table, large_files) = crate::large_motion::write(&dir)?;
+    println!("\nlarge motion (rigid-body mass, stage III continuous):\n{large_table}");
+    written.extend(large_files);
     let csv_count = table.cases.len();
     println!(
         "\nwrote {} files under {}:",

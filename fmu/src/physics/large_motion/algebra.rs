@@ -57,6 +57,49 @@ pub fn rotate<T: Scalar>(q: Quat<T>, v: V3<T>) -> V3<T> {
     add(v, scale(add(scale(uv, q[0]), uuv), two))
 }
 
+/// The rotation matrix R(q) (rows) of a unit quaternion, for rotating many vectors.
+#[inline]
+pub fn rotation_matrix<T: Scalar>(q: Quat<T>) -> [[T; 3]; 3] {
+    let [w, x, y, z] = q;
+    let one = T::from(1.0);
+    let two = T::from(2.0);
+    [
+        [
+            one - (y * y + z * z) * two,
+            (x * y - w * z) * two,
+            (x * z + w * y) * two,
+        ],
+        [
+            (x * y + w * z) * two,
+            one - (x * x + z * z) * two,
+            (y * z - w * x) * two,
+        ],
+        [
+            (x * z - w * y) * two,
+            (y * z + w * x) * two,
+            one - (x * x + y * y) * two,
+        ],
+    ]
+}
+
+/// M v for a matrix of scalars (rows).
+#[inline]
+pub fn apply<T: Scalar>(m: &[[T; 3]; 3], v: V3<T>) -> V3<T> {
+    std::array::from_fn(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2])
+}
+
+/// Mᵀ v.
+#[inline]
+pub fn apply_transposed<T: Scalar>(m: &[[T; 3]; 3], v: V3<T>) -> V3<T> {
+    std::array::from_fn(|c| m[0][c] * v[0] + m[1][c] * v[1] + m[2][c] * v[2])
+}
+
+/// M a for a constant vector a.
+#[inline]
+pub fn apply_const<T: Scalar>(m: &[[T; 3]; 3], a: &[f64; 3]) -> V3<T> {
+    std::array::from_fn(|r| m[r][0] * a[0] + m[r][1] * a[1] + m[r][2] * a[2])
+}
+
 /// R(q)ᵀ v: the inverse rotation (by the conjugate).
 #[inline]
 pub fn rotate_back<T: Scalar>(q: Quat<T>, v: V3<T>) -> V3<T> {

@@ -151,16 +151,27 @@ impl NonlinearModel {
     /// Axial motion of the six struts in state x.
     #[inline]
     pub fn struts<T: Scalar>(&self, x: &[T; 16]) -> [StrutMotion<T>; 6] {
-        let q: Quat<T> = [x[3], x[4], x[5], x[6]];
-        let r = algebra::add(algebra::lift(&self.com), [x[0], x[1], x[2]]);
+        let rot = algebra::rotation_matrix([x[3], x[4], x[5], x[6]]);
+        self.struts_rotated(x, &rot)
+    }
+
+    /// [`struts`](Self::struts) with R(q) already computed.
+    #[inline]
+    fn struts_rotated<T: Scalar>(&self, x: &[T; 16], rot: &[[T; 3]; 3]) -> [StrutMotion<T>; 6] {
+        let r = [x[0] + self.com[0], x[1] + self.com[1], x[2] + self.com[2]];
         let v = [x[7], x[8], x[9]];
         let omega_rel = algebra::sub(
-            algebra::rotate(q, [x[10], x[11], x[12]]),
+            algebra::apply(rot, [x[10], x[11], x[12]]),
             [x[13], x[14], x[15]],
         );
         std::array::from_fn(|i| {
-            let arm = algebra::rotate(q, algebra::lift(&self.arms[i]));
-            let e = algebra::sub(algebra::add(r, arm), algebra::lift(&self.base_hinges[i]));
+            let arm = algebra::apply_const(rot, &self.arms[i]);
+            let b = &self.base_hinges[i];
+            let e = [
+                r[0] + arm[0] - b[0],
+                r[1] + arm[1] - b[1],
+                r[2] + arm[2] - b[2],
+            ];
             let l = algebra::dot(e, e).sqrt();
             let direction = algebra::scale(e, l.recip());
             let hinge_velocity = algebra::add(v, algebra::cross(omega_rel, arm));
@@ -177,9 +188,15 @@ impl NonlinearModel {
     /// Forces on the load in state x, the stops held in `mode`.
     #[inline]
     pub fn wrench<T: Scalar>(&self, mode: Mode, x: &[T; 16]) -> Wrench<T> {
+        let rot = algebra::rotation_matrix([x[3], x[4], x[5], x[6]]);
+        self.wrench_rotated(mode, x, &rot)
+    }
+
+    /// [`wrench`](Self::wrench) with R(q) already computed.
+    #[inline]
+    fn wrench_rotated<T: Scalar>(&self, mode: Mode, x: &[T; 16], rot: &[[T; 3]; 3]) -> Wrench<T> {
         let strut = &self.parameters.strut;
         let zero = T::from(0.0);
-        let q: Quat<T> = [x[3], x[4], x[5], x[6]];
         let mut force = [
             zero,
             zero,
@@ -188,7 +205,7 @@ impl NonlinearModel {
         let mut torque = [zero; 3];
         let mut strut_force = [zero; 6];
         let mut stop_force = [zero; 6];
-        for (i, s) in self.struts(x).iter().enumerate() {
+        for (i, s) in self.struts_rotated(x, rot).iter().enumerate() {
             let stop = if mode == 0 {
                 zero
             } else {
@@ -203,7 +220,7 @@ impl NonlinearModel {
         }
         Wrench {
             force,
-            torque_body: algebra::rotate_back(q, torque),
+            torque_body: algebra::apply_transposed(rot, torque),
             strut_force,
             stop_force,
         }
@@ -221,7 +238,8 @@ impl NonlinearModel {
     /// the stops held in `mode`. Generic over the scalar for forward-mode AD.
     #[inline]
     pub fn rhs<T: Scalar>(&self, mode: Mode, x: &[T; 16], a_o: V3<T>, epsilon: V3<T>) -> [T; 16] {
-        let w = self.wrench(mode, x);
+        let rot = algebra::rotation_matrix([x[3], x[4], x[5], x[6]]);
+        let w = self.wrench_rotated(mode, x, &rot);
         let q: Quat<T> = [x[3], x[4], x[5], x[6]];
         let r = algebra::add(algebra::lift(&self.com), [x[0], x[1], x[2]]);
         let v = [x[7], x[8], x[9]];

@@ -143,6 +143,7 @@ impl Control {
     /// right-hand side held in `mode`. Returns the new state, the step taken and the number of
     /// rejected attempts.
     #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
     pub fn step<S: FirstOrderSystem<N>, const N: usize>(
         &mut self,
         system: &S,

@@ -73,6 +73,7 @@ impl Cache {
 }
 
 /// One exact step of size h from (t, x).
+#[inline]
 fn step(
     m: &Matrices,
     x: &State,
@@ -99,11 +100,12 @@ impl FirstOrderSystem<12> for BumperModel {
     /// Pose and velocity (as before the generic solver: one scale for each).
     const ERROR_GROUPS: &'static [(usize, usize)] = &[(0, 6), (6, 12)];
 
-    #[inline]
+    #[inline(always)]
     fn derivative(&self, _mode: Mode, x: &State, u: &nalgebra::Vector6<f64>) -> State {
         BumperModel::derivative(self, x, u)
     }
 
+    #[inline]
     fn exact_step(
         &self,
         cache: &mut Cache,

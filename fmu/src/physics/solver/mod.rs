@@ -283,6 +283,7 @@ impl Solver {
         Ok(())
     }
 
+    #[inline(never)]
     /// The first mode switch within a step of size `h` from (t, x): bisection on the step
     /// size, keeping a bracket [lo, hi] whose lower end stays in `mode` and whose upper end
     /// has left it, down to [`EVENT_RESOLUTION`]. Returns the state at t + hi and hi.

@@ -4,7 +4,7 @@ use super::{FirstOrderSystem, Input, Mode};
 use nalgebra::SVector;
 
 /// One RK4 step of size h from (t, x), the right-hand side held in `mode`.
-#[inline]
+#[inline(always)]
 pub fn step<S: FirstOrderSystem<N>, const N: usize>(
     system: &S,
     mode: Mode,

@@ -1,0 +1,226 @@
+//! One interface over the three plants (linear, linear with stops, nonlinear): built from
+//! the paper's [`Parameters`] and a [`LargeMotion`] setting, advanced by a [`Solver`] and read
+//! as [`Outputs`]. The dispatch on the variant happens once per call, never per step, so the
+//! linear model keeps its fast path.
+
+use super::{Kinematics, LargeMotion, LinearWithStops, NonlinearModel, NonlinearState, Outputs};
+use crate::model::{BumperModel, State};
+use crate::params::{ModelError, Parameters};
+use crate::solver::{FirstOrderSystem, Input, Solver, SolverError};
+use nalgebra::{SVector, Vector6};
+
+/// The model a [`LargeMotion`] setting asks for.
+// Built once per run or instance and borrowed by every step: the variants' sizes differing
+// costs nothing, while a box would add an indirection to the linear fast path.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug)]
+pub enum Plant {
+    /// The paper's model, no stops: the fast path, and the only one with the exact method.
+    Linear(BumperModel),
+    /// The paper's model with end stops.
+    LinearWithStops(LinearWithStops),
+    /// Nonlinear kinematics (with or without stops, with or without gravity).
+    Nonlinear(NonlinearModel),
+}
+
+impl Plant {
+    /// Validates parameters and settings and builds the plant. With linear kinematics gravity
+    /// changes nothing (the preload balances it at the nominal pose, and the linear model
+    /// leaves out the preload's geometric stiffness).
+    pub fn new(parameters: Parameters, settings: LargeMotion) -> Result<Self, ModelError> {
+        settings.validate(&parameters)?;
+        match settings.kinematics {
+            Kinematics::Nonlinear => {
+                Ok(Plant::Nonlinear(NonlinearModel::new(parameters, settings)?))
+            }
+            Kinematics::Linear => {
+                let model = BumperModel::new(parameters)?;
+                Ok(if settings.stops.enable {
+                    Plant::LinearWithStops(LinearWithStops::new(model, settings.stops))
+                } else {
+                    Plant::Linear(model)
+                })
+            }
+        }
+    }
+
+    /// The paper's parameters behind the plant.
+    pub fn parameters(&self) -> &Parameters {
+        match self {
+            Plant::Linear(m) => &m.parameters,
+            Plant::LinearWithStops(m) => &m.model.parameters,
+            Plant::Nonlinear(m) => &m.parameters,
+        }
+    }
+}
+
+impl BumperModel {
+    /// Outputs of the linear model without stops.
+    pub fn outputs(&self, x: &State) -> Outputs {
+        Outputs {
+            load_acceleration: self.load_acceleration(x),
+            pose: x.fixed_rows::<6>(0).into(),
+            velocity: x.fixed_rows::<6>(6).into(),
+            strut_elongation: self.strut_elongation(x),
+            strut_force: self.strut_force(x),
+            stop_force: Vector6::zeros(),
+            mode: 0,
+        }
+    }
+}
+
+impl LinearWithStops {
+    /// Outputs of the linear model with stops.
+    pub fn outputs(&self, x: &State) -> Outputs {
+        use crate::solver::FirstOrderSystem;
+        let mode = self.mode(x);
+        let stop_force = self.stop_force(mode, x);
+        Outputs {
+            load_acceleration: self.load_acceleration(mode, x),
+            pose: x.fixed_rows::<6>(0).into(),
+            velocity: x.fixed_rows::<6>(6).into(),
+            strut_elongation: self.model.strut_elongation(x),
+            strut_force: self.model.strut_force(x) + stop_force,
+            stop_force,
+            mode,
+        }
+    }
+}
+
+/// The state of a [`Plant`]: 12 numbers (q_u, q̇_u) for linear kinematics, 16 for nonlinear
+/// (layout in [`super::rigid`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PlantState {
+    Linear(State),
+    Nonlinear(NonlinearState),
+}
+
+impl PlantState {
+    /// The components, for FMU states and logs.
+    pub fn as_slice(&self) -> &[f64] {
+        match self {
+            PlantState::Linear(x) => x.as_slice(),
+            PlantState::Nonlinear(x) => x.as_slice(),
+        }
+    }
+}
+
+impl Plant {
+    /// The state at rest in the nominal pose (under gravity: the preloaded equilibrium).
+    pub fn rest(&self) -> PlantState {
+        match self {
+            Plant::Linear(_) | Plant::LinearWithStops(_) => PlantState::Linear(State::zeros()),
+            Plant::Nonlinear(_) => PlantState::Nonlinear(NonlinearModel::rest_state()),
+        }
+    }
+
+    /// A state from its components (as [`PlantState::as_slice`] gave them); an error if their
+    /// number does not fit this plant or one is not finite. A nonlinear state's quaternion is
+    /// renormalised.
+    pub fn state_from(&self, values: &[f64]) -> Result<PlantState, String> {
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(format!("state component {v} is not finite"));
+        }
+        match (self, values.len()) {
+            (Plant::Nonlinear(m), 16) => {
+                let mut x = NonlinearState::from_column_slice(values);
+                if x.fixed_rows::<4>(3).norm() == 0.0 {
+                    return Err("state quaternion is zero".into());
+                }
+                m.project(&mut x);
+                Ok(PlantState::Nonlinear(x))
+            }
+            (Plant::Linear(_) | Plant::LinearWithStops(_), 12) => {
+                Ok(PlantState::Linear(State::from_column_slice(values)))
+            }
+            (_, n) => Err(format!(
+                "state has {n} components, this model ({} kinematics) has {}",
+                self.kinematics().name(),
+                self.rest().as_slice().len()
+            )),
+        }
+    }
+
+    pub fn kinematics(&self) -> Kinematics {
+        match self {
+            Plant::Nonlinear(_) => Kinematics::Nonlinear,
+            _ => Kinematics::Linear,
+        }
+    }
+
+    /// What state x shows outside.
+    pub fn outputs(&self, x: &PlantState) -> Outputs {
+        match (self, x) {
+            (Plant::Linear(m), PlantState::Linear(x)) => m.outputs(x),
+            (Plant::LinearWithStops(m), PlantState::Linear(x)) => m.outputs(x),
+            (Plant::Nonlinear(m), PlantState::Nonlinear(x)) => m.outputs(x),
+            _ => panic!("a state of the other kinematics: {}", MISMATCH),
+        }
+    }
+
+    /// Advances x from t to t_end with `solver` (RK4 or dopri45 for every plant, exact for the
+    /// linear one without stops; a refused method is an error and changes nothing), and calls
+    /// `observe(t, outputs)` after every internal step.
+    pub fn advance(
+        &self,
+        solver: &mut Solver,
+        x: &mut PlantState,
+        t: f64,
+        t_end: f64,
+        input: &dyn Input,
+        observe: &mut dyn FnMut(f64, &Outputs),
+    ) -> Result<(), SolverError> {
+        match (self, x) {
+            (Plant::Linear(m), PlantState::Linear(x)) => {
+                advance_one(m, solver, x, t, t_end, input, observe, BumperModel::outputs)
+            }
+            (Plant::LinearWithStops(m), PlantState::Linear(x)) => advance_one(
+                m,
+                solver,
+                x,
+                t,
+                t_end,
+                input,
+                observe,
+                LinearWithStops::outputs,
+            ),
+            (Plant::Nonlinear(m), PlantState::Nonlinear(x)) => advance_one(
+                m,
+                solver,
+                x,
+                t,
+                t_end,
+                input,
+                observe,
+                NonlinearModel::outputs,
+            ),
+            _ => Err(SolverError::Settings {
+                reason: MISMATCH.into(),
+            }),
+        }
+    }
+
+    /// The base acceleration at O carried to C, the solver's input (SPEC §4).
+    pub fn carry_to_com(&self, at_o: &Vector6<f64>) -> Vector6<f64> {
+        crate::simulation::carry(&self.parameters().load.com, at_o)
+    }
+}
+
+const MISMATCH: &str = "the state does not belong to this model (linear and nonlinear \
+                        kinematics have states of 12 and 16 components)";
+
+#[allow(clippy::too_many_arguments)]
+fn advance_one<S: FirstOrderSystem<N>, const N: usize>(
+    system: &S,
+    solver: &mut Solver,
+    x: &mut SVector<f64, N>,
+    t: f64,
+    t_end: f64,
+    input: &dyn Input,
+    observe: &mut dyn FnMut(f64, &Outputs),
+    outputs: fn(&S, &SVector<f64, N>) -> Outputs,
+) -> Result<(), SolverError> {
+    solver.advance(system, x, t, t_end, input, &mut |t, x| {
+        observe(t, &outputs(system, x))
+    })
+}
