@@ -632,3 +632,111 @@ fn plant_interface_advances_like_simulate_and_checks_states() {
         assert!(plant.state_from(&bad).is_err());
     }
 }
+
+/// The base-frame terms (Euler, Coriolis, centrifugal) against an inertial formulation written
+/// here independently (nalgebra's quaternions, absolute positions, the base hinges moving):
+/// the base spins up about a fixed axis through O with constant ε from rest.
+#[test]
+fn rotating_base_matches_an_inertial_formulation() {
+    use nalgebra::{Quaternion, UnitQuaternion, Vector6};
+    let params = rigid_body();
+    let model = NonlinearModel::new(params, nonlinear(EndStops::default(), 0.0)).unwrap();
+    let axis = Vector3::new(0.3, -0.5, 0.8).normalize();
+    let eps = 400.0; // rad/s², so Ω reaches 20 rad/s and the base turns 0.5 rad in 0.05 s
+    let end = 0.05;
+    let h = 1e-5;
+    let p = params.load.com;
+    let hex = &model.hexapod;
+    let (k, c, m) = (params.strut.k, params.strut.c, params.load.mass);
+    let inertia = params.load.inertia;
+    let inertia_inv = inertia.try_inverse().unwrap();
+    let base_rotation = |t: f64| {
+        UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(axis), 0.5 * eps * t * t)
+    };
+    // Inertial state: C's position and velocity, the load's orientation, its body ω.
+    type S = (Vector3<f64>, Vector3<f64>, Quaternion<f64>, Vector3<f64>);
+    let rhs = |t: f64, s: &S| -> S {
+        let (r, v, q, w) = s;
+        let q_load = UnitQuaternion::from_quaternion(*q);
+        let base = base_rotation(t);
+        let omega_base = axis * (eps * t);
+        let mut force = Vector3::zeros();
+        let mut torque = Vector3::zeros();
+        for i in 0..6 {
+            let arm = q_load * (hex.top_hinges[i] - p);
+            let b = base * hex.base_hinges[i];
+            let e = r + arm - b;
+            let l = e.norm();
+            let n = e / l;
+            let va = v + (q_load * w).cross(&arm);
+            let vb = omega_base.cross(&b);
+            let f = k * (l - hex.lengths[i]) + c * n.dot(&(va - vb));
+            force -= n * f;
+            torque += arm.cross(&(-n * f));
+        }
+        let tb = q_load.inverse() * torque;
+        let w_dot = inertia_inv * (tb - w.cross(&(inertia * w)));
+        let q_dot = q * Quaternion::new(0.0, w.x, w.y, w.z) * 0.5;
+        (*v, force / m, q_dot, w_dot)
+    };
+    let add = |s: &S, d: &S, f: f64| -> S {
+        (s.0 + d.0 * f, s.1 + d.1 * f, s.2 + d.2 * f, s.3 + d.3 * f)
+    };
+    let mut s: S = (
+        p,
+        Vector3::zeros(),
+        Quaternion::identity(),
+        Vector3::zeros(),
+    );
+    let mut t = 0.0;
+    while t < end - 1e-12 {
+        let k1 = rhs(t, &s);
+        let k2 = rhs(t + 0.5 * h, &add(&s, &k1, 0.5 * h));
+        let k3 = rhs(t + 0.5 * h, &add(&s, &k2, 0.5 * h));
+        let k4 = rhs(t + h, &add(&s, &k3, h));
+        s = (
+            s.0 + (k1.0 + (k2.0 + k3.0) * 2.0 + k4.0) * (h / 6.0),
+            s.1 + (k1.1 + (k2.1 + k3.1) * 2.0 + k4.1) * (h / 6.0),
+            s.2 + (k1.2 + (k2.2 + k3.2) * 2.0 + k4.2) * (h / 6.0),
+            s.3 + (k1.3 + (k2.3 + k3.3) * 2.0 + k4.3) * (h / 6.0),
+        );
+        s.2 = s.2.normalize();
+        t += h;
+    }
+    // The core, in the base frame, driven by ü at C = (ε × p; ε).
+    struct Spin(Vector6<f64>);
+    impl stewart_bumper::solver::Input for Spin {
+        fn at(&self, _t: f64) -> Vector6<f64> {
+            self.0
+        }
+        fn next_breakpoint(&self, _t: f64) -> Option<f64> {
+            None
+        }
+    }
+    let e = axis * eps;
+    let lin = e.cross(&p);
+    let input = Spin(Vector6::new(lin.x, lin.y, lin.z, e.x, e.y, e.z));
+    let mut x = NonlinearModel::rest_state();
+    solver(Method::Rk4, h, 1e-8)
+        .advance(&model, &mut x, 0.0, end, &input, &mut |_, _| {})
+        .unwrap();
+    let base = base_rotation(end);
+    let relative_position = base.inverse() * s.0 - p;
+    let relative_orientation = base.inverse() * UnitQuaternion::from_quaternion(s.2);
+    let core_position = Vector3::new(x[0], x[1], x[2]);
+    let core_orientation = UnitQuaternion::from_quaternion(Quaternion::new(x[3], x[4], x[5], x[6]));
+    let dp = (relative_position - core_position).amax();
+    let dq = relative_orientation.angle_to(&core_orientation);
+    println!(
+        "rotating base: relative displacement {:.3e} m, rotation {:.3e} rad; differences {dp:e} m, {dq:e} rad",
+        relative_position.norm(),
+        relative_orientation.angle()
+    );
+    assert!(
+        relative_position.norm() > 1e-3,
+        "the test must move the load"
+    );
+    assert!(dp < 1e-9, "position differs by {dp:e} m");
+    assert!(dq < 1e-8, "orientation differs by {dq:e} rad");
+    assert!((x[13] - e.x * end).abs() < 1e-12, "Ω integrates ε");
+}

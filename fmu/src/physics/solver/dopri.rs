@@ -48,18 +48,19 @@ const E: [f64; 7] = [
     -1.0 / 40.0,
 ];
 
-/// Largest state dimension the controller keeps error scales for.
-pub const MAX_DIM: usize = 16;
+/// Most error groups ([`FirstOrderSystem::ERROR_GROUPS`]) a system may have.
+pub const MAX_GROUPS: usize = 8;
 
 /// Step-size controller state carried from step to step.
 #[derive(Clone, Debug)]
 pub struct Control {
     /// Proposed size of the next step.
     h: f64,
-    /// Largest |x_i| seen so far: the scale of each component in the error norm.
-    peak: [f64; MAX_DIM],
-    /// How many components `peak` holds (the state dimension, once a step was taken).
-    dim: usize,
+    /// Per error group, the largest |x_i| any of its components has reached: the group's scale
+    /// in the error norm.
+    peak: [f64; MAX_GROUPS],
+    /// How many groups `peak` holds (set by the first step).
+    groups: usize,
 }
 
 /// One Dormand–Prince step of size h without error control (the fifth-order solution and the
@@ -107,31 +108,31 @@ impl Control {
     pub fn new(max_step: f64) -> Self {
         Control {
             h: max_step,
-            peak: [0.0; MAX_DIM],
-            dim: 0,
+            peak: [0.0; MAX_GROUPS],
+            groups: 0,
         }
     }
 
     pub fn to_f64s(&self) -> Vec<f64> {
         std::iter::once(self.h)
-            .chain(self.peak[..self.dim].iter().copied())
+            .chain(self.peak[..self.groups].iter().copied())
             .collect()
     }
 
     pub fn from_f64s(values: &[f64]) -> Result<Self, String> {
-        if values.is_empty() || values.len() > MAX_DIM + 1 {
+        if values.is_empty() || values.len() > MAX_GROUPS + 1 {
             return Err(format!(
                 "solver state has {} values, expected 1 to {}",
                 values.len(),
-                MAX_DIM + 1
+                MAX_GROUPS + 1
             ));
         }
-        let mut peak = [0.0; MAX_DIM];
+        let mut peak = [0.0; MAX_GROUPS];
         peak[..values.len() - 1].copy_from_slice(&values[1..]);
         Ok(Control {
             h: values[0],
             peak,
-            dim: values.len() - 1,
+            groups: values.len() - 1,
         })
     }
 
@@ -154,13 +155,14 @@ impl Control {
         input: &dyn Input,
         tolerance: f64,
     ) -> Result<(SVector<f64, N>, f64, u64), SolverError> {
+        let groups = S::ERROR_GROUPS;
         assert!(
-            N <= MAX_DIM,
-            "dopri45 keeps error scales for {MAX_DIM} states"
+            groups.len() <= MAX_GROUPS,
+            "dopri45 keeps {MAX_GROUPS} error groups"
         );
-        if self.dim != N {
-            self.peak = [0.0; MAX_DIM];
-            self.dim = N;
+        if self.groups != groups.len() {
+            self.peak = [0.0; MAX_GROUPS];
+            self.groups = groups.len();
         }
         let clipped = h < self.h;
         let mut h = h;
@@ -171,10 +173,10 @@ impl Control {
             // components has reached, so the error is relative to the size of the motion, not
             // of one component that happens to pass through zero.
             let mut err: f64 = 0.0;
-            for &(start, end) in S::ERROR_GROUPS {
-                let mut scale = 0.0f64;
+            for (g, &(start, end)) in groups.iter().enumerate() {
+                let mut scale = self.peak[g];
                 for i in start..end {
-                    scale = scale.max(x[i].abs()).max(next[i].abs()).max(self.peak[i]);
+                    scale = scale.max(x[i].abs()).max(next[i].abs());
                 }
                 let sc = tolerance * scale;
                 // A group still exactly at rest has no scale; its estimate is zero then too.
@@ -203,8 +205,10 @@ impl Control {
                 (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
             };
             if err <= 1.0 {
-                for i in 0..N {
-                    self.peak[i] = self.peak[i].max(next[i].abs());
+                for (g, &(start, end)) in groups.iter().enumerate() {
+                    for i in start..end {
+                        self.peak[g] = self.peak[g].max(next[i].abs());
+                    }
                 }
                 let grown = h * fac;
                 self.h = if clipped && fac >= 1.0 {

@@ -72,8 +72,9 @@ impl Cache {
     }
 }
 
-/// One exact step of size h from (t, x).
-#[inline]
+/// One exact step of size h from (t, x). Out of line, as before the solver became generic:
+/// inlined into the solver's loop it slows the RK4 path down (register pressure).
+#[inline(never)]
 fn step(
     m: &Matrices,
     x: &State,

@@ -210,16 +210,22 @@ impl Solver {
                 reason: EXACT_LINEAR_ONLY.into(),
             });
         }
+        if self.settings.method != Method::DormandPrince45 {
+            return self.advance_steps(system, x, t, t_end, input, observe);
+        }
         let control = self.dopri.clone();
         let result = self.advance_steps(system, x, t, t_end, input, observe);
         if result.is_err() {
             // A failed advance leaves the controller as it was, so that a retry (or a
             // restored FMU state) continues exactly as if the failed call had not happened.
+            // (Only dopri45 changes it; the other methods skip the copy.)
             self.dopri = control;
         }
         result
     }
 
+    /// One loop per method (the step is a closure, so each method gets its own monomorphic
+    /// loop: the linear RK4 loop carries no exact or adaptive code in it).
     fn advance_steps<S: FirstOrderSystem<N>, const N: usize>(
         &mut self,
         system: &S,
@@ -229,7 +235,63 @@ impl Solver {
         input: &dyn Input,
         observe: &mut dyn FnMut(f64, &SVector<f64, N>),
     ) -> Result<(), SolverError> {
+        match self.settings.method {
+            Method::Rk4 => self.run(system, x, t, t_end, input, observe, |_, x, t, h, mode| {
+                Ok((rk4::step(system, mode, x, t, h, input), h))
+            }),
+            Method::Exact => self.run(system, x, t, t_end, input, observe, |solver, x, t, h, _| {
+                let interpolation = solver.settings.interpolation;
+                let next = system
+                    .exact_step(&mut solver.exact, x, t, h, input, interpolation)
+                    .ok_or_else(|| SolverError::Settings {
+                        reason: EXACT_LINEAR_ONLY.into(),
+                    })?;
+                Ok((next, h))
+            }),
+            Method::DormandPrince45 => self.run(
+                system,
+                x,
+                t,
+                t_end,
+                input,
+                observe,
+                |solver, x, t, h, mode| {
+                    let tolerance = solver.settings.tolerance;
+                    let (next, taken, rejected) =
+                        solver.dopri.step(system, mode, x, t, h, input, tolerance)?;
+                    solver.stats.rejected += rejected;
+                    Ok((next, taken))
+                },
+            ),
+        }
+    }
+
+    /// The stepping loop: steps of at most `max_step` (the adaptive method's proposal), ending
+    /// on the input's breakpoints and, for systems with events, just past each mode switch.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn run<S, const N: usize, F>(
+        &mut self,
+        system: &S,
+        x: &mut SVector<f64, N>,
+        t: f64,
+        t_end: f64,
+        input: &dyn Input,
+        observe: &mut dyn FnMut(f64, &SVector<f64, N>),
+        mut step: F,
+    ) -> Result<(), SolverError>
+    where
+        S: FirstOrderSystem<N>,
+        F: FnMut(
+            &mut Self,
+            &SVector<f64, N>,
+            f64,
+            f64,
+            Mode,
+        ) -> Result<(SVector<f64, N>, f64), SolverError>,
+    {
         let events = system.has_events();
+        let adaptive = self.settings.method == Method::DormandPrince45;
         let mut t = t;
         while t < t_end {
             let mut limit = t_end;
@@ -239,9 +301,10 @@ impl Solver {
                 }
             }
             let remaining = limit - t;
-            let proposal = match self.settings.method {
-                Method::DormandPrince45 => self.dopri.proposal().min(self.settings.max_step),
-                _ => self.settings.max_step,
+            let proposal = if adaptive {
+                self.dopri.proposal().min(self.settings.max_step)
+            } else {
+                self.settings.max_step
             };
             let h = if proposal >= remaining * (1.0 - SNAP) {
                 remaining
@@ -249,24 +312,7 @@ impl Solver {
                 proposal
             };
             let mode = if events { system.mode(x) } else { 0 };
-            let (mut next, mut taken) = match self.settings.method {
-                Method::Rk4 => (rk4::step(system, mode, x, t, h, input), h),
-                Method::Exact => {
-                    let next = system
-                        .exact_step(&mut self.exact, x, t, h, input, self.settings.interpolation)
-                        .ok_or_else(|| SolverError::Settings {
-                            reason: EXACT_LINEAR_ONLY.into(),
-                        })?;
-                    (next, h)
-                }
-                Method::DormandPrince45 => {
-                    let (next, taken, rejected) =
-                        self.dopri
-                            .step(system, mode, x, t, h, input, self.settings.tolerance)?;
-                    self.stats.rejected += rejected;
-                    (next, taken)
-                }
-            };
+            let (mut next, mut taken) = step(self, x, t, h, mode)?;
             if events && next.iter().all(|v| v.is_finite()) && system.mode(&next) != mode {
                 (next, taken) = self.locate_switch(system, mode, x, t, taken, input);
                 self.stats.events += 1;
