@@ -141,3 +141,12 @@ def test_core_refuses_bad_large_motion_settings(tmp_path):
     ]:
         with pytest.raises(runs.CoreError, match=name.replace(".", r"\.")):
             runs.xtask_simulate(path, sets, duration=1e-4)
+
+
+def test_readme_quotes_the_generated_large_motion_table():
+    """README's large-motion table is the one `cargo xtask paper` writes (run before pytest in
+    scripts/test.sh), so that the figures it quotes are the code's."""
+    table = target_dir() / "paper" / "large_motion.md"
+    assert table.is_file(), f"{table} missing: run `cargo xtask paper` first"
+    readme = (runs.ROOT / "README.md").read_text()
+    assert table.read_text() in readme, "README's large-motion table differs from large_motion.md"
