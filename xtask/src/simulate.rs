@@ -28,7 +28,9 @@ usage: cargo xtask simulate --input RECORD.csv [--hold | --linear] [--set NAME=V
                [m], stop.k [N/m], stop.c [N.s/m], gravity [m/s2]
   --duration   end time (default: the record's last time)
   --record-interval  spacing of the output rows (default 1e-5 s)
-  --out        the time history (default: stdout gets only the summary)
+  --out        the time history (default: stdout gets only the summary): time, load.a.*,
+               load.alpha.*, load.pose.*, then strut[i].force, strut[i].elongation,
+               strut[i].stopForce, strut[i].inStop (0/1) for i = 1..6
 
 Prints a JSON summary: peaks of |load.a|, |base.a|, the stroke, the SAR per axis, the stop
 contacts and the peak stop force.";

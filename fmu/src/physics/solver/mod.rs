@@ -293,6 +293,9 @@ impl Solver {
         let events = system.has_events();
         let adaptive = self.settings.method == Method::DormandPrince45;
         let mut t = t;
+        // The mode of the current state, carried from the end of one step to the start of the
+        // next (the same number a fresh evaluation would give: it is taken after projection).
+        let mut mode = if events { system.mode(x) } else { 0 };
         while t < t_end {
             let mut limit = t_end;
             if let Some(b) = input.next_breakpoint(t) {
@@ -311,15 +314,19 @@ impl Solver {
             } else {
                 proposal
             };
-            let mode = if events { system.mode(x) } else { 0 };
             let (mut next, mut taken) = step(self, x, t, h, mode)?;
-            if events && next.iter().all(|v| v.is_finite()) && system.mode(&next) != mode {
-                (next, taken) = self.locate_switch(system, mode, x, t, taken, input);
-                self.stats.events += 1;
-            }
             system.project(&mut next);
             if next.iter().any(|v| !v.is_finite()) {
                 return Err(SolverError::NonFinite { time: t + taken });
+            }
+            if events {
+                let mut next_mode = system.mode(&next);
+                if next_mode != mode {
+                    (next, taken) = self.locate_switch(system, mode, x, t, taken, input);
+                    next_mode = system.mode(&next);
+                    self.stats.events += 1;
+                }
+                mode = next_mode;
             }
             *x = next;
             t = if taken == remaining { limit } else { t + taken };
@@ -342,9 +349,13 @@ impl Solver {
         h: f64,
         input: &dyn Input,
     ) -> (SVector<f64, N>, f64) {
-        let plain_step = |tau: f64| match self.settings.method {
-            Method::DormandPrince45 => dopri::stages(system, mode, x, t, tau, input).0,
-            _ => rk4::step(system, mode, x, t, tau, input),
+        let plain_step = |tau: f64| {
+            let mut next = match self.settings.method {
+                Method::DormandPrince45 => dopri::stages(system, mode, x, t, tau, input).0,
+                _ => rk4::step(system, mode, x, t, tau, input),
+            };
+            system.project(&mut next);
+            next
         };
         let (mut lo, mut hi) = (0.0, h);
         let mut at_hi = plain_step(h);
