@@ -130,19 +130,29 @@ fn free_state(model: &NonlinearModel) -> NonlinearState {
 fn energy_is_conserved_without_damping() {
     let mut params = rigid_body();
     params.strut.c = 0.0;
-    let model = NonlinearModel::new(params, nonlinear(EndStops::default(), 0.0)).unwrap();
-    let mut x = free_state(&model);
-    let e0 = model.energy(&x);
-    let mut worst: f64 = 0.0;
-    let mut s = solver(Method::DormandPrince45, 1e-3, 1e-12);
-    s.advance(&model, &mut x, 0.0, 1.0, &Zero, &mut |_, x| {
-        worst = worst.max(relative(model.energy(x), e0));
-    })
-    .unwrap();
-    println!("energy drift over 1 s: {worst:e} ({} steps)", s.stats.steps);
-    assert!(worst < 1e-6, "relative energy drift {worst:e}");
-    // The motion was large: the struts moved by centimetres.
-    assert!(e0 > 10.0, "initial energy {e0} J");
+    // Without gravity (the case) and with it (spring preload plus the weight's
+    // potential m g z: the preload must be consistent with the nominal equilibrium).
+    for gravity in [0.0, G] {
+        let model = NonlinearModel::new(params, nonlinear(EndStops::default(), gravity)).unwrap();
+        let mut x = free_state(&model);
+        let e0 = model.energy(&x);
+        let mut worst: f64 = 0.0;
+        let mut s = solver(Method::DormandPrince45, 1e-3, 1e-12);
+        s.advance(&model, &mut x, 0.0, 1.0, &Zero, &mut |_, x| {
+            worst = worst.max(relative(model.energy(x), e0));
+        })
+        .unwrap();
+        println!(
+            "gravity {gravity}: energy drift over 1 s: {worst:e} ({} steps)",
+            s.stats.steps
+        );
+        assert!(
+            worst < 1e-6,
+            "gravity {gravity}: relative energy drift {worst:e}"
+        );
+        // The motion was large: the struts moved by centimetres.
+        assert!(e0 > 10.0, "initial energy {e0} J");
+    }
 }
 
 /// Hexapod with C on the axis and a diagonal inertia: a vertical motion of the linear model
