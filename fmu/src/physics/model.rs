@@ -28,6 +28,25 @@ pub struct BumperModel {
     pub modes: Modes,
     /// [−M⁻¹K, −M⁻¹C], the whole of the dynamics apart from the input.
     pub acceleration_map: AccelerationMap,
+    /// Unique to each call of [`BumperModel::new`] (clones share it): what caches of matrices
+    /// derived from the model are keyed by, one integer compare instead of 72. (Change a model
+    /// by building a new one: editing its public matrices in place keeps the identity.)
+    identity: u64,
+}
+
+/// The source of [`BumperModel::identity`].
+static NEXT_IDENTITY: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+
+/// The error for parameters whose dynamics overflow or underflow, with the values involved.
+fn extreme_dynamics(parameters: &Parameters, what: &'static str) -> ModelError {
+    let moments = parameters.load.inertia.symmetric_eigenvalues();
+    ModelError::ExtremeDynamics {
+        k: parameters.strut.k,
+        c: parameters.strut.c,
+        mass: parameters.load.mass,
+        inertia: (moments.min(), moments.max()),
+        what,
+    }
 }
 
 impl BumperModel {
@@ -42,17 +61,16 @@ impl BumperModel {
         let damping = matrices::damping(&jacobian, &parameters.strut);
         let mass = matrices::mass(&parameters.load, parameters.mass_model);
         let c_over_k = parameters.strut.c / parameters.strut.k;
+        let extreme = |what| extreme_dynamics(&parameters, what);
         // M is positive definite after validation (m > 0, I_C SPD, the parallel-axis term is PSD)
-        // and K is after the conditioning check; a failure here is a rounding-level degeneracy.
-        let modes = modes::solve(&stiffness, &mass, c_over_k).ok_or(
-            ModelError::IllConditionedGeometry {
-                condition_number: f64::INFINITY,
-                limit: geometry::JACOBIAN_CONDITION_LIMIT,
-            },
-        )?;
+        // and K is after the conditioning check: modes fail only when the values overflow or
+        // underflow in floating point, which the parameters cause, not the geometry.
+        let modes = modes::solve(&stiffness, &mass, c_over_k)
+            .ok_or_else(|| extreme("the natural frequencies are not finite and positive"))?;
         let mass_inv = mass
             .try_inverse()
-            .expect("M is symmetric positive definite after validation");
+            .filter(|m| m.iter().all(|v| v.is_finite()))
+            .ok_or_else(|| extreme("the mass matrix cannot be inverted"))?;
         let mut acceleration_map = AccelerationMap::zeros();
         acceleration_map
             .fixed_view_mut::<6, 6>(0, 0)
@@ -60,7 +78,11 @@ impl BumperModel {
         acceleration_map
             .fixed_view_mut::<6, 6>(0, 6)
             .copy_from(&(-mass_inv * damping));
+        if !acceleration_map.iter().all(|v| v.is_finite()) || !c_over_k.is_finite() {
+            return Err(extreme("M⁻¹K or M⁻¹C is not finite"));
+        }
         Ok(BumperModel {
+            identity: NEXT_IDENTITY.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             parameters,
             hexapod,
             jacobian,
@@ -74,6 +96,11 @@ impl BumperModel {
 
     /// Carries a base quantity (linear; angular) from O to C (SPEC §4): ü = [a_O + ε × p ; ε].
     /// The same linear map carries base velocity and displacement (small rotations).
+    /// Equal for a model and its clones, different for every model built by [`new`](Self::new).
+    pub fn identity(&self) -> u64 {
+        self.identity
+    }
+
     pub fn carry_to_com(&self, at_o: &Vector6<f64>) -> Vector6<f64> {
         let p = self.parameters.load.com;
         let angular: Vector3<f64> = at_o.fixed_rows::<3>(3).into();

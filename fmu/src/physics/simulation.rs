@@ -102,6 +102,18 @@ impl Peaks {
         }
     }
 
+    /// The shock acceleration ratio (eq. 33) on component `i`: the peak |load acceleration|
+    /// over the peak |base acceleration| as applied; 0 while the base has been at rest. (The
+    /// paper's SAR over the Table 3 triangle peak is this ratio's numerator over `p1`.)
+    pub fn sar(&self, i: usize) -> f64 {
+        let base = self.base_acceleration[i];
+        if base > 0.0 {
+            self.load_acceleration[i] / base
+        } else {
+            0.0
+        }
+    }
+
     /// Takes the applied base acceleration and a sample into the running peaks.
     pub fn update(&mut self, base: &Vector6<f64>, sample: &Sample) {
         self.update_base(base);
@@ -169,6 +181,10 @@ pub trait Simulated<const N: usize>: FirstOrderSystem<N> {
         velocity: &Vector6<f64>,
         displacement: &Vector6<f64>,
     );
+    /// The linear model whose stability limit the explicit methods must respect
+    /// ([`SolverSettings::check_stability`]); `None` for the nonlinear model (its small-motion
+    /// limit is the rigid-body linear model, not checked here).
+    fn linear_model(&self) -> Option<&BumperModel>;
 }
 
 /// The linear relative state jumps by the base's motion carried to C.
@@ -198,6 +214,9 @@ impl Simulated<12> for BumperModel {
     fn stop_base(&self, x: &mut State, velocity: &Vector6<f64>, displacement: &Vector6<f64>) {
         stop_base_linear(&self.parameters.load.com, x, velocity, displacement)
     }
+    fn linear_model(&self) -> Option<&BumperModel> {
+        Some(self)
+    }
 }
 
 impl Simulated<12> for LinearWithStops {
@@ -212,6 +231,9 @@ impl Simulated<12> for LinearWithStops {
     }
     fn stop_base(&self, x: &mut State, velocity: &Vector6<f64>, displacement: &Vector6<f64>) {
         stop_base_linear(&self.model.parameters.load.com, x, velocity, displacement)
+    }
+    fn linear_model(&self) -> Option<&BumperModel> {
+        Some(&self.model)
     }
 }
 
@@ -232,6 +254,9 @@ impl Simulated<16> for NonlinearModel {
         displacement: &Vector6<f64>,
     ) {
         NonlinearModel::stop_base(self, x, velocity, displacement)
+    }
+    fn linear_model(&self) -> Option<&BumperModel> {
+        None
     }
 }
 
@@ -258,7 +283,8 @@ impl BumperModel {
 }
 
 /// Runs the three stages from rest: stages I and II (t < t₂, the impact) with the relative
-/// equation (eq. 31), stage III as `settings.stage_three` says.
+/// equation (eq. 31), stage III as `settings.stage_three` says (only if the run lasts until
+/// t₂). Refuses solver settings beyond the stability limit of the method for the model.
 pub fn simulate(
     model: &BumperModel,
     excitation: &dyn Excitation,
@@ -296,6 +322,9 @@ pub fn simulate_system<S: Simulated<N>, const N: usize>(
         });
     }
     let mut solver = Solver::new(settings.solver)?;
+    if let Some(linear) = system.linear_model() {
+        settings.solver.check_stability(linear)?;
+    }
     let input = AtCom {
         com: system.com(),
         excitation,
@@ -322,7 +351,10 @@ pub fn simulate_system<S: Simulated<N>, const N: usize>(
     observe(0.0, &x);
     let impact_end = excitation.end_time().min(settings.duration);
     solver.advance(system, &mut x, 0.0, impact_end, &input, &mut observe)?;
-    if settings.stage_three == StageThree::Paper {
+    // A run that ends before the impact does (duration < t₂) has no stage III: the paper's
+    // jump to the absolute state belongs to the end of the impact, not to the end of the run.
+    let stage_three_reached = excitation.end_time() <= settings.duration;
+    if settings.stage_three == StageThree::Paper && stage_three_reached {
         // Eq. 37: stage III starts from the absolute state q = q_u + u, q̇ = q̇_u + u̇.
         let (v, d) = excitation.motion(impact_end);
         system.stop_base(&mut x, &v, &d);

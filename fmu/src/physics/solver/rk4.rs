@@ -21,3 +21,10 @@ pub fn step<S: FirstOrderSystem<N>, const N: usize>(
     let k4 = system.derivative(mode, &(x + k3 * h), &input.before(t + h));
     x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0)
 }
+
+/// The Butcher tableau of [`step`] (a strictly lower triangular, b the weights), for its
+/// stability polynomial.
+pub fn tableau() -> (Vec<&'static [f64]>, Vec<f64>) {
+    const A: [&[f64]; 4] = [&[], &[0.5], &[0.0, 0.5], &[0.0, 0.0, 1.0]];
+    (A.to_vec(), vec![1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0])
+}
