@@ -123,9 +123,12 @@ impl Peaks {
         }
         self.stroke = self.stroke.max(sample.strut_elongation.amax());
         self.strut_force = self.strut_force.max(sample.strut_force.amax());
-        self.stop_force = self.stop_force.max(sample.stop_force.amax());
-        self.stop_contacts += u64::from(stops::entries(self.in_stop, sample.in_stop));
-        self.in_stop = sample.in_stop;
+        // Out of contact the stop force is zero: nothing to do on the linear model's path.
+        if sample.in_stop != 0 || self.in_stop != 0 {
+            self.stop_force = self.stop_force.max(sample.stop_force.amax());
+            self.stop_contacts += u64::from(stops::entries(self.in_stop, sample.in_stop));
+            self.in_stop = sample.in_stop;
+        }
     }
 }
 
@@ -277,8 +280,20 @@ pub fn sample_of(t: f64, o: &Outputs, base: Vector6<f64>) -> Sample {
 
 impl BumperModel {
     /// The sample of state x at time t under base acceleration `base` (at O).
+    /// Built in place (not through [`BumperModel::outputs`]): the FMU's hot path.
+    #[inline]
     pub fn sample(&self, t: f64, x: &State, base: Vector6<f64>) -> Sample {
-        sample_of(t, &self.outputs(x), base)
+        Sample {
+            t,
+            base_acceleration: base,
+            load_acceleration: self.load_acceleration(x),
+            pose: x.fixed_rows::<6>(0).into(),
+            velocity: x.fixed_rows::<6>(6).into(),
+            strut_elongation: self.strut_elongation(x),
+            strut_force: self.strut_force(x),
+            stop_force: Vector6::zeros(),
+            in_stop: 0,
+        }
     }
 }
 
