@@ -27,7 +27,7 @@ pub use fmi::{fmi2, fmi3, instance, variables};
 pub use models::{bumper as bumper_fmu, shock_pulse as shock_pulse_fmu};
 
 pub use excitation::{Axis, Excitation, HalfSinePulse, Interpolation, SampledRecord};
-pub use large_motion::{EndStops, Kinematics, LargeMotion, NonlinearModel, Plant};
+pub use large_motion::{EndStops, Kinematics, LargeMotion, NonlinearModel, Plant, PlantState};
 pub use model::{BumperModel, State};
 pub use params::{MassModel, ModelError, Parameters, STANDARD_GRAVITY};
 pub use simulation::{simulate, Peaks, RunResult, RunSettings, Sample, StageThree};

@@ -631,7 +631,26 @@ fn plant_interface_advances_like_simulate_and_checks_states() {
         assert_eq!(contacts, reference.stop_contacts, "{large:?}");
         // States round-trip through their components; a wrong length or a NaN is refused.
         let back = plant.state_from(x.as_slice()).unwrap();
-        assert_eq!(plant.outputs(&back).pose, plant.outputs(&x).pose);
+        assert_eq!(
+            plant.outputs(&back).unwrap().pose,
+            plant.outputs(&x).unwrap().pose
+        );
+        // A state of the other kinematics is refused, not misread.
+        let other = match x {
+            stewart_bumper::PlantState::Linear(_) => {
+                stewart_bumper::PlantState::Nonlinear(NonlinearModel::rest_state())
+            }
+            stewart_bumper::PlantState::Nonlinear(_) => {
+                stewart_bumper::PlantState::Linear(State::zeros())
+            }
+        };
+        assert!(plant.outputs(&other).is_none());
+        let mut s2 = solver(Method::Rk4, 1e-5, 1e-8);
+        let mut o = other;
+        assert!(plant
+            .advance(&mut s2, &mut o, 0.0, 1e-4, &input, &mut |_, _| {})
+            .is_err());
+        assert_eq!(o, other, "a refused advance changes nothing");
         let n = x.as_slice().len();
         assert!(plant
             .state_from(&vec![0.0; n + 1])

@@ -148,13 +148,15 @@ impl Plant {
         }
     }
 
-    /// What state x shows outside.
-    pub fn outputs(&self, x: &PlantState) -> Outputs {
+    /// What state x shows outside; `None` for a state of the other kinematics (12 components
+    /// given to a nonlinear plant or 16 to a linear one), which [`Plant::rest`] and
+    /// [`Plant::state_from`] never make.
+    pub fn outputs(&self, x: &PlantState) -> Option<Outputs> {
         match (self, x) {
-            (Plant::Linear(m), PlantState::Linear(x)) => m.outputs(x),
-            (Plant::LinearWithStops(m), PlantState::Linear(x)) => m.outputs(x),
-            (Plant::Nonlinear(m), PlantState::Nonlinear(x)) => m.outputs(x),
-            _ => panic!("a state of the other kinematics: {}", MISMATCH),
+            (Plant::Linear(m), PlantState::Linear(x)) => Some(m.outputs(x)),
+            (Plant::LinearWithStops(m), PlantState::Linear(x)) => Some(m.outputs(x)),
+            (Plant::Nonlinear(m), PlantState::Nonlinear(x)) => Some(m.outputs(x)),
+            _ => None,
         }
     }
 
