@@ -554,6 +554,11 @@ fn bad_settings_are_refused_naming_the_parameter() {
         let err = Plant::new(p, settings).expect_err(name).to_string();
         assert!(err.contains(name), "{name}: {err}");
     }
+    // Parameters the linear model refuses are refused by the nonlinear one too.
+    let mut flat = params;
+    flat.geometry.h = 1e-9;
+    let err = Plant::new(flat, base).unwrap_err().to_string();
+    assert!(err.contains("geometry"), "{err}");
     for code in [0, 3, -1] {
         let err = Kinematics::from_code(code).unwrap_err().to_string();
         assert!(err.contains("kinematics"), "{err}");

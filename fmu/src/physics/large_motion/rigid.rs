@@ -29,7 +29,8 @@
 use super::algebra::{self, Quat, V3};
 use super::settings::LargeMotion;
 use super::{stops, Scalar};
-use crate::geometry::{self, Hexapod};
+use crate::geometry::Hexapod;
+use crate::model::BumperModel;
 use crate::params::{ModelError, Parameters};
 use crate::solver::{FirstOrderSystem, Mode};
 use nalgebra::{Matrix3, SVector, Vector3, Vector6};
@@ -95,13 +96,13 @@ impl NonlinearModel {
     /// Validates the parameters and settings and builds the model; the nominal pose is the
     /// static equilibrium under gravity (the struts preloaded to carry m g).
     pub fn new(parameters: Parameters, settings: LargeMotion) -> Result<Self, ModelError> {
-        parameters.validate()?;
         settings.validate(&parameters)?;
-        let hexapod = Hexapod::new(&parameters.geometry);
+        // The linear model of the same parameters: every check of the paper's model (values,
+        // the Jacobian's conditioning, dynamics within double precision) holds here too, and
+        // its J_q gives the preload.
+        let linear = BumperModel::new(parameters)?;
+        let hexapod = linear.hexapod.clone();
         let p = parameters.load.com;
-        let jacobian = hexapod.jacobian(&p);
-        let length = parameters.geometry.ra.max(parameters.geometry.rb);
-        geometry::check_conditioning(&jacobian, length)?;
         // Equilibrium of the nominal pose: −J_qᵀ f0 + (m g⃗; 0) = 0.
         let weight = Vector6::new(
             0.0,
@@ -111,16 +112,28 @@ impl NonlinearModel {
             0.0,
             0.0,
         );
-        let preload = jacobian
+        let preload = linear
+            .jacobian
             .transpose()
             .lu()
             .solve(&weight)
-            .expect("J_q is well conditioned after the check");
+            .filter(|f| f.iter().all(|v| v.is_finite()))
+            .ok_or(ModelError::OutOfRange {
+                parameter: "gravity".into(),
+                value: settings.gravity,
+                reason: "the strut preload that carries the weight is not finite",
+            })?;
         let k = parameters.strut.k;
         let inertia = parameters.load.inertia;
-        let inertia_inv = inertia
+        let inertia_inv = linear
+            .mass
+            .fixed_view::<3, 3>(3, 3)
+            .into_owned()
             .try_inverse()
-            .expect("I_C is positive definite after validation");
+            .filter(|m| m.iter().all(|v| v.is_finite()))
+            .ok_or(ModelError::InertiaNotSpd {
+                reason: "not invertible in double precision".into(),
+            })?;
         Ok(NonlinearModel {
             arms: std::array::from_fn(|i| (hexapod.top_hinges[i] - p).into()),
             base_hinges: hexapod.base_hinges.map(|b| b.into()),
