@@ -127,9 +127,13 @@ pub fn run(args: &[String]) -> Result<()> {
     let table = assemble(&models, &runs, hinge_distance);
     let dir = paths::paper_dir();
     fs::create_dir_all(&dir)?;
-    let written = write_outputs(&dir, &table, &runs)?;
+    let mut written = write_outputs(&dir, &table, &runs)?;
 
     print!("{}", table4::console::render(&table));
+    // Issue 11: the same impacts with large-motion kinematics and end stops.
+    let (large_table, large_files) = crate::large_motion::write(&dir)?;
+    println!("\nlarge motion (rigid-body mass, stage III continuous):\n{large_table}");
+    written.extend(large_files);
     let csv_count = table.cases.len();
     println!(
         "\nwrote {} files under {}:",
@@ -137,7 +141,8 @@ pub fn run(args: &[String]) -> Result<()> {
         paths::display(&dir)
     );
     println!("  table4.json, validation.md, {csv_count} CSV (<direction>_<variant>.csv),");
-    println!("  figure9_x.png, figure10_y.png, figure11_z.png, spectra.csv, spectra.png");
+    println!("  figure9_x.png, figure10_y.png, figure11_z.png, spectra.csv, spectra.png,");
+    println!("  large_motion.json, large_motion.md, large_motion_z.png");
     println!(
         "wall time: {:.2} s (simulation {:.2} s, {} RK4 runs)",
         started.elapsed().as_secs_f64(),

@@ -204,6 +204,11 @@ pub enum ModelError {
     InertiaNotSpd { reason: String },
     /// The strut Jacobian is singular or too ill-conditioned for the linear model to be trusted.
     IllConditionedGeometry { condition_number: f64, limit: f64 },
+    /// Settings that cannot go together (e.g. nonlinear kinematics with the paper's mass model).
+    Incompatible {
+        parameters: &'static str,
+        reason: String,
+    },
     /// The stiffness and inertia parameters are individually valid but so extreme together
     /// that the natural frequencies or the equations of motion are not finite positive numbers
     /// in floating point (e.g. `load.m` = 1e-300 with `strut.k` = 44000).
@@ -244,6 +249,9 @@ impl fmt::Display for ModelError {
                  load.p) gives a singular or ill-conditioned strut Jacobian: condition number \
                  {condition_number:.3e} exceeds the limit {limit:.0e}"
             ),
+            ModelError::Incompatible { parameters, reason } => {
+                write!(f, "parameters {parameters}: {reason}")
+            }
             ModelError::ExtremeDynamics {
                 k,
                 c,

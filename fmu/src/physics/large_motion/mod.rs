@@ -1,0 +1,51 @@
+//! Large-motion dynamics (issue 11): nonlinear kinematics, strut end stops and gravity
+//! preload, beside the paper's linear model and with the same parameters.
+//!
+//! - [`settings`]: `kinematics`, the end stops (`stop.*`) and `gravity`, and their validation;
+//! - [`stops`]: the end-stop force law and contact modes, shared by both kinematics;
+//! - [`rigid`]: the nonlinear model (rigid load on six two-force struts, finite rotations);
+//! - [`linear_stops`]: the linear model with end stops;
+//! - [`plant`]: whichever of the three a set of settings asks for ([`Plant`]), its state
+//!   ([`PlantState`]) and one way to advance and read it.
+
+mod algebra;
+pub mod linear_stops;
+pub mod plant;
+pub mod rigid;
+pub mod settings;
+pub mod stops;
+
+pub use algebra::{from_rotation_vector, rotation_vector};
+pub use linear_stops::LinearWithStops;
+pub use plant::{Plant, PlantState};
+pub use rigid::{NonlinearModel, NonlinearState, StrutMotion, Wrench, NONLINEAR_STATE_DIM};
+pub use settings::{EndStops, Kinematics, LargeMotion};
+
+use crate::solver::Mode;
+use nalgebra::Vector6;
+
+/// The scalar the nonlinear right-hand side is generic over: f64, or a dual number of
+/// `num-dual` for exact derivatives by forward-mode AD.
+pub trait Scalar: num_dual::DualNum<Primitive = f64> + Copy {}
+impl<T: num_dual::DualNum<Primitive = f64> + Copy> Scalar for T {}
+
+/// What a state shows outside, the same for every plant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outputs {
+    /// Absolute acceleration of the load at C, base axes (linear: kinematic, zero at rest under
+    /// gravity; angular).
+    pub load_acceleration: Vector6<f64>,
+    /// Pose relative to the base: C's displacement and the rotation vector (the small angles
+    /// of the linear model).
+    pub pose: Vector6<f64>,
+    /// C's relative velocity and the relative angular velocity, base axes.
+    pub velocity: Vector6<f64>,
+    /// l − l_s [m].
+    pub strut_elongation: Vector6<f64>,
+    /// Total axial force of each strut (spring, damper, stop) [N, tension positive].
+    pub strut_force: Vector6<f64>,
+    /// The stop's part of it [N].
+    pub stop_force: Vector6<f64>,
+    /// The stops in contact ([`stops::in_stop`] gives the per-strut flags).
+    pub mode: Mode,
+}
