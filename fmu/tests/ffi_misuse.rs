@@ -595,16 +595,16 @@ fn misuse_wrong_token() {
         assert!(try_instantiate(api, &options, &sink).is_none());
         sink.expect(ERROR, &["instanceName is NULL"]);
     });
-    // Not co-simulation: refused.
+    // Model exchange with a wrong token: refused the same way; an fmuType that is neither
+    // interface: refused.
     let sink = LogSink::new();
     let lib = lib();
     let env = std::sync::Arc::as_ptr(&sink) as *mut std::ffi::c_void;
-    let t = std::ffi::CString::new(token()).unwrap();
     // SAFETY: valid strings; our logger with the sink as environment.
     let c = unsafe {
         (lib.fmi3_instantiate_model_exchange)(
             c"me".as_ptr(),
-            t.as_ptr(),
+            c"garbage".as_ptr(),
             std::ptr::null(),
             0,
             1,
@@ -613,7 +613,8 @@ fn misuse_wrong_token() {
         )
     };
     assert!(c.is_null());
-    sink.expect(ERROR, &["co-simulation only"]);
+    sink.expect(ERROR, &["does not match this binary's"]);
+    let t = std::ffi::CString::new(token()).unwrap();
     let callbacks = Fmi2Callbacks {
         logger: Some(fmi2_logger),
         allocate_memory: None,
@@ -621,11 +622,11 @@ fn misuse_wrong_token() {
         step_finished: None,
         component_environment: env,
     };
-    // SAFETY: valid strings and callbacks; fmi2ModelExchange = 0 is the misuse under test.
+    // SAFETY: valid strings and callbacks; fmuType 2 is the misuse under test.
     let c = unsafe {
         (lib.fmi2_instantiate)(
             c"me".as_ptr(),
-            0,
+            2,
             t.as_ptr(),
             std::ptr::null(),
             &callbacks,
@@ -634,7 +635,7 @@ fn misuse_wrong_token() {
         )
     };
     assert!(c.is_null());
-    sink.expect(ERROR, &["co-simulation only"]);
+    sink.expect(ERROR, &["fmuType 2 is neither"]);
 }
 
 #[test]

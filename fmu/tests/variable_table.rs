@@ -5,13 +5,14 @@
 
 use std::path::PathBuf;
 use stewart_bumper::bumper_fmu::BumperFmu;
-use stewart_bumper::instance::{FmuModel, Instance, Phase, Status};
+use stewart_bumper::instance::{FmuModel, Instance, Interface, Phase, Status};
 use stewart_bumper::shock_pulse_fmu::ShockPulseFmu;
 use stewart_bumper::variables::{Causality, Kind, Value};
 
 fn instance<M: FmuModel>(resources: Option<PathBuf>) -> Instance<M> {
     Instance::<M>::new(
         "table",
+        Interface::CoSimulation,
         &Instance::<M>::token(),
         false,
         resources,

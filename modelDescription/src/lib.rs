@@ -1,5 +1,5 @@
-//! Renders modelDescription.xml (FMI 2.0 and FMI 3.0 co-simulation) from the variable table of
-//! an FMU crate.
+//! Renders modelDescription.xml (FMI 2.0 and FMI 3.0, co-simulation and, where the model
+//! offers it, model exchange) from the variable table of an FMU crate.
 //!
 //! The renderer is generic: it takes a model's [`ModelInfo`], its table of [`Variable`]s (value
 //! reference = whatever the table says; the FMI 2 `index` of ModelStructure is the 1-based
@@ -26,8 +26,10 @@ use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use quick_xml::Writer;
 use std::collections::HashSet;
 use std::fmt;
+use stewart_bumper::instance::FmuModel;
 use stewart_bumper::variables::{
-    unit, Causality, Initial, Kind, ModelInfo, Unit, Value, Variability, Variable, LOG_CATEGORIES,
+    unit, Causality, DependencyKind, Initial, Kind, ModelInfo, Unit, Value, Variability, Variable,
+    LOG_CATEGORIES,
 };
 
 pub use quick_xml::escape::escape;
@@ -58,6 +60,23 @@ pub struct Capabilities {
     pub can_return_early_after_intermediate_update: bool,
     /// FMI 3 only.
     pub has_event_mode: bool,
+    /// A `<ModelExchange>` element beside `<CoSimulation>` (same binary and variables).
+    pub model_exchange: bool,
+    /// The model's event indicators (model exchange).
+    pub number_of_event_indicators: usize,
+}
+
+impl Capabilities {
+    /// The capabilities of model `M`: the defaults, with model exchange, its event
+    /// indicators and directional derivatives as the model declares them.
+    pub fn of<M: FmuModel>() -> Self {
+        Capabilities {
+            model_exchange: M::MODEL_EXCHANGE,
+            number_of_event_indicators: M::EVENT_INDICATORS,
+            provides_directional_derivative: M::DIRECTIONAL_DERIVATIVES,
+            ..Capabilities::default()
+        }
+    }
 }
 
 impl Default for Capabilities {
@@ -78,6 +97,8 @@ impl Default for Capabilities {
             might_return_early_from_do_step: false,
             can_return_early_after_intermediate_update: false,
             has_event_mode: false,
+            model_exchange: false,
+            number_of_event_indicators: 0,
         }
     }
 }
@@ -200,6 +221,11 @@ impl<'a> Description<'a> {
                         Variability::Discrete | Variability::Continuous,
                         Some(_)
                     )
+                    | (
+                        Causality::Local,
+                        Variability::Continuous,
+                        Some(Initial::Calculated)
+                    )
             );
             if !legal {
                 return Err(Error::at(
@@ -234,7 +260,66 @@ impl<'a> Description<'a> {
         if independents > 1 {
             return Err(Error::new("more than one independent variable"));
         }
+        self.check_structure()
+    }
+
+    /// The value reference `vr` as a variable, or an error at `v` naming `what` it is for.
+    fn referenced(&self, v: &Variable, vr: u32, what: &str) -> Result<&'a Variable, Error> {
+        self.variables
+            .iter()
+            .find(|w| w.value_reference == vr)
+            .ok_or_else(|| Error::at(v, format!("{what} {vr} is no variable's value reference")))
+    }
+
+    /// Derivatives name continuous Real variables; dependencies name inputs or continuous
+    /// states only, on outputs and derivatives only.
+    fn check_structure(&self) -> Result<(), Error> {
+        let states: HashSet<u32> = self.variables.iter().filter_map(|v| v.derivative).collect();
+        for v in self.variables {
+            if let Some(vr) = v.derivative {
+                let state = self.referenced(v, vr, "derivative")?;
+                if v.kind() != Kind::Real
+                    || state.kind() != Kind::Real
+                    || state.variability != Variability::Continuous
+                {
+                    return Err(Error::at(
+                        v,
+                        format!(
+                            "a derivative and its state {:?} must be continuous Reals",
+                            state.name
+                        ),
+                    ));
+                }
+            }
+            let Some(dependencies) = &v.dependencies else {
+                continue;
+            };
+            if v.causality != Causality::Output && v.derivative.is_none() {
+                return Err(Error::at(
+                    v,
+                    "only outputs and derivatives state dependencies",
+                ));
+            }
+            for &(vr, _) in dependencies {
+                let known = self.referenced(v, vr, "dependency")?;
+                if known.causality != Causality::Input && !states.contains(&vr) {
+                    return Err(Error::at(
+                        v,
+                        format!(
+                            "dependency {:?} is neither an input nor a continuous state",
+                            known.name
+                        ),
+                    ));
+                }
+            }
+        }
         Ok(())
+    }
+
+    /// Positions (0-based) of the state derivatives, in table order (the order of the
+    /// continuous states).
+    pub fn derivatives(&self) -> Vec<usize> {
+        positions(self.variables, |v| v.derivative.is_some())
     }
 
     /// Positions (0-based) of the outputs, in table order.
@@ -245,10 +330,15 @@ impl<'a> Description<'a> {
     /// Positions (0-based) of the initial unknowns (outputs with initial calculated or approx,
     /// calculated parameters), in table order.
     pub fn initial_unknowns(&self) -> Vec<usize> {
+        let states: HashSet<u32> = self.variables.iter().filter_map(|v| v.derivative).collect();
         positions(self.variables, |v| match v.causality {
             Causality::Output => effective_initial(v) == Some(Initial::Calculated),
             Causality::CalculatedParameter => true,
-            _ => false,
+            // Model exchange: the derivatives and the states computed at initialization.
+            _ => {
+                (v.derivative.is_some() || states.contains(&v.value_reference))
+                    && effective_initial(v) == Some(Initial::Calculated)
+            }
         })
     }
 }
@@ -267,7 +357,9 @@ pub fn effective_initial(v: &Variable) -> Option<Initial> {
     v.initial.or(match v.causality {
         Causality::Independent => None,
         Causality::Parameter | Causality::Input => Some(Initial::Exact),
-        Causality::CalculatedParameter | Causality::Output => Some(Initial::Calculated),
+        Causality::CalculatedParameter | Causality::Output | Causality::Local => {
+            Some(Initial::Calculated)
+        }
     })
 }
 
@@ -333,6 +425,7 @@ fn causality(c: Causality) -> &'static str {
         Causality::CalculatedParameter => "calculatedParameter",
         Causality::Input => "input",
         Causality::Output => "output",
+        Causality::Local => "local",
     }
 }
 
@@ -342,6 +435,32 @@ fn variability(v: Variability) -> &'static str {
         Variability::Discrete => "discrete",
         Variability::Continuous => "continuous",
     }
+}
+
+fn dependency_kind(k: DependencyKind) -> &'static str {
+    match k {
+        DependencyKind::Constant => "constant",
+        DependencyKind::Fixed => "fixed",
+        DependencyKind::Dependent => "dependent",
+    }
+}
+
+/// The `dependencies` and `dependenciesKind` attributes of an unknown, the knowns named by
+/// `name_known` (FMI 2: 1-based indices; FMI 3: value references). None stated: no attributes
+/// (the unknown depends on every known); an empty list: both attributes empty.
+fn dependency_attributes(v: &Variable, name_known: impl Fn(u32) -> String) -> Attributes {
+    let Some(dependencies) = &v.dependencies else {
+        return Attributes::new();
+    };
+    let knowns: Vec<String> = dependencies.iter().map(|&(vr, _)| name_known(vr)).collect();
+    let kinds: Vec<&str> = dependencies
+        .iter()
+        .map(|&(_, k)| dependency_kind(k))
+        .collect();
+    vec![
+        ("dependencies", knowns.join(" ")),
+        ("dependenciesKind", kinds.join(" ")),
+    ]
 }
 
 fn initial(i: Initial) -> &'static str {
@@ -541,14 +660,62 @@ fn root_attributes(d: &Description, version: &str, token_key: &'static str) -> A
     ]
 }
 
-/// Renders the FMI 2.0 co-simulation modelDescription.xml.
+/// The FMI 2 index (1-based position in ModelVariables) of value reference `vr`, checked to
+/// exist by [`Description::check`].
+fn index2(d: &Description, vr: u32) -> String {
+    let position = d
+        .variables
+        .iter()
+        .position(|v| v.value_reference == vr)
+        .expect("checked by Description::check");
+    (position + 1).to_string()
+}
+
+/// Renders the FMI 2.0 modelDescription.xml.
 pub fn fmi2(d: &Description) -> Result<String, Error> {
     d.check()?;
     let c = &d.capabilities;
     let mut xml = Xml::new()?;
     let mut root = root_attributes(d, "2.0", "guid");
-    root.push(("numberOfEventIndicators", "0".to_string()));
+    root.push((
+        "numberOfEventIndicators",
+        c.number_of_event_indicators.to_string(),
+    ));
     xml.start("fmiModelDescription", root)?;
+    if c.model_exchange {
+        xml.empty(
+            "ModelExchange",
+            vec![
+                ("modelIdentifier", d.info.model_identifier.to_string()),
+                (
+                    "needsExecutionTool",
+                    boolean(c.needs_execution_tool).to_string(),
+                ),
+                // The running peaks and the validity flag take the accepted steps.
+                ("completedIntegratorStepNotNeeded", "false".to_string()),
+                (
+                    "canBeInstantiatedOnlyOncePerProcess",
+                    boolean(c.can_be_instantiated_only_once_per_process).to_string(),
+                ),
+                (
+                    "canNotUseMemoryManagementFunctions",
+                    boolean(c.can_not_use_memory_management_functions).to_string(),
+                ),
+                (
+                    "canGetAndSetFMUstate",
+                    boolean(c.can_get_and_set_fmu_state).to_string(),
+                ),
+                (
+                    "canSerializeFMUstate",
+                    boolean(c.can_serialize_fmu_state).to_string(),
+                ),
+                (
+                    "providesDirectionalDerivative",
+                    boolean(c.provides_directional_derivative).to_string(),
+                ),
+            ],
+        )?;
+    }
     xml.empty(
         "CoSimulation",
         vec![
@@ -608,21 +775,29 @@ pub fn fmi2(d: &Description) -> Result<String, Error> {
         if let (Value::String(start), true) = (&v.start, v.has_start) {
             attributes.push(("start", start.clone()));
         }
+        if let Some(state) = v.derivative {
+            attributes.push(("derivative", index2(d, state)));
+        }
         xml.empty(kind, attributes)?;
         xml.end("ScalarVariable")?;
     }
     xml.end("ModelVariables")?;
     xml.start("ModelStructure", vec![])?;
-    for (list, positions) in [
-        ("Outputs", d.outputs()),
-        ("InitialUnknowns", d.initial_unknowns()),
+    for (list, positions, with_dependencies) in [
+        ("Outputs", d.outputs(), true),
+        ("Derivatives", d.derivatives(), true),
+        ("InitialUnknowns", d.initial_unknowns(), false),
     ] {
         if positions.is_empty() {
             continue;
         }
         xml.start(list, vec![])?;
         for i in positions {
-            xml.empty("Unknown", vec![("index", (i + 1).to_string())])?;
+            let mut attributes = vec![("index", (i + 1).to_string())];
+            if with_dependencies {
+                attributes.extend(dependency_attributes(&d.variables[i], |vr| index2(d, vr)));
+            }
+            xml.empty("Unknown", attributes)?;
         }
         xml.end(list)?;
     }
@@ -631,7 +806,7 @@ pub fn fmi2(d: &Description) -> Result<String, Error> {
     xml.finish()
 }
 
-/// Renders the FMI 3.0 co-simulation modelDescription.xml.
+/// Renders the FMI 3.0 modelDescription.xml.
 pub fn fmi3(d: &Description) -> Result<String, Error> {
     d.check()?;
     if !d
@@ -649,6 +824,37 @@ pub fn fmi3(d: &Description) -> Result<String, Error> {
         "fmiModelDescription",
         root_attributes(d, "3.0", "instantiationToken"),
     )?;
+    if c.model_exchange {
+        xml.empty(
+            "ModelExchange",
+            vec![
+                ("modelIdentifier", d.info.model_identifier.to_string()),
+                (
+                    "needsExecutionTool",
+                    boolean(c.needs_execution_tool).to_string(),
+                ),
+                (
+                    "canBeInstantiatedOnlyOncePerProcess",
+                    boolean(c.can_be_instantiated_only_once_per_process).to_string(),
+                ),
+                (
+                    "canGetAndSetFMUState",
+                    boolean(c.can_get_and_set_fmu_state).to_string(),
+                ),
+                (
+                    "canSerializeFMUState",
+                    boolean(c.can_serialize_fmu_state).to_string(),
+                ),
+                (
+                    "providesDirectionalDerivatives",
+                    boolean(c.provides_directional_derivative).to_string(),
+                ),
+                ("providesAdjointDerivatives", "false".to_string()),
+                // The running peaks and the validity flag take the accepted steps.
+                ("needsCompletedIntegratorStep", "true".to_string()),
+            ],
+        )?;
+    }
     xml.empty(
         "CoSimulation",
         vec![
@@ -710,6 +916,9 @@ pub fn fmi3(d: &Description) -> Result<String, Error> {
         };
         let mut attributes = common_attributes(v);
         attributes.extend(type_attributes(v));
+        if let Some(state) = v.derivative {
+            attributes.push(("derivative", state.to_string()));
+        }
         match (&v.start, v.has_start) {
             // FMI 3 gives a String's start value as a child element.
             (Value::String(start), true) => {
@@ -722,15 +931,18 @@ pub fn fmi3(d: &Description) -> Result<String, Error> {
     }
     xml.end("ModelVariables")?;
     xml.start("ModelStructure", vec![])?;
-    for (element, positions) in [
-        ("Output", d.outputs()),
-        ("InitialUnknown", d.initial_unknowns()),
+    for (element, positions, with_dependencies) in [
+        ("Output", d.outputs(), true),
+        ("ContinuousStateDerivative", d.derivatives(), true),
+        ("InitialUnknown", d.initial_unknowns(), false),
     ] {
         for i in positions {
-            xml.empty(
-                element,
-                vec![("valueReference", d.variables[i].value_reference.to_string())],
-            )?;
+            let v = &d.variables[i];
+            let mut attributes = vec![("valueReference", v.value_reference.to_string())];
+            if with_dependencies {
+                attributes.extend(dependency_attributes(v, |vr| vr.to_string()));
+            }
+            xml.empty(element, attributes)?;
         }
     }
     xml.end("ModelStructure")?;

@@ -67,7 +67,22 @@ fn children<'a>(elements: &'a [Element], parent: &str) -> Vec<&'a Element> {
 }
 
 fn bumper(token: &str) -> Description<'_> {
-    Description::new(&bumper_fmu::INFO, bumper_fmu::variables(), token)
+    Description {
+        capabilities: Capabilities::of::<BumperFmu>(),
+        ..Description::new(&bumper_fmu::INFO, bumper_fmu::variables(), token)
+    }
+}
+
+/// The derivative `der(s)` of each state `s`, in state order, as (state, derivative) positions.
+fn state_derivatives() -> Vec<(usize, usize)> {
+    let variables = bumper_fmu::variables();
+    bumper_fmu::STATE_NAMES
+        .iter()
+        .map(|s| {
+            let position = |name: &str| variables.iter().position(|v| v.name == name).unwrap();
+            (position(s), position(&bumper_fmu::derivative_name(s)))
+        })
+        .collect()
 }
 
 fn token() -> String {
@@ -99,6 +114,7 @@ fn fmi2_root_and_element_order() {
     assert_eq!(
         order,
         [
+            "ModelExchange",
             "CoSimulation",
             "UnitDefinitions",
             "LogCategories",
@@ -107,7 +123,7 @@ fn fmi2_root_and_element_order() {
             "ModelStructure"
         ]
     );
-    let cs = &children(&elements, "fmiModelDescription")[0].attributes;
+    let cs = &children(&elements, "fmiModelDescription")[1].attributes;
     assert_eq!(cs["modelIdentifier"], "StewartBumper");
     for (key, value) in [
         ("canHandleVariableCommunicationStepSize", "true"),
@@ -116,7 +132,7 @@ fn fmi2_root_and_element_order() {
         ("canGetAndSetFMUstate", "true"),
         ("canSerializeFMUstate", "true"),
         ("canNotUseMemoryManagementFunctions", "true"),
-        ("providesDirectionalDerivative", "false"),
+        ("providesDirectionalDerivative", "true"),
     ] {
         assert_eq!(cs[key], value, "{key}");
     }
@@ -275,10 +291,46 @@ fn fmi2_variables_units_and_structure() {
             matches!(
                 variables[k - 1].causality,
                 Causality::Output | Causality::CalculatedParameter
-            )
+            ) || variables[k - 1].derivative.is_some()
         })
         .collect();
     assert_eq!(initial, expected);
+    // Model exchange: Derivatives lists der(s) of every state s in state order, each with
+    // derivative = the index of s, and dependencies as the table states them.
+    let pairs = state_derivatives();
+    let derivatives = indices("Derivatives");
+    assert_eq!(
+        derivatives,
+        pairs.iter().map(|&(_, d)| d + 1).collect::<Vec<_>>()
+    );
+    for &(state, derivative) in &pairs {
+        let child = elements
+            .iter()
+            .filter(|e| e.path == "fmiModelDescription/ModelVariables/ScalarVariable/Real")
+            .nth(
+                variables[..derivative]
+                    .iter()
+                    .filter(|v| v.kind() == Kind::Real)
+                    .count(),
+            )
+            .unwrap();
+        assert_eq!(child.attributes["derivative"], (state + 1).to_string());
+    }
+    let unknowns = children(&elements, "fmiModelDescription/ModelStructure/Derivatives");
+    for (u, &(_, derivative)) in unknowns.iter().zip(&pairs) {
+        let expected: Vec<String> = variables[derivative]
+            .dependencies
+            .as_ref()
+            .unwrap()
+            .iter()
+            .map(|&(vr, _)| (vr + 1).to_string())
+            .collect();
+        assert_eq!(u.attributes["dependencies"], expected.join(" "));
+    }
+    let me = &children(&elements, "fmiModelDescription")[0];
+    assert_eq!(me.name, "ModelExchange");
+    assert_eq!(me.attributes["providesDirectionalDerivative"], "true");
+    assert_eq!(me.attributes["completedIntegratorStepNotNeeded"], "false");
 }
 
 #[test]
@@ -298,6 +350,7 @@ fn fmi3_variables_units_and_structure() {
     assert_eq!(
         order,
         [
+            "ModelExchange",
             "CoSimulation",
             "UnitDefinitions",
             "LogCategories",
@@ -306,7 +359,7 @@ fn fmi3_variables_units_and_structure() {
             "ModelStructure"
         ]
     );
-    let cs = &children(&elements, "fmiModelDescription")[0].attributes;
+    let cs = &children(&elements, "fmiModelDescription")[1].attributes;
     for (key, value) in [
         ("canHandleVariableCommunicationStepSize", "true"),
         ("canGetAndSetFMUState", "true"),
@@ -361,11 +414,28 @@ fn fmi3_variables_units_and_structure() {
             matches!(
                 v.causality,
                 Causality::Output | Causality::CalculatedParameter
-            )
+            ) || v.derivative.is_some()
         })
         .map(|v| v.value_reference)
         .collect();
     assert_eq!(vrs("InitialUnknown"), initial);
+    let pairs = state_derivatives();
+    assert_eq!(
+        vrs("ContinuousStateDerivative"),
+        pairs
+            .iter()
+            .map(|&(_, d)| variables[d].value_reference)
+            .collect::<Vec<_>>()
+    );
+    for &(state, derivative) in &pairs {
+        assert_eq!(
+            vars[derivative].attributes["derivative"],
+            variables[state].value_reference.to_string()
+        );
+    }
+    let me = &children(&elements, "fmiModelDescription")[0].attributes;
+    assert_eq!(me["needsCompletedIntegratorStep"], "true");
+    assert_eq!(me["providesDirectionalDerivatives"], "true");
 }
 
 #[test]
@@ -408,6 +478,8 @@ fn sample(name: &str, unit: Option<&'static str>, display_unit: Option<&'static 
         display_unit,
         min: None,
         max: None,
+        derivative: None,
+        dependencies: None,
     }
 }
 

@@ -1,10 +1,11 @@
-//! `cargo xtask fmu`: builds the cdylib in release and packages the two co-simulation FMUs.
+//! `cargo xtask fmu`: builds the cdylib in release and packages the bumper's two FMUs
+//! (co-simulation and model exchange in each) and the ShockPulse source's (co-simulation).
 //!
 //! Writes, under `target/fmu/`:
 //!
-//! - `StewartBumper-fmi2.fmu`: `modelDescription.xml` (FMI 2.0 CS), `binaries/linux64/StewartBumper.so`,
+//! - `StewartBumper-fmi2.fmu`: `modelDescription.xml` (FMI 2.0 CS and ME), `binaries/linux64/StewartBumper.so`,
 //!   `documentation/index.html`, `model.png`;
-//! - `StewartBumper-fmi3.fmu`: `modelDescription.xml` (FMI 3.0 CS),
+//! - `StewartBumper-fmi3.fmu`: `modelDescription.xml` (FMI 3.0 CS and ME),
 //!   `binaries/x86_64-linux/StewartBumper.so`, `documentation/index.html`,
 //!   `terminalsAndIcons/icon.png`;
 //! - both with an empty `resources/` folder (the model needs none; importers then pass a
@@ -18,7 +19,7 @@
 //! which is run first when the file is missing).
 
 use crate::{paths, reject_unknown, Result};
-use model_description::{escape, fmi2, fmi3, real, Description};
+use model_description::{escape, fmi2, fmi3, real, Capabilities, Description};
 use plotters::prelude::*;
 use serde_json::Value as Json;
 use std::fmt::Write as _;
@@ -63,7 +64,10 @@ pub fn run(args: &[String]) -> Result<()> {
     // The bumper: the default build of the cdylib.
     let bumper_binary = build_library(&[], &paths::target_dir())?;
     let token = Instance::<BumperFmu>::token();
-    let description = Description::new(&bumper_fmu::INFO, bumper_fmu::variables(), &token);
+    let description = Description {
+        capabilities: Capabilities::of::<BumperFmu>(),
+        ..Description::new(&bumper_fmu::INFO, bumper_fmu::variables(), &token)
+    };
     let table4 = read_table4()?;
     package_model(
         &out,
@@ -358,6 +362,7 @@ fn causality_name(c: Causality) -> &'static str {
         Causality::CalculatedParameter => "calculatedParameter",
         Causality::Input => "input",
         Causality::Output => "output",
+        Causality::Local => "local",
     }
 }
 

@@ -1,5 +1,5 @@
-//! FMI 2.0 co-simulation glue: translates the C calls of fmi2Functions.h into [`Instance`]
-//! calls and [`Status`] into fmi2Status. Generic over the model; [`export_fmi2!`] emits the
+//! FMI 2.0 glue (co-simulation and model exchange): translates the C calls of
+//! fmi2Functions.h into [`Instance`] calls and [`Status`] into fmi2Status. Generic over the model; [`export_fmi2!`] emits the
 //! `#[no_mangle]` symbols for one model type.
 //!
 //! [`export_fmi2!`]: crate::export_fmi2
@@ -7,12 +7,24 @@
 use crate::ffi::{self, array, array_mut, string, HostPtr};
 use crate::glue::{call, code};
 pub use crate::glue::{ERROR, FATAL};
-use crate::instance::{FmuModel, LogFn, Status};
+use crate::instance::{FmuModel, Interface, LogFn, Status};
 use crate::variables::Value;
 use std::ffi::{c_char, c_int, c_void};
 
-/// fmi2CoSimulation in the fmi2Type enum.
+/// fmi2ModelExchange and fmi2CoSimulation in the fmi2Type enum.
+const MODEL_EXCHANGE: c_int = 0;
 const CO_SIMULATION: c_int = 1;
+
+/// fmi2EventInfo.
+#[repr(C)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: c_int,
+    pub terminate_simulation: c_int,
+    pub nominals_of_continuous_states_changed: c_int,
+    pub values_of_continuous_states_changed: c_int,
+    pub next_event_time_defined: c_int,
+    pub next_event_time: f64,
+}
 /// fmi2StatusKind values.
 const LAST_SUCCESSFUL_TIME: c_int = 2;
 const TERMINATED: c_int = 3;
@@ -87,16 +99,21 @@ pub unsafe fn instantiate<M: FmuModel>(
         );
         return std::ptr::null_mut();
     }
-    if fmu_type != CO_SIMULATION {
-        log(Status::Error, "logStatusError", &format!("fmi2Instantiate: fmuType {fmu_type} requested; this FMU is co-simulation only (fmi2CoSimulation = 1)"));
-        return std::ptr::null_mut();
-    }
+    let interface = match fmu_type {
+        MODEL_EXCHANGE => Interface::ModelExchange,
+        CO_SIMULATION => Interface::CoSimulation,
+        other => {
+            log(Status::Error, "logStatusError", &format!("fmi2Instantiate: fmuType {other} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"));
+            return std::ptr::null_mut();
+        }
+    };
     // SAFETY: NULL or NUL-terminated per the FMI 2 contract.
     let guid = unsafe { string(guid) }.unwrap_or_default();
     // SAFETY: as above.
     let resources = unsafe { string(resources) };
     crate::glue::register_instance::<M>(
         name.as_deref().unwrap_or_default(),
+        interface,
         "fmi2Instantiate",
         &guid,
         resources.as_deref(),
@@ -182,18 +199,65 @@ pub unsafe fn get_boolean_status<M: FmuModel>(
     })
 }
 
-/// Emits the 34 FMI 2.0 co-simulation functions for model type `$model`, each a one-line
+/// fmi2NewDiscreteStates.
+///
+/// # Safety
+/// `info` must be NULL or a writable fmi2EventInfo.
+pub unsafe fn new_discrete_states<M: FmuModel>(c: *mut c_void, info: *mut EventInfo) -> c_int {
+    let name = "fmi2NewDiscreteStates";
+    crate::glue::update_discrete_states::<M>(c, name, |instance, update| {
+        // SAFETY: the host passes room for one fmi2EventInfo.
+        let out = unsafe { array_mut(instance, name, "eventInfo", info, 1)? };
+        out[0] = EventInfo {
+            new_discrete_states_needed: 0,
+            terminate_simulation: 0,
+            nominals_of_continuous_states_changed: 0,
+            values_of_continuous_states_changed: update.states_changed as c_int,
+            next_event_time_defined: update.next_event_time.is_some() as c_int,
+            next_event_time: update.next_event_time.unwrap_or(0.0),
+        };
+        Ok(())
+    })
+}
+
+/// fmi2CompletedIntegratorStep.
+///
+/// # Safety
+/// The flags must each be NULL or writable.
+pub unsafe fn completed_integrator_step<M: FmuModel>(
+    c: *mut c_void,
+    enter_event_mode: *mut c_int,
+    terminate: *mut c_int,
+) -> c_int {
+    let name = "fmi2CompletedIntegratorStep";
+    crate::glue::completed_integrator_step::<M>(c, name, |instance, enter| {
+        // SAFETY: the host passes room for one fmi2Boolean in each.
+        unsafe {
+            crate::glue::write_flag(
+                instance,
+                name,
+                "enterEventMode",
+                enter_event_mode,
+                enter as c_int,
+            )?;
+            crate::glue::write_flag(instance, name, "terminateSimulation", terminate, 0)
+        }
+    })
+}
+
+/// Emits the 44 FMI 2.0 functions (common, co-simulation and model exchange) for model type
+/// `$model`, each a one-line
 /// call into [`crate::fmi2`] behind the panic boundary of [`ffi_fn!`](crate::ffi_fn).
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {
         const _: () = {
             use std::ffi::{c_char, c_int, c_void};
-            use $crate::fmi2::{self, CallbackFunctions, FATAL};
+            use $crate::fmi2::{self, CallbackFunctions, EventInfo, FATAL};
             use $crate::glue;
+            use $crate::instance::Instance;
             use $crate::variables::{Kind, Value};
             type M = $model;
-            const NO_DERIVATIVES: &str = "directional derivatives are not provided (providesDirectionalDerivative = false)";
 
             $crate::ffi_fn! { fn fmi2GetTypesPlatform() -> *const c_char { c"default".as_ptr() } ?= std::ptr::null() }
             $crate::ffi_fn! { fn fmi2GetVersion() -> *const c_char { c"2.0".as_ptr() } ?= std::ptr::null() }
@@ -219,7 +283,7 @@ macro_rules! export_fmi2 {
             $crate::ffi_fn! { fn fmi2SerializedFMUstateSize(c: *mut c_void, state: *mut c_void, size: *mut usize) -> c_int { glue::serialized_size::<M>(c, "fmi2SerializedFMUstateSize", state, size) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2SerializeFMUstate(c: *mut c_void, state: *mut c_void, buffer: *mut c_char, size: usize) -> c_int { glue::serialize::<M>(c, "fmi2SerializeFMUstate", state, buffer, size) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2DeSerializeFMUstate(c: *mut c_void, buffer: *const c_char, size: usize, state: *mut *mut c_void) -> c_int { glue::deserialize::<M>(c, "fmi2DeSerializeFMUstate", buffer, size, state) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetDirectionalDerivative(c: *mut c_void, _u: *const u32, _nu: usize, _k: *const u32, _nk: usize, _dk: *const f64, _du: *mut f64) -> c_int { glue::unsupported::<M>(c, "fmi2GetDirectionalDerivative", NO_DERIVATIVES) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2GetDirectionalDerivative(c: *mut c_void, u: *const u32, nu: usize, k: *const u32, nk: usize, dk: *const f64, du: *mut f64) -> c_int { glue::directional_derivative::<M>(c, "fmi2GetDirectionalDerivative", u, nu, k, nk, dk, nk, du, nu) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2SetRealInputDerivatives(c: *mut c_void, vr: *const u32, n: usize, order: *const c_int, v: *const f64) -> c_int { fmi2::set_input_derivatives::<M>(c, vr, n, order, v) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2GetRealOutputDerivatives(c: *mut c_void, _vr: *const u32, _n: usize, _order: *const c_int, _v: *mut f64) -> c_int { glue::unsupported::<M>(c, "fmi2GetRealOutputDerivatives", "output derivatives are not provided (maxOutputDerivativeOrder = 0)") } ?= FATAL }
             $crate::ffi_fn! { fn fmi2DoStep(c: *mut c_void, t: f64, h: f64, _no_prior: c_int) -> c_int { glue::do_step::<M>(c, "fmi2DoStep", t, h) } ?= FATAL }
@@ -228,6 +292,16 @@ macro_rules! export_fmi2 {
             $crate::ffi_fn! { fn fmi2GetRealStatus(c: *mut c_void, kind: c_int, v: *mut f64) -> c_int { fmi2::get_real_status::<M>(c, kind, v) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2GetIntegerStatus(c: *mut c_void, _kind: c_int, _v: *mut c_int) -> c_int { glue::unsupported::<M>(c, "fmi2GetIntegerStatus", "no integer status is defined for co-simulation") } ?= FATAL }
             $crate::ffi_fn! { fn fmi2GetBooleanStatus(c: *mut c_void, kind: c_int, v: *mut c_int) -> c_int { fmi2::get_boolean_status::<M>(c, kind, v) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2EnterEventMode(c: *mut c_void) -> c_int { glue::enter_event_mode::<M>(c, "fmi2EnterEventMode") } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2NewDiscreteStates(c: *mut c_void, info: *mut EventInfo) -> c_int { fmi2::new_discrete_states::<M>(c, info) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2EnterContinuousTimeMode(c: *mut c_void) -> c_int { glue::enter_continuous_time_mode::<M>(c, "fmi2EnterContinuousTimeMode") } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2CompletedIntegratorStep(c: *mut c_void, _no_prior: c_int, enter: *mut c_int, term: *mut c_int) -> c_int { fmi2::completed_integrator_step::<M>(c, enter, term) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2SetTime(c: *mut c_void, t: f64) -> c_int { glue::set_time::<M>(c, "fmi2SetTime", t) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2SetContinuousStates(c: *mut c_void, x: *const f64, nx: usize) -> c_int { glue::set_continuous_states::<M>(c, "fmi2SetContinuousStates", x, nx) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2GetDerivatives(c: *mut c_void, dx: *mut f64, nx: usize) -> c_int { glue::get_vector::<M>(c, "fmi2GetDerivatives", "derivatives", dx, nx, Instance::get_derivatives) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2GetEventIndicators(c: *mut c_void, z: *mut f64, nz: usize) -> c_int { glue::get_vector::<M>(c, "fmi2GetEventIndicators", "eventIndicators", z, nz, Instance::get_event_indicators) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2GetContinuousStates(c: *mut c_void, x: *mut f64, nx: usize) -> c_int { glue::get_vector::<M>(c, "fmi2GetContinuousStates", "x", x, nx, Instance::get_continuous_states) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi2GetNominalsOfContinuousStates(c: *mut c_void, x: *mut f64, nx: usize) -> c_int { glue::get_vector::<M>(c, "fmi2GetNominalsOfContinuousStates", "x_nominal", x, nx, Instance::get_nominals) } ?= FATAL }
             $crate::ffi_fn! { fn fmi2GetStringStatus(c: *mut c_void, _kind: c_int, _v: *mut *const c_char) -> c_int { glue::unsupported::<M>(c, "fmi2GetStringStatus", "fmi2DoStep is synchronous and has no pending status") } ?= FATAL }
         };
     };

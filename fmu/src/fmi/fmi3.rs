@@ -1,14 +1,15 @@
-//! FMI 3.0 glue: the complete fmi3Functions.h. The co-simulation interface is implemented;
-//! the functions of the interfaces not offered (model exchange, scheduled execution, event
-//! mode, clocks, configuration mode, derivatives) return fmi3Error with a log message, since
-//! importers such as fmpy resolve every fmi3* symbol even for a co-simulation-only FMU.
+//! FMI 3.0 glue: the complete fmi3Functions.h. Co-simulation and model exchange are
+//! implemented, with directional derivatives; the functions of what is not offered (scheduled
+//! execution, event mode in co-simulation, clocks, configuration mode, adjoint derivatives)
+//! return fmi3Error with a log message, since importers such as fmpy resolve every fmi3*
+//! symbol.
 //!
 //! Input derivatives: FMI 3.0 has no counterpart of fmi2SetRealInputDerivatives in
 //! co-simulation, so through FMI 3 the input is held constant over each communication step.
 
 use crate::ffi::{array_mut, string, HostPtr};
 use crate::glue::{call, code};
-use crate::instance::{FmuModel, LogFn, Status};
+use crate::instance::{FmuModel, Interface, LogFn, Status};
 use crate::variables::Value;
 use std::ffi::{c_char, c_void, CString};
 
@@ -16,6 +17,57 @@ pub use crate::glue::{ERROR, FATAL};
 
 /// fmi3LogMessageCallback.
 pub type LogMessage = unsafe extern "C" fn(*mut c_void, i32, *const c_char, *const c_char);
+
+/// The host's logger as the instance's [`LogFn`] (stderr without one).
+fn host_logger(environment: *mut c_void, log_message: Option<LogMessage>) -> LogFn {
+    let env = HostPtr(environment);
+    match log_message {
+        Some(callback) => Box::new(move |status, category, message| {
+            let category = CString::new(category.replace('\0', " ")).expect("NULs removed");
+            let message = CString::new(message.replace('\0', " ")).expect("NULs removed");
+            let env = env;
+            // SAFETY: the host's callback with its own environment and NUL-terminated strings
+            // that live until it returns.
+            unsafe { callback(env.0, code(status), category.as_ptr(), message.as_ptr()) }
+        }),
+        None => Box::new(|status, category, message| eprintln!("{status:?} {category}: {message}")),
+    }
+}
+
+/// fmi3InstantiateModelExchange.
+///
+/// # Safety
+/// `name`, `token` and `resources` must each be NULL or NUL-terminated; `log_message`, if
+/// given, must be callable with `environment`.
+pub unsafe fn instantiate_model_exchange<M: FmuModel>(
+    name: *const c_char,
+    token: *const c_char,
+    resources: *const c_char,
+    logging_on: u8,
+    environment: *mut c_void,
+    log_message: Option<LogMessage>,
+) -> *mut c_void {
+    let log = host_logger(environment, log_message);
+    // SAFETY: NULL or NUL-terminated per the FMI 3 contract.
+    let (name, token, resources) = unsafe { (string(name), string(token), string(resources)) };
+    let Some(name) = name else {
+        log(
+            Status::Error,
+            "logStatusError",
+            "fmi3InstantiateModelExchange: instanceName is NULL",
+        );
+        return std::ptr::null_mut();
+    };
+    crate::glue::register_instance::<M>(
+        &name,
+        Interface::ModelExchange,
+        "fmi3InstantiateModelExchange",
+        &token.unwrap_or_default(),
+        resources.as_deref(),
+        logging_on != 0,
+        log,
+    )
+}
 
 /// fmi3InstantiateCoSimulation.
 ///
@@ -34,18 +86,7 @@ pub unsafe fn instantiate<M: FmuModel>(
     environment: *mut c_void,
     log_message: Option<LogMessage>,
 ) -> *mut c_void {
-    let env = HostPtr(environment);
-    let log: LogFn = match log_message {
-        Some(callback) => Box::new(move |status, category, message| {
-            let category = CString::new(category.replace('\0', " ")).expect("NULs removed");
-            let message = CString::new(message.replace('\0', " ")).expect("NULs removed");
-            let env = env;
-            // SAFETY: the host's callback with its own environment and NUL-terminated strings
-            // that live until it returns.
-            unsafe { callback(env.0, code(status), category.as_ptr(), message.as_ptr()) }
-        }),
-        None => Box::new(|status, category, message| eprintln!("{status:?} {category}: {message}")),
-    };
+    let log = host_logger(environment, log_message);
     // SAFETY: NULL or NUL-terminated per the FMI 3 contract.
     let (name, token, resources) = unsafe { (string(name), string(token), string(resources)) };
     let Some(name) = name else {
@@ -66,6 +107,7 @@ pub unsafe fn instantiate<M: FmuModel>(
     }
     crate::glue::register_instance::<M>(
         &name,
+        Interface::CoSimulation,
         "fmi3InstantiateCoSimulation",
         &token.unwrap_or_default(),
         resources.as_deref(),
@@ -74,7 +116,7 @@ pub unsafe fn instantiate<M: FmuModel>(
     )
 }
 
-/// fmi3InstantiateModelExchange / fmi3InstantiateScheduledExecution: not offered.
+/// fmi3InstantiateScheduledExecution: not offered.
 ///
 /// # Safety
 /// `log_message`, if given, must be callable with `environment`.
@@ -84,8 +126,10 @@ pub unsafe fn refuse_instantiation(
     log_message: Option<LogMessage>,
 ) -> *mut c_void {
     if let Some(callback) = log_message {
-        let message = CString::new(format!("{which}: this FMU implements co-simulation only"))
-            .expect("no NUL");
+        let message = CString::new(format!(
+            "{which}: this FMU implements co-simulation and model exchange, not scheduled execution"
+        ))
+        .expect("no NUL");
         // SAFETY: the host's callback with its environment and NUL-terminated strings.
         unsafe {
             callback(
@@ -166,14 +210,93 @@ pub unsafe fn do_step<M: FmuModel>(
     })
 }
 
+/// fmi3GetNumberOfContinuousStates / fmi3GetNumberOfEventIndicators: `count` of the model.
+///
 /// # Safety
 /// `n` must be NULL or writable.
-pub unsafe fn zero_count<M: FmuModel>(c: *mut c_void, name: &str, n: *mut usize) -> i32 {
+pub unsafe fn count<M: FmuModel>(c: *mut c_void, name: &str, n: *mut usize, count: usize) -> i32 {
     call::<M>(c, name, |slot| {
         // SAFETY: the host passes room for one size_t.
         let out = unsafe { array_mut(&slot.instance, name, "count", n, 1)? };
-        out[0] = 0;
+        out[0] = count;
         Ok(Status::Ok)
+    })
+}
+
+/// fmi3UpdateDiscreteStates.
+///
+/// # Safety
+/// The output pointers must each be NULL or writable.
+pub unsafe fn update_discrete_states<M: FmuModel>(
+    c: *mut c_void,
+    needs_update: *mut u8,
+    terminate: *mut u8,
+    nominals_changed: *mut u8,
+    values_changed: *mut u8,
+    next_defined: *mut u8,
+    next_time: *mut f64,
+) -> i32 {
+    let name = "fmi3UpdateDiscreteStates";
+    crate::glue::update_discrete_states::<M>(c, name, |instance, update| {
+        use crate::glue::write_flag;
+        // SAFETY: the host passes room for one value in each.
+        unsafe {
+            write_flag(instance, name, "discreteStatesNeedUpdate", needs_update, 0)?;
+            write_flag(instance, name, "terminateSimulation", terminate, 0)?;
+            write_flag(
+                instance,
+                name,
+                "nominalsOfContinuousStatesChanged",
+                nominals_changed,
+                0,
+            )?;
+            write_flag(
+                instance,
+                name,
+                "valuesOfContinuousStatesChanged",
+                values_changed,
+                update.states_changed as u8,
+            )?;
+            write_flag(
+                instance,
+                name,
+                "nextEventTimeDefined",
+                next_defined,
+                update.next_event_time.is_some() as u8,
+            )?;
+            write_flag(
+                instance,
+                name,
+                "nextEventTime",
+                next_time,
+                update.next_event_time.unwrap_or(0.0),
+            )
+        }
+    })
+}
+
+/// fmi3CompletedIntegratorStep.
+///
+/// # Safety
+/// The flags must each be NULL or writable.
+pub unsafe fn completed_integrator_step<M: FmuModel>(
+    c: *mut c_void,
+    enter_event_mode: *mut u8,
+    terminate: *mut u8,
+) -> i32 {
+    let name = "fmi3CompletedIntegratorStep";
+    crate::glue::completed_integrator_step::<M>(c, name, |instance, enter| {
+        // SAFETY: the host passes room for one fmi3Boolean in each.
+        unsafe {
+            crate::glue::write_flag(
+                instance,
+                name,
+                "enterEventMode",
+                enter_event_mode,
+                enter as u8,
+            )?;
+            crate::glue::write_flag(instance, name, "terminateSimulation", terminate, 0)
+        }
     })
 }
 
@@ -216,19 +339,19 @@ macro_rules! export_fmi3 {
             use std::ffi::{c_char, c_void};
             use $crate::fmi3::{self, LogMessage, FATAL};
             use $crate::glue;
+            use $crate::instance::{FmuModel, Instance};
             use $crate::variables::{Kind, Value};
             type M = $model;
             type Vr = *const u32;
 
-            const CS_ONLY: &str = "this FMU implements co-simulation only";
-            const NO_EVENT_MODE: &str = "this FMU has no event mode (hasEventMode = false)";
+            const NO_EVENT_MODE: &str = "this FMU has no clocks and no discrete states to evaluate";
             const NO_CLOCKS: &str = "this FMU has no clocks";
-            const NO_DERIVATIVES: &str = "derivatives are not provided (providesDirectionalDerivatives / providesAdjointDerivatives = false)";
+            const NO_ADJOINTS: &str = "adjoint derivatives are not provided (providesAdjointDerivatives = false); use fmi3GetDirectionalDerivative";
             const NO_DEPENDENCIES: &str = "variable dependencies are not provided; treat every output as depending on every input";
 
             $crate::ffi_fn! { fn fmi3GetVersion() -> *const c_char { c"3.0".as_ptr() } ?= std::ptr::null() }
             $crate::ffi_fn! { fn fmi3SetDebugLogging(c: *mut c_void, on: u8, n: usize, cats: *const *const c_char) -> i32 { glue::set_debug_logging::<M>(c, "fmi3SetDebugLogging", on != 0, n, cats) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3InstantiateModelExchange(_name: *const c_char, _token: *const c_char, _res: *const c_char, _visible: u8, _log: u8, env: *mut c_void, log_message: Option<LogMessage>) -> *mut c_void { fmi3::refuse_instantiation("fmi3InstantiateModelExchange", env, log_message) } ?= std::ptr::null_mut() }
+            $crate::ffi_fn! { fn fmi3InstantiateModelExchange(name: *const c_char, token: *const c_char, res: *const c_char, _visible: u8, logging_on: u8, env: *mut c_void, log_message: Option<LogMessage>) -> *mut c_void { fmi3::instantiate_model_exchange::<M>(name, token, res, logging_on, env, log_message) } ?= std::ptr::null_mut() }
             $crate::ffi_fn! { fn fmi3InstantiateCoSimulation(name: *const c_char, token: *const c_char, res: *const c_char, _visible: u8, logging_on: u8, event_mode_used: u8, _early_return_allowed: u8, _required: Vr, n_required: usize, env: *mut c_void, log_message: Option<LogMessage>, _intermediate_update: *mut c_void) -> *mut c_void { fmi3::instantiate::<M>(name, token, res, logging_on, event_mode_used, n_required, env, log_message) } ?= std::ptr::null_mut() }
             $crate::ffi_fn! { fn fmi3InstantiateScheduledExecution(_name: *const c_char, _token: *const c_char, _res: *const c_char, _visible: u8, _log: u8, env: *mut c_void, log_message: Option<LogMessage>, _clock_update: *mut c_void, _lock: *mut c_void, _unlock: *mut c_void) -> *mut c_void { fmi3::refuse_instantiation("fmi3InstantiateScheduledExecution", env, log_message) } ?= std::ptr::null_mut() }
             $crate::ffi_fn! { fn fmi3FreeInstance(c: *mut c_void) { glue::free_instance::<M>(c, "fmi3FreeInstance") } }
@@ -236,7 +359,7 @@ macro_rules! export_fmi3 {
             $crate::ffi_fn! { fn fmi3ExitInitializationMode(c: *mut c_void) -> i32 { glue::exit_initialization_mode::<M>(c, "fmi3ExitInitializationMode") } ?= FATAL }
             $crate::ffi_fn! { fn fmi3Terminate(c: *mut c_void) -> i32 { glue::terminate::<M>(c, "fmi3Terminate") } ?= FATAL }
             $crate::ffi_fn! { fn fmi3Reset(c: *mut c_void) -> i32 { glue::reset::<M>(c, "fmi3Reset") } ?= FATAL }
-            $crate::fmi3_unsupported!(M, fmi3EnterEventMode(), NO_EVENT_MODE);
+            $crate::ffi_fn! { fn fmi3EnterEventMode(c: *mut c_void) -> i32 { glue::enter_event_mode::<M>(c, "fmi3EnterEventMode") } ?= FATAL }
 
             $crate::ffi_fn! { fn fmi3GetFloat64(c: *mut c_void, vr: Vr, n: usize, v: *mut f64, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3GetFloat64", n, nv).unwrap_or_else(|| glue::get::<M, f64>(c, "fmi3GetFloat64", Kind::Real, vr, n, v, glue::real)) } ?= FATAL }
             $crate::ffi_fn! { fn fmi3SetFloat64(c: *mut c_void, vr: Vr, n: usize, v: *const f64, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3SetFloat64", n, nv).unwrap_or_else(|| glue::set::<M, f64>(c, "fmi3SetFloat64", Kind::Real, vr, n, v, Value::Real)) } ?= FATAL }
@@ -269,8 +392,8 @@ macro_rules! export_fmi3 {
             $crate::ffi_fn! { fn fmi3SerializeFMUState(c: *mut c_void, state: *mut c_void, buffer: *mut u8, size: usize) -> i32 { glue::serialize::<M>(c, "fmi3SerializeFMUState", state, buffer as *mut c_char, size) } ?= FATAL }
             $crate::ffi_fn! { fn fmi3DeserializeFMUState(c: *mut c_void, buffer: *const u8, size: usize, state: *mut *mut c_void) -> i32 { glue::deserialize::<M>(c, "fmi3DeserializeFMUState", buffer as *const c_char, size, state) } ?= FATAL }
 
-            $crate::fmi3_unsupported!(M, fmi3GetDirectionalDerivative(_u: Vr, _nu: usize, _k: Vr, _nk: usize, _seed: *const f64, _ns: usize, _sens: *mut f64, _nsens: usize), NO_DERIVATIVES);
-            $crate::fmi3_unsupported!(M, fmi3GetAdjointDerivative(_u: Vr, _nu: usize, _k: Vr, _nk: usize, _seed: *const f64, _ns: usize, _sens: *mut f64, _nsens: usize), NO_DERIVATIVES);
+            $crate::ffi_fn! { fn fmi3GetDirectionalDerivative(c: *mut c_void, u: Vr, nu: usize, k: Vr, nk: usize, seed: *const f64, ns: usize, sens: *mut f64, nsens: usize) -> i32 { glue::directional_derivative::<M>(c, "fmi3GetDirectionalDerivative", u, nu, k, nk, seed, ns, sens, nsens) } ?= FATAL }
+            $crate::fmi3_unsupported!(M, fmi3GetAdjointDerivative(_u: Vr, _nu: usize, _k: Vr, _nk: usize, _seed: *const f64, _ns: usize, _sens: *mut f64, _nsens: usize), NO_ADJOINTS);
             $crate::fmi3_unsupported!(M, fmi3EnterConfigurationMode(), "this FMU has no structural parameters (no configuration mode)");
             $crate::fmi3_unsupported!(M, fmi3ExitConfigurationMode(), "this FMU has no structural parameters (no configuration mode)");
             $crate::fmi3_unsupported!(M, fmi3GetIntervalDecimal(_vr: Vr, _n: usize, _i: *mut f64, _q: *mut i32), NO_CLOCKS);
@@ -282,23 +405,23 @@ macro_rules! export_fmi3 {
             $crate::fmi3_unsupported!(M, fmi3SetShiftDecimal(_vr: Vr, _n: usize, _s: *const f64), NO_CLOCKS);
             $crate::fmi3_unsupported!(M, fmi3SetShiftFraction(_vr: Vr, _n: usize, _counters: *const u64, _r: *const u64), NO_CLOCKS);
             $crate::fmi3_unsupported!(M, fmi3EvaluateDiscreteStates(), NO_EVENT_MODE);
-            $crate::fmi3_unsupported!(M, fmi3UpdateDiscreteStates(_a: *mut u8, _b: *mut u8, _nominals_changed: *mut u8, _d: *mut u8, _e: *mut u8, _t: *mut f64), NO_EVENT_MODE);
+            $crate::ffi_fn! { fn fmi3UpdateDiscreteStates(c: *mut c_void, needs: *mut u8, term: *mut u8, nominals: *mut u8, values: *mut u8, defined: *mut u8, next: *mut f64) -> i32 { fmi3::update_discrete_states::<M>(c, needs, term, nominals, values, defined, next) } ?= FATAL }
 
-            $crate::fmi3_unsupported!(M, fmi3EnterContinuousTimeMode(), CS_ONLY);
-            $crate::fmi3_unsupported!(M, fmi3CompletedIntegratorStep(_no_prior: u8, _enter: *mut u8, _term: *mut u8), CS_ONLY);
-            $crate::fmi3_unsupported!(M, fmi3SetTime(_t: f64), CS_ONLY);
-            $crate::fmi3_unsupported!(M, fmi3SetContinuousStates(_x: *const f64, _n: usize), CS_ONLY);
-            $crate::fmi3_unsupported!(M, fmi3GetContinuousStateDerivatives(_dx: *mut f64, _n: usize), CS_ONLY);
-            $crate::fmi3_unsupported!(M, fmi3GetEventIndicators(_z: *mut f64, _n: usize), CS_ONLY);
-            $crate::fmi3_unsupported!(M, fmi3GetContinuousStates(_x: *mut f64, _n: usize), CS_ONLY);
-            $crate::fmi3_unsupported!(M, fmi3GetNominalsOfContinuousStates(_x: *mut f64, _n: usize), CS_ONLY);
-            $crate::ffi_fn! { fn fmi3GetNumberOfEventIndicators(c: *mut c_void, n: *mut usize) -> i32 { fmi3::zero_count::<M>(c, "fmi3GetNumberOfEventIndicators", n) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3GetNumberOfContinuousStates(c: *mut c_void, n: *mut usize) -> i32 { fmi3::zero_count::<M>(c, "fmi3GetNumberOfContinuousStates", n) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3EnterContinuousTimeMode(c: *mut c_void) -> i32 { glue::enter_continuous_time_mode::<M>(c, "fmi3EnterContinuousTimeMode") } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3CompletedIntegratorStep(c: *mut c_void, _no_prior: u8, enter: *mut u8, term: *mut u8) -> i32 { fmi3::completed_integrator_step::<M>(c, enter, term) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3SetTime(c: *mut c_void, t: f64) -> i32 { glue::set_time::<M>(c, "fmi3SetTime", t) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3SetContinuousStates(c: *mut c_void, x: *const f64, nx: usize) -> i32 { glue::set_continuous_states::<M>(c, "fmi3SetContinuousStates", x, nx) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3GetContinuousStateDerivatives(c: *mut c_void, dx: *mut f64, nx: usize) -> i32 { glue::get_vector::<M>(c, "fmi3GetContinuousStateDerivatives", "derivatives", dx, nx, Instance::get_derivatives) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3GetEventIndicators(c: *mut c_void, z: *mut f64, nz: usize) -> i32 { glue::get_vector::<M>(c, "fmi3GetEventIndicators", "eventIndicators", z, nz, Instance::get_event_indicators) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3GetContinuousStates(c: *mut c_void, x: *mut f64, nx: usize) -> i32 { glue::get_vector::<M>(c, "fmi3GetContinuousStates", "continuousStates", x, nx, Instance::get_continuous_states) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3GetNominalsOfContinuousStates(c: *mut c_void, x: *mut f64, nx: usize) -> i32 { glue::get_vector::<M>(c, "fmi3GetNominalsOfContinuousStates", "nominals", x, nx, Instance::get_nominals) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3GetNumberOfEventIndicators(c: *mut c_void, n: *mut usize) -> i32 { fmi3::count::<M>(c, "fmi3GetNumberOfEventIndicators", n, <M as FmuModel>::EVENT_INDICATORS) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3GetNumberOfContinuousStates(c: *mut c_void, n: *mut usize) -> i32 { fmi3::count::<M>(c, "fmi3GetNumberOfContinuousStates", n, <M as FmuModel>::CONTINUOUS_STATES) } ?= FATAL }
 
-            $crate::fmi3_unsupported!(M, fmi3EnterStepMode(), "after fmi3ExitInitializationMode this FMU is in step mode already (no event mode)");
+            $crate::fmi3_unsupported!(M, fmi3EnterStepMode(), "after fmi3ExitInitializationMode a co-simulation instance of this FMU is in step mode already (no event mode)");
             $crate::fmi3_unsupported!(M, fmi3GetOutputDerivatives(_vr: Vr, _n: usize, _orders: *const i32, _v: *mut f64, _nv: usize), "output derivatives are not provided (maxOutputDerivativeOrder = 0)");
             $crate::ffi_fn! { fn fmi3DoStep(c: *mut c_void, t: f64, h: f64, _no_prior: u8, event: *mut u8, term: *mut u8, early: *mut u8, last: *mut f64) -> i32 { fmi3::do_step::<M>(c, t, h, event, term, early, last) } ?= FATAL }
-            $crate::fmi3_unsupported!(M, fmi3ActivateModelPartition(_clock: u32, _t: f64), "this FMU implements co-simulation only (no scheduled execution)");
+            $crate::fmi3_unsupported!(M, fmi3ActivateModelPartition(_clock: u32, _t: f64), "this FMU does not implement scheduled execution");
         };
     };
 }

@@ -3,7 +3,7 @@
 //! `name` is the C function's name, for the log messages.
 
 use crate::ffi::{self, array, array_mut};
-use crate::instance::{FmuModel, Instance, LogFn, Status};
+use crate::instance::{DiscreteUpdate, FmuModel, Instance, Interface, LogFn, Status};
 use crate::variables::{Kind, Value};
 use std::ffi::{c_char, c_int, c_void, CString};
 
@@ -41,6 +41,7 @@ pub fn call<M: FmuModel>(
 /// wrong; Instance::new has logged why).
 pub fn register_instance<M: FmuModel>(
     name: &str,
+    interface: Interface,
     api_function: &str,
     token: &str,
     resources: Option<&str>,
@@ -50,6 +51,7 @@ pub fn register_instance<M: FmuModel>(
     let resource_dir = ffi::resource_dir(resources);
     let instance = match Instance::<M>::new(
         name,
+        interface,
         token,
         logging_on,
         resource_dir.clone().ok().flatten(),
@@ -425,5 +427,140 @@ pub fn do_step<M: FmuModel>(c: *mut c_void, name: &str, current: f64, step: f64)
 pub fn unsupported<M: FmuModel>(c: *mut c_void, name: &str, why: &str) -> c_int {
     call::<M>(c, name, |slot| {
         Err(slot.instance.fail(Status::Error, &format!("{name}: {why}")))
+    })
+}
+
+// --- Model exchange ----------------------------------------------------------------------
+
+/// fmi2SetTime / fmi3SetTime.
+pub fn set_time<M: FmuModel>(c: *mut c_void, name: &str, time: f64) -> c_int {
+    call::<M>(c, name, |slot| slot.instance.set_time(name, time))
+}
+
+/// fmi2SetContinuousStates / fmi3SetContinuousStates.
+///
+/// # Safety
+/// `x` must hold `n` values.
+pub unsafe fn set_continuous_states<M: FmuModel>(
+    c: *mut c_void,
+    name: &str,
+    x: *const f64,
+    n: usize,
+) -> c_int {
+    call::<M>(c, name, |slot| {
+        // SAFETY: the host passes `n` values.
+        let x = unsafe { array(&slot.instance, name, "x", x, n)? };
+        slot.instance.set_continuous_states(name, x)
+    })
+}
+
+/// An [`Instance`] method that fills a vector (the host's array) for call `name`.
+pub type VectorRead<M> = fn(&Instance<M>, &str, &mut [f64]) -> Result<Status, Status>;
+
+/// A model-exchange getter of a vector (states, derivatives, nominals, event indicators):
+/// `read` fills the host's array of `n` values after the instance's checks.
+///
+/// # Safety
+/// `out` must hold `n` writable values.
+pub unsafe fn get_vector<M: FmuModel>(
+    c: *mut c_void,
+    name: &str,
+    what: &str,
+    out: *mut f64,
+    n: usize,
+    read: VectorRead<M>,
+) -> c_int {
+    call::<M>(c, name, |slot| {
+        // SAFETY: the host passes room for `n` values.
+        let out = unsafe { array_mut(&slot.instance, name, what, out, n)? };
+        read(&slot.instance, name, out)
+    })
+}
+
+pub fn enter_event_mode<M: FmuModel>(c: *mut c_void, name: &str) -> c_int {
+    call::<M>(c, name, |slot| slot.instance.enter_event_mode(name))
+}
+
+pub fn enter_continuous_time_mode<M: FmuModel>(c: *mut c_void, name: &str) -> c_int {
+    call::<M>(c, name, |slot| {
+        slot.instance.enter_continuous_time_mode(name)
+    })
+}
+
+/// fmi2NewDiscreteStates / fmi3UpdateDiscreteStates: `write` stores the update into the
+/// host's outputs (called only when the update succeeded).
+pub fn update_discrete_states<M: FmuModel>(
+    c: *mut c_void,
+    name: &str,
+    write: impl FnOnce(&Instance<M>, DiscreteUpdate) -> Result<(), Status>,
+) -> c_int {
+    call::<M>(c, name, |slot| {
+        let update = slot.instance.update_discrete_states(name)?;
+        write(&slot.instance, update)?;
+        Ok(Status::Ok)
+    })
+}
+
+/// fmi2CompletedIntegratorStep / fmi3CompletedIntegratorStep: `write(enter_event_mode)`
+/// stores the flags into the host's outputs.
+pub fn completed_integrator_step<M: FmuModel>(
+    c: *mut c_void,
+    name: &str,
+    write: impl FnOnce(&Instance<M>, bool) -> Result<(), Status>,
+) -> c_int {
+    call::<M>(c, name, |slot| {
+        let (enter, status) = slot.instance.completed_integrator_step(name)?;
+        write(&slot.instance, enter)?;
+        Ok(status)
+    })
+}
+
+/// A required output flag of the host (NULL is refused).
+///
+/// # Safety
+/// `ptr` must be NULL or writable.
+pub unsafe fn write_flag<M: FmuModel, T>(
+    instance: &Instance<M>,
+    call: &str,
+    what: &str,
+    ptr: *mut T,
+    value: T,
+) -> Result<(), Status> {
+    // SAFETY: the host passes room for one value (NULL refused by array_mut).
+    let out = unsafe { array_mut(instance, call, what, ptr, 1)? };
+    out[0] = value;
+    Ok(())
+}
+
+/// fmi2GetDirectionalDerivative / fmi3GetDirectionalDerivative.
+///
+/// # Safety
+/// `unknowns` and `sensitivity` must hold `n_unknowns` elements, `knowns` and `seed`
+/// `n_knowns` (FMI 3 passes the seed and sensitivity counts, checked to match).
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn directional_derivative<M: FmuModel>(
+    c: *mut c_void,
+    name: &str,
+    unknowns: *const u32,
+    n_unknowns: usize,
+    knowns: *const u32,
+    n_knowns: usize,
+    seed: *const f64,
+    n_seed: usize,
+    sensitivity: *mut f64,
+    n_sensitivity: usize,
+) -> c_int {
+    call::<M>(c, name, |slot| {
+        let instance = &slot.instance;
+        // SAFETY: the host passes arrays of the announced lengths.
+        let (unknowns, knowns, seed, sensitivity) = unsafe {
+            (
+                array(instance, name, "unknowns", unknowns, n_unknowns)?,
+                array(instance, name, "knowns", knowns, n_knowns)?,
+                array(instance, name, "seed", seed, n_seed)?,
+                array_mut(instance, name, "sensitivity", sensitivity, n_sensitivity)?,
+            )
+        };
+        instance.directional_derivative(name, unknowns, knowns, seed, sensitivity)
     })
 }

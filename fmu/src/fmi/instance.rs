@@ -36,6 +36,97 @@ pub trait FmuModel: Clone + Send + Sized + 'static {
     /// The FMU's `resources/` directory, if the host gave a readable one (at instantiation,
     /// after every reset and into every deserialized state). Models that ship no data ignore it.
     fn set_resources(&mut self, _dir: Option<&std::path::Path>) {}
+
+    // --- Model exchange (FMI 2 §3, FMI 3 §3) ----------------------------------------------
+    // A model that offers it sets MODEL_EXCHANGE and implements the methods below; the
+    // defaults describe a co-simulation-only model. The counts are constants of the model
+    // (the modelDescription states them); the vectors are slices of those lengths, so a model
+    // with another state vector or with event indicators fits without a change here.
+
+    /// Whether the model offers model exchange.
+    const MODEL_EXCHANGE: bool = false;
+    /// The number of continuous states (the length of [`continuous_states`](Self::continuous_states)).
+    const CONTINUOUS_STATES: usize = 0;
+    /// The number of event indicators.
+    const EVENT_INDICATORS: usize = 0;
+    /// Whether [`directional_derivative`](Self::directional_derivative) is implemented.
+    const DIRECTIONAL_DERIVATIVES: bool = false;
+
+    /// The continuous states, [`CONTINUOUS_STATES`](Self::CONTINUOUS_STATES) of them.
+    fn continuous_states(&self) -> &[f64] {
+        &[]
+    }
+    /// Sets the continuous states from a slice of the right length with finite values (both
+    /// checked by the instance).
+    fn set_continuous_states(&mut self, _x: &[f64]) -> Result<(), String> {
+        Err("this model has no continuous states".into())
+    }
+    /// The time derivatives of the continuous states at the current time, states and inputs.
+    fn derivatives(&self, _dx: &mut [f64]) {}
+    /// Typical magnitudes of the continuous states, for the importer's error control.
+    fn nominals_of_continuous_states(&self, nominals: &mut [f64]) {
+        nominals.fill(1.0);
+    }
+    /// The event indicators, [`EVENT_INDICATORS`](Self::EVENT_INDICATORS) of them: a state
+    /// event happens where one changes sign.
+    fn event_indicators(&self, _z: &mut [f64]) {}
+    /// Sets the model time (model exchange: the importer's solver owns time).
+    fn set_time(&mut self, _time: f64) {}
+    /// The importer accepted a step: the model may take the current point into what depends
+    /// on the run's history, and ask for an event.
+    fn completed_integrator_step(&mut self) -> IntegratorStep {
+        IntegratorStep::default()
+    }
+    /// Event mode: the discrete states are updated at the current point.
+    fn update_discrete_states(&mut self) -> DiscreteUpdate {
+        DiscreteUpdate::default()
+    }
+    /// The directional derivative `sensitivity = J seed` of the unknowns (outputs, state
+    /// derivatives; by value reference) with respect to the knowns (inputs, continuous
+    /// states), exact at the current point. The slices have the lengths of their references.
+    fn directional_derivative(
+        &self,
+        _unknowns: &[u32],
+        _knowns: &[u32],
+        _seed: &[f64],
+        _sensitivity: &mut [f64],
+    ) -> Result<(), String> {
+        Err("directional derivatives are not provided by this model".into())
+    }
+}
+
+/// What the model says after an accepted integrator step (model exchange).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct IntegratorStep {
+    /// The model needs event mode at this point (a discrete variable is to change).
+    pub enter_event_mode: bool,
+    /// A warning to log once.
+    pub warning: Option<String>,
+}
+
+/// What an update of the discrete states in event mode reports (model exchange).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DiscreteUpdate {
+    /// The continuous states were changed by the event (the importer must read them again).
+    pub states_changed: bool,
+    /// The next time event, if any.
+    pub next_event_time: Option<f64>,
+}
+
+/// Which FMI interface an instance was instantiated for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    CoSimulation,
+    ModelExchange,
+}
+
+impl Interface {
+    fn name(self) -> &'static str {
+        match self {
+            Interface::CoSimulation => "co-simulation",
+            Interface::ModelExchange => "model exchange",
+        }
+    }
 }
 
 /// Why the model refused.
@@ -72,15 +163,33 @@ pub enum Status {
     Fatal,
 }
 
-/// The phases of the co-simulation state machine (FMI 2 §4.2.4, FMI 3 §4.2).
+/// The phases of the state machines of co-simulation (FMI 2 §4.2.4, FMI 3 §4.2) and model
+/// exchange (FMI 2 §3.2.3, FMI 3 §3.2): Instantiated → InitializationMode → StepMode (CS) or
+/// EventMode ⇄ ContinuousTimeMode (ME) → Terminated. The numbers are those of serialized states.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Phase {
-    Instantiated,
-    InitializationMode,
-    StepMode,
-    Terminated,
+    Instantiated = 0,
+    InitializationMode = 1,
+    /// Co-simulation after initialization.
+    StepMode = 2,
+    Terminated = 3,
+    /// Model exchange: discrete states are updated here (after initialization, at events).
+    EventMode = 4,
+    /// Model exchange: the importer integrates the continuous states.
+    ContinuousTimeMode = 5,
     /// A model error happened: only getters, reset and free are allowed.
-    Error,
+    Error = 6,
+}
+
+impl Phase {
+    /// Whether an instance of `interface` can be in this phase.
+    fn belongs_to(self, interface: Interface) -> bool {
+        match self {
+            Phase::StepMode => interface == Interface::CoSimulation,
+            Phase::EventMode | Phase::ContinuousTimeMode => interface == Interface::ModelExchange,
+            _ => true,
+        }
+    }
 }
 
 /// The host's logger: (status, category, message).
@@ -89,6 +198,7 @@ pub type LogFn = Box<dyn Fn(Status, &str, &str) + Send>;
 /// An FMU instance.
 pub struct Instance<M: FmuModel> {
     name: String,
+    interface: Interface,
     phase: Phase,
     model: M,
     start_time: f64,
@@ -134,6 +244,7 @@ impl<M: FmuModel> Instance<M> {
     /// discards are logged by default; events too if `logging_on`. Errors always are.
     pub fn new(
         name: &str,
+        interface: Interface,
         token: &str,
         logging_on: bool,
         resources: Option<std::path::PathBuf>,
@@ -148,6 +259,14 @@ impl<M: FmuModel> Instance<M> {
             logger(Status::Error, "logStatusError", &message);
             return Err(message);
         }
+        if interface == Interface::ModelExchange && !M::MODEL_EXCHANGE {
+            let message = format!(
+                "{} implements co-simulation only: model exchange cannot be instantiated",
+                M::info().model_name
+            );
+            logger(Status::Error, "logStatusError", &message);
+            return Err(message);
+        }
         let enabled = LOG_CATEGORIES
             .iter()
             .map(|(c, _)| logging_on || matches!(*c, "logStatusWarning" | "logStatusDiscard"))
@@ -156,6 +275,7 @@ impl<M: FmuModel> Instance<M> {
         model.set_resources(resources.as_deref());
         Ok(Instance {
             name: name.to_owned(),
+            interface,
             phase: Phase::Instantiated,
             model,
             start_time: 0.0,
@@ -172,6 +292,10 @@ impl<M: FmuModel> Instance<M> {
 
     pub fn phase(&self) -> Phase {
         self.phase
+    }
+
+    pub fn interface(&self) -> Interface {
+        self.interface
     }
 
     pub fn model(&self) -> &M {
@@ -233,6 +357,22 @@ impl<M: FmuModel> Instance<M> {
             }
         }
         Status::Ok
+    }
+
+    /// Refuses a call of the other interface (a model-exchange call in a co-simulation
+    /// instance or the reverse), naming both.
+    fn require_interface(&self, call: &str, interface: Interface) -> Result<(), Status> {
+        if self.interface == interface {
+            return Ok(());
+        }
+        Err(self.fail(
+            Status::Error,
+            &format!(
+                "{call} is a {} function, but this instance was instantiated for {}",
+                interface.name(),
+                self.interface.name()
+            ),
+        ))
     }
 
     fn require(&self, call: &str, allowed: &[Phase]) -> Result<(), Status> {
@@ -331,6 +471,8 @@ impl<M: FmuModel> Instance<M> {
                     Phase::Instantiated,
                     Phase::InitializationMode,
                     Phase::StepMode,
+                    Phase::EventMode,
+                    Phase::ContinuousTimeMode,
                 ],
                 _ => &[],
             };
@@ -377,7 +519,10 @@ impl<M: FmuModel> Instance<M> {
     /// fmi2SetRealInputDerivatives.
     pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Status {
         let call = "SetRealInputDerivatives";
-        if let Err(s) = self.require(call, &[Phase::InitializationMode, Phase::StepMode]) {
+        if let Err(s) = self
+            .require_interface(call, Interface::CoSimulation)
+            .and_then(|()| self.require(call, &[Phase::InitializationMode, Phase::StepMode]))
+        {
             return s;
         }
         for (i, &vr) in vrs.iter().enumerate() {
@@ -431,7 +576,10 @@ impl<M: FmuModel> Instance<M> {
         }
         match self.model.initialize(self.start_time) {
             Ok(()) => {
-                self.phase = Phase::StepMode;
+                self.phase = match self.interface {
+                    Interface::CoSimulation => Phase::StepMode,
+                    Interface::ModelExchange => Phase::EventMode,
+                };
                 self.event(&format!(
                     "{}: initialized at t = {}",
                     self.name, self.start_time
@@ -450,7 +598,10 @@ impl<M: FmuModel> Instance<M> {
 
     /// Advances by `step` from `current`, which must be where the last step ended.
     pub fn do_step(&mut self, current: f64, step: f64) -> Status {
-        if let Err(s) = self.require("DoStep", &[Phase::StepMode]) {
+        if let Err(s) = self
+            .require_interface("DoStep", Interface::CoSimulation)
+            .and_then(|()| self.require("DoStep", &[Phase::StepMode]))
+        {
             return s;
         }
         if !(step.is_finite() && step > 0.0) {
@@ -497,7 +648,13 @@ impl<M: FmuModel> Instance<M> {
     pub fn terminate(&mut self) -> Status {
         if let Err(s) = self.require(
             "Terminate",
-            &[Phase::InitializationMode, Phase::StepMode, Phase::Error],
+            &[
+                Phase::InitializationMode,
+                Phase::StepMode,
+                Phase::EventMode,
+                Phase::ContinuousTimeMode,
+                Phase::Error,
+            ],
         ) {
             return s;
         }
@@ -525,10 +682,198 @@ impl<M: FmuModel> Instance<M> {
         self.model.time()
     }
 
+    // --- Model exchange ------------------------------------------------------------------
+
+    /// The checks every model-exchange call starts with: the interface, then the phase.
+    fn require_me(&self, call: &str, allowed: &[Phase]) -> Result<(), Status> {
+        self.require_interface(call, Interface::ModelExchange)?;
+        self.require(call, allowed)
+    }
+
+    /// A vector argument must have the model's length (nx or nz); a refusal names both.
+    fn require_len(
+        &self,
+        call: &str,
+        what: &str,
+        given: usize,
+        wanted: usize,
+    ) -> Result<(), Status> {
+        if given == wanted {
+            return Ok(());
+        }
+        Err(self.fail(
+            Status::Error,
+            &format!("{call}: {what} = {given}, but this FMU has {wanted}; nothing was done"),
+        ))
+    }
+
+    /// Phases in which the model is built and its continuous part can be read.
+    const ME_READABLE: &'static [Phase] = &[
+        Phase::EventMode,
+        Phase::ContinuousTimeMode,
+        Phase::Terminated,
+    ];
+
+    /// fmi2SetTime / fmi3SetTime.
+    pub fn set_time(&mut self, call: &str, time: f64) -> Result<Status, Status> {
+        self.require_me(call, &[Phase::EventMode, Phase::ContinuousTimeMode])?;
+        if !time.is_finite() {
+            return Err(self.fail(Status::Error, &format!("{call}: time {time} is not finite")));
+        }
+        self.model.set_time(time);
+        Ok(Status::Ok)
+    }
+
+    /// fmi2SetContinuousStates / fmi3SetContinuousStates: every value is checked before any
+    /// is stored.
+    pub fn set_continuous_states(&mut self, call: &str, x: &[f64]) -> Result<Status, Status> {
+        self.require_me(call, &[Phase::ContinuousTimeMode])?;
+        self.require_len(call, "nx", x.len(), M::CONTINUOUS_STATES)?;
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return Err(self.fail(
+                Status::Error,
+                &format!("{call}: x[{i}] = {} is not finite; nothing was set", x[i]),
+            ));
+        }
+        self.model
+            .set_continuous_states(x)
+            .map(|()| Status::Ok)
+            .map_err(|m| self.fail(Status::Error, &format!("{call}: {m}")))
+    }
+
+    /// fmi2GetContinuousStates / fmi3GetContinuousStates (also in initialization mode: the
+    /// start values).
+    pub fn get_continuous_states(&self, call: &str, out: &mut [f64]) -> Result<Status, Status> {
+        self.require_me(
+            call,
+            &[
+                Phase::InitializationMode,
+                Phase::EventMode,
+                Phase::ContinuousTimeMode,
+                Phase::Terminated,
+            ],
+        )?;
+        self.require_len(call, "nx", out.len(), M::CONTINUOUS_STATES)?;
+        out.copy_from_slice(self.model.continuous_states());
+        Ok(Status::Ok)
+    }
+
+    /// fmi2GetDerivatives / fmi3GetContinuousStateDerivatives.
+    pub fn get_derivatives(&self, call: &str, out: &mut [f64]) -> Result<Status, Status> {
+        self.require_me(call, Self::ME_READABLE)?;
+        self.require_len(call, "nx", out.len(), M::CONTINUOUS_STATES)?;
+        self.model.derivatives(out);
+        Ok(Status::Ok)
+    }
+
+    /// fmi2GetNominalsOfContinuousStates / fmi3GetNominalsOfContinuousStates.
+    pub fn get_nominals(&self, call: &str, out: &mut [f64]) -> Result<Status, Status> {
+        self.require_me(
+            call,
+            &[
+                Phase::Instantiated,
+                Phase::InitializationMode,
+                Phase::EventMode,
+                Phase::ContinuousTimeMode,
+                Phase::Terminated,
+            ],
+        )?;
+        self.require_len(call, "nx", out.len(), M::CONTINUOUS_STATES)?;
+        self.model.nominals_of_continuous_states(out);
+        Ok(Status::Ok)
+    }
+
+    /// fmi2GetEventIndicators / fmi3GetEventIndicators.
+    pub fn get_event_indicators(&self, call: &str, out: &mut [f64]) -> Result<Status, Status> {
+        self.require_me(call, Self::ME_READABLE)?;
+        self.require_len(call, "nz", out.len(), M::EVENT_INDICATORS)?;
+        self.model.event_indicators(out);
+        Ok(Status::Ok)
+    }
+
+    /// fmi2EnterEventMode / fmi3EnterEventMode.
+    pub fn enter_event_mode(&mut self, call: &str) -> Result<Status, Status> {
+        self.require_me(call, &[Phase::ContinuousTimeMode])?;
+        self.phase = Phase::EventMode;
+        Ok(Status::Ok)
+    }
+
+    /// fmi2NewDiscreteStates / fmi3UpdateDiscreteStates: the discrete states at this event;
+    /// one call reaches the fixed point (the model never needs a second iteration).
+    pub fn update_discrete_states(&mut self, call: &str) -> Result<DiscreteUpdate, Status> {
+        self.require_me(call, &[Phase::EventMode])?;
+        Ok(self.model.update_discrete_states())
+    }
+
+    /// fmi2EnterContinuousTimeMode / fmi3EnterContinuousTimeMode.
+    pub fn enter_continuous_time_mode(&mut self, call: &str) -> Result<Status, Status> {
+        self.require_me(call, &[Phase::EventMode])?;
+        self.phase = Phase::ContinuousTimeMode;
+        Ok(Status::Ok)
+    }
+
+    /// fmi2CompletedIntegratorStep / fmi3CompletedIntegratorStep: whether event mode is
+    /// needed, and the status (a warning is logged).
+    pub fn completed_integrator_step(&mut self, call: &str) -> Result<(bool, Status), Status> {
+        self.require_me(call, &[Phase::ContinuousTimeMode])?;
+        let step = self.model.completed_integrator_step();
+        let status = match step.warning {
+            Some(w) => self.fail(Status::Warning, &w),
+            None => Status::Ok,
+        };
+        Ok((step.enter_event_mode, status))
+    }
+
+    /// fmi2GetDirectionalDerivative / fmi3GetDirectionalDerivative, in co-simulation and model
+    /// exchange once the model is built.
+    pub fn directional_derivative(
+        &self,
+        call: &str,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        sensitivity: &mut [f64],
+    ) -> Result<Status, Status> {
+        if !M::DIRECTIONAL_DERIVATIVES {
+            return Err(self.fail(
+                Status::Error,
+                &format!("{call}: directional derivatives are not provided by this FMU"),
+            ));
+        }
+        self.require(
+            call,
+            &[
+                Phase::StepMode,
+                Phase::EventMode,
+                Phase::ContinuousTimeMode,
+                Phase::Terminated,
+            ],
+        )?;
+        self.require_len(call, "the number of seeds", seed.len(), knowns.len())?;
+        self.require_len(
+            call,
+            "the number of sensitivities",
+            sensitivity.len(),
+            unknowns.len(),
+        )?;
+        if let Some(i) = seed.iter().position(|v| !v.is_finite()) {
+            return Err(self.fail(
+                Status::Error,
+                &format!("{call}: seed[{i}] = {} is not finite", seed[i]),
+            ));
+        }
+        self.model
+            .directional_derivative(unknowns, knowns, seed, sensitivity)
+            .map(|()| Status::Ok)
+            .map_err(|m| self.fail(Status::Error, &format!("{call}: {m}")))
+    }
+
     const STATE_PHASES: &'static [Phase] = &[
         Phase::Instantiated,
         Phase::InitializationMode,
         Phase::StepMode,
+        Phase::EventMode,
+        Phase::ContinuousTimeMode,
         Phase::Terminated,
     ];
 
@@ -545,6 +890,17 @@ impl<M: FmuModel> Instance<M> {
     pub fn set_state(&mut self, snapshot: &Snapshot<M>) -> Status {
         if let Err(s) = self.require("SetFMUState", Self::STATE_PHASES) {
             return s;
+        }
+        if !snapshot.phase.belongs_to(self.interface) {
+            return self.fail(
+                Status::Error,
+                &format!(
+                    "SetFMUState: the state was taken in {:?}, a phase of another interface than \
+                     this {} instance's; nothing was changed",
+                    snapshot.phase,
+                    self.interface.name()
+                ),
+            );
         }
         self.phase = snapshot.phase;
         self.model = snapshot.model.clone();
@@ -574,8 +930,20 @@ impl<M: FmuModel> Instance<M> {
 
     pub fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
         self.require("DeSerializeFMUState", Self::STATE_PHASES)?;
-        Self::parse(bytes, self.resources.as_deref())
-            .map_err(|m| self.fail(Status::Error, &format!("DeSerializeFMUState: {m}")))
+        let snapshot = Self::parse(bytes, self.resources.as_deref())
+            .map_err(|m| self.fail(Status::Error, &format!("DeSerializeFMUState: {m}")))?;
+        if !snapshot.phase.belongs_to(self.interface) {
+            return Err(self.fail(
+                Status::Error,
+                &format!(
+                    "DeSerializeFMUState: the state was taken in {:?}, a phase of another \
+                     interface than this {} instance's",
+                    snapshot.phase,
+                    self.interface.name()
+                ),
+            ));
+        }
+        Ok(snapshot)
     }
 
     fn parse(bytes: &[u8], resources: Option<&std::path::Path>) -> Result<Snapshot<M>, String> {
@@ -599,6 +967,8 @@ impl<M: FmuModel> Instance<M> {
             1 => Phase::InitializationMode,
             2 => Phase::StepMode,
             3 => Phase::Terminated,
+            4 => Phase::EventMode,
+            5 => Phase::ContinuousTimeMode,
             other => return Err(format!("phase {other} in the state is not valid")),
         };
         let start_time = r.f64()?;

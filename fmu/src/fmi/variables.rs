@@ -12,6 +12,9 @@ pub enum Causality {
     CalculatedParameter,
     Input,
     Output,
+    /// Computed and exposed, not part of the interface's connections (the state derivatives
+    /// `der(...)` of model exchange).
+    Local,
 }
 
 /// FMI variability.
@@ -84,6 +87,24 @@ pub struct Variable {
     pub display_unit: Option<&'static str>,
     pub min: Option<f64>,
     pub max: Option<f64>,
+    /// The value reference of the continuous state this variable is the time derivative of
+    /// (FMI 2 `derivative`, FMI 3 `derivative`).
+    pub derivative: Option<u32>,
+    /// For outputs and state derivatives: the knowns (inputs and continuous states) the value
+    /// depends on at the current instant, with how (FMI 2 §2.2.8 `dependencies` /
+    /// `dependenciesKind`, FMI 3 §2.4.8). `None`: not stated, every known counts.
+    pub dependencies: Option<Vec<(u32, DependencyKind)>>,
+}
+
+/// How an unknown depends on a known (FMI 2 dependenciesKind, FMI 3 dependenciesKind).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum DependencyKind {
+    /// Linear, with a factor that never changes (a literal coefficient such as 1).
+    Constant,
+    /// Linear, with a factor that changes only with fixed parameters.
+    Fixed,
+    /// Any other dependency (nonlinear).
+    Dependent,
 }
 
 impl Variable {
@@ -272,6 +293,10 @@ enum Access<M> {
 pub struct Row<M> {
     pub variable: Variable,
     access: Access<M>,
+    /// Names of the variables in [`Row::derivative_of`] / [`Row::depends_on`], resolved to
+    /// value references when the table is built.
+    derivative_of: Option<String>,
+    depends_on: Option<Vec<(String, DependencyKind)>>,
 }
 
 /// The variable table of a model: the one description from which the getters, the setters
@@ -297,7 +322,9 @@ fn attributes(causality: Causality, kind: Kind) -> (Variability, Option<Initial>
         Causality::Parameter => (Variability::Fixed, Some(Initial::Exact), true),
         Causality::CalculatedParameter => (Variability::Fixed, Some(Initial::Calculated), false),
         Causality::Input => (Variability::Continuous, None, true),
-        Causality::Output => (Variability::Continuous, Some(Initial::Calculated), false),
+        Causality::Output | Causality::Local => {
+            (Variability::Continuous, Some(Initial::Calculated), false)
+        }
     };
     let variability = match (kind, variability) {
         (Kind::Real, v) => v,
@@ -353,8 +380,12 @@ impl<M> TableBuilder<M> {
                 display_unit: None,
                 min: range.0,
                 max: range.1,
+                derivative: None,
+                dependencies: None,
             },
             access,
+            derivative_of: None,
+            depends_on: None,
         });
         self.rows.last_mut().expect("just pushed")
     }
@@ -396,7 +427,27 @@ impl<M> TableBuilder<M> {
         )
     }
 
-    pub fn build(self) -> Table<M> {
+    /// The table, with the names given to [`Row::derivative_of`] and [`Row::depends_on`]
+    /// resolved. Panics on a name no row has: a table is a constant of the program, checked
+    /// by its tests.
+    pub fn build(mut self) -> Table<M> {
+        let names: Vec<String> = self.rows.iter().map(|r| r.variable.name.clone()).collect();
+        let resolve = |name: &str| -> u32 {
+            names
+                .iter()
+                .position(|n| n == name)
+                .unwrap_or_else(|| panic!("the variable table has no variable named {name:?}"))
+                as u32
+        };
+        for row in &mut self.rows {
+            if let Some(state) = &row.derivative_of {
+                row.variable.derivative = Some(resolve(state));
+            }
+            if let Some(knowns) = &row.depends_on {
+                row.variable.dependencies =
+                    Some(knowns.iter().map(|(n, k)| (resolve(n), *k)).collect());
+            }
+        }
         let variables = self.rows.iter().map(|r| r.variable.clone()).collect();
         Table {
             rows: self.rows,
@@ -410,6 +461,27 @@ impl<M> Row<M> {
     pub fn unit(&mut self, unit: &'static str, display: Option<&'static str>) -> &mut Self {
         self.variable.unit = Some(unit);
         self.variable.display_unit = display;
+        self
+    }
+
+    /// Declares this variable the time derivative of the continuous state named `state`.
+    pub fn derivative_of(&mut self, state: &str) -> &mut Self {
+        self.derivative_of = Some(state.to_owned());
+        self
+    }
+
+    /// Declares the knowns (inputs, continuous states) this output or derivative depends on
+    /// at the current instant; an empty list: on none of them.
+    pub fn depends_on<S: AsRef<str>>(
+        &mut self,
+        knowns: impl IntoIterator<Item = (S, DependencyKind)>,
+    ) -> &mut Self {
+        self.depends_on = Some(
+            knowns
+                .into_iter()
+                .map(|(n, k)| (n.as_ref().to_owned(), k))
+                .collect(),
+        );
         self
     }
 
@@ -763,7 +835,7 @@ pub fn instantiation_token(info: &ModelInfo, variables: &[Variable]) -> String {
     h = fnv1a(info.version.as_bytes(), h);
     for v in variables {
         let row = format!(
-            "{}|{}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
+            "{}|{}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
             v.name,
             v.value_reference,
             v.causality,
@@ -773,7 +845,9 @@ pub fn instantiation_token(info: &ModelInfo, variables: &[Variable]) -> String {
             v.unit,
             v.display_unit,
             v.min,
-            v.max
+            v.max,
+            v.derivative,
+            v.dependencies
         );
         h = fnv1a(row.as_bytes(), h);
     }

@@ -5,12 +5,17 @@
 //! communication step; the relative equation (eq. 31) is integrated throughout (the FMU cannot
 //! know when an impact ends, so it does not switch to the paper's stage III).
 
-use crate::instance::{FmuModel, ModelFailure, Reader, StepOutcome};
+use super::linearization;
+use crate::instance::{
+    DiscreteUpdate, FmuModel, IntegratorStep, ModelFailure, Reader, StepOutcome,
+};
 use crate::model::{BumperModel, State};
 use crate::params::{MassModel, Parameters};
 use crate::simulation::{Peaks, Sample};
 use crate::solver::{Input, InputInterpolation, Method, Solver, SolverSettings};
-use crate::variables::{Causality, Field, Kind, ModelInfo, Table, TableBuilder, Value, Variable};
+use crate::variables::{
+    Causality, DependencyKind, Field, Kind, ModelInfo, Table, TableBuilder, Value, Variable,
+};
 use crate::{enumeration, field};
 use nalgebra::Vector6;
 use std::sync::OnceLock;
@@ -31,6 +36,69 @@ pub const INFO: ModelInfo = ModelInfo {
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 const ROTATIONS: [&str; 3] = ["rx", "ry", "rz"];
+
+/// The continuous states (model exchange), in the order of [`State`]: the relative pose
+/// (x, y, z, rx, ry, rz) and its rate.
+pub const STATE_NAMES: [&str; 12] = [
+    "load.pose.x",
+    "load.pose.y",
+    "load.pose.z",
+    "load.pose.rx",
+    "load.pose.ry",
+    "load.pose.rz",
+    "load.v.x",
+    "load.v.y",
+    "load.v.z",
+    "load.omega.x",
+    "load.omega.y",
+    "load.omega.z",
+];
+
+/// The inputs, in the order of the base acceleration vector (linear; angular) at O.
+pub const INPUT_NAMES: [&str; 6] = [
+    "base.a.x",
+    "base.a.y",
+    "base.a.z",
+    "base.alpha.x",
+    "base.alpha.y",
+    "base.alpha.z",
+];
+
+/// `der(<state>)`, the name of a state's derivative variable.
+pub fn derivative_name(state: &str) -> String {
+    format!("der({state})")
+}
+
+/// Every state, each with `kind`.
+fn all_states(kind: DependencyKind) -> Vec<(&'static str, DependencyKind)> {
+    STATE_NAMES.iter().map(|&n| (n, kind)).collect()
+}
+
+/// The pose states, each with `kind`.
+fn pose_states(kind: DependencyKind) -> Vec<(&'static str, DependencyKind)> {
+    STATE_NAMES[..6].iter().map(|&n| (n, kind)).collect()
+}
+
+/// No known at all: the running peaks depend on the run's history, not on the current
+/// inputs and states.
+fn history() -> Vec<(&'static str, DependencyKind)> {
+    Vec::new()
+}
+
+/// The inputs the base acceleration carried to C has on component `i` (SPEC §4,
+/// ü = [a_O + ε × p ; ε]): a_i itself (coefficient 1) and, on a linear component, the two
+/// other angular components through ε × p (coefficients ±p, fixed parameters).
+fn carried_inputs(i: usize) -> Vec<(&'static str, DependencyKind)> {
+    let mut inputs = vec![(INPUT_NAMES[i], DependencyKind::Constant)];
+    if i < 3 {
+        for j in 0..3 {
+            if j != i {
+                inputs.push((INPUT_NAMES[3 + j], DependencyKind::Fixed));
+            }
+        }
+    }
+    inputs
+}
 
 enumeration!(MassModel, "massModel", {
     1 => MassModel::Paper = "paper",
@@ -74,7 +142,8 @@ impl BumperFmu {
                 ),
                 move |m: &Self| m.outputs.map_or(0.0, |o| o.load_acceleration[i]),
             )
-            .unit("m/s2", Some("g"));
+            .unit("m/s2", Some("g"))
+            .depends_on(all_states(DependencyKind::Fixed));
         }
         for (i, a) in AXES.iter().enumerate() {
             t.derived(
@@ -83,7 +152,8 @@ impl BumperFmu {
                 &format!("Absolute angular acceleration of the load about {a}"),
                 move |m: &Self| m.outputs.map_or(0.0, |o| o.load_acceleration[3 + i]),
             )
-            .unit("rad/s2", None);
+            .unit("rad/s2", None)
+            .depends_on(all_states(DependencyKind::Fixed));
         }
         for (i, a) in AXES.iter().enumerate() {
             t.stored(
@@ -92,7 +162,8 @@ impl BumperFmu {
                 &format!("Displacement of C relative to the base along {a}"),
                 field!(state[i]),
             )
-            .unit("m", Some("mm"));
+            .unit("m", Some("mm"))
+            .depends_on([(STATE_NAMES[i], DependencyKind::Constant)]);
         }
         for (i, a) in ROTATIONS.iter().enumerate() {
             t.stored(
@@ -104,7 +175,8 @@ impl BumperFmu {
                 ),
                 field!(state[3 + i]),
             )
-            .unit("rad", Some("deg"));
+            .unit("rad", Some("deg"))
+            .depends_on([(STATE_NAMES[3 + i], DependencyKind::Constant)]);
         }
         for (i, a) in AXES.iter().enumerate() {
             t.stored(
@@ -113,7 +185,8 @@ impl BumperFmu {
                 &format!("Velocity of C relative to the base along {a}"),
                 field!(state[6 + i]),
             )
-            .unit("m/s", None);
+            .unit("m/s", None)
+            .depends_on([(STATE_NAMES[6 + i], DependencyKind::Constant)]);
         }
         for (i, a) in AXES.iter().enumerate() {
             t.stored(
@@ -122,7 +195,8 @@ impl BumperFmu {
                 &format!("Angular velocity of the load relative to the base about {a}"),
                 field!(state[9 + i]),
             )
-            .unit("rad/s", None);
+            .unit("rad/s", None)
+            .depends_on([(STATE_NAMES[9 + i], DependencyKind::Constant)]);
         }
         for i in 0..6 {
             t.derived(
@@ -134,7 +208,8 @@ impl BumperFmu {
                 ),
                 move |m: &Self| m.outputs.map_or(0.0, |o| o.strut_elongation[i]),
             )
-            .unit("m", Some("mm"));
+            .unit("m", Some("mm"))
+            .depends_on(pose_states(DependencyKind::Fixed));
         }
         for i in 0..6 {
             t.derived(
@@ -146,7 +221,8 @@ impl BumperFmu {
                 ),
                 move |m: &Self| m.outputs.map_or(0.0, |o| o.strut_force[i]),
             )
-            .unit("N", None);
+            .unit("N", None)
+            .depends_on(all_states(DependencyKind::Fixed));
         }
         for (i, a) in AXES.iter().enumerate() {
             t.derived(
@@ -158,7 +234,8 @@ impl BumperFmu {
                 ),
                 move |m: &Self| m.peaks.sar(i),
             )
-            .unit("1", Some("%"));
+            .unit("1", Some("%"))
+            .depends_on(history());
         }
         for (i, a) in AXES.iter().enumerate() {
             t.stored(
@@ -167,7 +244,8 @@ impl BumperFmu {
                 &format!("Running peak of |load.a.{a}|"),
                 field!(peaks.load_acceleration[i]),
             )
-            .unit("m/s2", Some("g"));
+            .unit("m/s2", Some("g"))
+            .depends_on(history());
         }
         for (i, a) in AXES.iter().enumerate() {
             t.stored(
@@ -176,7 +254,8 @@ impl BumperFmu {
                 &format!("Running peak of |base.a.{a}| as applied"),
                 field!(peaks.base_acceleration[i]),
             )
-            .unit("m/s2", Some("g"));
+            .unit("m/s2", Some("g"))
+            .depends_on(history());
         }
         t.stored(
             "peak.stroke",
@@ -184,14 +263,16 @@ impl BumperFmu {
             "Largest |strut elongation| of any strut so far (rattle space used)",
             field!(peaks.stroke),
         )
-        .unit("m", Some("mm"));
+        .unit("m", Some("mm"))
+        .depends_on(history());
         t.stored(
             "validity.exceeded",
             Output,
             "True once any strut's |elongation| has exceeded validity.strokeLimit times its static \
              length: the small-motion (constant Jacobian) assumption no longer holds",
             field!(exceeded),
-        );
+        )
+        .depends_on(history());
         t.stored(
             "geometry.h",
             Parameter,
@@ -362,6 +443,32 @@ impl BumperFmu {
             )
             .unit("1", None);
         }
+        // Model exchange: the time derivatives of the twelve continuous states (eq. 31), in
+        // state order (FMI 2 lists ModelStructure/Derivatives in this order).
+        for (i, state) in STATE_NAMES.iter().enumerate() {
+            let (unit, description) = match i {
+                0..=2 => ("m/s", "Rate of"),
+                3..=5 => ("rad/s", "Rate of"),
+                6..=8 => ("m/s2", "Relative acceleration (eq. 31), rate of"),
+                _ => ("rad/s2", "Relative angular acceleration (eq. 31), rate of"),
+            };
+            let row = t
+                .derived(
+                    derivative_name(state),
+                    Local,
+                    &format!("{description} the continuous state {state}"),
+                    move |m: &Self| m.state_derivative()[i],
+                )
+                .unit(unit, None)
+                .derivative_of(state);
+            if i < 6 {
+                row.depends_on([(STATE_NAMES[6 + i], DependencyKind::Constant)]);
+            } else {
+                let mut knowns = all_states(DependencyKind::Fixed);
+                knowns.extend(carried_inputs(i - 6));
+                row.depends_on(knowns);
+            }
+        }
         t.build()
     }
 
@@ -408,6 +515,9 @@ pub struct BumperFmu {
     solver: Option<Solver>,
     /// The outputs at `time`, computed once per step (getters only read them).
     outputs: Option<Sample>,
+    /// Model exchange: an accepted step exceeded the stroke limit; validity.exceeded (a
+    /// discrete variable) is set at the event this asked for.
+    exceeded_pending: bool,
 }
 
 /// The input over one communication step: the value set by the master, extrapolated with the
@@ -459,6 +569,51 @@ impl BumperFmu {
         table().set(self, index, &value)
     }
 
+    /// The time derivative of the state (eq. 31) at the current state and input, from the
+    /// same core function the co-simulation solvers integrate; zero before initialization.
+    fn state_derivative(&self) -> State {
+        match &self.model {
+            Some(model) => model.derivative(&self.state, &model.carry_to_com(&self.input)),
+            None => State::zeros(),
+        }
+    }
+
+    /// Recomputes the outputs after the importer set the states (model exchange).
+    fn refresh_outputs(&mut self) {
+        if let Some(model) = &self.model {
+            self.outputs = Some(model.sample(self.time, &self.state, self.input));
+        }
+    }
+
+    /// Takes the current point into the running peaks and checks the stroke limit; true
+    /// when it is exceeded for the first time (model exchange).
+    fn observe_point(&mut self) -> bool {
+        let Some(model) = &self.model else {
+            return false;
+        };
+        let sample = model.sample(self.time, &self.state, self.input);
+        self.peaks.update(&self.input, &sample);
+        self.outputs = Some(sample);
+        let lengths = model.hexapod.lengths;
+        let over =
+            (0..6).any(|i| sample.strut_elongation[i].abs() > self.stroke_limit * lengths[i]);
+        let newly = over && !self.exceeded && !self.exceeded_pending;
+        self.exceeded_pending |= newly;
+        newly
+    }
+
+    fn exceedance_warning(&self) -> String {
+        let length = self.model.as_ref().map_or(0.0, |m| m.hexapod.lengths[0]);
+        format!(
+            "t = {:.6} s: a strut's stroke ({:.1} mm) exceeded validity.strokeLimit = {} of its \
+             static length ({:.1} mm); the small-motion (constant Jacobian) model is no longer valid",
+            self.time,
+            self.peaks.stroke * 1e3,
+            self.stroke_limit,
+            length * 1e3
+        )
+    }
+
     /// The model parameters as currently set.
     pub fn parameters(&self) -> &Parameters {
         &self.parameters
@@ -501,6 +656,7 @@ impl FmuModel for BumperFmu {
             model: None,
             solver: None,
             outputs: None,
+            exceeded_pending: false,
         }
     }
 
@@ -623,21 +779,107 @@ impl FmuModel for BumperFmu {
         // the next step holds the value last set unless the master gives a new derivative.
         self.input_derivative = Vector6::zeros();
         Ok(StepOutcome {
-            warning: newly_exceeded.then(|| {
-                format!(
-                    "t = {:.6} s: a strut's stroke ({:.1} mm) exceeded validity.strokeLimit = {} of its \
-                     static length ({:.1} mm); the small-motion (constant Jacobian) model is no longer valid",
-                    self.time,
-                    self.peaks.stroke * 1e3,
-                    limit,
-                    lengths[0] * 1e3
-                )
-            }),
+            warning: newly_exceeded.then(|| self.exceedance_warning()),
         })
     }
 
     fn time(&self) -> f64 {
         self.time
+    }
+
+    const MODEL_EXCHANGE: bool = true;
+    const CONTINUOUS_STATES: usize = 12;
+    const EVENT_INDICATORS: usize = 0;
+    const DIRECTIONAL_DERIVATIVES: bool = true;
+
+    fn continuous_states(&self) -> &[f64] {
+        self.state.as_slice()
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
+        self.state.copy_from_slice(x);
+        self.refresh_outputs();
+        Ok(())
+    }
+
+    fn derivatives(&self, dx: &mut [f64]) {
+        dx.copy_from_slice(self.state_derivative().as_slice());
+    }
+
+    /// The static deflection under 1 g of the softest mode, g / ω₁², for the pose (over the
+    /// larger hinge radius for the rotations) and that times ω₁ for the rates: the scale of the
+    /// motion the bumper makes, so that the importer's absolute tolerance (relative tolerance
+    /// times nominal) is relative to it.
+    fn nominals_of_continuous_states(&self, nominals: &mut [f64]) {
+        let model = match &self.model {
+            Some(model) => model.clone(),
+            None => match BumperModel::new(self.parameters) {
+                Ok(model) => model,
+                Err(_) => return nominals.fill(1.0),
+            },
+        };
+        let omega = model.modes.omega[0];
+        let deflection = crate::params::STANDARD_GRAVITY / (omega * omega);
+        let radius = model
+            .parameters
+            .geometry
+            .ra
+            .max(model.parameters.geometry.rb);
+        for (i, n) in nominals.iter_mut().enumerate() {
+            let pose = if i % 6 < 3 {
+                deflection
+            } else {
+                deflection / radius
+            };
+            *n = if i < 6 { pose } else { pose * omega };
+        }
+    }
+
+    fn set_time(&mut self, time: f64) {
+        self.time = time;
+    }
+
+    /// The running peaks take the accepted point (so in model exchange they are peaks over
+    /// the importer's accepted steps and events, not over every right-hand side evaluation);
+    /// a first exceedance of the stroke limit asks for an event, where validity.exceeded is
+    /// set.
+    fn completed_integrator_step(&mut self) -> IntegratorStep {
+        let newly = self.observe_point();
+        IntegratorStep {
+            enter_event_mode: newly,
+            warning: newly.then(|| self.exceedance_warning()),
+        }
+    }
+
+    fn update_discrete_states(&mut self) -> DiscreteUpdate {
+        self.observe_point();
+        if self.exceeded_pending {
+            self.exceeded = true;
+            self.exceeded_pending = false;
+        }
+        DiscreteUpdate::default()
+    }
+
+    fn directional_derivative(
+        &self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        sensitivity: &mut [f64],
+    ) -> Result<(), String> {
+        let model = self.model.as_ref().ok_or("the model is not initialized")?;
+        let knowns = knowns
+            .iter()
+            .map(|&vr| linearization::known_index(vr))
+            .collect::<Result<Vec<_>, _>>()?;
+        let rows = unknowns
+            .iter()
+            .map(|&vr| linearization::jacobian_row(model, vr))
+            .collect::<Result<Vec<_>, _>>()?;
+        for (out, row) in sensitivity.iter_mut().zip(&rows) {
+            *out = knowns.iter().zip(seed).map(|(&j, s)| row[j] * s).sum();
+        }
+        Ok(())
     }
 
     fn encode_hidden(&self, out: &mut Vec<u8>) {
@@ -648,6 +890,7 @@ impl FmuModel for BumperFmu {
         {
             out.extend_from_slice(&v.to_le_bytes());
         }
+        out.push(self.exceeded_pending as u8);
         out.push(self.model.is_some() as u8);
         if let Some(solver) = &self.solver {
             out.extend_from_slice(&solver.encode());
@@ -659,6 +902,11 @@ impl FmuModel for BumperFmu {
             *v = r.f64()?;
         }
         self.peaks.strut_force = r.f64()?;
+        self.exceeded_pending = match r.u8()? {
+            0 => false,
+            1 => true,
+            other => return Err(format!("pending-exceedance flag {other} is not 0 or 1")),
+        };
         let initialized = match r.u8()? {
             0 => false,
             1 => true,

@@ -35,11 +35,12 @@ pub fn vr(name: &str) -> u32 {
         .value_reference
 }
 
-/// Value references of every Real variable (time, inputs, outputs, parameters).
+/// Value references of every Real variable (time, inputs, outputs, parameters; not the
+/// state derivatives of model exchange, locals).
 pub fn all_reals() -> Vec<u32> {
     stewart_bumper::bumper_fmu::variables()
         .iter()
-        .filter(|v| v.kind() == Kind::Real)
+        .filter(|v| v.kind() == Kind::Real && v.causality != Causality::Local)
         .map(|v| v.value_reference)
         .collect()
 }
