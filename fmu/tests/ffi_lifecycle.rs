@@ -204,8 +204,18 @@ fn every_fmi_symbol_is_exported() {
         "GetIntegerStatus",
         "GetBooleanStatus",
         "GetStringStatus",
+        "EnterEventMode",
+        "NewDiscreteStates",
+        "EnterContinuousTimeMode",
+        "CompletedIntegratorStep",
+        "SetTime",
+        "SetContinuousStates",
+        "GetDerivatives",
+        "GetEventIndicators",
+        "GetContinuousStates",
+        "GetNominalsOfContinuousStates",
     ];
-    assert_eq!(fmi2.len(), 34);
+    assert_eq!(fmi2.len(), 44);
     let fmi3 = [
         "GetVersion",
         "SetDebugLogging",

@@ -202,6 +202,7 @@ fn random_api_sequences() {
                 token: wrong_token.then(|| "{bad}".to_string()),
                 resources: rng.chance(0.2).then(|| "file:///no/such/dir".to_string()),
                 logging_on: rng.chance(0.5),
+                model_exchange: false,
             };
             let f = try_instantiate(api, &options, &sink);
             counts.calls += 1;

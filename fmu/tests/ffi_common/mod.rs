@@ -15,6 +15,8 @@ use stewart_bumper::bumper_fmu::BumperFmu;
 use stewart_bumper::instance::Instance;
 use stewart_bumper::variables::{Causality, Kind};
 
+pub mod me;
+
 pub const OK: i32 = 0;
 pub const WARNING: i32 = 1;
 pub const DISCARD: i32 = 2;
@@ -444,6 +446,8 @@ pub struct Options {
     /// `None`: NULL.
     pub resources: Option<String>,
     pub logging_on: bool,
+    /// Instantiate for model exchange (fmi2ModelExchange, fmi3InstantiateModelExchange).
+    pub model_exchange: bool,
 }
 
 impl Default for Options {
@@ -453,6 +457,7 @@ impl Default for Options {
             token: None,
             resources: None,
             logging_on: true,
+            model_exchange: false,
         }
     }
 }
@@ -497,11 +502,12 @@ pub fn try_instantiate(api: Api, options: &Options, sink: &Arc<LogSink>) -> Opti
                 component_environment: env,
             };
             // SAFETY: valid NUL-terminated strings (or NULL), a callback struct that lives for
-            // the call (the FMU copies what it needs), fmi2CoSimulation = 1.
+            // the call (the FMU copies what it needs), fmi2ModelExchange = 0 or
+            // fmi2CoSimulation = 1.
             unsafe {
                 (lib.fmi2_instantiate)(
                     opt_ptr(&name),
-                    1,
+                    (!options.model_exchange) as c_int,
                     token.as_ptr(),
                     opt_ptr(&resources),
                     &callbacks,
@@ -510,6 +516,19 @@ pub fn try_instantiate(api: Api, options: &Options, sink: &Arc<LogSink>) -> Opti
                 )
             }
         }
+        // SAFETY: valid strings (or NULL), our logger with the sink as environment (kept alive
+        // by the returned `Fmu`).
+        Api::Fmi3 if options.model_exchange => unsafe {
+            (lib.fmi3_instantiate_model_exchange)(
+                opt_ptr(&name),
+                token.as_ptr(),
+                opt_ptr(&resources),
+                0,
+                options.logging_on as u8,
+                env,
+                Some(fmi3_logger),
+            )
+        },
         // SAFETY: valid strings (or NULL), no required intermediate variables, our logger
         // with the sink as environment (kept alive by the returned `Fmu`).
         Api::Fmi3 => unsafe {

@@ -1,0 +1,335 @@
+//! The model-exchange part of the test host: the ME functions and fmi*GetDirectionalDerivative
+//! of both APIs, resolved from the shared library, and [`Fmu`] methods that call them the same
+//! way through FMI 2 and FMI 3 (an instance made with `Options { model_exchange: true, .. }`).
+
+use super::{lib, Api, Fmu, LogSink, Options, OK};
+use std::ffi::{c_int, c_void};
+use std::sync::OnceLock;
+
+type Ptr = *mut c_void;
+type Simple = unsafe extern "C" fn(Ptr) -> c_int;
+type SetTime = unsafe extern "C" fn(Ptr, f64) -> c_int;
+type SetVector = unsafe extern "C" fn(Ptr, *const f64, usize) -> c_int;
+type GetVector = unsafe extern "C" fn(Ptr, *mut f64, usize) -> c_int;
+type Fmi2NewDiscreteStates = unsafe extern "C" fn(Ptr, *mut Fmi2EventInfo) -> c_int;
+type Fmi2CompletedIntegratorStep =
+    unsafe extern "C" fn(Ptr, c_int, *mut c_int, *mut c_int) -> c_int;
+type Fmi3CompletedIntegratorStep = unsafe extern "C" fn(Ptr, u8, *mut u8, *mut u8) -> c_int;
+type Fmi3UpdateDiscreteStates =
+    unsafe extern "C" fn(Ptr, *mut u8, *mut u8, *mut u8, *mut u8, *mut u8, *mut f64) -> c_int;
+type Fmi2DirectionalDerivative =
+    unsafe extern "C" fn(Ptr, *const u32, usize, *const u32, usize, *const f64, *mut f64) -> c_int;
+type Fmi3DirectionalDerivative = unsafe extern "C" fn(
+    Ptr,
+    *const u32,
+    usize,
+    *const u32,
+    usize,
+    *const f64,
+    usize,
+    *mut f64,
+    usize,
+) -> c_int;
+type CountFn = unsafe extern "C" fn(Ptr, *mut usize) -> c_int;
+
+/// fmi2EventInfo.
+#[repr(C)]
+#[derive(Debug, Default)]
+pub struct Fmi2EventInfo {
+    pub new_discrete_states_needed: c_int,
+    pub terminate_simulation: c_int,
+    pub nominals_of_continuous_states_changed: c_int,
+    pub values_of_continuous_states_changed: c_int,
+    pub next_event_time_defined: c_int,
+    pub next_event_time: f64,
+}
+
+/// One API's model-exchange functions.
+pub struct MeFns {
+    pub set_time: SetTime,
+    pub set_continuous_states: SetVector,
+    pub get_derivatives: GetVector,
+    pub get_event_indicators: GetVector,
+    pub get_continuous_states: GetVector,
+    pub get_nominals: GetVector,
+    pub enter_event_mode: Simple,
+    pub enter_continuous_time_mode: Simple,
+}
+
+pub struct MeLib {
+    pub fmi2: MeFns,
+    pub fmi3: MeFns,
+    pub fmi2_new_discrete_states: Fmi2NewDiscreteStates,
+    pub fmi2_completed_integrator_step: Fmi2CompletedIntegratorStep,
+    pub fmi2_get_directional_derivative: Fmi2DirectionalDerivative,
+    pub fmi3_update_discrete_states: Fmi3UpdateDiscreteStates,
+    pub fmi3_completed_integrator_step: Fmi3CompletedIntegratorStep,
+    pub fmi3_get_directional_derivative: Fmi3DirectionalDerivative,
+    pub fmi3_get_number_of_continuous_states: CountFn,
+    pub fmi3_get_number_of_event_indicators: CountFn,
+}
+
+macro_rules! sym {
+    ($name:expr) => {{
+        let name = format!("{}\0", $name);
+        // SAFETY: the symbol is an FMI function of the library, and the field it is stored in
+        // has the C signature of that function (fmi2Functions.h / fmi3Functions.h).
+        *unsafe { lib().library.get(name.as_bytes()) }
+            .unwrap_or_else(|e| panic!("symbol {} missing: {e}", $name))
+    }};
+}
+
+fn fns(prefix: &str, derivatives: &str) -> MeFns {
+    MeFns {
+        set_time: sym!(format!("{prefix}SetTime")),
+        set_continuous_states: sym!(format!("{prefix}SetContinuousStates")),
+        get_derivatives: sym!(format!("{prefix}{derivatives}")),
+        get_event_indicators: sym!(format!("{prefix}GetEventIndicators")),
+        get_continuous_states: sym!(format!("{prefix}GetContinuousStates")),
+        get_nominals: sym!(format!("{prefix}GetNominalsOfContinuousStates")),
+        enter_event_mode: sym!(format!("{prefix}EnterEventMode")),
+        enter_continuous_time_mode: sym!(format!("{prefix}EnterContinuousTimeMode")),
+    }
+}
+
+/// The model-exchange functions, resolved once per process.
+pub fn me_lib() -> &'static MeLib {
+    static ME: OnceLock<MeLib> = OnceLock::new();
+    ME.get_or_init(|| MeLib {
+        fmi2: fns("fmi2", "GetDerivatives"),
+        fmi3: fns("fmi3", "GetContinuousStateDerivatives"),
+        fmi2_new_discrete_states: sym!("fmi2NewDiscreteStates"),
+        fmi2_completed_integrator_step: sym!("fmi2CompletedIntegratorStep"),
+        fmi2_get_directional_derivative: sym!("fmi2GetDirectionalDerivative"),
+        fmi3_update_discrete_states: sym!("fmi3UpdateDiscreteStates"),
+        fmi3_completed_integrator_step: sym!("fmi3CompletedIntegratorStep"),
+        fmi3_get_directional_derivative: sym!("fmi3GetDirectionalDerivative"),
+        fmi3_get_number_of_continuous_states: sym!("fmi3GetNumberOfContinuousStates"),
+        fmi3_get_number_of_event_indicators: sym!("fmi3GetNumberOfEventIndicators"),
+    })
+}
+
+/// A model-exchange instance through `api` (default options otherwise); panics on NULL.
+pub fn me_instance(api: Api) -> Fmu {
+    let options = Options {
+        model_exchange: true,
+        ..Options::default()
+    };
+    super::try_instantiate(api, &options, &LogSink::new()).expect("ME instantiation failed")
+}
+
+/// A model-exchange instance after `setup`, initialized, through the initial event update and
+/// in continuous-time mode; panics unless every call returns OK.
+pub fn me_running(api: Api, setup: impl FnOnce(&mut Fmu)) -> Fmu {
+    let mut f = me_instance(api);
+    setup(&mut f);
+    assert_eq!(f.enter_init(0.0, None), OK);
+    assert_eq!(f.exit_init(), OK, "{:#?}", f.log.entries());
+    let (s, _) = f.update_discrete_states();
+    assert_eq!(s, OK);
+    assert_eq!(f.enter_continuous_time_mode(), OK);
+    f
+}
+
+impl Fmu {
+    fn me(&self) -> &'static MeFns {
+        match self.api {
+            Api::Fmi2 => &me_lib().fmi2,
+            Api::Fmi3 => &me_lib().fmi3,
+        }
+    }
+
+    pub fn set_time(&mut self, t: f64) -> i32 {
+        // SAFETY: a handle and a plain value.
+        unsafe { (self.me().set_time)(self.c, t) }
+    }
+
+    /// fmi*SetContinuousStates with pointers as given.
+    ///
+    /// # Safety
+    /// A non-NULL `x` must hold `n` values.
+    pub unsafe fn set_states_raw(&mut self, x: *const f64, n: usize) -> i32 {
+        // SAFETY: forwarded to the caller.
+        unsafe { (self.me().set_continuous_states)(self.c, x, n) }
+    }
+
+    pub fn set_states(&mut self, x: &[f64]) -> i32 {
+        // SAFETY: the slice holds its length.
+        unsafe { self.set_states_raw(x.as_ptr(), x.len()) }
+    }
+
+    /// One of the vector getters with pointers as given.
+    ///
+    /// # Safety
+    /// A non-NULL `out` must hold `n` values.
+    pub unsafe fn get_vector_raw(&self, which: Vector, out: *mut f64, n: usize) -> i32 {
+        let me = self.me();
+        let f = match which {
+            Vector::States => me.get_continuous_states,
+            Vector::Derivatives => me.get_derivatives,
+            Vector::Nominals => me.get_nominals,
+            Vector::EventIndicators => me.get_event_indicators,
+        };
+        // SAFETY: forwarded to the caller.
+        unsafe { f(self.c, out, n) }
+    }
+
+    /// `n` values of one of the vector getters.
+    pub fn get_vector(&self, which: Vector, n: usize) -> (i32, Vec<f64>) {
+        let mut out = vec![f64::NAN; n];
+        // SAFETY: the buffer holds n values.
+        let s = unsafe { self.get_vector_raw(which, out.as_mut_ptr(), n) };
+        (s, out)
+    }
+
+    pub fn enter_event_mode(&mut self) -> i32 {
+        // SAFETY: a handle only.
+        unsafe { (self.me().enter_event_mode)(self.c) }
+    }
+
+    pub fn enter_continuous_time_mode(&mut self) -> i32 {
+        // SAFETY: a handle only.
+        unsafe { (self.me().enter_continuous_time_mode)(self.c) }
+    }
+
+    /// fmi2NewDiscreteStates / fmi3UpdateDiscreteStates: the status and whether the states'
+    /// values changed; the other flags are checked false.
+    pub fn update_discrete_states(&mut self) -> (i32, bool) {
+        let me = me_lib();
+        // SAFETY: the outputs point to locals.
+        unsafe {
+            match self.api {
+                Api::Fmi2 => {
+                    let mut info = Fmi2EventInfo {
+                        new_discrete_states_needed: 7,
+                        ..Fmi2EventInfo::default()
+                    };
+                    let s = (me.fmi2_new_discrete_states)(self.c, &mut info);
+                    if s == OK {
+                        assert_eq!(info.new_discrete_states_needed, 0, "{info:?}");
+                        assert_eq!(info.terminate_simulation, 0, "{info:?}");
+                    }
+                    (s, info.values_of_continuous_states_changed != 0)
+                }
+                Api::Fmi3 => {
+                    let (mut needs, mut term, mut nominals, mut values, mut defined) =
+                        (7u8, 7u8, 7u8, 7u8, 7u8);
+                    let mut next = f64::NAN;
+                    let s = (me.fmi3_update_discrete_states)(
+                        self.c,
+                        &mut needs,
+                        &mut term,
+                        &mut nominals,
+                        &mut values,
+                        &mut defined,
+                        &mut next,
+                    );
+                    if s == OK {
+                        assert_eq!((needs, term, nominals), (0, 0, 0));
+                    }
+                    (s, values != 0)
+                }
+            }
+        }
+    }
+
+    /// fmi*CompletedIntegratorStep: the status and enterEventMode (terminate checked false).
+    pub fn completed_integrator_step(&mut self) -> (i32, bool) {
+        let me = me_lib();
+        // SAFETY: the outputs point to locals.
+        unsafe {
+            match self.api {
+                Api::Fmi2 => {
+                    let (mut enter, mut term) = (7 as c_int, 7 as c_int);
+                    let s = (me.fmi2_completed_integrator_step)(self.c, 1, &mut enter, &mut term);
+                    if s <= 1 {
+                        assert_eq!(term, 0);
+                    }
+                    (s, enter != 0)
+                }
+                Api::Fmi3 => {
+                    let (mut enter, mut term) = (7u8, 7u8);
+                    let s = (me.fmi3_completed_integrator_step)(self.c, 1, &mut enter, &mut term);
+                    if s <= 1 {
+                        assert_eq!(term, 0);
+                    }
+                    (s, enter != 0)
+                }
+            }
+        }
+    }
+
+    /// fmi*GetDirectionalDerivative with pointers and counts as given (FMI 2 has no seed and
+    /// sensitivity counts: `n_seed` and `n_sensitivity` are then ignored).
+    ///
+    /// # Safety
+    /// Non-NULL pointers must hold their counts.
+    #[allow(clippy::too_many_arguments)]
+    pub unsafe fn directional_raw(
+        &self,
+        unknowns: *const u32,
+        n_unknowns: usize,
+        knowns: *const u32,
+        n_knowns: usize,
+        seed: *const f64,
+        n_seed: usize,
+        sensitivity: *mut f64,
+        n_sensitivity: usize,
+    ) -> i32 {
+        let me = me_lib();
+        // SAFETY: forwarded to the caller.
+        unsafe {
+            match self.api {
+                Api::Fmi2 => (me.fmi2_get_directional_derivative)(
+                    self.c,
+                    unknowns,
+                    n_unknowns,
+                    knowns,
+                    n_knowns,
+                    seed,
+                    sensitivity,
+                ),
+                Api::Fmi3 => (me.fmi3_get_directional_derivative)(
+                    self.c,
+                    unknowns,
+                    n_unknowns,
+                    knowns,
+                    n_knowns,
+                    seed,
+                    n_seed,
+                    sensitivity,
+                    n_sensitivity,
+                ),
+            }
+        }
+    }
+
+    /// J seed for the unknowns and knowns given by value reference.
+    pub fn directional(&self, unknowns: &[u32], knowns: &[u32], seed: &[f64]) -> (i32, Vec<f64>) {
+        assert_eq!(knowns.len(), seed.len());
+        let mut out = vec![f64::NAN; unknowns.len()];
+        // SAFETY: every slice holds its length.
+        let s = unsafe {
+            self.directional_raw(
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                seed.as_ptr(),
+                seed.len(),
+                out.as_mut_ptr(),
+                out.len(),
+            )
+        };
+        (s, out)
+    }
+}
+
+/// The vectors of model exchange.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Vector {
+    States,
+    Derivatives,
+    Nominals,
+    EventIndicators,
+}
