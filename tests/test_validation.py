@@ -57,8 +57,13 @@ def test_model_description_basics(fmu):
     tag, path = fmu
     md = fmpy.read_model_description(str(path), validate=False)
     assert md.fmiVersion == ("2.0" if tag == "fmi2" else "3.0")
-    assert md.coSimulation is not None and md.modelExchange is None
+    # Both interfaces in one FMU, one binary (issue 13).
+    assert md.coSimulation is not None and md.modelExchange is not None
     assert md.coSimulation.modelIdentifier == MODEL_IDENTIFIER
+    assert md.modelExchange.modelIdentifier == MODEL_IDENTIFIER
+    assert md.modelExchange.providesDirectionalDerivative
+    assert md.coSimulation.providesDirectionalDerivative
+    assert md.numberOfContinuousStates == 12 and md.numberOfEventIndicators == 0
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
     assert md.coSimulation.canHandleVariableCommunicationStepSize
     assert md.variableNamingConvention == "structured"
@@ -111,6 +116,11 @@ for a in AXES:
     CONTRACT[f"peak.load.a.{a}"] = ("output", "m/s2", "g")
     CONTRACT[f"peak.base.a.{a}"] = ("output", "m/s2", "g")
     CONTRACT[f"load.p.{a}"] = ("parameter", "m", None)
+# Model exchange (issue 13): the derivatives of the twelve continuous states, locals.
+for state, unit in [("load.pose.{}", "m/s"), ("load.pose.r{}", "rad/s"), ("load.v.{}", "m/s2"),
+                    ("load.omega.{}", "rad/s2")]:
+    for a in AXES:
+        CONTRACT[f"der({state.format(a)})"] = ("local", unit, None)
 for i in range(1, 7):
     CONTRACT[f"strut[{i}].elongation"] = ("output", "m", None)
     CONTRACT[f"strut[{i}].force"] = ("output", "N", None)

@@ -177,6 +177,12 @@ fn package_model(
 /// `cargo build --release -p stewart-bumper <features>` into `target_dir`, with the cargo that
 /// runs this xtask; returns the built library.
 fn build_library(features: &[&str], target_dir: &Path) -> Result<Vec<u8>> {
+    let library = build_library_path(features, target_dir)?;
+    Ok(fs::read(&library).map_err(|e| format!("cannot read {}: {e}", paths::display(&library)))?)
+}
+
+/// As [`build_library`], returning the library's path.
+pub fn build_library_path(features: &[&str], target_dir: &Path) -> Result<PathBuf> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let status = Command::new(cargo)
         .args(["build", "--release", "-p", "stewart-bumper"])
@@ -192,8 +198,7 @@ fn build_library(features: &[&str], target_dir: &Path) -> Result<Vec<u8>> {
         )
         .into());
     }
-    let library = target_dir.join("release").join("libstewart_bumper.so");
-    Ok(fs::read(&library).map_err(|e| format!("cannot read {}: {e}", paths::display(&library)))?)
+    Ok(target_dir.join("release").join("libstewart_bumper.so"))
 }
 
 /// The ShockPulse FMU's documentation: what it is, how to use it, its variables.

@@ -3,6 +3,7 @@
 //! A plain dispatcher on the first argument, one module per subcommand; no CLI crate.
 
 mod fmu;
+mod linearize;
 mod paper;
 mod paths;
 mod plot;
@@ -28,6 +29,8 @@ subcommands:
   readme --check    exit non-zero if README.md's validation section differs from the generated one
   fmu               build the cdylib in release and package target/fmu/StewartBumper-fmi2.fmu and
                     StewartBumper-fmi3.fmu (modelDescription, binary, documentation, icon)
+  linearize         A, B, C, D at the static pose from the FMU's directional derivatives (C ABI),
+                    CSV + JSON under target/linearize/, modes of A vs mode[i] (--help)
   simulate          the core's answer for a base-acceleration record, configured with the FMU's
                     variable names (--help for the options)
   ssp               write target/fmu/BumperShockTest.ssp: ShockPulse driving StewartBumper (SSP 1.0,
@@ -47,6 +50,7 @@ fn main() -> ExitCode {
     };
     let outcome = match command {
         "fmu" => fmu::run(rest),
+        "linearize" => linearize::run(rest),
         "paper" => paper::run(rest),
         "readme" => readme::run(rest),
         "simulate" => simulate::run(rest),

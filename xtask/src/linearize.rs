@@ -1,0 +1,488 @@
+//! `cargo xtask linearize`: the linear system ẋ = A x + B u, y = C x + D u of the bumper at
+//! the static pose (x = 0, u = 0) for any parameter set, read from the FMU's own directional
+//! derivatives through the C ABI (FMI 2 model exchange on the built cdylib), so that running it
+//! also checks them. Writes A, B, C, D as CSV and everything as JSON, with the eigenvalues of A
+//! as natural frequencies and damping ratios beside the FMU's `mode[i].frequency` and
+//! `mode[i].damping`.
+//!
+//! x: the 12 continuous states (the variables named by the `derivative` attributes), u: the six
+//! base inputs, y: the Real outputs that depend on x or u (the running peaks, functions of the
+//! run's history, are left out).
+
+use crate::{paths, Result, UsageError};
+use libloading::Library;
+use nalgebra::DMatrix;
+use serde_json::json;
+use std::ffi::{c_char, c_int, c_void, CString};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use stewart_bumper::bumper_fmu::BumperFmu;
+use stewart_bumper::instance::{FmuModel, Instance};
+use stewart_bumper::variables::{Causality, Kind, Variable};
+
+const HELP: &str = "\
+usage: cargo xtask linearize [--set NAME=VALUE]... [--out DIR]
+
+  --set   a parameter by its FMU name, e.g. --set strut.k=50000 --set massModel=2
+  --out   output directory (default target/linearize)
+
+Writes A.csv, B.csv, C.csv, D.csv and linearization.json (the matrices, the names of states,
+inputs and outputs, and the modes: frequency [Hz] and damping ratio from the eigenvalues of A
+beside the FMU's mode[i].frequency and mode[i].damping).";
+
+type Ptr = *mut c_void;
+type Logger = unsafe extern "C" fn(Ptr, *const c_char, c_int, *const c_char, *const c_char);
+
+/// fmi2CallbackFunctions.
+#[repr(C)]
+struct Callbacks {
+    logger: Option<Logger>,
+    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> Ptr>,
+    free_memory: Option<unsafe extern "C" fn(Ptr)>,
+    step_finished: Option<unsafe extern "C" fn(Ptr, c_int)>,
+    component_environment: Ptr,
+}
+
+/// fmi2EventInfo.
+#[repr(C)]
+#[derive(Default)]
+struct EventInfo {
+    new_discrete_states_needed: c_int,
+    terminate_simulation: c_int,
+    nominals_changed: c_int,
+    values_changed: c_int,
+    next_event_time_defined: c_int,
+    next_event_time: f64,
+}
+
+/// Prints what the FMU logs (a printf format; the FMU passes no arguments).
+unsafe extern "C" fn print_log(
+    _env: Ptr,
+    _instance: *const c_char,
+    status: c_int,
+    _category: *const c_char,
+    message: *const c_char,
+) {
+    if !message.is_null() {
+        // SAFETY: the FMU passes a NUL-terminated message valid for the call.
+        let text = unsafe { std::ffi::CStr::from_ptr(message) }.to_string_lossy();
+        eprintln!("FMU (status {status}): {text}");
+    }
+}
+
+type Instantiate = unsafe extern "C" fn(
+    *const c_char,
+    c_int,
+    *const c_char,
+    *const c_char,
+    *const Callbacks,
+    c_int,
+    c_int,
+) -> Ptr;
+type SetupExperiment = unsafe extern "C" fn(Ptr, c_int, f64, f64, c_int, f64) -> c_int;
+type Simple = unsafe extern "C" fn(Ptr) -> c_int;
+type FreeInstance = unsafe extern "C" fn(Ptr);
+type GetReal = unsafe extern "C" fn(Ptr, *const u32, usize, *mut f64) -> c_int;
+type SetReal = unsafe extern "C" fn(Ptr, *const u32, usize, *const f64) -> c_int;
+type SetInteger = unsafe extern "C" fn(Ptr, *const u32, usize, *const c_int) -> c_int;
+type NewDiscreteStates = unsafe extern "C" fn(Ptr, *mut EventInfo) -> c_int;
+type DirectionalDerivative =
+    unsafe extern "C" fn(Ptr, *const u32, usize, *const u32, usize, *const f64, *mut f64) -> c_int;
+
+/// The FMI 2 functions this task calls, from the loaded library.
+struct Fmi2 {
+    instantiate: Instantiate,
+    setup_experiment: SetupExperiment,
+    enter_initialization_mode: Simple,
+    exit_initialization_mode: Simple,
+    new_discrete_states: NewDiscreteStates,
+    enter_continuous_time_mode: Simple,
+    get_real: GetReal,
+    set_real: SetReal,
+    set_integer: SetInteger,
+    directional_derivative: DirectionalDerivative,
+    free_instance: FreeInstance,
+    _library: Library,
+}
+
+impl Fmi2 {
+    fn load(path: &Path) -> Result<Fmi2> {
+        // SAFETY: loading the project's own cdylib, whose initialisers are Rust statics only.
+        let library = unsafe { Library::new(path) }
+            .map_err(|e| format!("cannot load {}: {e}", path.display()))?;
+        macro_rules! sym {
+            ($name:literal) => {
+                // SAFETY: the symbol is the FMI 2 function of that name, whose C signature is
+                // the field's type; the pointer lives as long as `_library`, held by `Fmi2`.
+                *unsafe { library.get(concat!($name, "\0").as_bytes()) }
+                    .map_err(|e| format!("{}: {e}", $name))?
+            };
+        }
+        Ok(Fmi2 {
+            instantiate: sym!("fmi2Instantiate"),
+            setup_experiment: sym!("fmi2SetupExperiment"),
+            enter_initialization_mode: sym!("fmi2EnterInitializationMode"),
+            exit_initialization_mode: sym!("fmi2ExitInitializationMode"),
+            new_discrete_states: sym!("fmi2NewDiscreteStates"),
+            enter_continuous_time_mode: sym!("fmi2EnterContinuousTimeMode"),
+            get_real: sym!("fmi2GetReal"),
+            set_real: sym!("fmi2SetReal"),
+            set_integer: sym!("fmi2SetInteger"),
+            directional_derivative: sym!("fmi2GetDirectionalDerivative"),
+            free_instance: sym!("fmi2FreeInstance"),
+            _library: library,
+        })
+    }
+}
+
+/// A model-exchange instance in continuous-time mode at the static pose; freed on drop.
+struct Me<'a> {
+    fmi: &'a Fmi2,
+    c: Ptr,
+    _callbacks: Box<Callbacks>,
+}
+
+fn check(status: c_int, call: &str) -> Result<()> {
+    if status == 0 {
+        Ok(())
+    } else {
+        Err(format!("{call} returned status {status} (see the FMU's log above)").into())
+    }
+}
+
+impl<'a> Me<'a> {
+    fn new(fmi: &'a Fmi2, sets: &[(String, f64)]) -> Result<Me<'a>> {
+        let callbacks = Box::new(Callbacks {
+            logger: Some(print_log),
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: std::ptr::null_mut(),
+        });
+        let token = CString::new(Instance::<BumperFmu>::token()).expect("no NUL");
+        // SAFETY: NUL-terminated strings, the callbacks boxed for the instance's lifetime,
+        // fmi2ModelExchange = 0.
+        let c = unsafe {
+            (fmi.instantiate)(
+                c"linearize".as_ptr(),
+                0,
+                token.as_ptr(),
+                std::ptr::null(),
+                &*callbacks,
+                0,
+                0,
+            )
+        };
+        if c.is_null() {
+            return Err("fmi2Instantiate (model exchange) returned NULL".into());
+        }
+        let me = Me {
+            fmi,
+            c,
+            _callbacks: callbacks,
+        };
+        for (name, value) in sets {
+            let variable = find(name)?;
+            let vr = variable.value_reference;
+            // SAFETY: one value reference and one value, on a live instance.
+            let status = unsafe {
+                match variable.kind() {
+                    Kind::Real => (fmi.set_real)(c, &vr, 1, value),
+                    Kind::Integer => (fmi.set_integer)(c, &vr, 1, &(*value as c_int)),
+                    _ => return Err(format!("{name} is neither Real nor Integer").into()),
+                }
+            };
+            check(status, &format!("setting {name} = {value}"))?;
+        }
+        // SAFETY: calls on a live instance with plain values and a writable event info.
+        unsafe {
+            check(
+                (fmi.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0),
+                "fmi2SetupExperiment",
+            )?;
+            check(
+                (fmi.enter_initialization_mode)(c),
+                "fmi2EnterInitializationMode",
+            )?;
+            check(
+                (fmi.exit_initialization_mode)(c),
+                "fmi2ExitInitializationMode",
+            )?;
+            let mut info = EventInfo::default();
+            check(
+                (fmi.new_discrete_states)(c, &mut info),
+                "fmi2NewDiscreteStates",
+            )?;
+            check(
+                (fmi.enter_continuous_time_mode)(c),
+                "fmi2EnterContinuousTimeMode",
+            )?;
+        }
+        Ok(me)
+    }
+
+    fn real(&self, vr: u32) -> Result<f64> {
+        let mut value = f64::NAN;
+        // SAFETY: one value reference and room for one value.
+        check(
+            unsafe { (self.fmi.get_real)(self.c, &vr, 1, &mut value) },
+            "fmi2GetReal",
+        )?;
+        Ok(value)
+    }
+
+    /// Column `known` of the Jacobian of `unknowns` (a unit seed).
+    fn column(&self, unknowns: &[u32], known: u32) -> Result<Vec<f64>> {
+        let mut out = vec![f64::NAN; unknowns.len()];
+        // SAFETY: `unknowns` and `out` hold the same count, one known and one seed.
+        let status = unsafe {
+            (self.fmi.directional_derivative)(
+                self.c,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                &known,
+                1,
+                &1.0,
+                out.as_mut_ptr(),
+            )
+        };
+        check(status, "fmi2GetDirectionalDerivative")?;
+        Ok(out)
+    }
+}
+
+impl Drop for Me<'_> {
+    fn drop(&mut self) {
+        // SAFETY: the instance is live and freed once.
+        unsafe { (self.fmi.free_instance)(self.c) }
+    }
+}
+
+fn find(name: &str) -> Result<&'static Variable> {
+    BumperFmu::variables()
+        .iter()
+        .find(|v| v.name == name)
+        .ok_or_else(|| UsageError(format!("--set: no variable named {name:?}")).into())
+}
+
+/// The names of x (the states the derivatives name), u and y, with their value references.
+struct Signals {
+    states: Vec<&'static Variable>,
+    derivatives: Vec<&'static Variable>,
+    inputs: Vec<&'static Variable>,
+    outputs: Vec<&'static Variable>,
+}
+
+fn signals() -> Signals {
+    let variables = BumperFmu::variables();
+    let derivatives: Vec<&Variable> = variables
+        .iter()
+        .filter(|v| v.derivative.is_some())
+        .collect();
+    let states = derivatives
+        .iter()
+        .map(|d| &variables[d.derivative.expect("filtered") as usize])
+        .collect();
+    let inputs = variables
+        .iter()
+        .filter(|v| v.causality == Causality::Input)
+        .collect();
+    let outputs = variables
+        .iter()
+        .filter(|v| {
+            v.causality == Causality::Output
+                && v.kind() == Kind::Real
+                && v.dependencies.as_ref().is_none_or(|d| !d.is_empty())
+        })
+        .collect();
+    Signals {
+        states,
+        derivatives,
+        inputs,
+        outputs,
+    }
+}
+
+/// One mode from a complex pair λ = −ζω ± iω√(1−ζ²) of A: (f = ω/2π [Hz], ζ = −Re λ / |λ|).
+pub fn mode_of(re: f64, im: f64) -> (f64, f64) {
+    let omega = re.hypot(im);
+    (omega / (2.0 * std::f64::consts::PI), -re / omega)
+}
+
+/// The modes of A: one per eigenvalue with positive imaginary part, ascending in frequency.
+pub fn modes(a: &DMatrix<f64>) -> Vec<(f64, f64)> {
+    let eigenvalues = a.clone().complex_eigenvalues();
+    let mut modes: Vec<(f64, f64)> = eigenvalues
+        .iter()
+        .filter(|l| l.im > 0.0)
+        .map(|l| mode_of(l.re, l.im))
+        .collect();
+    modes.sort_by(|x, y| x.0.total_cmp(&y.0));
+    modes
+}
+
+fn csv(matrix: &DMatrix<f64>, rows: &[&Variable], columns: &[&Variable]) -> String {
+    let mut text = String::from("row");
+    for c in columns {
+        let _ = write!(text, ",{}", c.name);
+    }
+    text.push('\n');
+    for (i, r) in rows.iter().enumerate() {
+        text.push_str(&r.name);
+        for j in 0..matrix.ncols() {
+            let _ = write!(text, ",{:?}", matrix[(i, j)] + 0.0);
+        }
+        text.push('\n');
+    }
+    text
+}
+
+fn rows_json(matrix: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    (0..matrix.nrows())
+        .map(|i| matrix.row(i).iter().map(|v| v + 0.0).collect())
+        .collect()
+}
+
+pub fn run(args: &[String]) -> Result<()> {
+    let mut out = paths::target_dir().join("linearize");
+    let mut sets: Vec<(String, f64)> = Vec::new();
+    let mut it = args.iter();
+    while let Some(arg) = it.next() {
+        match arg.as_str() {
+            "--out" => {
+                out = PathBuf::from(
+                    it.next()
+                        .ok_or_else(|| UsageError("--out needs a directory".into()))?,
+                )
+            }
+            "--set" => {
+                let spec = it
+                    .next()
+                    .ok_or_else(|| UsageError("--set needs NAME=VALUE".into()))?;
+                let (name, value) = spec
+                    .split_once('=')
+                    .ok_or_else(|| UsageError(format!("--set {spec:?}: expected NAME=VALUE")))?;
+                let value: f64 = value
+                    .parse()
+                    .map_err(|_| UsageError(format!("--set {spec}: {value:?} is not a number")))?;
+                // Checked by the core first, for a message naming the parameter.
+                BumperFmu::new()
+                    .set_by_name(name, value)
+                    .map_err(|e| UsageError(format!("--set {spec}: {e}")))?;
+                sets.push((name.to_string(), value));
+            }
+            "-h" | "--help" => {
+                println!("{HELP}");
+                return Ok(());
+            }
+            other => return Err(UsageError(format!("unknown option {other:?}\n{HELP}")).into()),
+        }
+    }
+    let library = crate::fmu::build_library_path(&[], &paths::target_dir())?;
+    let fmi = Fmi2::load(&library)?;
+    let me = Me::new(&fmi, &sets)?;
+    let s = signals();
+    let vrs = |vs: &[&Variable]| -> Vec<u32> { vs.iter().map(|v| v.value_reference).collect() };
+    let (nx, nu, ny) = (s.states.len(), s.inputs.len(), s.outputs.len());
+    let mut unknowns = vrs(&s.derivatives);
+    unknowns.extend(vrs(&s.outputs));
+    let mut jacobian = DMatrix::<f64>::zeros(nx + ny, nx + nu);
+    for (j, known) in vrs(&s.states).into_iter().chain(vrs(&s.inputs)).enumerate() {
+        let column = me.column(&unknowns, known)?;
+        jacobian.set_column(j, &nalgebra::DVector::from_vec(column));
+    }
+    let a = jacobian.view((0, 0), (nx, nx)).into_owned();
+    let b = jacobian.view((0, nx), (nx, nu)).into_owned();
+    let c = jacobian.view((nx, 0), (ny, nx)).into_owned();
+    let d = jacobian.view((nx, nx), (ny, nu)).into_owned();
+    let eigen = modes(&a);
+    let mut mode_rows = Vec::new();
+    let mut worst: f64 = 0.0;
+    for (i, &(frequency, damping)) in eigen.iter().enumerate() {
+        let f_fmu = me.real(find(&format!("mode[{}].frequency", i + 1))?.value_reference)?;
+        let z_fmu = me.real(find(&format!("mode[{}].damping", i + 1))?.value_reference)?;
+        worst = worst
+            .max((frequency - f_fmu).abs() / f_fmu)
+            .max((damping - z_fmu).abs() / z_fmu);
+        mode_rows.push(json!({
+            "mode": i + 1,
+            "frequency": frequency,
+            "damping": damping,
+            "fmu_frequency": f_fmu,
+            "fmu_damping": z_fmu,
+        }));
+    }
+    std::fs::create_dir_all(&out)?;
+    let names = |vs: &[&Variable]| -> Vec<String> { vs.iter().map(|v| v.name.clone()).collect() };
+    for (file, matrix, rows, columns) in [
+        ("A.csv", &a, &s.derivatives, &s.states),
+        ("B.csv", &b, &s.derivatives, &s.inputs),
+        ("C.csv", &c, &s.outputs, &s.states),
+        ("D.csv", &d, &s.outputs, &s.inputs),
+    ] {
+        std::fs::write(out.join(file), csv(matrix, rows, columns))?;
+    }
+    let document = json!({
+        "parameters": sets.iter().map(|(n, v)| json!({"name": n, "value": v})).collect::<Vec<_>>(),
+        "states": names(&s.states),
+        "derivatives": names(&s.derivatives),
+        "inputs": names(&s.inputs),
+        "outputs": names(&s.outputs),
+        "A": rows_json(&a),
+        "B": rows_json(&b),
+        "C": rows_json(&c),
+        "D": rows_json(&d),
+        "modes": mode_rows,
+        "largest_relative_mode_deviation": worst,
+    });
+    std::fs::write(
+        out.join("linearization.json"),
+        serde_json::to_string_pretty(&document)?,
+    )?;
+    println!("modes of A (frequency [Hz], damping ratio) beside the FMU's mode[i]:");
+    for (i, &(f, z)) in eigen.iter().enumerate() {
+        println!("  mode {}: {f:.9} Hz, {z:.9}", i + 1);
+    }
+    println!(
+        "largest relative deviation from mode[i].frequency / mode[i].damping: {worst:.2e}; \
+         wrote A, B, C, D ({nx}x{nx}, {nx}x{nu}, {ny}x{nx}, {ny}x{nu}) to {}",
+        paths::display(&out)
+    );
+    if eigen.len() != nx / 2 {
+        return Err(format!(
+            "A has {} oscillating modes, not {}: an overdamped mode has no frequency and damping \
+             ratio of this form",
+            eigen.len(),
+            nx / 2
+        )
+        .into());
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A damped oscillator x'' + 2ζω x' + ω² x = 0 has A = [0 1; −ω² −2ζω]: its mode is (ω/2π, ζ).
+    #[test]
+    fn modes_of_a_damped_oscillator() {
+        let (omega, zeta) = (2.0 * std::f64::consts::PI * 37.5, 0.04);
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -omega * omega, -2.0 * zeta * omega]);
+        let found = modes(&a);
+        assert_eq!(found.len(), 1);
+        assert!((found[0].0 - 37.5).abs() < 1e-12 * 37.5, "{found:?}");
+        assert!((found[0].1 - zeta).abs() < 1e-12, "{found:?}");
+    }
+
+    #[test]
+    fn signals_are_twelve_states_six_inputs_and_the_outputs_of_the_present() {
+        let s = signals();
+        assert_eq!((s.states.len(), s.inputs.len()), (12, 6));
+        assert!(s
+            .outputs
+            .iter()
+            .all(|v| !v.name.starts_with("peak.") && !v.name.starts_with("sar.")));
+        assert!(s.outputs.iter().any(|v| v.name == "strut[6].force"));
+    }
+}
