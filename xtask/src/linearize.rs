@@ -21,10 +21,12 @@ use stewart_bumper::instance::{FmuModel, Instance};
 use stewart_bumper::variables::{Causality, Kind, Variable};
 
 const HELP: &str = "\
-usage: cargo xtask linearize [--set NAME=VALUE]... [--out DIR]
+usage: cargo xtask linearize [--set NAME=VALUE]... [--out DIR] [--library PATH]
 
-  --set   a parameter by its FMU name, e.g. --set strut.k=50000 --set massModel=2
-  --out   output directory (default target/linearize)
+  --set      a parameter by its FMU name, e.g. --set strut.k=50000 --set massModel=2
+  --out      output directory (default target/linearize)
+  --library  the FMU's shared library to load, e.g. the binary of a packaged FMU (default:
+             built with cargo build --release -p stewart-bumper)
 
 Writes A.csv, B.csv, C.csv, D.csv and linearization.json (the matrices, the names of states,
 inputs and outputs, and the modes: frequency [Hz] and damping ratio from the eigenvalues of A
@@ -346,6 +348,7 @@ fn rows_json(matrix: &DMatrix<f64>) -> Vec<Vec<f64>> {
 pub fn run(args: &[String]) -> Result<()> {
     let mut out = paths::target_dir().join("linearize");
     let mut sets: Vec<(String, f64)> = Vec::new();
+    let mut library: Option<PathBuf> = None;
     let mut it = args.iter();
     while let Some(arg) = it.next() {
         match arg.as_str() {
@@ -354,6 +357,11 @@ pub fn run(args: &[String]) -> Result<()> {
                     it.next()
                         .ok_or_else(|| UsageError("--out needs a directory".into()))?,
                 )
+            }
+            "--library" => {
+                library = Some(PathBuf::from(it.next().ok_or_else(|| {
+                    UsageError("--library needs the path of a shared library".into())
+                })?))
             }
             "--set" => {
                 let spec = it
@@ -378,7 +386,10 @@ pub fn run(args: &[String]) -> Result<()> {
             other => return Err(UsageError(format!("unknown option {other:?}\n{HELP}")).into()),
         }
     }
-    let library = crate::fmu::build_library_path(&[], &paths::target_dir())?;
+    let library = match library {
+        Some(path) => path,
+        None => crate::fmu::build_library_path(&[], &paths::target_dir())?,
+    };
     let fmi = Fmi2::load(&library)?;
     let me = Me::new(&fmi, &sets)?;
     let s = signals();
