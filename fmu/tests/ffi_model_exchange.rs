@@ -540,3 +540,54 @@ fn me_misuse_is_refused_with_a_message() {
         assert_eq!(cs.free_state(&mut state), OK);
     }
 }
+
+/// Scheduled execution is not offered: fmi3InstantiateScheduledExecution gives NULL and
+/// fmi3ActivateModelPartition fmi3Error, each with a message (fmpy resolves them all).
+#[test]
+fn scheduled_execution_is_refused_with_a_message() {
+    type InstantiateScheduled = unsafe extern "C" fn(
+        *const std::ffi::c_char,
+        *const std::ffi::c_char,
+        *const std::ffi::c_char,
+        u8,
+        u8,
+        *mut std::ffi::c_void,
+        Option<Fmi3Logger>,
+        *mut std::ffi::c_void,
+        *mut std::ffi::c_void,
+        *mut std::ffi::c_void,
+    ) -> *mut std::ffi::c_void;
+    type Activate = unsafe extern "C" fn(*mut std::ffi::c_void, u32, f64) -> i32;
+    let library = &lib().library;
+    // SAFETY: the symbols are the FMI 3 functions with these C signatures.
+    let (instantiate, activate): (InstantiateScheduled, Activate) = unsafe {
+        (
+            *library.get(b"fmi3InstantiateScheduledExecution\0").unwrap(),
+            *library.get(b"fmi3ActivateModelPartition\0").unwrap(),
+        )
+    };
+    let sink = LogSink::new();
+    let token = std::ffi::CString::new(token()).unwrap();
+    // SAFETY: valid strings, our logger with the sink as environment, no callbacks needed.
+    let c = unsafe {
+        instantiate(
+            c"se".as_ptr(),
+            token.as_ptr(),
+            std::ptr::null(),
+            0,
+            1,
+            std::sync::Arc::as_ptr(&sink) as *mut std::ffi::c_void,
+            Some(fmi3_logger),
+            std::ptr::null_mut(),
+            std::ptr::null_mut(),
+            std::ptr::null_mut(),
+        )
+    };
+    assert!(c.is_null());
+    sink.expect(ERROR, &["not scheduled execution"]);
+    let f = me_running(Api::Fmi3, |_| {});
+    // SAFETY: a live handle and plain values.
+    assert_eq!(unsafe { activate(f.c, 0, 0.0) }, ERROR);
+    f.log
+        .expect(ERROR, &["does not implement scheduled execution"]);
+}
