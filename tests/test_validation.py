@@ -61,8 +61,16 @@ def test_model_description_basics(fmu):
     assert md.coSimulation is not None and md.modelExchange is not None
     assert md.coSimulation.modelIdentifier == MODEL_IDENTIFIER
     assert md.modelExchange.modelIdentifier == MODEL_IDENTIFIER
-    assert md.modelExchange.providesDirectionalDerivative
-    assert md.coSimulation.providesDirectionalDerivative
+    if tag == "fmi2":
+        assert md.modelExchange.providesDirectionalDerivative
+        assert md.coSimulation.providesDirectionalDerivative
+    else:
+        # fmpy 0.3.32 reads FMI 2's attribute name for FMI 3 too: read the XML itself.
+        import xml.etree.ElementTree as ET
+        with zipfile.ZipFile(path) as zf:
+            root = ET.fromstring(zf.read("modelDescription.xml"))
+        for interface in ("ModelExchange", "CoSimulation"):
+            assert root.find(interface).get("providesDirectionalDerivatives") == "true", interface
     assert md.numberOfContinuousStates == 12 and md.numberOfEventIndicators == 0
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
     assert md.coSimulation.canHandleVariableCommunicationStepSize
