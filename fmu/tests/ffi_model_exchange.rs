@@ -591,3 +591,89 @@ fn scheduled_execution_is_refused_with_a_message() {
     f.log
         .expect(ERROR, &["does not implement scheduled execution"]);
 }
+
+/// fmi3GetNumberOfVariableDependencies / fmi3GetVariableDependencies report the table's
+/// dependencies (those of the modelDescription), and refuse what has none.
+#[test]
+fn fmi3_variable_dependencies_are_the_declared_ones() {
+    type Number = unsafe extern "C" fn(*mut std::ffi::c_void, u32, *mut usize) -> i32;
+    type List = unsafe extern "C" fn(
+        *mut std::ffi::c_void,
+        u32,
+        *mut usize,
+        *mut u32,
+        *mut usize,
+        *mut i32,
+        usize,
+    ) -> i32;
+    let library = &lib().library;
+    // SAFETY: the symbols are the FMI 3 functions with these C signatures.
+    let (number, list): (Number, List) = unsafe {
+        (
+            *library
+                .get(b"fmi3GetNumberOfVariableDependencies\0")
+                .unwrap(),
+            *library.get(b"fmi3GetVariableDependencies\0").unwrap(),
+        )
+    };
+    let f = me_running(Api::Fmi3, |_| {});
+    for name in [
+        "der(load.v.x)",
+        "der(load.pose.z)",
+        "load.a.z",
+        "strut[3].force",
+        "peak.stroke",
+    ] {
+        let declared = BumperFmu::variables()[vr(name) as usize]
+            .dependencies
+            .clone()
+            .unwrap();
+        let mut n = usize::MAX;
+        // SAFETY: a live handle and a writable count.
+        assert_eq!(unsafe { number(f.c, vr(name), &mut n) }, OK);
+        assert_eq!(n, declared.len(), "{name}");
+        let (mut e, mut ind, mut ei, mut kinds) =
+            (vec![9; n], vec![0u32; n], vec![9; n], vec![0; n]);
+        // SAFETY: four arrays of n elements.
+        let s = unsafe {
+            list(
+                f.c,
+                vr(name),
+                e.as_mut_ptr(),
+                ind.as_mut_ptr(),
+                ei.as_mut_ptr(),
+                kinds.as_mut_ptr(),
+                n,
+            )
+        };
+        assert_eq!(s, OK);
+        assert!(e.iter().chain(&ei).all(|&i| i == 0));
+        let expected: Vec<u32> = declared.iter().map(|&(v, _)| v).collect();
+        assert_eq!(ind, expected, "{name}");
+        // fmi3Constant = 1, fmi3Fixed = 2, fmi3Dependent = 5.
+        assert!(kinds.iter().all(|k| [1, 2, 5].contains(k)), "{kinds:?}");
+    }
+    let mut n = 0;
+    // SAFETY: a live handle and a writable count.
+    assert_eq!(unsafe { number(f.c, vr("strut.k"), &mut n) }, ERROR);
+    f.log.expect(
+        ERROR,
+        &["strut.k", "is not an output or a state derivative"],
+    );
+    let (mut e, mut ind, mut ei, mut kinds) = ([0usize; 2], [0u32; 2], [0usize; 2], [0i32; 2]);
+    // SAFETY: four arrays of 2 elements.
+    let s = unsafe {
+        list(
+            f.c,
+            vr("load.a.z"),
+            e.as_mut_ptr(),
+            ind.as_mut_ptr(),
+            ei.as_mut_ptr(),
+            kinds.as_mut_ptr(),
+            2,
+        )
+    };
+    assert_eq!(s, ERROR);
+    f.log
+        .expect(ERROR, &["nDependencies = 2, but value reference"]);
+}

@@ -10,7 +10,7 @@
 use crate::ffi::{array_mut, string, HostPtr};
 use crate::glue::{call, code};
 use crate::instance::{FmuModel, Interface, LogFn, Status};
-use crate::variables::Value;
+use crate::variables::{DependencyKind, Value};
 use std::ffi::{c_char, c_void, CString};
 
 pub use crate::glue::{ERROR, FATAL};
@@ -300,6 +300,120 @@ pub unsafe fn completed_integrator_step<M: FmuModel>(
     })
 }
 
+/// The dependencies the table states for `vr` (outputs and state derivatives), or an error
+/// naming the variable.
+fn dependencies_of<M: FmuModel>(
+    instance: &crate::instance::Instance<M>,
+    call: &str,
+    vr: u32,
+) -> Result<&'static [(u32, DependencyKind)], Status> {
+    let Some(variable) = M::variables().get(vr as usize) else {
+        return Err(instance.fail(
+            Status::Error,
+            &format!("{call}: unknown value reference {vr}"),
+        ));
+    };
+    variable.dependencies.as_deref().ok_or_else(|| {
+        instance.fail(
+            Status::Error,
+            &format!(
+                "{call}: {} (value reference {vr}) is not an output or a state derivative: it has \
+                 no dependencies to report",
+                variable.name
+            ),
+        )
+    })
+}
+
+/// fmi3DependencyKind of a [`DependencyKind`].
+fn dependency_code(kind: DependencyKind) -> i32 {
+    match kind {
+        DependencyKind::Constant => 1,
+        DependencyKind::Fixed => 2,
+        DependencyKind::Dependent => 5,
+    }
+}
+
+/// fmi3GetNumberOfVariableDependencies: the length of the dependency list the modelDescription
+/// states for `vr`.
+///
+/// # Safety
+/// `n` must be NULL or writable.
+pub unsafe fn number_of_variable_dependencies<M: FmuModel>(
+    c: *mut c_void,
+    vr: u32,
+    n: *mut usize,
+) -> i32 {
+    let name = "fmi3GetNumberOfVariableDependencies";
+    call::<M>(c, name, |slot| {
+        let dependencies = dependencies_of(&slot.instance, name, vr)?;
+        // SAFETY: the host passes room for one size_t.
+        let out = unsafe { array_mut(&slot.instance, name, "nDependencies", n, 1)? };
+        out[0] = dependencies.len();
+        Ok(Status::Ok)
+    })
+}
+
+/// fmi3GetVariableDependencies: the dependency list of `dependent` (all variables are
+/// scalars: every element index is 0).
+///
+/// # Safety
+/// Each array must be NULL or hold `n` writable elements.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn variable_dependencies<M: FmuModel>(
+    c: *mut c_void,
+    dependent: u32,
+    element_of_dependent: *mut usize,
+    independents: *mut u32,
+    element_of_independents: *mut usize,
+    kinds: *mut i32,
+    n: usize,
+) -> i32 {
+    let name = "fmi3GetVariableDependencies";
+    call::<M>(c, name, |slot| {
+        let instance = &slot.instance;
+        let dependencies = dependencies_of(instance, name, dependent)?;
+        if n != dependencies.len() {
+            return Err(instance.fail(
+                Status::Error,
+                &format!(
+                    "{name}: nDependencies = {n}, but value reference {dependent} has {} \
+                     (fmi3GetNumberOfVariableDependencies)",
+                    dependencies.len()
+                ),
+            ));
+        }
+        // SAFETY: the host passes arrays of `n` elements.
+        let (elements, vrs, independent_elements, codes) = unsafe {
+            (
+                array_mut(
+                    instance,
+                    name,
+                    "elementIndicesOfDependent",
+                    element_of_dependent,
+                    n,
+                )?,
+                array_mut(instance, name, "independents", independents, n)?,
+                array_mut(
+                    instance,
+                    name,
+                    "elementIndicesOfIndependents",
+                    element_of_independents,
+                    n,
+                )?,
+                array_mut(instance, name, "dependencyKinds", kinds, n)?,
+            )
+        };
+        for (i, &(vr, kind)) in dependencies.iter().enumerate() {
+            elements[i] = 0;
+            vrs[i] = vr;
+            independent_elements[i] = 0;
+            codes[i] = dependency_code(kind);
+        }
+        Ok(Status::Ok)
+    })
+}
+
 /// One fmi3* function of an interface this FMU does not offer: fmi3Error and a log message.
 #[macro_export]
 #[doc(hidden)]
@@ -347,7 +461,6 @@ macro_rules! export_fmi3 {
             const NO_EVENT_MODE: &str = "this FMU has no clocks and no discrete states to evaluate";
             const NO_CLOCKS: &str = "this FMU has no clocks";
             const NO_ADJOINTS: &str = "adjoint derivatives are not provided (providesAdjointDerivatives = false); use fmi3GetDirectionalDerivative";
-            const NO_DEPENDENCIES: &str = "variable dependencies are not provided; treat every output as depending on every input";
 
             $crate::ffi_fn! { fn fmi3GetVersion() -> *const c_char { c"3.0".as_ptr() } ?= std::ptr::null() }
             $crate::ffi_fn! { fn fmi3SetDebugLogging(c: *mut c_void, on: u8, n: usize, cats: *const *const c_char) -> i32 { glue::set_debug_logging::<M>(c, "fmi3SetDebugLogging", on != 0, n, cats) } ?= FATAL }
@@ -382,8 +495,8 @@ macro_rules! export_fmi3 {
             $crate::ffi_fn! { fn fmi3GetClock(c: *mut c_void, _vr: Vr, n: usize, _v: *mut u8) -> i32 { glue::none_of_type::<M>(c, "fmi3GetClock", "Clock", n) } ?= FATAL }
             $crate::ffi_fn! { fn fmi3SetClock(c: *mut c_void, _vr: Vr, n: usize, _v: *const u8) -> i32 { glue::none_of_type::<M>(c, "fmi3SetClock", "Clock", n) } ?= FATAL }
 
-            $crate::fmi3_unsupported!(M, fmi3GetNumberOfVariableDependencies(_vr: u32, _n: *mut usize), NO_DEPENDENCIES);
-            $crate::fmi3_unsupported!(M, fmi3GetVariableDependencies(_dependent: u32, _ei: *mut usize, _ind: *mut u32, _eii: *mut usize, _kinds: *mut i32, _n: usize), NO_DEPENDENCIES);
+            $crate::ffi_fn! { fn fmi3GetNumberOfVariableDependencies(c: *mut c_void, vr: u32, n: *mut usize) -> i32 { fmi3::number_of_variable_dependencies::<M>(c, vr, n) } ?= FATAL }
+            $crate::ffi_fn! { fn fmi3GetVariableDependencies(c: *mut c_void, dependent: u32, ei: *mut usize, ind: *mut u32, eii: *mut usize, kinds: *mut i32, n: usize) -> i32 { fmi3::variable_dependencies::<M>(c, dependent, ei, ind, eii, kinds, n) } ?= FATAL }
 
             $crate::ffi_fn! { fn fmi3GetFMUState(c: *mut c_void, state: *mut *mut c_void) -> i32 { glue::get_fmu_state::<M>(c, "fmi3GetFMUState", state) } ?= FATAL }
             $crate::ffi_fn! { fn fmi3SetFMUState(c: *mut c_void, state: *mut c_void) -> i32 { glue::set_fmu_state::<M>(c, "fmi3SetFMUState", state) } ?= FATAL }
