@@ -587,3 +587,42 @@ fn bad_tables_are_refused() {
         assert!(error.0.contains(message), "{error} should say {message:?}");
     }
 }
+
+/// A table whose model-exchange structure is wrong is refused: a dependency on a parameter
+/// (neither an input nor a continuous state), a derivative of a variable that does not exist.
+#[test]
+fn bad_structures_are_refused() {
+    let output = |name: &str, vr: u32| Variable {
+        causality: Causality::Output,
+        variability: Variability::Continuous,
+        initial: Some(Initial::Calculated),
+        has_start: false,
+        value_reference: vr,
+        ..sample(name, Some("m"), None)
+    };
+    let mut y = output("y", 1);
+    y.dependencies = Some(vec![(0, DependencyKind::Fixed)]);
+    let variables = vec![sample("p", Some("m"), None), y];
+    let error = Description::new(&SAMPLE_INFO, &variables, "t")
+        .check()
+        .unwrap_err();
+    assert!(
+        error.0.contains("neither an input nor a continuous state"),
+        "{error}"
+    );
+    let mut d = output("der(x)", 1);
+    d.derivative = Some(7);
+    let variables = vec![output("x", 0), d];
+    let error = Description::new(&SAMPLE_INFO, &variables, "t")
+        .check()
+        .unwrap_err();
+    assert!(error.0.contains("derivative 7 is no variable"), "{error}");
+    // The same derivative of an existing state passes, and the state may be depended on.
+    let mut d = output("der(x)", 1);
+    d.derivative = Some(0);
+    d.dependencies = Some(vec![(0, DependencyKind::Constant)]);
+    let variables = vec![output("x", 0), d];
+    Description::new(&SAMPLE_INFO, &variables, "t")
+        .check()
+        .unwrap();
+}
