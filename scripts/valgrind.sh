@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Leak check of the FMU through its C ABI (issue 4 item 4): builds the cdylib and the
 # lifecycle_cycles driver in release, runs 1,000 instantiate/initialize/step/get-state/
-# serialize/free cycles through FMI 2 and FMI 3 under valgrind memcheck, and fails unless
+# serialize/free cycles (and as many model-exchange cycles) through FMI 2 and FMI 3 under
+# valgrind memcheck, and fails unless
 # valgrind reports 0 bytes definitely and indirectly lost (and no memory errors).
 #
 #   scripts/valgrind.sh [cycles]        (default 1000)

@@ -2,7 +2,8 @@
 //! of the real shared library of instantiate, initialize, step, get FMU state, serialize,
 //! deserialize, set state, step, free FMU states, terminate, free, plus the refused paths that
 //! allocate (wrong token, a bad blob, an exitInitializationMode error, free with states
-//! outstanding). Loads `libstewart_bumper.so` next to this binary (`target/<profile>/`), or
+//! outstanding), and a model-exchange cycle (states, derivatives, a directional derivative, an
+//! event, FMU state round trip). Loads `libstewart_bumper.so` next to this binary (`target/<profile>/`), or
 //! `STEWART_BUMPER_SO`.
 //!
 //! `cargo run --release -p stewart-bumper --example lifecycle_cycles -- [cycles]`
@@ -10,7 +11,39 @@
 #[path = "../tests/ffi_common/mod.rs"]
 mod ffi_common;
 
+use ffi_common::me::{me_running, Vector};
 use ffi_common::*;
+
+/// Model exchange: set states, read derivatives and a directional derivative, an event, the
+/// FMU state serialized and restored, a refused call, free with a state outstanding.
+fn model_exchange_cycle(api: Api, k: usize) {
+    let mut f = me_running(api, |f| {
+        assert_eq!(f.set_real(&[vr("strut.c")], &[200.0 + k as f64]), OK);
+    });
+    let x: Vec<f64> = (0..12).map(|i| 1e-3 * (i as f64 + 1.0)).collect();
+    assert_eq!(f.set_time(1e-3), OK);
+    assert_eq!(f.set_states(&x), OK);
+    assert_eq!(f.get_vector(Vector::Derivatives, 12).0, OK);
+    let (s, _) = f.directional(&[vr("der(load.v.z)")], &[vr("load.pose.z")], &[1.0]);
+    assert_eq!(s, OK);
+    assert_eq!(f.completed_integrator_step().0, OK);
+    assert_eq!(f.enter_event_mode(), OK);
+    assert_eq!(f.update_discrete_states().0, OK);
+    assert_eq!(f.enter_continuous_time_mode(), OK);
+    assert_eq!(f.set_states(&x[..3]), ERROR);
+    let mut s: State = std::ptr::null_mut();
+    assert_eq!(f.get_state(&mut s), OK);
+    let (status, blob) = f.serialize(s);
+    assert_eq!(status, OK);
+    let mut r: State = std::ptr::null_mut();
+    assert_eq!(f.deserialize(&blob, &mut r), OK);
+    assert_eq!(f.set_state(r), OK);
+    assert_eq!(f.free_state(&mut r), OK);
+    if k.is_multiple_of(2) {
+        assert_eq!(f.terminate(), OK);
+    }
+    f.free();
+}
 
 fn cycle(api: Api, k: usize) {
     let sink = LogSink::new();
@@ -62,10 +95,11 @@ fn main() {
     for k in 0..cycles {
         for api in APIS {
             cycle(api, k);
+            model_exchange_cycle(api, k);
         }
     }
     println!(
-        "lifecycle_cycles: {cycles} cycles through FMI 2 and FMI 3 of {}",
+        "lifecycle_cycles: {cycles} cycles (co-simulation and model exchange) through FMI 2 and FMI 3 of {}",
         library_path().display()
     );
 }
