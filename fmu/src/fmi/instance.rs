@@ -8,7 +8,8 @@ use crate::variables::{
     fnv1a, instantiation_token, Causality, Kind, ModelInfo, Table, Value, Variable, LOG_CATEGORIES,
 };
 
-/// A co-simulation model: its variable table and how to initialize and advance it.
+/// An FMU model: its variable table, how to initialize and advance it (co-simulation) and,
+/// if it offers model exchange, its continuous states, derivatives and events.
 pub trait FmuModel: Clone + Send + Sized + 'static {
     fn info() -> &'static ModelInfo;
     /// The variable table; a variable's value reference is its position.

@@ -1,9 +1,13 @@
-//! The bumper as a co-simulation model: its variable table (the one source of every name,
-//! value reference, unit and start value) and the mapping between the table and the core.
+//! The bumper as an FMU model (co-simulation and model exchange): its variable table (the one
+//! source of every name, value reference, unit and start value) and the mapping between the
+//! table and the core.
 //!
 //! In co-simulation the base acceleration is an input that the master sets before each
 //! communication step; the relative equation (eq. 31) is integrated throughout (the FMU cannot
-//! know when an impact ends, so it does not switch to the paper's stage III).
+//! know when an impact ends, so it does not switch to the paper's stage III). In model exchange
+//! the importer integrates the same equation: the twelve states are the relative pose and its
+//! rate, their derivatives come from [`BumperModel::derivative`], and the exact Jacobian for
+//! directional derivatives from [`super::linearization`].
 
 use super::linearization;
 use crate::instance::{
@@ -495,7 +499,7 @@ pub fn variables() -> &'static [Variable] {
     table().variables()
 }
 
-/// The co-simulation model of the bumper.
+/// The bumper as an FMU model (co-simulation and model exchange).
 #[derive(Clone, Debug)]
 pub struct BumperFmu {
     parameters: Parameters,
