@@ -144,7 +144,7 @@ impl BumperFmu {
                 &format!(
                     "Absolute linear acceleration of the load at its centre of mass C along {a}"
                 ),
-                move |m: &Self| m.outputs.map_or(0.0, |o| o.load_acceleration[i]),
+                move |m: &Self| m.outputs.as_ref().map_or(0.0, |o| o.load_acceleration[i]),
             )
             .unit("m/s2", Some("g"))
             .depends_on(all_states(DependencyKind::Fixed));
@@ -154,7 +154,11 @@ impl BumperFmu {
                 format!("load.alpha.{a}"),
                 Output,
                 &format!("Absolute angular acceleration of the load about {a}"),
-                move |m: &Self| m.outputs.map_or(0.0, |o| o.load_acceleration[3 + i]),
+                move |m: &Self| {
+                    m.outputs
+                        .as_ref()
+                        .map_or(0.0, |o| o.load_acceleration[3 + i])
+                },
             )
             .unit("rad/s2", None)
             .depends_on(all_states(DependencyKind::Fixed));
@@ -210,7 +214,7 @@ impl BumperFmu {
                     "Elongation of strut {} from its static length (positive = extension)",
                     i + 1
                 ),
-                move |m: &Self| m.outputs.map_or(0.0, |o| o.strut_elongation[i]),
+                move |m: &Self| m.outputs.as_ref().map_or(0.0, |o| o.strut_elongation[i]),
             )
             .unit("m", Some("mm"))
             .depends_on(pose_states(DependencyKind::Fixed));
@@ -223,7 +227,7 @@ impl BumperFmu {
                     "Axial force of strut {}, k·Δl + c·Δl' (positive = tension)",
                     i + 1
                 ),
-                move |m: &Self| m.outputs.map_or(0.0, |o| o.strut_force[i]),
+                move |m: &Self| m.outputs.as_ref().map_or(0.0, |o| o.strut_force[i]),
             )
             .unit("N", None)
             .depends_on(all_states(DependencyKind::Fixed));
@@ -702,7 +706,7 @@ impl FmuModel for BumperFmu {
                 self.max_step
             )));
         }
-        let solver = Solver::new(settings).map_err(|e| {
+        let solver = Solver::for_model(settings, &model).map_err(|e| {
             ModelFailure::Invalid(
                 e.to_string()
                     .replace("max_step", "parameter solver.step")

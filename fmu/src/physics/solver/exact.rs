@@ -52,8 +52,14 @@ impl Matrices {
 /// Matrices per step size, for the few step sizes a run uses (the regular step, the last step
 /// before a breakpoint or a communication point). Bounded, so that a master with ever-changing
 /// communication steps cannot grow it without limit.
+///
+/// The entries belong to one model: the cache is keyed by the model's
+/// [`identity`](BumperModel::identity) (new for every model built, shared by its clones) and
+/// starts afresh when asked for another model, so that a solver reused with changed parameters
+/// never steps with stale matrices.
 #[derive(Clone, Debug, Default)]
 pub struct Cache {
+    model: Option<u64>,
     entries: Vec<Matrices>,
 }
 
@@ -61,6 +67,10 @@ const CACHE_CAPACITY: usize = 8;
 
 impl Cache {
     pub fn get(&mut self, model: &BumperModel, h: f64) -> &Matrices {
+        if self.model != Some(model.identity()) {
+            self.model = Some(model.identity());
+            self.entries.clear();
+        }
         if let Some(i) = self.entries.iter().position(|m| m.h == h) {
             return &self.entries[i];
         }

@@ -1,0 +1,351 @@
+"""Runs cases on one FMU instance through fmpy: the same code on a Dask worker and in-process.
+
+One `CaseRunner` holds one instantiated FMI 2 co-simulation FMU (fmpy's `FMU2Slave`) and runs
+case after case on it, calling fmi2Reset between them, so a case costs its parameters, its
+steps and its outputs, not an instantiation. The FMI functions are called through the ctypes
+functions fmpy loaded (`slave.dll.fmi2...`, argument types set by fmpy) with value-reference
+arrays built once, so that each communication step costs three foreign calls and little Python.
+
+A case's status is the worst FMI status of its calls: OK, Warning (the case ran; the FMU's
+message is kept, e.g. the small-motion validity warning), Discard or Error (the case stopped
+there; outputs are empty, the message says which call and what the FMU logged). After an Error
+the instance is freed and a new one instantiated for the next case.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .inputs import scenario_inputs
+from .spec import SCALE, Study
+
+_STATUS = {0: "OK", 1: "Warning", 2: "Discard", 3: "Error", 4: "Error", 5: "Error"}
+_TYPES = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Enumeration": ctypes.c_int,
+          "Boolean": ctypes.c_int}
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What a worker needs to run the study's cases, value references looked up from the
+    FMU's modelDescription.xml on the client. Picklable."""
+
+    fmu_name: str
+    guid: str
+    model_identifier: str
+    stop_time: float
+    step: float
+    linear: bool
+    fixed: tuple  # ((name, vr, type, value), ...)
+    varied: tuple  # ((name, vr | None, type), ...) in Cases.names order; vr None: scenario.scale
+    scenarios: tuple  # ((name, input vrs, values (m, k), slopes (m, k)), ...)
+    outputs: tuple  # ((column, vr, type, tracked), ...)
+
+
+def make_plan(study: Study) -> Plan:
+    var = study.variables
+    scenarios = []
+    for s in study.scenarios:
+        inputs = scenario_inputs(s, study.stop_time, study.step, study.input)
+        scenarios.append((s.name, tuple(var[n].value_reference for n in inputs.names),
+                          inputs.values, inputs.slopes))
+    return Plan(
+        fmu_name=study.fmu.name, guid=study.guid, model_identifier=study.model_identifier,
+        stop_time=study.stop_time, step=study.step, linear=study.input == "linear",
+        fixed=tuple((k, var[k].value_reference, var[k].type, v) for k, v in study.fixed.items()),
+        varied=tuple((k, None, "Real") if k == SCALE else (k, var[k].value_reference, var[k].type)
+                     for k in study.varied),
+        scenarios=tuple(scenarios),
+        outputs=tuple((o.column, var[o.source].value_reference, var[o.source].type, o.tracked)
+                      for o in study.outputs),
+    )
+
+
+class _Stop(Exception):
+    """A call returned Discard or Error: the case ends there."""
+
+
+class CaseRunner:
+    """One FMU instance running case after case (not thread-safe: one per thread)."""
+
+    def __init__(self, unzip_dir: str, plan: Plan, instance_name: str = "bumper-study"):
+        from fmpy.fmi2 import FMU2Slave
+
+        self.plan = plan
+        self.messages: list[str] = []
+        self.slave = FMU2Slave(guid=plan.guid, unzipDirectory=unzip_dir,
+                               modelIdentifier=plan.model_identifier, instanceName=instance_name)
+        self._callbacks = self._make_callbacks()
+        self._instantiate()
+        self._prepare_arrays()
+
+    # --- FMU plumbing --------------------------------------------------------------------
+
+    def _make_callbacks(self):
+        from fmpy import calloc, free
+        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+
+        def logger(env, instance, status, category, message):
+            text = message.decode(errors="replace") if message else ""
+            self.messages.append(f"[{_STATUS.get(status, status)}] {text}")
+
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:  # fmpy's C shim that formats the variadic message before our logger sees it
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(ctypes.byref(callbacks))
+        except Exception:
+            pass
+        return callbacks
+
+    def _instantiate(self):
+        self.slave.instantiate(callbacks=self._callbacks)
+        self.component = self.slave.component
+        self.fresh = True
+
+    def _prepare_arrays(self):
+        p = self.plan
+        dll = self.slave.dll
+        self._f = {name: getattr(dll, name) for name in (
+            "fmi2Reset", "fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean", "fmi2GetReal",
+            "fmi2GetInteger", "fmi2GetBoolean", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
+            "fmi2ExitInitializationMode", "fmi2DoStep", "fmi2SetRealInputDerivatives")}
+        self._one_vr = ctypes.c_uint * 1
+        self._inputs = []
+        for _, vrs, values, slopes in p.scenarios:
+            k = len(vrs)
+            self._inputs.append(((ctypes.c_uint * k)(*vrs), k, (ctypes.c_int * k)(*([1] * k)),
+                                 (ctypes.c_double * k)(), values, slopes))
+        self._arrays = {}
+        self._outputs = [(column, (ctypes.c_uint * 1)(vr), type_, tracked)
+                         for column, vr, type_, tracked in p.outputs]
+        tracked = [vr for _, vr, type_, t in p.outputs if t]
+        self._tracked = ((ctypes.c_uint * len(tracked))(*tracked), len(tracked),
+                         (ctypes.c_double * len(tracked))()) if tracked else None
+
+    def _call(self, name: str, *args) -> int:
+        status = self._f[name](self.component, *args)
+        self.worst = max(self.worst, status)
+        if status >= 2:
+            raise _Stop(name)
+        return status
+
+    def _set(self, vr: int, type_: str, value) -> None:
+        array = self._one_vr(vr)
+        if type_ == "Real":
+            self._call("fmi2SetReal", array, 1, (ctypes.c_double * 1)(float(value)))
+        elif type_ == "Boolean":
+            self._call("fmi2SetBoolean", array, 1, (ctypes.c_int * 1)(int(bool(value))))
+        else:
+            self._call("fmi2SetInteger", array, 1, (ctypes.c_int * 1)(int(value)))
+
+    def _get(self, vr_array, type_: str):
+        out = _TYPES[type_]()
+        name = {"Real": "fmi2GetReal", "Boolean": "fmi2GetBoolean"}.get(type_, "fmi2GetInteger")
+        self._call(name, vr_array, 1, ctypes.byref(out))
+        if type_ == "Real":
+            return out.value
+        return bool(out.value) if type_ == "Boolean" else int(out.value)
+
+    # --- one case ------------------------------------------------------------------------
+
+    def run(self, case_id: int, scenario: int, varied: tuple) -> dict:
+        """Runs one case from the start and returns its result row."""
+        p = self.plan
+        started = time.perf_counter()
+        self.messages.clear()
+        self.worst = 0
+        row = _base_row(p, (case_id, scenario, varied))
+        scale = row.get(SCALE, 1.0)
+        failed_call = None
+        try:
+            if not self.fresh:
+                self._call("fmi2Reset")
+            self.fresh = False
+            for name, vr, type_, value in p.fixed:
+                self._set(vr, type_, value)
+            for (name, vr, type_), value in zip(p.varied, varied):
+                if vr is not None:
+                    self._set(vr, type_, value)
+            self._call("fmi2SetupExperiment", 0, ctypes.c_double(0.0), ctypes.c_double(0.0), 1,
+                       ctypes.c_double(p.stop_time))
+            self._call("fmi2EnterInitializationMode")
+            self._call("fmi2ExitInitializationMode")
+            peaks = self._steps(scenario, scale)
+            for column, vr_array, type_, tracked in self._outputs:
+                row[column] = peaks[column] if tracked else self._get(vr_array, type_)
+        except _Stop as stop:
+            failed_call = str(stop)
+            for column, *_ in p.outputs:
+                row[column] = None
+        except Exception as e:  # an fmpy/ctypes failure is this case's error, not the study's
+            failed_call = f"{type(e).__name__}: {e}"
+            self.worst = max(self.worst, 3)
+            for column, *_ in p.outputs:
+                row[column] = None
+        status = _STATUS.get(self.worst, "Error")
+        message = " | ".join(self.messages)
+        if failed_call is not None:
+            message = f"{failed_call} returned {status}" + (f": {message}" if message else "")
+        row["status"] = status
+        row["message"] = message
+        row["wall_s"] = time.perf_counter() - started
+        if self.worst >= 3:
+            self._renew()
+        return row
+
+    def _steps(self, scenario: int, scale: float) -> dict:
+        """The communication steps of one case: inputs set at each point while the scenario
+        drives them; once every input is zero for good and no output peak is tracked here, the
+        rest of the run is one doStep (the FMU still integrates at its solver.step inside it and
+        keeps its own running peaks). Returns the peaks the tool tracked."""
+        p = self.plan
+        vrs, k, orders, zeros, values, slopes = self._pulse(scenario, scale)
+        n = int(round(p.stop_time / p.step))
+        h = p.step
+        set_real = self._f["fmi2SetReal"]
+        set_derivatives = self._f["fmi2SetRealInputDerivatives"] if p.linear else None
+        do_step = self._f["fmi2DoStep"]
+        c = self.component
+        peaks = _Peaks(self, self._tracked)
+        pulse = min(len(values), n)
+        for i in range(pulse):
+            status = set_real(c, vrs, k, values[i])
+            if status:
+                self._status(status, "fmi2SetReal", i * h)
+            if set_derivatives is not None:
+                status = set_derivatives(c, vrs, k, orders, slopes[i])
+                if status:
+                    self._status(status, "fmi2SetRealInputDerivatives", i * h)
+            status = do_step(c, i * h, h, 1)
+            if status:
+                self._status(status, "fmi2DoStep", i * h)
+            peaks.read()
+        if pulse == n:
+            return peaks.values()
+        self._status(set_real(c, vrs, k, zeros), "fmi2SetReal", pulse * h)
+        if set_derivatives is not None:
+            self._status(set_derivatives(c, vrs, k, orders, zeros), "fmi2SetRealInputDerivatives",
+                         pulse * h)
+        if not peaks.tracking:
+            self._status(do_step(c, pulse * h, n * h - pulse * h, 1), "fmi2DoStep", pulse * h)
+            return peaks.values()
+        for i in range(pulse, n):
+            status = do_step(c, i * h, h, 1)
+            if status:
+                self._status(status, "fmi2DoStep", i * h)
+            peaks.read()
+        return peaks.values()
+
+    def _pulse(self, scenario: int, scale: float) -> tuple:
+        """A scenario's input arrays, one ctypes array per point: built once per scenario for
+        scale 1, anew for a case with another scenario.scale."""
+        vrs, k, orders, zeros, values, slopes = self._inputs[scenario]
+        if scale == 1.0:
+            arrays = self._arrays.get(scenario)
+            if arrays is None:
+                arrays = self._arrays[scenario] = _arrays(values, slopes, k, 1.0)
+        else:
+            arrays = _arrays(values, slopes, k, scale)
+        return (vrs, k, orders, zeros) + arrays
+
+    def _status(self, status: int, call: str, t: float) -> None:
+        self.worst = max(self.worst, status)
+        if status >= 2:
+            raise _Stop(f"{call} at t = {t:.9g} s")
+
+    def _renew(self) -> None:
+        """After an Error the instance is freed and a new one made for the next case (the
+        library stays loaded: fmpy's freeInstance would unload it under our function handles)."""
+        try:
+            self.slave.fmi2FreeInstance(self.component)
+        except Exception:
+            pass
+        self._instantiate()
+
+    def close(self) -> None:
+        try:
+            self.slave.freeInstance()
+        except Exception:
+            pass
+
+
+def _arrays(values: np.ndarray, slopes: np.ndarray, k: int, scale: float) -> tuple:
+    row = ctypes.c_double * k
+    return ([row(*v) for v in (values * scale).tolist()], [row(*v) for v in (slopes * scale).tolist()])
+
+
+class _Peaks:
+    """max |V| over the communication points of the outputs the tool tracks itself."""
+
+    def __init__(self, runner: "CaseRunner", tracked):
+        self.runner, self.tracking = runner, tracked is not None
+        if self.tracking:
+            self.vrs, self.n, self.buffer = tracked
+            self.peak = [0.0] * self.n
+            self.read()
+
+    def read(self) -> None:
+        if self.tracking:
+            self.runner._call("fmi2GetReal", self.vrs, self.n, self.buffer)
+            self.peak = [max(a, abs(b)) for a, b in zip(self.peak, self.buffer)]
+
+    def values(self) -> dict:
+        if not self.tracking:
+            return {}
+        columns = [c for c, _, _, t in self.runner.plan.outputs if t]
+        return dict(zip(columns, self.peak))
+
+
+def _base_row(plan: Plan, case: tuple) -> dict:
+    """case_id, scenario and parameter columns of a case; its outputs still empty."""
+    case_id, scenario, varied = case
+    row = {"case_id": int(case_id), "scenario": plan.scenarios[scenario][0]}
+    for name, _, _, value in plan.fixed:
+        row[name] = value
+    for (name, _, type_), value in zip(plan.varied, varied):
+        row[name] = int(value) if type_ in ("Integer", "Enumeration") else (
+            bool(value) if type_ == "Boolean" else float(value))
+    for column, *_ in plan.outputs:
+        row[column] = None
+    return row
+
+
+def failed_row(plan: Plan, case: tuple, message: str) -> dict:
+    """The Error row of a case that produced no row of its own (its task failed)."""
+    row = _base_row(plan, case)
+    row.update(status="Error", message=message, wall_s=None)
+    return row
+
+
+def extract_fmu(fmu_file: str, into: str) -> str:
+    """Unzips an FMU into a folder of this machine; returns the folder."""
+    from fmpy import extract
+
+    return extract(fmu_file, unzipdir=into)
+
+
+def run_serial(study: Study, case_ids=None, workdir: str | None = None) -> list[dict]:
+    """Runs cases one after the other in this process on one FMU instance (the reference the
+    tests compare a cluster's results with). All cases when case_ids is None."""
+    import tempfile
+
+    from .cases import make_cases
+
+    cases = make_cases(study)
+    plan = make_plan(study)
+    with tempfile.TemporaryDirectory(prefix="bumper-study-", dir=workdir) as tmp:
+        runner = CaseRunner(extract_fmu(str(study.fmu), tmp), plan)
+        try:
+            ids = range(cases.total) if case_ids is None else case_ids
+            return [runner.run(*cases.case(i)) for i in ids]
+        finally:
+            runner.close()
+
