@@ -1,12 +1,13 @@
 //! `cargo xtask fmu`: builds the cdylib in release, once per model, and packages the four
-//! co-simulation FMUs: the bumper and the ShockPulse source, each for FMI 2.0 and FMI 3.0.
+//! FMUs: the bumper (co-simulation and model exchange in each) and the ShockPulse source
+//! (co-simulation), each for FMI 2.0 and FMI 3.0.
 //!
 //! Writes, under `target/fmu/`:
 //!
-//! - `StewartBumper-fmi2.fmu`: `modelDescription.xml` (FMI 2.0 CS), `binaries/linux64/StewartBumper.so`,
+//! - `StewartBumper-fmi2.fmu`: `modelDescription.xml` (FMI 2.0 CS and ME), `binaries/linux64/StewartBumper.so`,
 //!   `documentation/index.html`, `model.png`, and an empty `resources/` folder (the model needs
 //!   none; importers then pass a resource location that exists);
-//! - `StewartBumper-fmi3.fmu`: `modelDescription.xml` (FMI 3.0 CS),
+//! - `StewartBumper-fmi3.fmu`: `modelDescription.xml` (FMI 3.0 CS and ME),
 //!   `binaries/x86_64-linux/StewartBumper.so`, `documentation/index.html`,
 //!   `terminalsAndIcons/icon.png`, and the empty `resources/`;
 //! - `ShockPulse-fmi2.fmu` and `ShockPulse-fmi3.fmu`: the same layout with `ShockPulse.so`
@@ -25,7 +26,7 @@
 
 use crate::table4::{self, Table4Json};
 use crate::{paths, reject_unknown, Result};
-use model_description::{escape, fmi2, fmi3, real, Description};
+use model_description::{escape, fmi2, fmi3, real, Capabilities, Description};
 use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::fs;
@@ -69,7 +70,10 @@ pub fn run(args: &[String]) -> Result<()> {
     // The bumper: the default build of the cdylib.
     let bumper_binary = build_library(&[], &paths::target_dir())?;
     let token = Instance::<BumperFmu>::token();
-    let description = Description::new(&bumper_fmu::INFO, bumper_fmu::variables(), &token);
+    let description = Description {
+        capabilities: Capabilities::of::<BumperFmu>(),
+        ..Description::new(&bumper_fmu::INFO, bumper_fmu::variables(), &token)
+    };
     let table4 = read_table4()?;
     package_model(
         &out,
@@ -179,6 +183,12 @@ fn package_model(
 /// `cargo build --release -p stewart-bumper <features>` into `target_dir`, with the cargo that
 /// runs this xtask; returns the built library.
 fn build_library(features: &[&str], target_dir: &Path) -> Result<Vec<u8>> {
+    let library = build_library_path(features, target_dir)?;
+    Ok(fs::read(&library).map_err(|e| format!("cannot read {}: {e}", paths::display(&library)))?)
+}
+
+/// As [`build_library`], returning the library's path.
+pub fn build_library_path(features: &[&str], target_dir: &Path) -> Result<PathBuf> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let status = Command::new(cargo)
         .args(["build", "--release", "-p", "stewart-bumper"])
@@ -194,8 +204,7 @@ fn build_library(features: &[&str], target_dir: &Path) -> Result<Vec<u8>> {
         )
         .into());
     }
-    let library = target_dir.join("release").join("libstewart_bumper.so");
-    Ok(fs::read(&library).map_err(|e| format!("cannot read {}: {e}", paths::display(&library)))?)
+    Ok(target_dir.join("release").join("libstewart_bumper.so"))
 }
 
 /// The ShockPulse FMU's documentation: what it is, how to use it, its variables.
@@ -360,6 +369,7 @@ fn causality_name(c: Causality) -> &'static str {
         Causality::CalculatedParameter => "calculatedParameter",
         Causality::Input => "input",
         Causality::Output => "output",
+        Causality::Local => "local",
     }
 }
 

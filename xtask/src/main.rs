@@ -4,6 +4,7 @@
 
 mod fmu;
 mod large_motion;
+mod linearize;
 mod paper;
 mod paths;
 mod plot;
@@ -31,6 +32,8 @@ subcommands:
   readme --check    exit non-zero if README.md's validation section differs from the generated one
   fmu               build the cdylib in release and package target/fmu/StewartBumper-fmi2.fmu and
                     StewartBumper-fmi3.fmu (modelDescription, binary, documentation, icon)
+  linearize         A, B, C, D at the static pose from the FMU's directional derivatives (C ABI),
+                    CSV + JSON under target/linearize/, modes of A vs mode[i] (--help)
   simulate          the core's answer for a base-acceleration record, configured with the FMU's
                     variable names (--help for the options)
   srs               the shock response spectrum of every column of a record CSV (--help)
@@ -53,6 +56,7 @@ fn main() -> ExitCode {
     };
     let outcome = match command {
         "fmu" => fmu::run(rest),
+        "linearize" => linearize::run(rest),
         "paper" => paper::run(rest),
         "readme" => readme::run(rest),
         "simulate" => simulate::run(rest),
