@@ -9,10 +9,13 @@
 //! rate, their derivatives come from [`BumperModel::derivative`], and the exact Jacobian for
 //! directional derivatives from [`super::linearization`].
 
+mod large;
+
 use super::linearization;
 use crate::instance::{
     DiscreteUpdate, FmuModel, IntegratorStep, ModelFailure, Reader, StepOutcome,
 };
+use crate::large_motion::{LargeMotion, Plant, PlantState};
 use crate::model::{BumperModel, State};
 use crate::params::{MassModel, Parameters};
 use crate::simulation::{Peaks, Sample};
@@ -477,6 +480,7 @@ impl BumperFmu {
                 row.depends_on(knowns);
             }
         }
+        Self::large_motion_rows(&mut t);
         t.build()
     }
 
@@ -526,6 +530,13 @@ pub struct BumperFmu {
     /// Model exchange: an accepted step exceeded the stroke limit; validity.exceeded (a
     /// discrete variable) is set at the event this asked for.
     exceeded_pending: bool,
+    /// Kinematics, end stops and gravity (issue 11).
+    large: LargeMotion,
+    /// Built at initialization for any plant but the paper's linear model without stops
+    /// (which steps on the fast path with `model` and `state`).
+    large_plant: Option<Plant>,
+    /// The state of `large_plant` (12 or 16 components); `state` mirrors its pose and velocity.
+    large_state: PlantState,
 }
 
 /// The input over one communication step: the value set by the master, extrapolated with the
@@ -665,6 +676,9 @@ impl FmuModel for BumperFmu {
             solver: None,
             outputs: None,
             exceeded_pending: false,
+            large: LargeMotion::default(),
+            large_plant: None,
+            large_state: PlantState::Linear(State::zeros()),
         }
     }
 
@@ -713,7 +727,19 @@ impl FmuModel for BumperFmu {
                     .replace("tolerance", "parameter solver.tolerance"),
             )
         })?;
+        // The stability limit above is that of the linearization at the static pose, which for
+        // nonlinear kinematics (with the rigid-body mass model it requires) is the nonlinear
+        // model's own linearization there (without gravity's geometric stiffness).
+        let large_plant = self.build_large_plant()?;
         self.outputs = Some(model.sample(start_time, &self.state, self.input));
+        if let Some(plant) = &large_plant {
+            let rest = plant.rest();
+            let o = plant.outputs(&rest).expect("the rest state fits its plant");
+            self.outputs = Some(crate::simulation::sample_of(start_time, &o, self.input));
+            self.large_state = rest;
+            self.mirror_state(&o);
+        }
+        self.large_plant = large_plant;
         self.model = Some(model);
         self.solver = Some(solver);
         self.time = start_time;
@@ -721,9 +747,9 @@ impl FmuModel for BumperFmu {
     }
 
     fn do_step(&mut self, time: f64, step: f64) -> Result<StepOutcome, ModelFailure> {
-        let (Some(model), Some(solver)) = (self.model.as_ref(), self.solver.as_mut()) else {
+        if self.model.is_none() || self.solver.is_none() {
             return Err(ModelFailure::Invalid("not initialized".into()));
-        };
+        }
         if self
             .input
             .iter()
@@ -749,6 +775,12 @@ impl FmuModel for BumperFmu {
                 self.max_step
             )));
         }
+        if self.large_plant.is_some() {
+            return self.do_step_large(time, step);
+        }
+        let (Some(model), Some(solver)) = (self.model.as_ref(), self.solver.as_mut()) else {
+            return Err(ModelFailure::Invalid("not initialized".into()));
+        };
         let input = HeldInput {
             model,
             start: time,
@@ -805,12 +837,20 @@ impl FmuModel for BumperFmu {
     }
 
     fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
+        if self.large_plant.is_some() {
+            return Err(large::MODEL_EXCHANGE_REFUSAL.into());
+        }
         self.state.copy_from_slice(x);
         self.refresh_outputs();
         Ok(())
     }
 
+    /// NaN for a large-motion instance (model exchange does not serve it): no finite answer
+    /// that would be wrong.
     fn derivatives(&self, dx: &mut [f64]) {
+        if self.large_plant.is_some() {
+            return dx.fill(f64::NAN);
+        }
         dx.copy_from_slice(self.state_derivative().as_slice());
     }
 
@@ -852,6 +892,12 @@ impl FmuModel for BumperFmu {
     /// a first exceedance of the stroke limit asks for an event, where validity.exceeded is
     /// set.
     fn completed_integrator_step(&mut self) -> IntegratorStep {
+        if self.large_plant.is_some() {
+            return IntegratorStep {
+                enter_event_mode: false,
+                warning: Some(large::MODEL_EXCHANGE_REFUSAL.into()),
+            };
+        }
         let newly = self.observe_point();
         IntegratorStep {
             enter_event_mode: newly,
@@ -860,6 +906,9 @@ impl FmuModel for BumperFmu {
     }
 
     fn update_discrete_states(&mut self) -> DiscreteUpdate {
+        if self.large_plant.is_some() {
+            return DiscreteUpdate::default();
+        }
         self.observe_point();
         if self.exceeded_pending {
             self.exceeded = true;
@@ -876,6 +925,9 @@ impl FmuModel for BumperFmu {
         sensitivity: &mut [f64],
     ) -> Result<(), String> {
         let model = self.model.as_ref().ok_or("the model is not initialized")?;
+        if self.large_plant.is_some() {
+            return Err(large::MODEL_EXCHANGE_REFUSAL.into());
+        }
         let knowns = knowns
             .iter()
             .map(|&vr| linearization::known_index(vr))
@@ -899,6 +951,17 @@ impl FmuModel for BumperFmu {
             out.extend_from_slice(&v.to_le_bytes());
         }
         out.push(self.exceeded_pending as u8);
+        // Large motion: the stops in contact at the last update (to count entries) and the
+        // plant's own state (none for the fast path, whose state is in the table).
+        out.extend_from_slice(&self.peaks.in_stop.to_le_bytes());
+        let large = match self.large_plant {
+            Some(_) => self.large_state.as_slice(),
+            None => &[],
+        };
+        out.push(large.len() as u8);
+        for v in large {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
         out.push(self.model.is_some() as u8);
         if let Some(solver) = &self.solver {
             out.extend_from_slice(&solver.encode());
@@ -915,6 +978,9 @@ impl FmuModel for BumperFmu {
             1 => true,
             other => return Err(format!("pending-exceedance flag {other} is not 0 or 1")),
         };
+        self.peaks.in_stop = u16::from_le_bytes([r.u8()?, r.u8()?]);
+        let count = r.u8()?;
+        let large = (0..count).map(|_| r.f64()).collect::<Result<Vec<_>, _>>()?;
         let initialized = match r.u8()? {
             0 => false,
             1 => true,
@@ -927,9 +993,12 @@ impl FmuModel for BumperFmu {
         if initialized {
             let time = self.time;
             self.initialize(time).map_err(|e| e.to_string())?;
+            self.restore_large_state(&large)?;
             if let Some(solver) = self.solver.as_mut() {
                 solver.decode(r.rest())?;
             }
+        } else if !large.is_empty() {
+            return Err("the state holds a large-motion state but no initialized model".into());
         }
         Ok(())
     }
