@@ -178,6 +178,7 @@ pub type Fmi3SetFloat64 = unsafe extern "C" fn(Ptr, *const u32, usize, *const f6
 pub type Fmi3GetInt32 = unsafe extern "C" fn(Ptr, *const u32, usize, *mut i32, usize) -> i32;
 pub type Fmi3SetInt32 = unsafe extern "C" fn(Ptr, *const u32, usize, *const i32, usize) -> i32;
 pub type Fmi3GetBoolean = unsafe extern "C" fn(Ptr, *const u32, usize, *mut u8, usize) -> i32;
+pub type Fmi3SetBoolean = unsafe extern "C" fn(Ptr, *const u32, usize, *const u8, usize) -> i32;
 pub type Fmi3DoStep =
     unsafe extern "C" fn(Ptr, f64, f64, u8, *mut u8, *mut u8, *mut u8, *mut f64) -> i32;
 
@@ -196,6 +197,7 @@ pub struct Lib {
     pub fmi2_get_integer: Fmi2GetInt,
     pub fmi2_set_integer: Fmi2SetInt,
     pub fmi2_get_boolean: Fmi2GetInt,
+    pub fmi2_set_boolean: Fmi2SetInt,
     pub fmi2_set_real_input_derivatives: Fmi2SetRealInputDerivatives,
     pub fmi2_do_step: Fmi2DoStep,
     pub fmi2_get_real_status: Fmi2GetRealStatus,
@@ -219,6 +221,7 @@ pub struct Lib {
     pub fmi3_get_int32: Fmi3GetInt32,
     pub fmi3_set_int32: Fmi3SetInt32,
     pub fmi3_get_boolean: Fmi3GetBoolean,
+    pub fmi3_set_boolean: Fmi3SetBoolean,
     pub fmi3_do_step: Fmi3DoStep,
     pub fmi3_get_fmu_state: GetState,
     pub fmi3_set_fmu_state: SetState,
@@ -261,6 +264,7 @@ impl Lib {
             fmi2_get_integer: sym!(library, "fmi2GetInteger"),
             fmi2_set_integer: sym!(library, "fmi2SetInteger"),
             fmi2_get_boolean: sym!(library, "fmi2GetBoolean"),
+            fmi2_set_boolean: sym!(library, "fmi2SetBoolean"),
             fmi2_set_real_input_derivatives: sym!(library, "fmi2SetRealInputDerivatives"),
             fmi2_do_step: sym!(library, "fmi2DoStep"),
             fmi2_get_real_status: sym!(library, "fmi2GetRealStatus"),
@@ -284,6 +288,7 @@ impl Lib {
             fmi3_get_int32: sym!(library, "fmi3GetInt32"),
             fmi3_set_int32: sym!(library, "fmi3SetInt32"),
             fmi3_get_boolean: sym!(library, "fmi3GetBoolean"),
+            fmi3_set_boolean: sym!(library, "fmi3SetBoolean"),
             fmi3_do_step: sym!(library, "fmi3DoStep"),
             fmi3_get_fmu_state: sym!(library, "fmi3GetFMUState"),
             fmi3_set_fmu_state: sym!(library, "fmi3SetFMUState"),
@@ -738,6 +743,24 @@ impl Fmu {
             }
         };
         (s, out)
+    }
+
+    pub fn set_bool(&mut self, vrs: &[u32], values: &[bool]) -> i32 {
+        assert_eq!(vrs.len(), values.len());
+        let n = vrs.len();
+        // SAFETY: both slices hold n elements.
+        unsafe {
+            match self.api {
+                Api::Fmi2 => {
+                    let v: Vec<c_int> = values.iter().map(|&b| c_int::from(b)).collect();
+                    (lib().fmi2_set_boolean)(self.c, vrs.as_ptr(), n, v.as_ptr())
+                }
+                Api::Fmi3 => {
+                    let v: Vec<u8> = values.iter().map(|&b| u8::from(b)).collect();
+                    (lib().fmi3_set_boolean)(self.c, vrs.as_ptr(), n, v.as_ptr(), n)
+                }
+            }
+        }
     }
 
     pub fn get_bool(&self, vrs: &[u32]) -> (i32, Vec<bool>) {

@@ -1,0 +1,341 @@
+//! Issue 11 item 4: the large-motion settings in the bumper FMU, through the C ABI of both
+//! APIs. A nonlinear run with end stops equals the core's `simulate_plant` on the same held
+//! input (stop contacts counted the same way); bad settings are refused at initialization
+//! naming the parameter; FMU states round-trip bit for bit with nonlinear kinematics in
+//! contact; a runaway state is discarded; model exchange refuses large-motion instances.
+
+mod ffi_common;
+
+use ffi_common::me::*;
+use ffi_common::*;
+use nalgebra::Vector6;
+use stewart_bumper::excitation::Excitation;
+use stewart_bumper::large_motion::{stops, EndStops, Kinematics, LargeMotion, Plant};
+use stewart_bumper::simulation::simulate_plant;
+use stewart_bumper::{
+    Axis, HalfSinePulse, InputInterpolation, Interpolation, MassModel, Method, Parameters,
+    RunSettings, SampledRecord, SolverSettings, StageThree,
+};
+
+const H: f64 = 1e-5;
+const STEPS: usize = 3000;
+/// Peak of the scaled Table 3 z pulse [g]: the struts pass their 30 mm stops.
+const PEAK_G: f64 = 500.0;
+
+fn pulse() -> HalfSinePulse {
+    let mut p = HalfSinePulse::table3(Axis::Z, std::f64::consts::FRAC_PI_4);
+    let scale = PEAK_G / (p.kappa * p.p1.abs().max(p.p2.abs()));
+    p.p1 *= scale;
+    p.p2 *= scale;
+    p
+}
+
+/// The base acceleration the master holds over step k (sampled at its start).
+fn held(k: usize) -> [f64; 6] {
+    let a = pulse().acceleration(k as f64 * H);
+    std::array::from_fn(|i| a[i])
+}
+
+fn set_nonlinear_with_stops(f: &mut Fmu) {
+    assert_eq!(f.set_int(&[vr("massModel"), vr("kinematics")], &[2, 2]), OK);
+    assert_eq!(f.set_bool(&[vr("stop.enable")], &[true]), OK);
+}
+
+fn strut_names(what: &str) -> Vec<u32> {
+    (1..=6).map(|i| vr(&format!("strut[{i}].{what}"))).collect()
+}
+
+/// What one step shows: every Real, then stop.contacts and the six inStop flags.
+fn observe(f: &Fmu) -> Vec<f64> {
+    let mut v = f.snapshot();
+    let (s, contacts) = f.get_int(&[vr("stop.contacts")]);
+    assert_eq!(s, OK);
+    let (s, flags) = f.get_bool(&strut_names("inStop"));
+    assert_eq!(s, OK);
+    v.push(f64::from(contacts[0]));
+    v.extend(flags.iter().map(|&b| f64::from(u8::from(b))));
+    v
+}
+
+fn run(f: &mut Fmu, k0: usize, steps: usize) -> Vec<Vec<f64>> {
+    (k0..k0 + steps)
+        .map(|k| {
+            f.set_inputs(&held(k));
+            let s = f.do_step(k as f64 * H, H);
+            assert!(s == OK || s == WARNING, "step {k}: {:#?}", f.log.entries());
+            observe(f)
+        })
+        .collect()
+}
+
+/// The core on the record the master feeds: each step's sample held over the step.
+fn core_run() -> stewart_bumper::RunResult {
+    let large = LargeMotion {
+        kinematics: Kinematics::Nonlinear,
+        stops: EndStops {
+            enable: true,
+            ..EndStops::default()
+        },
+        gravity: 0.0,
+    };
+    let parameters = Parameters {
+        mass_model: MassModel::RigidBody,
+        ..Parameters::paper()
+    };
+    let plant = Plant::new(parameters, large).expect("valid settings");
+    let times: Vec<f64> = (0..=STEPS).map(|k| k as f64 * H).collect();
+    let values: Vec<Vector6<f64>> = (0..=STEPS)
+        .map(|k| {
+            if k < STEPS {
+                Vector6::from(held(k))
+            } else {
+                Vector6::zeros()
+            }
+        })
+        .collect();
+    let record = SampledRecord::new(times, values, Interpolation::Hold).expect("valid record");
+    let settings = RunSettings {
+        duration: STEPS as f64 * H,
+        stage_three: StageThree::Continuous,
+        solver: SolverSettings {
+            method: Method::Rk4,
+            max_step: H,
+            tolerance: 1e-6,
+            interpolation: InputInterpolation::Linear,
+        },
+        record_interval: H,
+    };
+    simulate_plant(&plant, &record, &settings).expect("the core runs")
+}
+
+fn close(a: f64, b: f64, scale: f64) -> bool {
+    (a - b).abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE)
+}
+
+#[test]
+fn nonlinear_with_stops_equals_the_core() {
+    let core = core_run();
+    let p = &core.peaks;
+    assert!(p.stop_contacts > 0, "the case must reach the stops: {p:?}");
+    for api in APIS {
+        let mut f = Fmu::initialized(api, set_nonlinear_with_stops);
+        let rows = run(&mut f, 0, STEPS);
+        for (i, a) in ["x", "y", "z"].iter().enumerate() {
+            let got = f.real(&format!("peak.load.a.{a}"));
+            let want = p.load_acceleration[i];
+            assert!(
+                close(got, want, p.load_acceleration.amax()),
+                "{api:?} peak a {a}: {got} vs {want}"
+            );
+        }
+        assert!(
+            close(f.real("peak.stroke"), p.stroke, p.stroke),
+            "{api:?} stroke"
+        );
+        assert!(
+            close(f.real("peak.stopForce"), p.stop_force, p.stop_force),
+            "{api:?} stop force"
+        );
+        let (_, contacts) = f.get_int(&[vr("stop.contacts")]);
+        assert_eq!(
+            contacts[0] as u64, p.stop_contacts,
+            "{api:?}: contacts counted as the core"
+        );
+        // Step by step: the core records every H, its sample k + 1 is the end of step k.
+        let elongation: Vec<usize> = strut_names("elongation")
+            .iter()
+            .map(|&v| all_reals().iter().position(|&r| r == v).unwrap())
+            .collect();
+        let az = all_reals()
+            .iter()
+            .position(|&r| r == vr("load.a.z"))
+            .unwrap();
+        let n = all_reals().len();
+        for (k, row) in rows.iter().enumerate() {
+            let sample = &core.samples[k + 1];
+            assert!(
+                close(row[az], sample.load_acceleration[2], p.load_acceleration[2]),
+                "{api:?} step {k}: a_z"
+            );
+            let flags = stops::in_stop(sample.in_stop);
+            for i in 0..6 {
+                assert!(
+                    close(row[elongation[i]], sample.strut_elongation[i], p.stroke),
+                    "{api:?} step {k} strut {i}"
+                );
+                assert_eq!(
+                    row[n + 1 + i] != 0.0,
+                    flags[i],
+                    "{api:?} step {k}: strut[{}].inStop",
+                    i + 1
+                );
+            }
+        }
+        assert!(
+            !f.get_bool(&[vr("validity.exceeded")]).1[0],
+            "nonlinear runs leave validity.exceeded false"
+        );
+    }
+}
+
+/// (what is set, the words the refusal names).
+type BadCase = (fn(&mut Fmu), &'static [&'static str]);
+
+#[test]
+fn bad_large_motion_settings_are_refused_at_initialization() {
+    let cases: [BadCase; 8] = [
+        (
+            |f| assert_eq!(f.set_real(&[vr("stop.compression")], &[-0.01]), OK),
+            &["stop.compression"],
+        ),
+        (
+            |f| assert_eq!(f.set_real(&[vr("stop.extension")], &[-0.01]), OK),
+            &["stop.extension"],
+        ),
+        (
+            |f| assert_eq!(f.set_real(&[vr("stop.k")], &[-1.0]), OK),
+            &["stop.k"],
+        ),
+        (
+            |f| assert_eq!(f.set_real(&[vr("stop.c")], &[-1.0]), OK),
+            &["stop.c"],
+        ),
+        (
+            |f| assert_eq!(f.set_real(&[vr("gravity")], &[-9.81]), OK),
+            &["gravity"],
+        ),
+        (
+            |f| assert_eq!(f.set_int(&[vr("kinematics")], &[2]), OK),
+            &["kinematics", "massModel"],
+        ),
+        (
+            |f| {
+                assert_eq!(
+                    f.set_int(
+                        &[vr("massModel"), vr("kinematics"), vr("solver.method")],
+                        &[2, 2, 3]
+                    ),
+                    OK
+                )
+            },
+            &["solver.method", "kinematics"],
+        ),
+        (
+            |f| {
+                assert_eq!(f.set_bool(&[vr("stop.enable")], &[true]), OK);
+                assert_eq!(f.set_int(&[vr("solver.method")], &[3]), OK);
+            },
+            &["solver.method", "stop.enable"],
+        ),
+    ];
+    for api in APIS {
+        for (k, (setup, words)) in cases.iter().enumerate() {
+            let mut f = Fmu::new(api);
+            setup(&mut f);
+            assert_eq!(f.enter_init(0.0, None), OK);
+            assert_eq!(f.exit_init(), ERROR, "{api:?} case {k}");
+            f.log.expect(ERROR, words);
+        }
+        // Outside 1..2 the setter refuses, naming the parameter, and nothing is stored.
+        let mut f = Fmu::new(api);
+        for bad in [0, 3] {
+            assert_eq!(f.set_int(&[vr("kinematics")], &[bad]), ERROR);
+            f.log.expect(ERROR, &["kinematics"]);
+            assert_eq!(f.get_int(&[vr("kinematics")]).1, [1], "nothing stored");
+        }
+    }
+}
+
+#[test]
+fn state_round_trips_in_contact() {
+    for api in APIS {
+        let mut f = Fmu::initialized(api, set_nonlinear_with_stops);
+        // Saved in the middle of the first contact, as the core finds it.
+        let core = core_run();
+        let first_in = core
+            .samples
+            .iter()
+            .position(|s| s.in_stop != 0)
+            .expect("a contact");
+        let released = first_in
+            + core.samples[first_in..]
+                .iter()
+                .position(|s| s.in_stop == 0)
+                .expect("a release");
+        let save = (first_in + released) / 2 - 1;
+        let before = run(&mut f, 0, save);
+        let n = all_reals().len();
+        assert!(
+            before.last().unwrap()[n + 1..].iter().any(|&b| b != 0.0),
+            "in contact when saved"
+        );
+        let mut saved: State = std::ptr::null_mut();
+        assert_eq!(f.get_state(&mut saved), OK);
+        let (s, blob) = f.serialize(saved);
+        assert_eq!(s, OK);
+        let first = run(&mut f, save, 600);
+        assert_eq!(f.set_state(saved), OK);
+        let second = run(&mut f, save, 600);
+        assert_bits_eq(&first, &second, &format!("{api:?}: set state"));
+        let mut g = Fmu::new(api);
+        let mut restored: State = std::ptr::null_mut();
+        assert_eq!(
+            g.deserialize(&blob, &mut restored),
+            OK,
+            "{:#?}",
+            g.log.entries()
+        );
+        assert_eq!(g.set_state(restored), OK);
+        let third = run(&mut g, save, 600);
+        assert_bits_eq(&first, &third, &format!("{api:?}: serialized state"));
+        assert_eq!(f.free_state(&mut saved), OK);
+        assert_eq!(g.free_state(&mut restored), OK);
+    }
+}
+
+#[test]
+fn a_runaway_state_is_discarded_and_the_last_good_one_kept() {
+    for api in APIS {
+        // A base acceleration no bumper survives (1e6 g down, held): the load leaves the
+        // base and the struts lengthen without bound.
+        let mut f = Fmu::initialized(api, |f| {
+            assert_eq!(f.set_int(&[vr("massModel"), vr("kinematics")], &[2, 2]), OK);
+        });
+        let mut discarded = None;
+        for k in 0..STEPS {
+            f.set_inputs(&[0.0, 0.0, -1e7, 0.0, 0.0, 0.0]);
+            let before = f.snapshot();
+            let s = f.do_step(k as f64 * H, H);
+            if s == DISCARD {
+                assert_bits_eq(
+                    &[before],
+                    &[f.snapshot()],
+                    "the state before the step is kept",
+                );
+                discarded = Some(k);
+                break;
+            }
+            assert_eq!(s, OK, "{:#?}", f.log.entries());
+        }
+        assert!(discarded.is_some(), "{api:?}: the runaway is caught");
+        f.log
+            .expect(DISCARD, &["ran away", "the step is not taken"]);
+    }
+}
+
+#[test]
+fn model_exchange_refuses_large_motion() {
+    for api in APIS {
+        let mut f = me_running(api, set_nonlinear_with_stops);
+        assert_eq!(f.set_states(&[0.0; 12]), ERROR);
+        f.log.expect(
+            ERROR,
+            &["model exchange supports kinematics = 1 without end stops"],
+        );
+        let (_, dx) = f.get_vector(Vector::Derivatives, 12);
+        assert!(
+            dx.iter().all(|v| v.is_nan()),
+            "no finite derivative that would be wrong"
+        );
+    }
+}
