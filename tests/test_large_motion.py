@@ -150,3 +150,41 @@ def test_readme_quotes_the_generated_large_motion_table():
     assert table.is_file(), f"{table} missing: run `cargo xtask paper` first"
     readme = (runs.ROOT / "README.md").read_text()
     assert table.read_text() in readme, "README's large-motion table differs from large_motion.md"
+
+
+#: The FMU run below: nonlinear kinematics with stops half the default travel, so that the z
+#: impact at PEAK_G reaches them.
+FMU_STOPS = NONLINEAR + (("stop.enable", 1), ("stop.compression", 0.015), ("stop.extension", 0.015))
+
+
+def test_fmu_nonlinear_with_stops_matches_the_core(fmu, tmp_path):
+    """The built FMU (fmpy, co-simulation, step H) with kinematics = 2 and end stops on the z
+    impact equals the core (`cargo xtask simulate` on the same held record) on the peaks and
+    the stop contacts."""
+    import fmpy
+
+    tag, path = fmu
+    csv = record("z", tmp_path)
+    a = held_input("z", H)
+    n = a.shape[0]
+    signal = np.zeros(n + 1, dtype=[("time", np.float64), ("base.a.x", np.float64),
+                                    ("base.a.y", np.float64), ("base.a.z", np.float64)])
+    signal["time"] = np.arange(n + 1) * H
+    for i, axis in enumerate("xyz"):
+        signal[f"base.a.{axis}"][:n] = a[:, i]
+    sets = FMU_STOPS + (("solver.step", H), ("solver.method", 1))
+    start = {name: (bool(value) if name == "stop.enable" else value) for name, value in sets}
+    outputs = ["peak.load.a.x", "peak.load.a.y", "peak.load.a.z", "peak.stroke",
+               "stop.contacts", "peak.stopForce"]
+    result = fmpy.simulate_fmu(str(path), fmi_type="CoSimulation", start_time=0.0,
+                               stop_time=DURATION, output_interval=H, step_size=H, input=signal,
+                               start_values=start, output=outputs)
+    final = {name: result[name][-1].item() for name in outputs}
+    core = runs.xtask_simulate(csv, sets, duration=DURATION).summary
+    assert core["stop_contacts"] > 0, "the case must reach the stops"
+    assert final["stop.contacts"] == core["stop_contacts"], tag
+    got_a = [final[f"peak.load.a.{axis}"] for axis in "xyz"]
+    assert rel(got_a[2], core["peak_load_a"][2]) < 1e-6, (tag, got_a, core["peak_load_a"])
+    assert rel(max(got_a), max(core["peak_load_a"])) < 1e-6, tag
+    assert rel(final["peak.stroke"], core["peak_stroke"]) < 1e-6, tag
+    assert rel(final["peak.stopForce"], core["peak_stop_force"]) < 1e-6, tag

@@ -539,8 +539,12 @@ fn documentation(d: &Description, package: &Package, table4: Option<&Table4Json>
          spring-damper struts on the ship's deck. The FMU takes the base (deck) acceleration as its inputs \
          and returns the load's absolute acceleration, its motion relative to the base, the strut \
          elongations and forces, the running shock acceleration ratios (SAR) and peaks, and the six natural \
-         frequencies and damping ratios of the isolator. The model is linear (small motion about the static \
-         pose), with the paper's parameters as start values.</p>\n",
+         frequencies and damping ratios of the isolator. By default the model is the paper's, linear (small \
+         motion about the static pose), with the paper's parameters as start values. For large motion \
+         (co-simulation) <code>kinematics</code> = 2 takes the struts' lengths from the current pose (rigid load \
+         on six two-force struts, finite rotations; needs <code>massModel</code> = 2 and solver.method 1 or 2), \
+         <code>stop.enable</code> adds end stops to every strut and <code>gravity</code> preloads the struts; \
+         model exchange supports kinematics = 1 without end stops in this version.</p>\n",
     );
     let _ = write!(
         html,
