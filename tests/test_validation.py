@@ -154,6 +154,20 @@ CONTRACT.update({
     "solver.tolerance": ("parameter", "1", None),
     "validity.strokeLimit": ("parameter", "1", None),
 })
+# Large motion (issue 11, item 4).
+for i in range(1, 7):
+    CONTRACT[f"strut[{i}].inStop"] = ("output", None, None)
+CONTRACT.update({
+    "kinematics": ("parameter", None, None),
+    "stop.enable": ("parameter", None, None),
+    "stop.compression": ("parameter", "m", "mm"),
+    "stop.extension": ("parameter", "m", "mm"),
+    "stop.k": ("parameter", "N/m", None),
+    "stop.c": ("parameter", "N.s/m", None),
+    "gravity": ("parameter", "m/s2", None),
+    "stop.contacts": ("output", None, None),
+    "peak.stopForce": ("output", "N", None),
+})
 
 
 def test_interface_matches_the_contract(fmu):
@@ -169,9 +183,11 @@ def test_interface_matches_the_contract(fmu):
         if display is not None:
             assert v.displayUnit == display, name
     integer = "Integer" if tag == "fmi2" else "Int32"
-    for name, lo, hi in [("massModel", 1, 2), ("solver.method", 1, 3)]:
+    for name, lo, hi in [("massModel", 1, 2), ("solver.method", 1, 3), ("kinematics", 1, 2)]:
         v = variables[name]
         assert v.type == integer and int(v.min) == lo and int(v.max) == hi, name
     assert variables["validity.exceeded"].type == "Boolean"
+    assert variables["stop.enable"].type == "Boolean" and variables["strut[1].inStop"].type == "Boolean"
+    assert variables["stop.contacts"].type == integer
     assert float(variables["solver.step"].start) == 1e-5
     assert float(variables["validity.strokeLimit"].start) == 0.1
