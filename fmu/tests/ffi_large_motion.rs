@@ -339,3 +339,35 @@ fn model_exchange_refuses_large_motion() {
         );
     }
 }
+
+#[test]
+fn under_gravity_the_preloaded_nominal_pose_is_at_rest() {
+    for api in APIS {
+        let mut f = Fmu::initialized(api, |f| {
+            assert_eq!(f.set_int(&[vr("massModel"), vr("kinematics")], &[2, 2]), OK);
+            assert_eq!(f.set_real(&[vr("gravity")], &[9.81]), OK);
+        });
+        for k in 0..200 {
+            f.set_inputs(&[0.0; 6]);
+            assert_eq!(f.do_step(k as f64 * H, H), OK);
+        }
+        let pose: Vec<f64> = ["x", "y", "z", "rx", "ry", "rz"]
+            .iter()
+            .map(|a| f.real(&format!("load.pose.{a}")))
+            .collect();
+        assert!(
+            pose.iter().all(|p| p.abs() < 1e-12),
+            "{api:?}: stays at rest, {pose:?}"
+        );
+        assert!(
+            f.real("load.a.z").abs() < 1e-9,
+            "load.a is the kinematic acceleration"
+        );
+        // The struts carry the load: their preload holds m g, so they push (compression).
+        let (_, forces) = f.get_real(&strut_names("force"));
+        assert!(
+            forces.iter().all(|&force| force < 0.0),
+            "{api:?}: preloaded, {forces:?}"
+        );
+    }
+}
