@@ -371,3 +371,16 @@ fn under_gravity_the_preloaded_nominal_pose_is_at_rest() {
         );
     }
 }
+
+#[test]
+fn nonlinear_beyond_the_stability_limit_at_the_static_pose_is_refused() {
+    for api in APIS {
+        let mut f = Fmu::new(api);
+        set_nonlinear_with_stops(&mut f);
+        assert_eq!(f.set_real(&[vr("solver.step")], &[0.02]), OK);
+        assert_eq!(f.enter_init(0.0, None), OK);
+        assert_eq!(f.exit_init(), ERROR);
+        let message = f.log.expect(ERROR, &["solver.step", "stability limit"]);
+        assert!(!message.contains("solver.method = 3"), "{message}");
+    }
+}

@@ -720,12 +720,20 @@ impl FmuModel for BumperFmu {
                 self.max_step
             )));
         }
+        // The exact method, which the stability message offers, is the linear model's alone.
+        let exact_refused = self.large.check_method(Method::Exact).is_err();
         let solver = Solver::for_model(settings, &model).map_err(|e| {
-            ModelFailure::Invalid(
-                e.to_string()
-                    .replace("max_step", "parameter solver.step")
-                    .replace("tolerance", "parameter solver.tolerance"),
-            )
+            let mut message = e
+                .to_string()
+                .replace("max_step", "parameter solver.step")
+                .replace("tolerance", "parameter solver.tolerance");
+            if exact_refused {
+                message = message.replace(
+                    " or solver.method = 3 (exact)",
+                    " (the exact method serves only kinematics = 1 without end stops)",
+                );
+            }
+            ModelFailure::Invalid(message)
         })?;
         // The stability limit above is that of the linearization at the static pose, which for
         // nonlinear kinematics (with the rigid-body mass model it requires) is the nonlinear
