@@ -7,12 +7,14 @@
 
 use crate::instance::{FmuModel, ModelFailure, Reader, StepOutcome};
 use crate::model::{BumperModel, State};
+use crate::models::bumper_srs::BumperSrs;
 use crate::params::{MassModel, Parameters};
 use crate::simulation::{Peaks, Sample};
 use crate::solver::{Input, InputInterpolation, Method, Solver, SolverSettings};
 use crate::variables::{Causality, Field, Kind, ModelInfo, Table, TableBuilder, Value, Variable};
 use crate::{enumeration, field};
 use nalgebra::Vector6;
+use std::cell::Cell;
 use std::sync::OnceLock;
 
 /// Model metadata shared by both modelDescriptions.
@@ -366,6 +368,7 @@ impl BumperFmu {
             )
             .unit("1", None);
         }
+        Self::srs_rows(&mut t);
         t.build()
     }
 
@@ -412,6 +415,8 @@ pub struct BumperFmu {
     solver: Option<Solver>,
     /// The outputs at `time`, computed once per step (getters only read them).
     outputs: Option<Sample>,
+    /// The optional running SRS (`srs.*`).
+    pub(crate) srs: BumperSrs,
 }
 
 /// The input over one communication step: the value set by the master, extrapolated with the
@@ -505,6 +510,7 @@ impl FmuModel for BumperFmu {
             model: None,
             solver: None,
             outputs: None,
+            srs: BumperSrs::default(),
         }
     }
 
@@ -553,7 +559,11 @@ impl FmuModel for BumperFmu {
                     .replace("tolerance", "parameter solver.tolerance"),
             )
         })?;
-        self.outputs = Some(model.sample(start_time, &self.state, self.input));
+        let outputs = model.sample(start_time, &self.state, self.input);
+        self.srs
+            .initialize(&outputs.load_acceleration)
+            .map_err(ModelFailure::Invalid)?;
+        self.outputs = Some(outputs);
         self.model = Some(model);
         self.solver = Some(solver);
         self.time = start_time;
@@ -604,21 +614,28 @@ impl FmuModel for BumperFmu {
         // The input applied from the step's start counts towards the running peaks; the state
         // there is the last step's end, already observed.
         peaks.update_base(&value);
-        let mut last = None;
+        let last = Cell::new(None);
         let mut observe = |t: f64, x: &State| {
             let base = value + slope * (t - time);
             let sample = model.sample(t, x, base);
             peaks.update(&base, &sample);
-            last = Some(sample);
+            last.set(Some(sample));
             if !exceeded {
                 exceeded = (0..6).any(|i| sample.strut_elongation[i].abs() > limit * lengths[i]);
             }
         };
-        if let Err(e) = solver.advance(model, &mut x, time, time + step, &input, &mut observe) {
+        // With srs.enable, the internal steps also advance the running SRS (bumper_srs.rs).
+        let base = |t: f64| value + slope * (t - time);
+        let advanced = self
+            .srs
+            .observe_steps(time, base, &last, &mut observe, |observe| {
+                solver.advance(model, &mut x, time, time + step, &input, observe)
+            });
+        if let Err(e) = advanced {
             return Err(ModelFailure::Discard(e.to_string()));
         }
         let newly_exceeded = exceeded && !self.exceeded;
-        self.outputs = last.or(self.outputs);
+        self.outputs = last.get().or(self.outputs);
         self.state = x;
         self.peaks = peaks;
         self.exceeded = exceeded;
@@ -656,6 +673,7 @@ impl FmuModel for BumperFmu {
         if let Some(solver) = &self.solver {
             out.extend_from_slice(&solver.encode());
         }
+        self.srs.encode(out);
     }
 
     fn decode_hidden(&mut self, r: &mut Reader) -> Result<(), String> {
@@ -676,9 +694,10 @@ impl FmuModel for BumperFmu {
             let time = self.time;
             self.initialize(time).map_err(|e| e.to_string())?;
             if let Some(solver) = self.solver.as_mut() {
-                solver.decode(r.rest())?;
+                let n = solver.encode().len();
+                solver.decode(r.take(n)?)?;
             }
         }
-        Ok(())
+        self.srs.decode(r)
     }
 }

@@ -1,7 +1,8 @@
 //! `ShockPulse`: a source FMU that produces the base acceleration of a shock test, to drive the
 //! bumper in a co-simulation system (an SSP, a libcosim configuration). Either the paper's
 //! double half-sine (eq. 21–22, Table 3) along a direction, or a measured record replayed from
-//! a CSV file shipped in the FMU's `resources/` or named by the `table.file` parameter.
+//! a CSV file shipped in the FMU's `resources/` or named by the `table.file` parameter, or a
+//! shock synthesized at initialization to match a D-V-A design spectrum ([`crate::shock_synthesis`]).
 //!
 //! The output at a communication point t is the excitation's value at t, so a master that
 //! copies it to the bumper's input before each step reproduces the bumper driven directly by
@@ -9,6 +10,7 @@
 
 use crate::excitation::{Excitation, HalfSinePulse, Interpolation, SampledRecord};
 use crate::instance::{FmuModel, ModelFailure, Reader, StepOutcome};
+use crate::models::shock_pulse_dva::DvaShock;
 use crate::variables::{Causality, ModelInfo, Table, TableBuilder, Variable};
 use crate::{enumeration, field};
 use nalgebra::{Vector3, Vector6};
@@ -21,7 +23,8 @@ pub const INFO: ModelInfo = ModelInfo {
     model_identifier: "ShockPulse",
     description: "Base-acceleration source for shock tests of the StewartBumper: the double \
                   half-sine of Tu et al. 2025 (eq. 21-22, Table 3) along a direction, or a \
-                  recorded shock replayed from a CSV table",
+                  recorded shock replayed from a CSV table, or a shock synthesized to match a \
+                  D-V-A shock response spectrum",
     version: env!("CARGO_PKG_VERSION"),
     default_start_time: 0.0,
     default_stop_time: 0.3,
@@ -39,11 +42,14 @@ pub enum Source {
     HalfSine,
     /// A record read from `table.file`.
     Table,
+    /// A shock synthesized at initialization to match the D-V-A spectrum `dva.*`.
+    Synthesized,
 }
 
 enumeration!(Source, "source", {
     1 => Source::HalfSine = "pulse",
     2 => Source::Table = "table",
+    3 => Source::Synthesized = "synthesized",
 });
 
 impl ShockPulseFmu {
@@ -70,7 +76,9 @@ impl ShockPulseFmu {
             "source",
             Parameter,
             "1 = double half-sine pulse (eq. 21-22) from p1, p2, t0, t1, t2, kappa, direction; \
-             2 = table: the record in table.file, linearly interpolated, zero outside it",
+             2 = table: the record in table.file, linearly interpolated, zero outside it; \
+             3 = synthesized: a shock matching the D-V-A spectrum dva.* along direction, made \
+             once at initialization",
             field!(source),
         );
         t.stored(
@@ -152,6 +160,7 @@ impl ShockPulseFmu {
             field!(table_scale),
         )
         .unit("1", None);
+        Self::dva_rows(&mut t);
         t.build()
     }
 }
@@ -173,6 +182,8 @@ pub struct ShockPulseFmu {
     pulse: HalfSinePulse,
     table_file: String,
     table_scale: f64,
+    /// The target and settings of a synthesized shock (`dva.*`).
+    pub(crate) dva: DvaShock,
     resources: Option<PathBuf>,
     time: f64,
     /// Built at initialization (shared by FMU states: it never changes after that).
@@ -222,6 +233,11 @@ impl ShockPulseFmu {
                 self.record = Some(Arc::new(record));
                 self.record.clone().expect("just set")
             }
+            Source::Synthesized => {
+                let record = self.dva.synthesize(&self.pulse.direction)?;
+                self.record = Some(Arc::new(record));
+                self.record.clone().expect("just set")
+            }
         };
         self.excitation = Some(excitation);
         Ok(())
@@ -244,6 +260,7 @@ impl FmuModel for ShockPulseFmu {
             pulse,
             table_file: DEFAULT_TABLE.to_string(),
             table_scale: 1.0,
+            dva: DvaShock::default(),
             resources: None,
             time: 0.0,
             excitation: None,
@@ -330,7 +347,8 @@ impl FmuModel for ShockPulseFmu {
                 let pulse = self.pulse.validated().map_err(|e| format!("pulse: {e}"))?;
                 self.excitation = Some(Arc::new(pulse));
             }
-            Source::Table => {
+            // The synthesized record travels in the state like a table's: no re-synthesis.
+            Source::Table | Source::Synthesized => {
                 let record = SampledRecord::new(times, values, Interpolation::Linear)
                     .map_err(|e| format!("the record in the state: {e}"))?;
                 let record = Arc::new(record);
