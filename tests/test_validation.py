@@ -1,5 +1,6 @@
 """Both FMUs validate in fmpy and have the archive layout of their FMI version."""
 
+import math
 import struct
 import zipfile
 
@@ -136,6 +137,16 @@ CONTRACT.update({
     "solver.tolerance": ("parameter", "1", None),
     "validity.strokeLimit": ("parameter", "1", None),
 })
+#: Issue 12 item 3: the running SRS, on the 1/6-octave grid 2 Hz-1 kHz (2 * 2^(k/6) <= 1000: 54 points).
+N_SRS = math.floor(6 * math.log2(1000 / 2) + 1e-9) + 1
+CONTRACT["srs.enable"] = ("parameter", None, None)
+CONTRACT["srs.damping"] = ("parameter", "1", None)
+for k in range(1, N_SRS + 1):
+    CONTRACT[f"srs.frequency[{k}]"] = ("calculatedParameter", "Hz", None)
+    for a in AXES:
+        CONTRACT[f"srs.base.{a}[{k}]"] = ("output", "m/s2", "g")
+        CONTRACT[f"srs.load.{a}[{k}]"] = ("output", "m/s2", "g")
+        CONTRACT[f"srs.ratio.{a}[{k}]"] = ("output", "1", None)
 
 
 def test_interface_matches_the_contract(fmu):
