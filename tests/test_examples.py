@@ -19,6 +19,7 @@ EXAMPLES = {
     "stiffness_damping_study.py": "stiffness_damping_study.png",
     "replay_record.py": "replay_record.png",
     "ssp_libcosim.py": "ssp_libcosim.png",
+    "naval_shock_spectrum.py": "naval_shock_spectrum.png",
 }
 
 
