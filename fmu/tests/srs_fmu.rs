@@ -176,7 +176,42 @@ fn a_synthesized_shock_is_carried_by_the_state_and_plays_on_identically() {
         }
         assert_eq!(real(&i, "a.z").to_bits(), real(&other, "a.z").to_bits());
     }
-    assert!(real(&i, "a.z") != 0.0 || real(&other, "a.z") == 0.0);
+    assert!(real(&i, "a.z") != 0.0, "the shock is still playing");
+    // The restored instance plays the record in the state, not a new synthesis: a sample changed
+    // in the serialized state (the record ends it: n, then n samples of t and six values) is
+    // what it plays.
+    let snapshot = i.get_state().unwrap_or_else(|_| panic!("state"));
+    let mut bytes = Instance::<ShockPulseFmu>::serialize(&snapshot);
+    let body = bytes.len() - 8;
+    let n = (1..body / 56)
+        .find(|&n| {
+            let at = body - n * 56 - 4;
+            u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize == n
+        })
+        .expect("the record in the state");
+    let k = ((i.time() + 0.01) / H_SHOCK).round() as usize; // a sample 10 ms ahead
+    let z = body - (n - k) * 56 + 8 * 3;
+    let t_k = f64::from_le_bytes(bytes[z - 24..z - 16].try_into().unwrap());
+    assert!(
+        (t_k - k as f64 * H_SHOCK).abs() < 1e-12,
+        "sample {k} at {t_k}"
+    );
+    bytes[z..z + 8].copy_from_slice(&12345.0f64.to_le_bytes());
+    let sum = stewart_bumper::variables::fnv1a(&bytes[..body], 0xcbf29ce484222325);
+    bytes[body..].copy_from_slice(&sum.to_le_bytes());
+    let (mut tampered, _) = instance::<ShockPulseFmu>();
+    let snapshot = tampered
+        .deserialize(&bytes)
+        .unwrap_or_else(|_| panic!("deserialize"));
+    assert_eq!(tampered.set_state(&snapshot), Status::Ok);
+    let start = tampered.time();
+    while tampered.time() < t_k - 0.5 * H_SHOCK {
+        let t = tampered.time();
+        assert_eq!(tampered.do_step(t, (t_k - t).min(H_SHOCK)), Status::Ok);
+    }
+    assert!(tampered.time() > start);
+    let played = real(&tampered, "a.z");
+    assert!((played - 12345.0).abs() < 1e-6 * 12345.0, "{played}");
     // A state saved before initialization holds no record: initializing it synthesizes the same.
     let (early, _) = synthesized_pulse([0.0, 0.0, 1.0]);
     let mut late = restored(&early);
