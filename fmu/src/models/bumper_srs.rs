@@ -266,7 +266,7 @@ impl BumperFmu {
             "srs.enable",
             Parameter,
             "Running shock response spectrum (maximax, absolute acceleration) of base.a.* and \
-             load.a.* over the run, on srs.frequency; off by default (then it costs nothing)",
+             load.a.* over the run, on srs.frequency; off by default (then nothing is computed)",
             field!(srs.enable),
         );
         t.stored(
