@@ -16,7 +16,7 @@
 use std::sync::{Arc, Mutex};
 use stewart_bumper::bumper_fmu::BumperFmu;
 use stewart_bumper::excitation::{Axis, Excitation, HalfSinePulse, KAPPA_EQUAL_VELOCITY};
-use stewart_bumper::instance::{FmuModel, Instance, Status};
+use stewart_bumper::instance::{FmuModel, Instance, Interface, Status};
 use stewart_bumper::shock_pulse_fmu::ShockPulseFmu;
 use stewart_bumper::srs::{octave_grid, shock_response_spectrum, SpectrumKind};
 use stewart_bumper::variables::{Kind, Value};
@@ -28,6 +28,7 @@ fn instance<M: FmuModel>() -> (Instance<M>, Log) {
     let sink = log.clone();
     let i = Instance::<M>::new(
         "srs",
+        Interface::CoSimulation,
         &Instance::<M>::token(),
         false,
         None,

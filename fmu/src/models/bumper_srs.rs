@@ -11,7 +11,8 @@
 //! length (ISO 18431-4, Smallwood), so fixed RK4 steps, adaptive Dormand–Prince steps and
 //! shorter last steps are all followed exactly. Peaks are read at step ends. A refused step
 //! leaves the bank as it was. Disabled (the default), no bank is built and doStep only tests
-//! one `Option` per internal step.
+//! one `Option`. Co-simulation only: in model exchange the importer's integrator takes the
+//! steps and the bank is not advanced (`srs.*` read 0).
 
 use super::bumper::BumperFmu;
 use crate::field;
@@ -19,7 +20,7 @@ use crate::instance::Reader;
 use crate::model::State;
 use crate::simulation::Sample;
 use crate::srs::{octave_grid, RunningSrs, SpectrumKind, DEFAULT_DAMPING};
-use crate::variables::{Causality, TableBuilder};
+use crate::variables::{Causality, DependencyKind, TableBuilder};
 use nalgebra::Vector6;
 use std::cell::Cell;
 use std::sync::OnceLock;
@@ -258,6 +259,11 @@ impl BumperSrs {
     }
 }
 
+/// The spectra depend on the run's history, not on the current inputs and states.
+fn history() -> Vec<(&'static str, DependencyKind)> {
+    Vec::new()
+}
+
 impl BumperFmu {
     /// The rows of `srs.*`, appended at the end of the table.
     pub(crate) fn srs_rows(t: &mut TableBuilder<BumperFmu>) {
@@ -300,7 +306,8 @@ impl BumperFmu {
                         ),
                         move |m: &Self| m.srs.value(offset + i, k),
                     )
-                    .unit("m/s2", Some("g"));
+                    .unit("m/s2", Some("g"))
+                    .depends_on(history());
                 }
             }
         }
@@ -317,7 +324,8 @@ impl BumperFmu {
                     ),
                     move |m: &Self| m.srs.ratio(i, k),
                 )
-                .unit("1", None);
+                .unit("1", None)
+                .depends_on(history());
             }
         }
     }

@@ -1,17 +1,31 @@
-//! Time integration of the relative equation of motion (eq. 31) behind one interface:
-//! classical RK4 with a fixed step (the paper's method), Dormand–Prince 5(4) with step-size
-//! control, and the exact discretization of the linear system (matrix exponential).
+//! Time integration behind one interface: classical RK4 with a fixed step (the paper's
+//! method) and Dormand–Prince 5(4) with step-size control, for any [`FirstOrderSystem`] (the
+//! linear model of eq. 31, with or without end stops, and the large-motion model), and the
+//! exact discretization (matrix exponential), which only the linear model without stops has.
+//!
+//! Systems with end stops switch their right-hand side at contact onset and release; an
+//! internal step that would cross such a switch is cut to end just past it (located by
+//! bisection to [`EVENT_RESOLUTION`]), so that the answer converges at the method's order.
 
 mod dopri;
 mod exact;
 mod rk4;
 pub mod stability;
+mod system;
 
-use crate::model::{BumperModel, State};
-use nalgebra::Vector6;
+use crate::model::BumperModel;
+use nalgebra::{SVector, Vector6};
 use std::fmt;
 
-pub use exact::InputInterpolation;
+pub use exact::{Cache as ExactCache, InputInterpolation};
+pub use system::{FirstOrderSystem, Mode};
+
+/// Width of the time bracket in which a contact onset or release is located [s]: the step
+/// that meets it ends at most this much after the switch.
+pub const EVENT_RESOLUTION: f64 = 1e-10;
+
+/// Why a system refuses the exact method (the message of the error).
+pub const EXACT_LINEAR_ONLY: &str = "the exact discretization (solver.method = 3) exists only for      the linear model without end stops (kinematics = 1, stop.enable = false): choose rk4 (1)      or dopri45 (2)";
 
 /// Which integrator advances the state.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -154,6 +168,8 @@ impl SolverSettings {
 pub struct SolverStats {
     pub steps: u64,
     pub rejected: u64,
+    /// Steps cut short at a contact onset or release.
+    pub events: u64,
 }
 
 /// An integrator with its caches (the exact method's matrices per step size, the adaptive
@@ -232,37 +248,109 @@ impl Solver {
         Ok(())
     }
 
-    /// Advances `x` from `t` to `t_end`, ending steps on the input's breakpoints, and calls
-    /// `observe(t, x)` after every internal step. On error `x` holds the last good state.
-    pub fn advance(
+    /// Advances `x` from `t` to `t_end`, ending steps on the input's breakpoints and on the
+    /// system's mode switches, and calls `observe(t, x)` after every internal step. On error
+    /// `x` holds the last good state.
+    pub fn advance<S: FirstOrderSystem<N>, const N: usize>(
         &mut self,
-        model: &BumperModel,
-        x: &mut State,
+        system: &S,
+        x: &mut SVector<f64, N>,
         t: f64,
         t_end: f64,
         input: &dyn Input,
-        observe: &mut dyn FnMut(f64, &State),
+        observe: &mut dyn FnMut(f64, &SVector<f64, N>),
     ) -> Result<(), SolverError> {
+        if self.settings.method == Method::Exact && !system.has_exact() {
+            return Err(SolverError::Settings {
+                reason: EXACT_LINEAR_ONLY.into(),
+            });
+        }
+        if self.settings.method != Method::DormandPrince45 {
+            return self.advance_steps(system, x, t, t_end, input, observe);
+        }
         let control = self.dopri.clone();
-        let result = self.advance_steps(model, x, t, t_end, input, observe);
+        let result = self.advance_steps(system, x, t, t_end, input, observe);
         if result.is_err() {
             // A failed advance leaves the controller as it was, so that a retry (or a
             // restored FMU state) continues exactly as if the failed call had not happened.
+            // (Only dopri45 changes it; the other methods skip the copy.)
             self.dopri = control;
         }
         result
     }
 
-    fn advance_steps(
+    /// One loop per method (the step is a closure, so each method gets its own monomorphic
+    /// loop: the linear RK4 loop carries no exact or adaptive code in it).
+    fn advance_steps<S: FirstOrderSystem<N>, const N: usize>(
         &mut self,
-        model: &BumperModel,
-        x: &mut State,
+        system: &S,
+        x: &mut SVector<f64, N>,
         t: f64,
         t_end: f64,
         input: &dyn Input,
-        observe: &mut dyn FnMut(f64, &State),
+        observe: &mut dyn FnMut(f64, &SVector<f64, N>),
     ) -> Result<(), SolverError> {
+        match self.settings.method {
+            Method::Rk4 => self.run(system, x, t, t_end, input, observe, |_, x, t, h, mode| {
+                Ok((rk4::step(system, mode, x, t, h, input), h))
+            }),
+            Method::Exact => self.run(system, x, t, t_end, input, observe, |solver, x, t, h, _| {
+                let interpolation = solver.settings.interpolation;
+                let next = system
+                    .exact_step(&mut solver.exact, x, t, h, input, interpolation)
+                    .ok_or_else(|| SolverError::Settings {
+                        reason: EXACT_LINEAR_ONLY.into(),
+                    })?;
+                Ok((next, h))
+            }),
+            Method::DormandPrince45 => self.run(
+                system,
+                x,
+                t,
+                t_end,
+                input,
+                observe,
+                |solver, x, t, h, mode| {
+                    let tolerance = solver.settings.tolerance;
+                    let (next, taken, rejected) =
+                        solver.dopri.step(system, mode, x, t, h, input, tolerance)?;
+                    solver.stats.rejected += rejected;
+                    Ok((next, taken))
+                },
+            ),
+        }
+    }
+
+    /// The stepping loop: steps of at most `max_step` (the adaptive method's proposal), ending
+    /// on the input's breakpoints and, for systems with events, just past each mode switch.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn run<S, const N: usize, F>(
+        &mut self,
+        system: &S,
+        x: &mut SVector<f64, N>,
+        t: f64,
+        t_end: f64,
+        input: &dyn Input,
+        observe: &mut dyn FnMut(f64, &SVector<f64, N>),
+        mut step: F,
+    ) -> Result<(), SolverError>
+    where
+        S: FirstOrderSystem<N>,
+        F: FnMut(
+            &mut Self,
+            &SVector<f64, N>,
+            f64,
+            f64,
+            Mode,
+        ) -> Result<(SVector<f64, N>, f64), SolverError>,
+    {
+        let events = system.has_events();
+        let adaptive = self.settings.method == Method::DormandPrince45;
         let mut t = t;
+        // The mode of the current state, carried from the end of one step to the start of the
+        // next (the same number a fresh evaluation would give: it is taken after projection).
+        let mut mode = if events { system.mode(x) } else { 0 };
         while t < t_end {
             let mut limit = t_end;
             if let Some(b) = input.next_breakpoint(t) {
@@ -271,34 +359,29 @@ impl Solver {
                 }
             }
             let remaining = limit - t;
-            let proposal = match self.settings.method {
-                Method::DormandPrince45 => self.dopri.proposal().min(self.settings.max_step),
-                _ => self.settings.max_step,
+            let proposal = if adaptive {
+                self.dopri.proposal().min(self.settings.max_step)
+            } else {
+                self.settings.max_step
             };
             let h = if proposal >= remaining * (1.0 - SNAP) {
                 remaining
             } else {
                 proposal
             };
-            let (next, taken) = match self.settings.method {
-                Method::Rk4 => (rk4::step(model, x, t, h, input), h),
-                Method::Exact => {
-                    let m = self.exact.get(model, h);
-                    (
-                        exact::step(m, x, t, h, input, self.settings.interpolation),
-                        h,
-                    )
-                }
-                Method::DormandPrince45 => {
-                    let (next, taken, rejected) =
-                        self.dopri
-                            .step(model, x, t, h, input, self.settings.tolerance)?;
-                    self.stats.rejected += rejected;
-                    (next, taken)
-                }
-            };
+            let (mut next, mut taken) = step(self, x, t, h, mode)?;
+            system.project(&mut next);
             if next.iter().any(|v| !v.is_finite()) {
                 return Err(SolverError::NonFinite { time: t + taken });
+            }
+            if events {
+                let mut next_mode = system.mode(&next);
+                if next_mode != mode {
+                    (next, taken) = self.locate_switch(system, mode, x, t, taken, input);
+                    next_mode = system.mode(&next);
+                    self.stats.events += 1;
+                }
+                mode = next_mode;
             }
             *x = next;
             t = if taken == remaining { limit } else { t + taken };
@@ -306,5 +389,41 @@ impl Solver {
             observe(t, x);
         }
         Ok(())
+    }
+
+    #[inline(never)]
+    /// The first mode switch within a step of size `h` from (t, x): bisection on the step
+    /// size, keeping a bracket [lo, hi] whose lower end stays in `mode` and whose upper end
+    /// has left it, down to [`EVENT_RESOLUTION`]. Returns the state at t + hi and hi.
+    fn locate_switch<S: FirstOrderSystem<N>, const N: usize>(
+        &self,
+        system: &S,
+        mode: Mode,
+        x: &SVector<f64, N>,
+        t: f64,
+        h: f64,
+        input: &dyn Input,
+    ) -> (SVector<f64, N>, f64) {
+        let plain_step = |tau: f64| {
+            let mut next = match self.settings.method {
+                Method::DormandPrince45 => dopri::stages(system, mode, x, t, tau, input).0,
+                _ => rk4::step(system, mode, x, t, tau, input),
+            };
+            system.project(&mut next);
+            next
+        };
+        let (mut lo, mut hi) = (0.0, h);
+        let mut at_hi = plain_step(h);
+        while hi - lo > EVENT_RESOLUTION {
+            let mid = 0.5 * (lo + hi);
+            let at_mid = plain_step(mid);
+            if system.mode(&at_mid) == mode {
+                lo = mid;
+            } else {
+                hi = mid;
+                at_hi = at_mid;
+            }
+        }
+        (at_hi, hi)
     }
 }
