@@ -384,3 +384,25 @@ fn nonlinear_beyond_the_stability_limit_at_the_static_pose_is_refused() {
         assert!(!message.contains("solver.method = 3"), "{message}");
     }
 }
+
+/// The large-motion step does not advance the running SRS: asking for both is refused at
+/// initialization, naming the parameters, instead of reading zeros with status OK.
+#[test]
+fn running_srs_with_large_motion_is_refused() {
+    for api in APIS {
+        let mut f = Fmu::new(api);
+        set_nonlinear_with_stops(&mut f);
+        assert_eq!(f.set_bool(&[vr("srs.enable")], &[true]), OK);
+        assert_eq!(f.enter_init(0.0, None), OK);
+        assert_eq!(f.exit_init(), ERROR);
+        f.log.expect(
+            ERROR,
+            &["srs.enable = true is supported with kinematics = 1 and stop.enable = false only"],
+        );
+        // Without the running SRS the same settings initialize.
+        assert_eq!(f.reset(), OK);
+        set_nonlinear_with_stops(&mut f);
+        assert_eq!(f.enter_init(0.0, None), OK);
+        assert_eq!(f.exit_init(), OK);
+    }
+}

@@ -17,6 +17,7 @@ use crate::instance::{
 };
 use crate::large_motion::{LargeMotion, Plant, PlantState};
 use crate::model::{BumperModel, State};
+use crate::models::bumper_srs::BumperSrs;
 use crate::params::{MassModel, Parameters};
 use crate::simulation::{Peaks, Sample};
 use crate::solver::{Input, InputInterpolation, Method, Solver, SolverSettings};
@@ -25,6 +26,7 @@ use crate::variables::{
 };
 use crate::{enumeration, field};
 use nalgebra::Vector6;
+use std::cell::Cell;
 use std::sync::OnceLock;
 
 /// Model metadata shared by both modelDescriptions.
@@ -481,6 +483,7 @@ impl BumperFmu {
             }
         }
         Self::large_motion_rows(&mut t);
+        Self::srs_rows(&mut t);
         t.build()
     }
 
@@ -537,6 +540,8 @@ pub struct BumperFmu {
     large_plant: Option<Plant>,
     /// The state of `large_plant` (12 or 16 components); `state` mirrors its pose and velocity.
     large_state: PlantState,
+    /// The optional running SRS (`srs.*`).
+    pub(crate) srs: BumperSrs,
 }
 
 /// The input over one communication step: the value set by the master, extrapolated with the
@@ -679,6 +684,7 @@ impl FmuModel for BumperFmu {
             large: LargeMotion::default(),
             large_plant: None,
             large_state: PlantState::Linear(State::zeros()),
+            srs: BumperSrs::default(),
         }
     }
 
@@ -739,14 +745,25 @@ impl FmuModel for BumperFmu {
         // nonlinear kinematics (with the rigid-body mass model it requires) is the nonlinear
         // model's own linearization there (without gravity's geometric stiffness).
         let large_plant = self.build_large_plant()?;
-        self.outputs = Some(model.sample(start_time, &self.state, self.input));
+        if large_plant.is_some() && self.srs.enable {
+            return Err(ModelFailure::Invalid(
+                "srs.enable = true is supported with kinematics = 1 and stop.enable = false only \
+                 in this version (the large-motion step does not advance the running SRS)"
+                    .into(),
+            ));
+        }
+        let mut outputs = model.sample(start_time, &self.state, self.input);
         if let Some(plant) = &large_plant {
             let rest = plant.rest();
             let o = plant.outputs(&rest).expect("the rest state fits its plant");
-            self.outputs = Some(crate::simulation::sample_of(start_time, &o, self.input));
+            outputs = crate::simulation::sample_of(start_time, &o, self.input);
             self.large_state = rest;
             self.mirror_state(&o);
         }
+        self.srs
+            .initialize(&outputs.load_acceleration)
+            .map_err(ModelFailure::Invalid)?;
+        self.outputs = Some(outputs);
         self.large_plant = large_plant;
         self.model = Some(model);
         self.solver = Some(solver);
@@ -804,21 +821,28 @@ impl FmuModel for BumperFmu {
         // The input applied from the step's start counts towards the running peaks; the state
         // there is the last step's end, already observed.
         peaks.update_base(&value);
-        let mut last = None;
+        let last = Cell::new(None);
         let mut observe = |t: f64, x: &State| {
             let base = value + slope * (t - time);
             let sample = model.sample(t, x, base);
             peaks.update(&base, &sample);
-            last = Some(sample);
+            last.set(Some(sample));
             if !exceeded {
                 exceeded = (0..6).any(|i| sample.strut_elongation[i].abs() > limit * lengths[i]);
             }
         };
-        if let Err(e) = solver.advance(model, &mut x, time, time + step, &input, &mut observe) {
+        // With srs.enable, the internal steps also advance the running SRS (bumper_srs.rs).
+        let base = |t: f64| value + slope * (t - time);
+        let advanced = self
+            .srs
+            .observe_steps(time, base, &last, &mut observe, |observe| {
+                solver.advance(model, &mut x, time, time + step, &input, observe)
+            });
+        if let Err(e) = advanced {
             return Err(ModelFailure::Discard(e.to_string()));
         }
         let newly_exceeded = exceeded && !self.exceeded;
-        self.outputs = last.or(self.outputs);
+        self.outputs = last.get().or(self.outputs);
         self.state = x;
         self.peaks = peaks;
         self.exceeded = exceeded;
@@ -972,8 +996,13 @@ impl FmuModel for BumperFmu {
         }
         out.push(self.model.is_some() as u8);
         if let Some(solver) = &self.solver {
-            out.extend_from_slice(&solver.encode());
+            // Its length varies (the adaptive controller's groups): prefixed, so that what
+            // follows can be read.
+            let bytes = solver.encode();
+            out.extend_from_slice(&(bytes.len() as u32).to_le_bytes());
+            out.extend_from_slice(&bytes);
         }
+        self.srs.encode(out);
     }
 
     fn decode_hidden(&mut self, r: &mut Reader) -> Result<(), String> {
@@ -1003,11 +1032,12 @@ impl FmuModel for BumperFmu {
             self.initialize(time).map_err(|e| e.to_string())?;
             self.restore_large_state(&large)?;
             if let Some(solver) = self.solver.as_mut() {
-                solver.decode(r.rest())?;
+                let n = r.u32()? as usize;
+                solver.decode(r.take(n)?)?;
             }
         } else if !large.is_empty() {
             return Err("the state holds a large-motion state but no initialized model".into());
         }
-        Ok(())
+        self.srs.decode(r)
     }
 }
