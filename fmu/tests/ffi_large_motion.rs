@@ -406,3 +406,19 @@ fn running_srs_with_large_motion_is_refused() {
         assert_eq!(f.exit_init(), OK);
     }
 }
+
+/// In model exchange the importer takes the steps and the running SRS is not advanced: an ME
+/// instance with `srs.enable` refuses its states instead of reading zeros with status OK.
+#[test]
+fn model_exchange_refuses_the_running_srs() {
+    for api in APIS {
+        let mut f = me_running(api, |f| {
+            assert_eq!(f.set_bool(&[vr("srs.enable")], &[true]), OK);
+        });
+        assert_eq!(f.set_states(&[0.0; 12]), ERROR);
+        f.log.expect(
+            ERROR,
+            &["srs.enable = true", "not computed in model exchange"],
+        );
+    }
+}

@@ -872,6 +872,14 @@ impl FmuModel for BumperFmu {
         if self.large_plant.is_some() {
             return Err(large::MODEL_EXCHANGE_REFUSAL.into());
         }
+        if self.srs.enable {
+            return Err(
+                "srs.enable = true: the running SRS follows the co-simulation solver's \
+                        internal steps and is not computed in model exchange; set srs.enable = \
+                        false or use co-simulation"
+                    .into(),
+            );
+        }
         self.state.copy_from_slice(x);
         self.refresh_outputs();
         Ok(())
