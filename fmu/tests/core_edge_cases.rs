@@ -136,3 +136,38 @@ fn extreme_mass_or_stiffness_is_not_reported_as_geometry() {
         assert!(!message.contains("geometry"), "{what}: {message}");
     }
 }
+
+/// Found by fuzzing fmi2DeSerializeFMUstate: a state whose dopri45 controller step is 0 (with a
+/// valid checksum) made the next doStep loop for ever. The controller read from a state is
+/// checked: its step positive and finite, its error scales finite and non-negative.
+#[test]
+fn a_decoded_solver_state_with_an_impossible_controller_is_refused() {
+    let settings = SolverSettings {
+        method: Method::DormandPrince45,
+        max_step: 1e-3,
+        ..SolverSettings::default()
+    };
+    let solver = Solver::new(settings).unwrap();
+    let good = solver.encode();
+    assert_eq!(good.len(), 13 * 8);
+    let mut fresh = Solver::new(settings).unwrap();
+    assert_eq!(fresh.decode(&good), Ok(()));
+    let with = |index: usize, value: f64| {
+        let mut bytes = good.clone();
+        bytes[index * 8..index * 8 + 8].copy_from_slice(&value.to_le_bytes());
+        bytes
+    };
+    for (what, bytes) in [
+        ("step 0", with(0, 0.0)),
+        ("step -1e-3", with(0, -1e-3)),
+        ("step NaN", with(0, f64::NAN)),
+        ("step inf", with(0, f64::INFINITY)),
+        ("scale -1", with(3, -1.0)),
+        ("scale NaN", with(12, f64::NAN)),
+    ] {
+        let mut s = Solver::new(settings).unwrap();
+        let err = s.decode(&bytes).expect_err(what);
+        assert!(err.contains("solver state"), "{what}: {err}");
+    }
+    assert!(Solver::new(settings).unwrap().decode(&good[..20]).is_err());
+}

@@ -87,8 +87,22 @@ impl Control {
                 values.len()
             ));
         }
+        // Values from outside (a deserialized FMU state): a step that is not positive and
+        // finite would make no progress (h = 0 loops for ever) or run backwards, a scale that
+        // is not a finite magnitude would void the error control.
+        let h = values[0];
+        if !(h.is_finite() && h > 0.0) {
+            return Err(format!(
+                "solver state: the next dopri45 step must be positive and finite, got {h}"
+            ));
+        }
+        if let Some(bad) = values[1..].iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+            return Err(format!(
+                "solver state: a dopri45 error scale must be finite and non-negative, got {bad}"
+            ));
+        }
         Ok(Control {
-            h: values[0],
+            h,
             peak: State::from_column_slice(&values[1..]),
         })
     }

@@ -219,15 +219,16 @@ impl Solver {
             .collect()
     }
 
-    /// Restores what [`encode`](Self::encode) wrote.
+    /// Restores what [`encode`](Self::encode) wrote. The bytes come from outside (an FMU state):
+    /// values that could not have been written (a step of zero, a negative scale) are refused.
     pub fn decode(&mut self, bytes: &[u8]) -> Result<(), String> {
+        if !bytes.len().is_multiple_of(8) {
+            return Err("solver state is truncated".into());
+        }
         let values: Vec<f64> = bytes
             .chunks_exact(8)
             .map(|c| f64::from_le_bytes(c.try_into().expect("chunks of 8")))
             .collect();
-        if !bytes.len().is_multiple_of(8) {
-            return Err("solver state is truncated".into());
-        }
         self.dopri = dopri::Control::from_f64s(&values)?;
         Ok(())
     }
@@ -275,6 +276,13 @@ impl Solver {
                 Method::DormandPrince45 => self.dopri.proposal().min(self.settings.max_step),
                 _ => self.settings.max_step,
             };
+            // A step that is not positive would never reach t_end (the settings and a decoded
+            // controller are checked; this keeps the loop finite whatever happens).
+            if !(proposal.is_finite() && proposal > 0.0) {
+                return Err(SolverError::Settings {
+                    reason: format!("the internal step {proposal} is not positive and finite"),
+                });
+            }
             let h = if proposal >= remaining * (1.0 - SNAP) {
                 remaining
             } else {
