@@ -5,9 +5,10 @@
 #   scripts/test.sh
 #
 # Stages: system packages, Python venv (.venv, pinned from tests/requirements.txt), cargo fmt,
-# clippy, cargo test (release), cargo xtask paper, cargo xtask readme --check, the valgrind leak
-# check through the C ABI, cargo xtask fmu, cargo xtask ssp, pytest tests/ (the FMUs in fmpy and
-# libcosim, the SSP, the examples). Prints the time of each stage and a summary.
+# clippy, cargo test (release), clippy and cargo test of the ShockPulse build, cargo xtask paper,
+# cargo xtask readme --check, the valgrind leak check through the C ABI, cargo xtask fmu,
+# cargo xtask ssp, pytest tests/ (the FMUs in fmpy and libcosim, the SSP, the examples). Prints
+# the time of each stage and a summary.
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -126,6 +127,11 @@ stage "python venv" python_venv
 stage "cargo fmt --check" cargo fmt --all -- --check
 stage "cargo clippy" cargo clippy --workspace --all-targets -- -D warnings
 stage "cargo test --release" cargo test --workspace --release
+# The ShockPulse build of the library (one model per binary) in the target directory that
+# `cargo xtask fmu` builds it in, so that the bumper's target/release stays the bumper's.
+SHOCK_PULSE=(-p stewart-bumper --no-default-features --features shock-pulse --target-dir "${CARGO_TARGET_DIR:-target}/shock-pulse")
+stage "cargo clippy (shock-pulse)" cargo clippy "${SHOCK_PULSE[@]}" --all-targets -- -D warnings
+stage "cargo test --release (shock-pulse)" cargo test "${SHOCK_PULSE[@]}" --release
 stage "cargo xtask paper" cargo xtask paper
 stage "cargo xtask readme --check" cargo xtask readme --check
 stage "valgrind (C ABI, 1000 cycles)" scripts/valgrind.sh 1000

@@ -3,6 +3,8 @@
 //! the freed address to it, and the second free would then free that instance: FMI calls
 //! through a freed pointer are undefined; the FMU makes the common case, a plain double free,
 //! harmless).
+// Drives the bumper's exports: the ShockPulse build (`--features shock-pulse`) has its own tests.
+#![cfg(feature = "bumper")]
 
 mod ffi_common;
 

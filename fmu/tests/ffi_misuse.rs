@@ -5,6 +5,8 @@
 //!
 //! (freeInstance twice is in `ffi_free_twice.rs`, a test binary of its own: a freed address may
 //! be reused by the next instance another test thread creates.)
+// Drives the bumper's exports: the ShockPulse build (`--features shock-pulse`) has its own tests.
+#![cfg(feature = "bumper")]
 
 mod ffi_common;
 

@@ -10,6 +10,8 @@
 //!
 //! One test in its own binary: instances are freed and created all the time, and no other
 //! test thread must create instances at freed addresses.
+// Drives the bumper's exports: the ShockPulse build (`--features shock-pulse`) has its own tests.
+#![cfg(feature = "bumper")]
 
 mod ffi_common;
 

@@ -11,9 +11,15 @@ use libloading::Library;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex, OnceLock};
-use stewart_bumper::bumper_fmu::BumperFmu;
-use stewart_bumper::instance::Instance;
+use stewart_bumper::instance::{FmuModel, Instance};
 use stewart_bumper::variables::{Causality, Kind};
+
+/// The model the shared library of this build exports: the bumper by default, the ShockPulse
+/// source with `--no-default-features --features shock-pulse`.
+#[cfg(not(feature = "shock-pulse"))]
+pub type Model = stewart_bumper::bumper_fmu::BumperFmu;
+#[cfg(feature = "shock-pulse")]
+pub type Model = stewart_bumper::shock_pulse_fmu::ShockPulseFmu;
 
 pub const OK: i32 = 0;
 pub const WARNING: i32 = 1;
@@ -23,12 +29,12 @@ pub const FATAL: i32 = 4;
 
 /// The instantiation token / GUID of this build.
 pub fn token() -> String {
-    Instance::<BumperFmu>::token()
+    Instance::<Model>::token()
 }
 
 /// Value reference of a variable by name.
 pub fn vr(name: &str) -> u32 {
-    stewart_bumper::bumper_fmu::variables()
+    Model::variables()
         .iter()
         .find(|v| v.name == name)
         .unwrap_or_else(|| panic!("no variable {name}"))
@@ -37,7 +43,7 @@ pub fn vr(name: &str) -> u32 {
 
 /// Value references of every Real variable (time, inputs, outputs, parameters).
 pub fn all_reals() -> Vec<u32> {
-    stewart_bumper::bumper_fmu::variables()
+    Model::variables()
         .iter()
         .filter(|v| v.kind() == Kind::Real)
         .map(|v| v.value_reference)
@@ -46,7 +52,7 @@ pub fn all_reals() -> Vec<u32> {
 
 /// Value references of the Real outputs.
 pub fn real_outputs() -> Vec<u32> {
-    stewart_bumper::bumper_fmu::variables()
+    Model::variables()
         .iter()
         .filter(|v| v.kind() == Kind::Real && v.causality == Causality::Output)
         .map(|v| v.value_reference)
