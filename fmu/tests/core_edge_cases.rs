@@ -171,3 +171,35 @@ fn a_decoded_solver_state_with_an_impossible_controller_is_refused() {
     }
     assert!(Solver::new(settings).unwrap().decode(&good[..20]).is_err());
 }
+
+/// Found by fuzzing the FMU states: extreme but finite geometry (here the values of the two
+/// inputs that hung, fuzz/regressions/fmi*_state/svd-*) made nalgebra's SVD in the conditioning
+/// check loop for ever, in initialization as in a state restore. Now a prompt geometry error.
+#[test]
+fn extreme_geometry_is_refused_instead_of_hanging_the_svd() {
+    let subnormal = |p: &mut Parameters| {
+        p.geometry.h = 2.0524123801041713e-289;
+        p.geometry.ra = 1.681330508781341e-285;
+        p.geometry.rb = 2.0661904e-317;
+        p.geometry.alpha_m = 3.469656232622051e-37;
+        p.geometry.beta_s = 3.4696562326220817e-37;
+    };
+    let huge = |p: &mut Parameters| {
+        p.geometry.h = 1.6518194680543092e98;
+        p.geometry.ra = 6.6817403470745e-310;
+        p.geometry.rb = 3.52537439170173e-310;
+        p.geometry.alpha_m = -4.261947951375611e160;
+        p.load.com.x = 2.1251973571953156e174;
+    };
+    type Change = fn(&mut Parameters);
+    for (what, change) in [("subnormal", subnormal as Change), ("huge", huge as Change)] {
+        let mut p = Parameters::paper();
+        change(&mut p);
+        assert!(p.validate().is_ok(), "{what}: valid one by one");
+        let err = BumperModel::new(p).unwrap_err();
+        assert!(
+            matches!(err, ModelError::IllConditionedGeometry { .. }),
+            "{what}: {err:?}"
+        );
+    }
+}

@@ -10,6 +10,11 @@ use nalgebra::{Matrix6, Vector3};
 /// hexapod is, for practical purposes, a mechanism (a singular configuration), not an isolator.
 pub const JACOBIAN_CONDITION_LIMIT: f64 = 1e6;
 
+/// Bound on the iterations of the core's eigenvalue and singular value decompositions: far
+/// above what a 6×6 or 12×12 matrix needs (tens), so that it only ever stops a decomposition
+/// that would not converge (nalgebra's default is unbounded).
+pub const MAX_ITERATIONS: usize = 10_000;
+
 /// Hinge centres and strut directions at the static pose, in the base frame OXYZ.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Hexapod {
@@ -78,7 +83,16 @@ pub fn jacobian_condition(j: &Matrix6<f64>, length: f64) -> f64 {
             scaled[(r, c)] /= length;
         }
     }
-    let sv = scaled.singular_values();
+    // Extreme (finite) hinge parameters can give non-finite entries, on which the SVD never
+    // converges; and the SVD is bounded in iterations, so that no input can hang it (found by
+    // fuzzing the FMU states, issue 10). Either counts as singular.
+    if !scaled.iter().all(|v| v.is_finite()) {
+        return f64::INFINITY;
+    }
+    let Some(svd) = scaled.try_svd(false, false, f64::EPSILON, MAX_ITERATIONS) else {
+        return f64::INFINITY;
+    };
+    let sv = svd.singular_values;
     let (max, min) = (sv.max(), sv.min());
     if min > 0.0 && min.is_finite() {
         max / min

@@ -32,12 +32,19 @@ pub struct BumperModel {
 
 /// The error for parameters whose dynamics overflow or underflow, with the values involved.
 fn extreme_dynamics(parameters: &Parameters, what: &'static str) -> ModelError {
-    let moments = parameters.load.inertia.symmetric_eigenvalues();
+    let moments = nalgebra::SymmetricEigen::try_new(
+        parameters.load.inertia,
+        f64::EPSILON,
+        geometry::MAX_ITERATIONS,
+    )
+    .map_or((f64::NAN, f64::NAN), |e| {
+        (e.eigenvalues.min(), e.eigenvalues.max())
+    });
     ModelError::ExtremeDynamics {
         k: parameters.strut.k,
         c: parameters.strut.c,
         mass: parameters.load.mass,
-        inertia: (moments.min(), moments.max()),
+        inertia: moments,
         what,
     }
 }

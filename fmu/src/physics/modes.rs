@@ -22,13 +22,18 @@ impl Modes {
 
 /// Solves the generalised symmetric eigenproblem by Cholesky reduction M = L Lᵀ:
 /// (L⁻¹ K L⁻ᵀ) v = ω² v, φ = L⁻ᵀ v. `c_over_k` gives the modal damping ratios.
-/// Returns `None` when M is not positive definite or K has a non-positive eigenvalue.
+/// Returns `None` when M is not positive definite, K has a non-positive eigenvalue, or the
+/// values are not finite in floating point.
 pub fn solve(stiffness: &Matrix6<f64>, mass: &Matrix6<f64>, c_over_k: f64) -> Option<Modes> {
     let l = mass.cholesky()?.unpack();
     let l_inv = l.try_inverse()?;
     let reduced = l_inv * stiffness * l_inv.transpose();
     let reduced = (reduced + reduced.transpose()) * 0.5;
-    let eigen = reduced.symmetric_eigen();
+    if !reduced.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let eigen =
+        nalgebra::SymmetricEigen::try_new(reduced, f64::EPSILON, crate::geometry::MAX_ITERATIONS)?;
     // nalgebra's SymmetricEigen can pair eigenvalues with the wrong eigenvectors
     // (dimforge/nalgebra#1109); the vectors themselves are right, so each eigenvalue is taken as
     // the Rayleigh quotient vᵀ A v of its own (unit) vector.

@@ -179,8 +179,14 @@ fn check_inertia(inertia: &Matrix3<f64>) -> Result<(), ModelError> {
             reason: format!("not symmetric (largest |I_ij − I_ji| = {asymmetry:e} kg·m²)"),
         });
     }
-    let eigenvalues = inertia.symmetric_eigenvalues();
-    let smallest = eigenvalues.min();
+    let Some(eigen) =
+        nalgebra::SymmetricEigen::try_new(*inertia, f64::EPSILON, crate::geometry::MAX_ITERATIONS)
+    else {
+        return Err(ModelError::InertiaNotSpd {
+            reason: "so extreme that its eigenvalues cannot be computed".into(),
+        });
+    };
+    let smallest = eigen.eigenvalues.min();
     if smallest <= 0.0 {
         return Err(ModelError::InertiaNotSpd {
             reason: format!("not positive definite (smallest eigenvalue {smallest:e} kg·m²)"),

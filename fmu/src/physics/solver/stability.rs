@@ -106,10 +106,29 @@ pub struct StabilityLimit {
     pub eigenvalue: Complex<f64>,
 }
 
+/// The eigenvalues of A: from its Schur form (bounded in iterations), or where that does not
+/// converge, from the modes, which give them exactly because C = (c/k) K (eq. 17):
+/// λ = ω(−ζ ± i√(1 − ζ²)), real for ζ > 1.
+fn eigenvalues(model: &BumperModel) -> Vec<Complex<f64>> {
+    let a = system_matrix(model);
+    if let Some(schur) = nalgebra::Schur::try_new(a, f64::EPSILON, crate::geometry::MAX_ITERATIONS)
+    {
+        return schur.complex_eigenvalues().iter().copied().collect();
+    }
+    let modes = &model.modes;
+    let mut out = Vec::with_capacity(12);
+    for (w, z) in modes.omega.iter().zip(modes.damping_ratio.iter()) {
+        let root = Complex::new(1.0 - z * z, 0.0).sqrt();
+        out.push(Complex::new(-z * w, 0.0) + root * Complex::new(0.0, *w));
+        out.push(Complex::new(-z * w, 0.0) - root * Complex::new(0.0, *w));
+    }
+    out
+}
+
 /// The stability limit of `method` for `model`, `None` for a method without one.
 pub fn stability_limit(model: &BumperModel, method: Method) -> Option<StabilityLimit> {
     let coefficients = method_polynomial(method)?;
-    let eigenvalues = system_matrix(model).complex_eigenvalues();
+    let eigenvalues = eigenvalues(model);
     let mut best: Option<StabilityLimit> = None;
     for &lambda in eigenvalues.iter() {
         let size = lambda.norm();
