@@ -383,7 +383,11 @@ fn eight_threads_with_their_own_instances_match_serial_runs() {
         );
     }
     fn one(k: usize) -> Vec<[u64; 3]> {
-        let api = if k.is_multiple_of(2) { Api::Fmi2 } else { Api::Fmi3 };
+        let api = if k.is_multiple_of(2) {
+            Api::Fmi2
+        } else {
+            Api::Fmi3
+        };
         let mut f = Fmu::initialized(api, |f| configure(f, k));
         let out: Vec<[u64; 3]> = run(&mut f, 300)
             .into_iter()
