@@ -203,3 +203,35 @@ fn extreme_geometry_is_refused_instead_of_hanging_the_svd() {
         );
     }
 }
+
+/// Found by fuzzing the FMU states: load.m = 5.9e-33 kg (valid, ω ≈ 1e18 rad/s) with the exact
+/// method made the matrix exponential square for ever (the norms of (A h)^k overflow). Now an
+/// error from the solver, and the state is left as it was.
+#[test]
+fn exact_method_refuses_a_model_too_fast_for_its_exponential() {
+    let mut p = Parameters::paper();
+    p.load.mass = 5.928012368823912e-33;
+    p.mass_model = MassModel::RigidBody;
+    let model = BumperModel::new(p).expect("a valid (if absurd) model");
+    let pulse = HalfSinePulse::table3(Axis::Z, KAPPA_EQUAL_VELOCITY)
+        .validated()
+        .unwrap();
+    let input = AtCom {
+        model: &model,
+        excitation: &pulse,
+    };
+    let mut solver = Solver::new(SolverSettings {
+        max_step: 1e-5,
+        ..exact()
+    })
+    .unwrap();
+    let mut x = State::zeros();
+    let err = solver
+        .advance(&model, &mut x, 0.0, 1e-5, &input, &mut |_, _| {})
+        .unwrap_err();
+    assert!(
+        matches!(&err, SolverError::Settings { reason } if reason.contains("exact method")),
+        "{err:?}"
+    );
+    assert_eq!(x, State::zeros());
+}

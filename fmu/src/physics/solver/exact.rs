@@ -4,7 +4,7 @@
 //! Φ = e^{Ah}, Γ₁ = ∫₀ʰ e^{Aσ} dσ B and Γ₂ = ∫₀ʰ e^{Aσ}(h − σ) dσ B. All three are blocks of the
 //! exponential of the augmented matrix [[A, B, 0], [0, 0, I], [0, 0, 0]] h (Van Loan).
 
-use super::Input;
+use super::{Input, SolverError};
 use crate::model::{AccelerationMap, BumperModel, State};
 use nalgebra::{DMatrix, SMatrix};
 
@@ -26,8 +26,14 @@ pub struct Matrices {
     gamma2: SMatrix<f64, 12, 6>,
 }
 
+/// Largest ‖A h‖₁ the exponential is computed for. The scaling-and-squaring exponential takes
+/// norms of powers up to (A h)¹⁰: beyond ~1e30 they overflow, the number of squarings becomes
+/// infinite and the computation never ends (found by fuzzing the FMU states: load.m = 6e-33 kg,
+/// ω ≈ 1e18 rad/s). 1e20 is ~1e16 times the paper's ‖A h‖ at h = 1 s.
+const MAX_NORM: f64 = 1e20;
+
 impl Matrices {
-    fn new(model: &BumperModel, h: f64) -> Self {
+    fn new(model: &BumperModel, h: f64) -> Result<Self, SolverError> {
         let mut aug = DMatrix::<f64>::zeros(24, 24);
         for i in 0..6 {
             aug[(i, 6 + i)] = 1.0; // q̇
@@ -39,13 +45,27 @@ impl Matrices {
                 aug[(6 + r, c)] = model.acceleration_map[(r, c)];
             }
         }
-        let e = (aug * h).exp();
-        Matrices {
+        let scaled = aug * h;
+        let norm = scaled
+            .column_iter()
+            .map(|c| c.iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        if !(norm.is_finite() && norm <= MAX_NORM) {
+            return Err(SolverError::Settings {
+                reason: format!(
+                    "the exact method cannot discretize this model over a step of {h:e} s: \
+                     ‖A h‖ = {norm:e} exceeds {MAX_NORM:e} (natural frequencies far beyond \
+                     double precision; check strut.k, load.m, load.I)"
+                ),
+            });
+        }
+        let e = scaled.exp();
+        Ok(Matrices {
             h,
             phi: e.fixed_view::<12, 12>(0, 0).into(),
             gamma1: e.fixed_view::<12, 6>(0, 12).into(),
             gamma2: e.fixed_view::<12, 6>(0, 18).into(),
-        }
+        })
     }
 }
 
@@ -65,19 +85,20 @@ pub struct Cache {
 const CACHE_CAPACITY: usize = 8;
 
 impl Cache {
-    pub fn get(&mut self, model: &BumperModel, h: f64) -> &Matrices {
+    pub fn get(&mut self, model: &BumperModel, h: f64) -> Result<&Matrices, SolverError> {
         if self.model.as_ref() != Some(&model.acceleration_map) {
             self.model = Some(model.acceleration_map);
             self.entries.clear();
         }
         if let Some(i) = self.entries.iter().position(|m| m.h == h) {
-            return &self.entries[i];
+            return Ok(&self.entries[i]);
         }
+        let matrices = Matrices::new(model, h)?;
         if self.entries.len() == CACHE_CAPACITY {
             self.entries.remove(0);
         }
-        self.entries.push(Matrices::new(model, h));
-        self.entries.last().expect("just pushed")
+        self.entries.push(matrices);
+        Ok(self.entries.last().expect("just pushed"))
     }
 }
 

@@ -291,7 +291,7 @@ impl Solver {
             let (next, taken) = match self.settings.method {
                 Method::Rk4 => (rk4::step(model, x, t, h, input), h),
                 Method::Exact => {
-                    let m = self.exact.get(model, h);
+                    let m = self.exact.get(model, h)?;
                     (
                         exact::step(m, x, t, h, input, self.settings.interpolation),
                         h,
