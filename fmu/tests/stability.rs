@@ -263,3 +263,41 @@ fn just_below_the_limit_a_1g_step_stays_bounded_just_above_it_grows() {
         "{above} m/s² above the limit"
     );
 }
+
+/// The eigenvalues the limit is computed from are those of A (checked against its Schur form
+/// for the paper's model), and stay right for an extreme stiffness, where |λ| ≤ ‖A‖ must hold.
+#[test]
+fn eigenvalues_are_those_of_the_system_matrix() {
+    let model = paper_model();
+    let mut ours = stewart_bumper::solver::stability::eigenvalues(&model);
+    let mut schur: Vec<Complex<f64>> = system_matrix(&model)
+        .complex_eigenvalues()
+        .iter()
+        .copied()
+        .collect();
+    let key = |z: &Complex<f64>| (z.norm(), z.im);
+    ours.sort_by(|a, b| key(a).partial_cmp(&key(b)).unwrap());
+    schur.sort_by(|a, b| key(a).partial_cmp(&key(b)).unwrap());
+    for (a, b) in ours.iter().zip(&schur) {
+        assert!((a - b).norm() < 1e-8 * b.norm(), "{a} vs {b}");
+    }
+    let mut p = Parameters::paper();
+    p.strut.k = 8e23;
+    let stiff = BumperModel::new(p).unwrap();
+    let norm = system_matrix(&stiff).abs().row_sum().max();
+    let limit = stability_limit(&stiff, Method::Rk4).unwrap();
+    assert!(
+        limit.eigenvalue.norm() <= norm,
+        "|λ| = {} > ‖A‖∞ = {norm}",
+        limit.eigenvalue.norm()
+    );
+    // K is linear in k and M does not change, so ω_max scales as √k; ζ = (c/k) ω / 2 falls to
+    // ~1e-10, so the limit is the undamped 2√2/ω_max (to ~ζ).
+    let omega_max = model.modes.omega.max() * (8e23f64 / 44_000.0).sqrt();
+    let expected = 8f64.sqrt() / omega_max;
+    assert!(
+        (limit.step - expected).abs() < 1e-6 * expected,
+        "{} vs {expected}",
+        limit.step
+    );
+}

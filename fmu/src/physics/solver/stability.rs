@@ -6,7 +6,8 @@
 //! without bound while every step "succeeds": the answer is wrong with no error, which is why
 //! settings beyond it are refused rather than run.
 //!
-//! The limit is found per eigenvalue along its ray: the first r > 0 where |R(r λ/|λ|)| exceeds
+//! The eigenvalues come from the modes (exact, since C = (c/k) K). The limit is found per
+//! eigenvalue along its ray: the first r > 0 where |R(r λ/|λ|)| exceeds
 //! 1, then h = r / |λ|, and the smallest h over the eigenvalues. Every step size in (0, limit]
 //! is stable (on each ray the stable set near the origin is an interval).
 
@@ -106,15 +107,11 @@ pub struct StabilityLimit {
     pub eigenvalue: Complex<f64>,
 }
 
-/// The eigenvalues of A: from its Schur form (bounded in iterations), or where that does not
-/// converge, from the modes, which give them exactly because C = (c/k) K (eq. 17):
-/// λ = ω(−ζ ± i√(1 − ζ²)), real for ζ > 1.
-fn eigenvalues(model: &BumperModel) -> Vec<Complex<f64>> {
-    let a = system_matrix(model);
-    if let Some(schur) = nalgebra::Schur::try_new(a, f64::EPSILON, crate::geometry::MAX_ITERATIONS)
-    {
-        return schur.complex_eigenvalues().iter().copied().collect();
-    }
+/// The eigenvalues of A, from the modes: with C = (c/k) K (eq. 17) A decouples mode by mode
+/// into ẍ + 2ζω ẋ + ω² x = 0, so λ = ω(−ζ ± i√(1 − ζ²)) exactly (real for ζ > 1). Taken from
+/// the symmetric eigenproblem K φ = ω² M φ rather than from A itself, whose non-symmetric
+/// eigenvalue solver loses them when the stiffness is extreme (|λ| larger than ‖A‖).
+pub fn eigenvalues(model: &BumperModel) -> Vec<Complex<f64>> {
     let modes = &model.modes;
     let mut out = Vec::with_capacity(12);
     for (w, z) in modes.omega.iter().zip(modes.damping_ratio.iter()) {
