@@ -136,3 +136,123 @@ fn extreme_mass_or_stiffness_is_not_reported_as_geometry() {
         assert!(!message.contains("geometry"), "{what}: {message}");
     }
 }
+
+/// Found by fuzzing fmi2DeSerializeFMUstate: a state whose dopri45 controller step is 0 (with a
+/// valid checksum) made the next doStep loop for ever. The controller read from a state is
+/// checked: its step positive and finite, its error scales finite and non-negative.
+#[test]
+fn a_decoded_solver_state_with_an_impossible_controller_is_refused() {
+    let settings = SolverSettings {
+        method: Method::DormandPrince45,
+        max_step: 1e-3,
+        ..SolverSettings::default()
+    };
+    // A controller that has taken a step of the linear model: its step and one error scale per
+    // group of the state (pose, velocity).
+    let mut solver = Solver::new(settings).unwrap();
+    let model = BumperModel::new(Parameters::paper()).unwrap();
+    let mut x = State::zeros();
+    x[2] = 1e-3;
+    solver
+        .advance(&model, &mut x, 0.0, 1e-3, &Held, &mut |_, _| {})
+        .unwrap();
+    let good = solver.encode();
+    assert_eq!(good.len(), 3 * 8, "h and two error scales");
+    let mut fresh = Solver::new(settings).unwrap();
+    assert_eq!(fresh.decode(&good), Ok(()));
+    let with = |index: usize, value: f64| {
+        let mut bytes = good.clone();
+        bytes[index * 8..index * 8 + 8].copy_from_slice(&value.to_le_bytes());
+        bytes
+    };
+    for (what, bytes) in [
+        ("step 0", with(0, 0.0)),
+        ("step -1e-3", with(0, -1e-3)),
+        ("step NaN", with(0, f64::NAN)),
+        ("step inf", with(0, f64::INFINITY)),
+        ("scale -1", with(1, -1.0)),
+        ("scale NaN", with(2, f64::NAN)),
+    ] {
+        let mut s = Solver::new(settings).unwrap();
+        let err = s.decode(&bytes).expect_err(what);
+        assert!(err.contains("solver state"), "{what}: {err}");
+    }
+    assert!(Solver::new(settings).unwrap().decode(&good[..20]).is_err());
+}
+
+/// A base at rest, for the controller test.
+struct Held;
+
+impl stewart_bumper::solver::Input for Held {
+    fn at(&self, _t: f64) -> nalgebra::Vector6<f64> {
+        nalgebra::Vector6::zeros()
+    }
+
+    fn next_breakpoint(&self, _t: f64) -> Option<f64> {
+        None
+    }
+}
+
+/// Found by fuzzing the FMU states: extreme but finite geometry (here the values of the two
+/// inputs that hung, fuzz/regressions/fmi*_state/svd-*) made nalgebra's SVD in the conditioning
+/// check loop for ever, in initialization as in a state restore. Now a prompt geometry error.
+#[test]
+fn extreme_geometry_is_refused_instead_of_hanging_the_svd() {
+    let subnormal = |p: &mut Parameters| {
+        p.geometry.h = 2.0524123801041713e-289;
+        p.geometry.ra = 1.681330508781341e-285;
+        p.geometry.rb = 2.0661904e-317;
+        p.geometry.alpha_m = 3.469656232622051e-37;
+        p.geometry.beta_s = 3.4696562326220817e-37;
+    };
+    let huge = |p: &mut Parameters| {
+        p.geometry.h = 1.6518194680543092e98;
+        p.geometry.ra = 6.6817403470745e-310;
+        p.geometry.rb = 3.52537439170173e-310;
+        p.geometry.alpha_m = -4.261947951375611e160;
+        p.load.com.x = 2.1251973571953156e174;
+    };
+    type Change = fn(&mut Parameters);
+    for (what, change) in [("subnormal", subnormal as Change), ("huge", huge as Change)] {
+        let mut p = Parameters::paper();
+        change(&mut p);
+        assert!(p.validate().is_ok(), "{what}: valid one by one");
+        let err = BumperModel::new(p).unwrap_err();
+        assert!(
+            matches!(err, ModelError::IllConditionedGeometry { .. }),
+            "{what}: {err:?}"
+        );
+    }
+}
+
+/// Found by fuzzing the FMU states: load.m = 5.9e-33 kg (valid, ω ≈ 1e18 rad/s) with the exact
+/// method made the matrix exponential square for ever (the norms of (A h)^k overflow). Now an
+/// error from the solver, and the state is left as it was.
+#[test]
+fn exact_method_refuses_a_model_too_fast_for_its_exponential() {
+    let mut p = Parameters::paper();
+    p.load.mass = 5.928012368823912e-33;
+    p.mass_model = MassModel::RigidBody;
+    let model = BumperModel::new(p).expect("a valid (if absurd) model");
+    let pulse = HalfSinePulse::table3(Axis::Z, KAPPA_EQUAL_VELOCITY)
+        .validated()
+        .unwrap();
+    let input = AtCom {
+        model: &model,
+        excitation: &pulse,
+    };
+    let mut solver = Solver::new(SolverSettings {
+        max_step: 1e-5,
+        ..exact()
+    })
+    .unwrap();
+    let mut x = State::zeros();
+    let err = solver
+        .advance(&model, &mut x, 0.0, 1e-5, &input, &mut |_, _| {})
+        .unwrap_err();
+    assert!(
+        matches!(&err, SolverError::Settings { reason } if reason.contains("exact method")),
+        "{err:?}"
+    );
+    assert_eq!(x, State::zeros());
+}

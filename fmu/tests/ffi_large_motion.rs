@@ -3,6 +3,7 @@
 //! input (stop contacts counted the same way); bad settings are refused at initialization
 //! naming the parameter; FMU states round-trip bit for bit with nonlinear kinematics in
 //! contact; a runaway state is discarded; model exchange refuses large-motion instances.
+#![cfg(feature = "bumper")]
 
 mod ffi_common;
 

@@ -7,6 +7,7 @@
 //! acceleration from O to C (ü = [a_O + ε × p; ε], written out component by component), and
 //! the outputs' rows (load acceleration −M⁻¹[K C], strut elongation J_q, strut force
 //! [k J_q, c J_q], the states themselves, the running peaks 0), D = 0.
+#![cfg(feature = "bumper")]
 
 mod ffi_common;
 

@@ -1,6 +1,7 @@
 //! Issue 10 items 2 and 3 through the C ABI: a refused setter call changes nothing (every value
 //! of a call is checked before any is stored), and an FMI 2 input derivative applies to the one
 //! communication step that follows it, never to a later value set without a new derivative.
+#![cfg(feature = "bumper")]
 
 mod ffi_common;
 

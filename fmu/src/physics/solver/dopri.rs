@@ -136,10 +136,24 @@ impl Control {
                 MAX_GROUPS + 1
             ));
         }
+        // Values from outside (a deserialized FMU state): a step that is not positive and
+        // finite would make no progress (h = 0 loops for ever) or run backwards, a scale that
+        // is not a finite magnitude would void the error control.
+        let h = values[0];
+        if !(h.is_finite() && h > 0.0) {
+            return Err(format!(
+                "solver state: the next dopri45 step must be positive and finite, got {h}"
+            ));
+        }
+        if let Some(bad) = values[1..].iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+            return Err(format!(
+                "solver state: a dopri45 error scale must be finite and non-negative, got {bad}"
+            ));
+        }
         let mut peak = [0.0; MAX_GROUPS];
         peak[..values.len() - 1].copy_from_slice(&values[1..]);
         Ok(Control {
-            h: values[0],
+            h,
             peak,
             groups: values.len() - 1,
         })

@@ -25,7 +25,7 @@ pub use system::{FirstOrderSystem, Mode};
 pub const EVENT_RESOLUTION: f64 = 1e-10;
 
 /// Why a system refuses the exact method (the message of the error).
-pub const EXACT_LINEAR_ONLY: &str = "the exact discretization (solver.method = 3) exists only for      the linear model without end stops (kinematics = 1, stop.enable = false): choose rk4 (1)      or dopri45 (2)";
+pub const EXACT_LINEAR_ONLY: &str = "the exact discretization (solver.method = 3) exists only for the linear model without end stops (kinematics = 1, stop.enable = false): choose rk4 (1) or dopri45 (2)";
 
 /// Which integrator advances the state.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -235,15 +235,16 @@ impl Solver {
             .collect()
     }
 
-    /// Restores what [`encode`](Self::encode) wrote.
+    /// Restores what [`encode`](Self::encode) wrote. The bytes come from outside (an FMU state):
+    /// values that could not have been written (a step of zero, a negative scale) are refused.
     pub fn decode(&mut self, bytes: &[u8]) -> Result<(), String> {
+        if !bytes.len().is_multiple_of(8) {
+            return Err("solver state is truncated".into());
+        }
         let values: Vec<f64> = bytes
             .chunks_exact(8)
             .map(|c| f64::from_le_bytes(c.try_into().expect("chunks of 8")))
             .collect();
-        if !bytes.len().is_multiple_of(8) {
-            return Err("solver state is truncated".into());
-        }
         self.dopri = dopri::Control::from_f64s(&values)?;
         Ok(())
     }
@@ -296,11 +297,7 @@ impl Solver {
             }),
             Method::Exact => self.run(system, x, t, t_end, input, observe, |solver, x, t, h, _| {
                 let interpolation = solver.settings.interpolation;
-                let next = system
-                    .exact_step(&mut solver.exact, x, t, h, input, interpolation)
-                    .ok_or_else(|| SolverError::Settings {
-                        reason: EXACT_LINEAR_ONLY.into(),
-                    })?;
+                let next = system.exact_step(&mut solver.exact, x, t, h, input, interpolation)?;
                 Ok((next, h))
             }),
             Method::DormandPrince45 => self.run(
@@ -364,6 +361,13 @@ impl Solver {
             } else {
                 self.settings.max_step
             };
+            // A step that is not positive would never reach t_end (the settings and a decoded
+            // controller are checked; this keeps the loop finite whatever happens).
+            if !(proposal.is_finite() && proposal > 0.0) {
+                return Err(SolverError::Settings {
+                    reason: format!("the internal step {proposal} is not positive and finite"),
+                });
+            }
             let h = if proposal >= remaining * (1.0 - SNAP) {
                 remaining
             } else {

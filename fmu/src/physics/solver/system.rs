@@ -8,7 +8,7 @@
 //! is evaluated in the mode of the step's start, so that it is smooth over the step; the solver
 //! ends a step where the mode changes (contact onset or release), located by bisection.
 
-use super::{exact, Input, InputInterpolation};
+use super::{exact, Input, InputInterpolation, SolverError};
 use nalgebra::{SVector, Vector6};
 
 /// The set of end stops in contact: bit i (i = 0..5) is strut i + 1 past its compression stop,
@@ -39,7 +39,7 @@ pub trait FirstOrderSystem<const N: usize> {
     fn project(&self, _x: &mut SVector<f64, N>) {}
 
     /// One step of the exact discretization, for the systems that have one (the linear model
-    /// without stops); `None` for the others.
+    /// without stops); an error saying so for the others.
     fn exact_step(
         &self,
         _cache: &mut exact::Cache,
@@ -48,8 +48,10 @@ pub trait FirstOrderSystem<const N: usize> {
         _h: f64,
         _input: &dyn Input,
         _interpolation: InputInterpolation,
-    ) -> Option<SVector<f64, N>> {
-        None
+    ) -> Result<SVector<f64, N>, SolverError> {
+        Err(SolverError::Settings {
+            reason: super::EXACT_LINEAR_ONLY.into(),
+        })
     }
 
     /// Whether [`exact_step`](Self::exact_step) is available.
