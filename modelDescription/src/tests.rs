@@ -244,12 +244,21 @@ fn fmi2_variables_units_and_structure() {
             }
             Value::Integer(start) => {
                 assert_eq!(child.name, "Integer");
-                assert_eq!(child.attributes["start"], start.to_string());
-                assert!(
-                    child.attributes.contains_key("min") && child.attributes.contains_key("max"),
-                    "{}",
-                    v.name
-                );
+                if v.has_start {
+                    assert_eq!(child.attributes["start"], start.to_string(), "{}", v.name);
+                } else {
+                    assert!(!child.attributes.contains_key("start"), "{}", v.name);
+                }
+                // The declared range is written exactly when the table declares one (an
+                // enumeration's codes, a seed's lower bound); counters have none.
+                for (key, bound) in [("min", v.min), ("max", v.max)] {
+                    assert_eq!(
+                        child.attributes.contains_key(key),
+                        bound.is_some(),
+                        "{}: {key}",
+                        v.name
+                    );
+                }
             }
             Value::Boolean(start) => {
                 assert_eq!(child.name, "Boolean");
