@@ -73,13 +73,12 @@ fn resource_uri_corpus() {
     replay("resource_uri", harness::resource_uri, 10);
 }
 
-/// Inputs that still take minutes (`fuzz/pending/<target>/`): states of a stiff model (strut.k
-/// of 1e14 to 1e24 N/m) with dopri45 and a solver.step far beyond its stability limit, which a
-/// doStep then integrates in millions of rejected and accepted steps. They pass once the FMU
-/// calls `SolverSettings::check_stability` at initialization (and so when a state is restored):
-/// issue 10 item 1, the FMU side.
+/// Inputs that took minutes before issue 10 item 1's FMU side (`fuzz/pending/<target>/`):
+/// states of a stiff model (strut.k of 1e14 to 8e29 N/m) with dopri45 and a solver.step far
+/// beyond its stability limit, which a doStep then integrated in millions of steps. The FMU now
+/// checks the limit at initialization, and so when a state is restored: they are refused at
+/// once.
 #[test]
-#[ignore = "issue 10 item 1 (FMU side): the FMU must refuse a solver.step beyond the stability limit"]
 fn pending_state_findings() {
     for target in ["fmi2_state", "fmi3_state"] {
         let dir = fuzz_dir().join("pending").join(target);
