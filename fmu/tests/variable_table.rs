@@ -280,3 +280,23 @@ fn enumerations_declare_the_range_of_their_codes() {
     assert_eq!(var("massModel").start, Value::Integer(1));
     assert_eq!(var("solver.method").start, Value::Integer(1));
 }
+
+/// A `table.file` that is not a regular file (a device that never ends) is refused at
+/// initialization, naming the parameter, instead of being read for ever.
+#[test]
+fn shock_pulse_refuses_a_table_file_that_is_not_a_regular_file() {
+    let vr = |name: &str| ShockPulseFmu::table().find(name).expect(name) as u32;
+    let mut i = instance::<ShockPulseFmu>(None);
+    assert_eq!(
+        i.set("set", &[vr("source")], Kind::Integer, |_| Value::Integer(2)),
+        Status::Ok
+    );
+    assert_eq!(
+        i.set("set", &[vr("table.file")], Kind::String, |_| Value::String(
+            "/dev/zero".into()
+        )),
+        Status::Ok
+    );
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Error);
+}

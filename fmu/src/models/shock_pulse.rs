@@ -32,6 +32,9 @@ pub const INFO: ModelInfo = ModelInfo {
     default_tolerance: 1e-6,
 };
 
+/// The largest `table.file` read (a record of a million samples is about 60 MB).
+const MAX_TABLE_BYTES: u64 = 512 << 20;
+
 /// The record shipped in `resources/` and used when `table.file` is not changed.
 pub const DEFAULT_TABLE: &str = "record.csv";
 
@@ -224,6 +227,18 @@ impl ShockPulseFmu {
                     ));
                 }
                 let path = self.table_location()?;
+                // A device or a pipe (/dev/zero) would be read for ever: a regular file of a
+                // size a record can have, or an error naming it.
+                let metadata = std::fs::metadata(&path).map_err(|e| {
+                    format!("parameter table.file: cannot read {}: {e}", path.display())
+                })?;
+                if !metadata.is_file() || metadata.len() > MAX_TABLE_BYTES {
+                    return Err(format!(
+                        "parameter table.file: {} is not a regular file of at most {} MiB",
+                        path.display(),
+                        MAX_TABLE_BYTES >> 20
+                    ));
+                }
                 let text = std::fs::read_to_string(&path).map_err(|e| {
                     format!("parameter table.file: cannot read {}: {e}", path.display())
                 })?;
