@@ -5,7 +5,7 @@ use quick_xml::events::Event;
 use quick_xml::Reader;
 use std::collections::HashMap;
 use stewart_bumper::bumper_fmu::{self, BumperFmu};
-use stewart_bumper::instance::Instance;
+use stewart_bumper::instance::{FmuModel, Instance};
 
 /// One element of a parsed document: its path from the root and its (unescaped) attributes.
 #[derive(Debug)]
@@ -85,6 +85,14 @@ fn state_derivatives() -> Vec<(usize, usize)> {
         .collect()
 }
 
+/// A continuous state (every one is calculated at initialization: the load and base start at
+/// rest).
+fn is_state(vr: u32) -> bool {
+    bumper_fmu::variables()
+        .iter()
+        .any(|v| v.derivative == Some(vr))
+}
+
 fn token() -> String {
     Instance::<BumperFmu>::token()
 }
@@ -105,7 +113,10 @@ fn fmi2_root_and_element_order() {
     assert_eq!(root.attributes["fmiVersion"], "2.0");
     assert_eq!(root.attributes["guid"], token);
     assert_eq!(root.attributes["variableNamingConvention"], "structured");
-    assert_eq!(root.attributes["numberOfEventIndicators"], "0");
+    assert_eq!(
+        root.attributes["numberOfEventIndicators"],
+        BumperFmu::EVENT_INDICATORS.to_string()
+    );
     assert_eq!(root.attributes["generationTool"], GENERATION_TOOL);
     let order: Vec<&str> = children(&elements, "fmiModelDescription")
         .iter()
@@ -301,6 +312,7 @@ fn fmi2_variables_units_and_structure() {
                 variables[k - 1].causality,
                 Causality::Output | Causality::CalculatedParameter
             ) || variables[k - 1].derivative.is_some()
+                || is_state(variables[k - 1].value_reference)
         })
         .collect();
     assert_eq!(initial, expected);
@@ -424,6 +436,7 @@ fn fmi3_variables_units_and_structure() {
                 v.causality,
                 Causality::Output | Causality::CalculatedParameter
             ) || v.derivative.is_some()
+                || is_state(v.value_reference)
         })
         .map(|v| v.value_reference)
         .collect();

@@ -53,10 +53,9 @@ pub trait FmuModel: Clone + Send + Sized + 'static {
     /// Whether [`directional_derivative`](Self::directional_derivative) is implemented.
     const DIRECTIONAL_DERIVATIVES: bool = false;
 
-    /// The continuous states, [`CONTINUOUS_STATES`](Self::CONTINUOUS_STATES) of them.
-    fn continuous_states(&self) -> &[f64] {
-        &[]
-    }
+    /// The continuous states into `out`, [`CONTINUOUS_STATES`](Self::CONTINUOUS_STATES) of
+    /// them.
+    fn continuous_states(&self, _out: &mut [f64]) {}
     /// Sets the continuous states from a slice of the right length with finite values (both
     /// checked by the instance).
     fn set_continuous_states(&mut self, _x: &[f64]) -> Result<(), String> {
@@ -755,7 +754,7 @@ impl<M: FmuModel> Instance<M> {
             ],
         )?;
         self.require_len(call, "nx", out.len(), M::CONTINUOUS_STATES)?;
-        out.copy_from_slice(self.model.continuous_states());
+        self.model.continuous_states(out);
         Ok(Status::Ok)
     }
 

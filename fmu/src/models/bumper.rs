@@ -15,12 +15,14 @@ use super::linearization;
 use crate::instance::{
     DiscreteUpdate, FmuModel, IntegratorStep, ModelFailure, Reader, StepOutcome,
 };
-use crate::large_motion::{LargeMotion, Plant, PlantState};
+use crate::large_motion::{
+    Evaluation, LargeMotion, Plant, PlantState, Scalar, EVENT_INDICATOR_DIM, EXCHANGE_STATE_DIM,
+};
 use crate::model::{BumperModel, State};
 use crate::models::bumper_srs::BumperSrs;
 use crate::params::{MassModel, Parameters};
 use crate::simulation::{Peaks, Sample};
-use crate::solver::{Input, InputInterpolation, Method, Solver, SolverSettings};
+use crate::solver::{Input, InputInterpolation, Method, Mode, Solver, SolverSettings};
 use crate::variables::{
     Causality, DependencyKind, Field, Kind, ModelInfo, Table, TableBuilder, Value, Variable,
 };
@@ -46,9 +48,10 @@ pub const INFO: ModelInfo = ModelInfo {
 const AXES: [&str; 3] = ["x", "y", "z"];
 const ROTATIONS: [&str; 3] = ["rx", "ry", "rz"];
 
-/// The continuous states (model exchange), in the order of [`State`]: the relative pose
-/// (x, y, z, rx, ry, rz) and its rate.
-pub const STATE_NAMES: [&str; 12] = [
+/// The continuous states (model exchange), in the order of
+/// [`exchange`](crate::large_motion::exchange): the relative pose (x, y, z, rx, ry, rz), its
+/// rate, and the base's angular velocity (which the nonlinear kinematics needs).
+pub const STATE_NAMES: [&str; EXCHANGE_STATE_DIM] = [
     "load.pose.x",
     "load.pose.y",
     "load.pose.z",
@@ -61,6 +64,9 @@ pub const STATE_NAMES: [&str; 12] = [
     "load.omega.x",
     "load.omega.y",
     "load.omega.z",
+    "base.omega.x",
+    "base.omega.y",
+    "base.omega.z",
 ];
 
 /// The inputs, in the order of the base acceleration vector (linear; angular) at O.
@@ -83,6 +89,11 @@ fn all_states(kind: DependencyKind) -> Vec<(&'static str, DependencyKind)> {
     STATE_NAMES.iter().map(|&n| (n, kind)).collect()
 }
 
+/// The load's twelve states (pose and rate), each with `kind`.
+fn load_states(kind: DependencyKind) -> Vec<(&'static str, DependencyKind)> {
+    STATE_NAMES[..12].iter().map(|&n| (n, kind)).collect()
+}
+
 /// The pose states, each with `kind`.
 fn pose_states(kind: DependencyKind) -> Vec<(&'static str, DependencyKind)> {
     STATE_NAMES[..6].iter().map(|&n| (n, kind)).collect()
@@ -94,19 +105,42 @@ fn history() -> Vec<(&'static str, DependencyKind)> {
     Vec::new()
 }
 
-/// The inputs the base acceleration carried to C has on component `i` (SPEC §4,
-/// ü = [a_O + ε × p ; ε]): a_i itself (coefficient 1) and, on a linear component, the two
-/// other angular components through ε × p (coefficients ±p, fixed parameters).
+/// The inputs the relative acceleration's component `i` depends on: a_i itself (coefficient
+/// −1) and, on a linear component, the angular components through ε × p (SPEC §4,
+/// ü = [a_O + ε × p ; ε]); p is the pose-dependent r = p + d with nonlinear kinematics, so
+/// those are `dependent`.
 fn carried_inputs(i: usize) -> Vec<(&'static str, DependencyKind)> {
     let mut inputs = vec![(INPUT_NAMES[i], DependencyKind::Constant)];
     if i < 3 {
         for j in 0..3 {
             if j != i {
-                inputs.push((INPUT_NAMES[3 + j], DependencyKind::Fixed));
+                inputs.push((INPUT_NAMES[3 + j], DependencyKind::Dependent));
             }
         }
     }
     inputs
+}
+
+/// The knowns of `der(state i)` (i < 12) in every configuration: linear kinematics gives
+/// constant or fixed factors, nonlinear kinematics and end stops make them `dependent`
+/// (the modelDescription is one for every parameter value, so it states the wider kind).
+fn derivative_knowns(i: usize) -> Vec<(&'static str, DependencyKind)> {
+    use DependencyKind::*;
+    match i {
+        // ḋ = v.
+        0..=2 => vec![(STATE_NAMES[6 + i], Constant)],
+        // θ̇ = J_l(θ)⁻¹ ω_r (linear: q̇ itself).
+        3..=5 => STATE_NAMES[3..6]
+            .iter()
+            .chain(&STATE_NAMES[9..12])
+            .map(|&n| (n, Dependent))
+            .collect(),
+        _ => {
+            let mut knowns = all_states(Dependent);
+            knowns.extend(carried_inputs(i - 6));
+            knowns
+        }
+    }
 }
 
 enumeration!(MassModel, "massModel", {
@@ -152,7 +186,7 @@ impl BumperFmu {
                 move |m: &Self| m.outputs.as_ref().map_or(0.0, |o| o.load_acceleration[i]),
             )
             .unit("m/s2", Some("g"))
-            .depends_on(all_states(DependencyKind::Fixed));
+            .depends_on(all_states(DependencyKind::Dependent));
         }
         for (i, a) in AXES.iter().enumerate() {
             t.derived(
@@ -166,7 +200,7 @@ impl BumperFmu {
                 },
             )
             .unit("rad/s2", None)
-            .depends_on(all_states(DependencyKind::Fixed));
+            .depends_on(all_states(DependencyKind::Dependent));
         }
         for (i, a) in AXES.iter().enumerate() {
             t.stored(
@@ -222,7 +256,7 @@ impl BumperFmu {
                 move |m: &Self| m.outputs.as_ref().map_or(0.0, |o| o.strut_elongation[i]),
             )
             .unit("m", Some("mm"))
-            .depends_on(pose_states(DependencyKind::Fixed));
+            .depends_on(pose_states(DependencyKind::Dependent));
         }
         for i in 0..6 {
             t.derived(
@@ -235,7 +269,7 @@ impl BumperFmu {
                 move |m: &Self| m.outputs.as_ref().map_or(0.0, |o| o.strut_force[i]),
             )
             .unit("N", None)
-            .depends_on(all_states(DependencyKind::Fixed));
+            .depends_on(load_states(DependencyKind::Dependent));
         }
         for (i, a) in AXES.iter().enumerate() {
             t.derived(
@@ -456,9 +490,10 @@ impl BumperFmu {
             )
             .unit("1", None);
         }
-        // Model exchange: the time derivatives of the twelve continuous states (eq. 31), in
-        // state order (FMI 2 lists ModelStructure/Derivatives in this order).
-        for (i, state) in STATE_NAMES.iter().enumerate() {
+        // Model exchange: the time derivatives of the load's twelve continuous states (eq. 31),
+        // in state order (FMI 2 lists ModelStructure/Derivatives in this order); the base's
+        // angular velocity and its derivative follow every other row.
+        for (i, state) in STATE_NAMES[..12].iter().enumerate() {
             let (unit, description) = match i {
                 0..=2 => ("m/s", "Rate of"),
                 3..=5 => ("rad/s", "Rate of"),
@@ -470,21 +505,46 @@ impl BumperFmu {
                     derivative_name(state),
                     Local,
                     &format!("{description} the continuous state {state}"),
-                    move |m: &Self| m.state_derivative()[i],
+                    move |m: &Self| m.exchange_rate()[i],
                 )
                 .unit(unit, None)
                 .derivative_of(state);
-            if i < 6 {
-                row.depends_on([(STATE_NAMES[6 + i], DependencyKind::Constant)]);
-            } else {
-                let mut knowns = all_states(DependencyKind::Fixed);
-                knowns.extend(carried_inputs(i - 6));
-                row.depends_on(knowns);
-            }
+            row.depends_on(derivative_knowns(i));
         }
         Self::large_motion_rows(&mut t);
         Self::srs_rows(&mut t);
+        Self::base_rotation_rows(&mut t);
         t.build()
+    }
+
+    /// The base's angular velocity Ω, a continuous state (Ω̇ = base.alpha) that the nonlinear
+    /// kinematics needs for its frame terms; after every other row, so that the value
+    /// references before it stay.
+    fn base_rotation_rows(t: &mut TableBuilder<BumperFmu>) {
+        for (i, a) in AXES.iter().enumerate() {
+            t.stored(
+                format!("base.omega.{a}"),
+                Causality::Local,
+                &format!(
+                    "Angular velocity of the base about {a}, the integral of base.alpha.{a} \
+                     from rest at the start (enters the nonlinear kinematics only)"
+                ),
+                field!(base_omega[i]),
+            )
+            .unit("rad/s", None);
+        }
+        for (i, a) in AXES.iter().enumerate() {
+            let state = STATE_NAMES[12 + i];
+            t.derived(
+                derivative_name(state),
+                Causality::Local,
+                &format!("Rate of the continuous state {state}: base.alpha.{a}"),
+                move |m: &Self| m.input[3 + i],
+            )
+            .unit("rad/s2", None)
+            .derivative_of(state)
+            .depends_on([(INPUT_NAMES[3 + i], DependencyKind::Constant)]);
+        }
     }
 
     /// Base input component `i`: setting its value ends any derivative given for it before
@@ -540,6 +600,11 @@ pub struct BumperFmu {
     large_plant: Option<Plant>,
     /// The state of `large_plant` (12 or 16 components); `state` mirrors its pose and velocity.
     large_state: PlantState,
+    /// Ω, the base's angular velocity (integrated from base.alpha; the nonlinear state's own).
+    base_omega: [f64; 3],
+    /// The end stops in contact as of the last event (model exchange) or step: the right-hand
+    /// side holds them between events, so that it stays smooth for the importer's solver.
+    mode: Mode,
     /// The optional running SRS (`srs.*`).
     pub(crate) srs: BumperSrs,
 }
@@ -593,37 +658,76 @@ impl BumperFmu {
         table().set(self, index, &value)
     }
 
-    /// The time derivative of the state (eq. 31) at the current state and input, from the
-    /// same core function the co-simulation solvers integrate; zero before initialization.
-    fn state_derivative(&self) -> State {
-        match &self.model {
-            Some(model) => model.derivative(&self.state, &model.carry_to_com(&self.input)),
-            None => State::zeros(),
+    /// The continuous states of model exchange (module [`exchange`](crate::large_motion::exchange)):
+    /// the load's pose and rate, which `state` mirrors for every plant, and Ω.
+    fn exchange_state(&self) -> [f64; EXCHANGE_STATE_DIM] {
+        let mut y = [0.0; EXCHANGE_STATE_DIM];
+        y[..12].copy_from_slice(self.state.as_slice());
+        y[12..].copy_from_slice(&self.base_omega);
+        y
+    }
+
+    /// Derivatives and outputs at exchange state y and base input (at O), the stops held in
+    /// `mode`, from the plant's own code (generic, so that dual numbers differentiate it);
+    /// `None` before initialization.
+    fn evaluate<T: Scalar>(
+        &self,
+        y: &[T; EXCHANGE_STATE_DIM],
+        base: &[T; 6],
+    ) -> Option<Evaluation<T>> {
+        match (&self.large_plant, &self.model) {
+            (Some(plant), _) => Some(plant.evaluate(self.mode, y, base)),
+            (None, Some(model)) => Some(model.evaluate(y, base)),
+            (None, None) => None,
         }
+    }
+
+    /// [`evaluate`](Self::evaluate) at the current states and inputs.
+    fn evaluation(&self) -> Option<Evaluation<f64>> {
+        self.evaluate(&self.exchange_state(), &self.input.into())
+    }
+
+    /// The time derivative of the continuous states (eq. 31 for linear kinematics); zero
+    /// before initialization.
+    fn exchange_rate(&self) -> [f64; EXCHANGE_STATE_DIM] {
+        self.evaluation()
+            .map_or([0.0; EXCHANGE_STATE_DIM], |e| e.rate)
     }
 
     /// Recomputes the outputs after the importer set the states (model exchange).
     fn refresh_outputs(&mut self) {
-        if let Some(model) = &self.model {
-            self.outputs = Some(model.sample(self.time, &self.state, self.input));
+        if let Some(e) = self.evaluation() {
+            let o = e.outputs(&self.exchange_state(), self.mode);
+            self.outputs = Some(crate::simulation::sample_of(self.time, &o, self.input));
         }
     }
 
-    /// Takes the current point into the running peaks and checks the stroke limit; true
-    /// when it is exceeded for the first time (model exchange).
+    /// Takes the current point into the running peaks (and the stop entries) and checks the
+    /// stroke limit of the linear kinematics; true when it is exceeded for the first time
+    /// (model exchange).
     fn observe_point(&mut self) -> bool {
-        let Some(model) = &self.model else {
+        self.refresh_outputs();
+        let (Some(model), Some(sample)) = (&self.model, self.outputs) else {
             return false;
         };
-        let sample = model.sample(self.time, &self.state, self.input);
         self.peaks.update(&self.input, &sample);
-        self.outputs = Some(sample);
+        if self.large_plant.as_ref().is_some_and(|p| p.kinematics() != crate::large_motion::Kinematics::Linear) {
+            return false;
+        }
         let lengths = model.hexapod.lengths;
         let over =
             (0..6).any(|i| sample.strut_elongation[i].abs() > self.stroke_limit * lengths[i]);
         let newly = over && !self.exceeded && !self.exceeded_pending;
         self.exceeded_pending |= newly;
         newly
+    }
+
+    /// Ω over a communication step of the linear kinematics, exactly: base.alpha is linear
+    /// over the step (its value and derivative as set).
+    fn integrate_base_omega(&mut self, step: f64) {
+        for (k, omega) in self.base_omega.iter_mut().enumerate() {
+            *omega += step * (self.input[3 + k] + 0.5 * self.input_derivative[3 + k] * step);
+        }
     }
 
     fn exceedance_warning(&self) -> String {
@@ -684,6 +788,8 @@ impl FmuModel for BumperFmu {
             large: LargeMotion::default(),
             large_plant: None,
             large_state: PlantState::Linear(State::zeros()),
+            base_omega: [0.0; 3],
+            mode: 0,
             srs: BumperSrs::default(),
         }
     }
@@ -768,6 +874,7 @@ impl FmuModel for BumperFmu {
         self.model = Some(model);
         self.solver = Some(solver);
         self.time = start_time;
+        self.mode = 0;
         Ok(())
     }
 
@@ -846,6 +953,7 @@ impl FmuModel for BumperFmu {
         self.state = x;
         self.peaks = peaks;
         self.exceeded = exceeded;
+        self.integrate_base_omega(step);
         self.time = time + step;
         // An input derivative is for the communication step that follows it (FMI 2 §4.2.1):
         // the next step holds the value last set unless the master gives a new derivative.
@@ -860,18 +968,18 @@ impl FmuModel for BumperFmu {
     }
 
     const MODEL_EXCHANGE: bool = true;
-    const CONTINUOUS_STATES: usize = 12;
-    const EVENT_INDICATORS: usize = 0;
+    const CONTINUOUS_STATES: usize = EXCHANGE_STATE_DIM;
+    const EVENT_INDICATORS: usize = EVENT_INDICATOR_DIM;
     const DIRECTIONAL_DERIVATIVES: bool = true;
 
-    fn continuous_states(&self) -> &[f64] {
-        self.state.as_slice()
+    fn continuous_states(&self, out: &mut [f64]) {
+        out.copy_from_slice(&self.exchange_state());
     }
 
+    /// Every plant: the load's pose and rate and Ω ([`exchange`](crate::large_motion::exchange));
+    /// a nonlinear rotation vector of π or more is refused, and so is any state while the
+    /// running SRS is on.
     fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
-        if self.large_plant.is_some() {
-            return Err(large::MODEL_EXCHANGE_REFUSAL.into());
-        }
         if self.srs.enable {
             return Err(
                 "srs.enable = true: the running SRS follows the co-simulation solver's \
@@ -880,24 +988,36 @@ impl FmuModel for BumperFmu {
                     .into(),
             );
         }
-        self.state.copy_from_slice(x);
+        let y: [f64; EXCHANGE_STATE_DIM] = x
+            .try_into()
+            .map_err(|_| format!("{} states given, {EXCHANGE_STATE_DIM} needed", x.len()))?;
+        if let Some(plant) = &self.large_plant {
+            self.large_state = plant.plant_state(&y)?;
+        }
+        self.state.copy_from_slice(&y[..12]);
+        self.base_omega.copy_from_slice(&y[12..]);
         self.refresh_outputs();
         Ok(())
     }
 
-    /// NaN for a large-motion instance (model exchange does not serve it): no finite answer
-    /// that would be wrong.
     fn derivatives(&self, dx: &mut [f64]) {
-        if self.large_plant.is_some() {
-            return dx.fill(f64::NAN);
-        }
-        dx.copy_from_slice(self.state_derivative().as_slice());
+        dx.copy_from_slice(&self.exchange_rate());
+    }
+
+    /// The end stops' indicators (Δl + s_c and s_e − Δl per strut; 1 without stops).
+    fn event_indicators(&self, z: &mut [f64]) {
+        let (Some(plant), Some(e)) = (&self.large_plant, self.evaluation()) else {
+            return z.fill(1.0);
+        };
+        let mut indicators = [0.0; EVENT_INDICATOR_DIM];
+        plant.event_indicators(&e, &mut indicators);
+        z.copy_from_slice(&indicators);
     }
 
     /// The static deflection under 1 g of the softest mode, g / ω₁², for the pose (over the
-    /// larger hinge radius for the rotations) and that times ω₁ for the rates: the scale of the
-    /// motion the bumper makes, so that the importer's absolute tolerance (relative tolerance
-    /// times nominal) is relative to it.
+    /// larger hinge radius for the rotations) and that times ω₁ for the rates (Ω's too): the
+    /// scale of the motion the bumper makes, so that the importer's absolute tolerance
+    /// (relative tolerance times nominal) is relative to it.
     fn nominals_of_continuous_states(&self, nominals: &mut [f64]) {
         let model = match &self.model {
             Some(model) => model.clone(),
@@ -914,7 +1034,7 @@ impl FmuModel for BumperFmu {
             .ra
             .max(model.parameters.geometry.rb);
         for (i, n) in nominals.iter_mut().enumerate() {
-            let pose = if i % 6 < 3 {
+            let pose = if i < 12 && i % 6 < 3 {
                 deflection
             } else {
                 deflection / radius
@@ -932,12 +1052,6 @@ impl FmuModel for BumperFmu {
     /// a first exceedance of the stroke limit asks for an event, where validity.exceeded is
     /// set.
     fn completed_integrator_step(&mut self) -> IntegratorStep {
-        if self.large_plant.is_some() {
-            return IntegratorStep {
-                enter_event_mode: false,
-                warning: Some(large::MODEL_EXCHANGE_REFUSAL.into()),
-            };
-        }
         let newly = self.observe_point();
         IntegratorStep {
             enter_event_mode: newly,
@@ -945,9 +1059,11 @@ impl FmuModel for BumperFmu {
         }
     }
 
+    /// The stops in contact from here on (a strut on a stop's boundary counts as in contact
+    /// when it moves into the stop), a new entry counted in stop.contacts; validity.exceeded.
     fn update_discrete_states(&mut self) -> DiscreteUpdate {
-        if self.large_plant.is_some() {
-            return DiscreteUpdate::default();
+        if let (Some(plant), Some(e)) = (&self.large_plant, self.evaluation()) {
+            self.mode = plant.mode_after_event(&e);
         }
         self.observe_point();
         if self.exceeded_pending {
@@ -957,6 +1073,9 @@ impl FmuModel for BumperFmu {
         DiscreteUpdate::default()
     }
 
+    /// Forward-mode AD: the states and inputs as dual numbers whose derivative parts are the
+    /// seed, through the same evaluation as the derivatives and outputs; the derivative parts
+    /// of the unknowns are J·seed, exact (for the linear model its matrices A, B, C, D).
     fn directional_derivative(
         &self,
         unknowns: &[u32],
@@ -964,20 +1083,28 @@ impl FmuModel for BumperFmu {
         seed: &[f64],
         sensitivity: &mut [f64],
     ) -> Result<(), String> {
-        let model = self.model.as_ref().ok_or("the model is not initialized")?;
-        if self.large_plant.is_some() {
-            return Err(large::MODEL_EXCHANGE_REFUSAL.into());
-        }
+        use num_dual::Dual64;
         let knowns = knowns
             .iter()
             .map(|&vr| linearization::known_index(vr))
             .collect::<Result<Vec<_>, _>>()?;
-        let rows = unknowns
+        let unknowns = unknowns
             .iter()
-            .map(|&vr| linearization::jacobian_row(model, vr))
+            .map(|&vr| linearization::unknown(vr))
             .collect::<Result<Vec<_>, _>>()?;
-        for (out, row) in sensitivity.iter_mut().zip(&rows) {
-            *out = knowns.iter().zip(seed).map(|(&j, s)| row[j] * s).sum();
+        let mut y = self.exchange_state().map(Dual64::from);
+        let mut base: [Dual64; 6] = std::array::from_fn(|i| Dual64::from(self.input[i]));
+        for (&j, &s) in knowns.iter().zip(seed) {
+            match j.checked_sub(EXCHANGE_STATE_DIM) {
+                None => y[j].eps += s,
+                Some(k) => base[k].eps += s,
+            }
+        }
+        let e = self
+            .evaluate(&y, &base)
+            .ok_or("the model is not initialized")?;
+        for (out, unknown) in sensitivity.iter_mut().zip(&unknowns) {
+            *out = linearization::value(unknown, &e, &y).eps;
         }
         Ok(())
     }
@@ -994,6 +1121,7 @@ impl FmuModel for BumperFmu {
         // Large motion: the stops in contact at the last update (to count entries) and the
         // plant's own state (none for the fast path, whose state is in the table).
         out.extend_from_slice(&self.peaks.in_stop.to_le_bytes());
+        out.extend_from_slice(&self.mode.to_le_bytes());
         let large = match self.large_plant {
             Some(_) => self.large_state.as_slice(),
             None => &[],
@@ -1024,6 +1152,7 @@ impl FmuModel for BumperFmu {
             other => return Err(format!("pending-exceedance flag {other} is not 0 or 1")),
         };
         self.peaks.in_stop = u16::from_le_bytes([r.u8()?, r.u8()?]);
+        let mode = u16::from_le_bytes([r.u8()?, r.u8()?]);
         let count = r.u8()?;
         let large = (0..count).map(|_| r.f64()).collect::<Result<Vec<_>, _>>()?;
         let initialized = match r.u8()? {
@@ -1039,6 +1168,7 @@ impl FmuModel for BumperFmu {
             let time = self.time;
             self.initialize(time).map_err(|e| e.to_string())?;
             self.restore_large_state(&large)?;
+            self.mode = mode;
             if let Some(solver) = self.solver.as_mut() {
                 let n = r.u32()? as usize;
                 solver.decode(r.take(n)?)?;

@@ -1,22 +1,16 @@
-//! The exact Jacobian of the linear bumper for fmi2/fmi3GetDirectionalDerivative: the rows of
-//! ẋ = A x + B u (eq. 31 with the input carried to C, SPEC §4) and y = C x + D u (the output
-//! equations of [`BumperModel`]) over the knowns (x, u) = (12 states, 6 inputs). The model is
-//! linear, so these are its matrices, not an approximation.
+//! Which unknown a value reference is, for fmi2/fmi3GetDirectionalDerivative, and its value in
+//! an [`Evaluation`] over any scalar: the bumper evaluates its derivatives and outputs with
+//! dual numbers seeded by the importer's direction, and reads the unknowns' derivative parts
+//! here. For the linear model the result is its matrices ẋ = A x + B u, y = C x + D u (eq. 31,
+//! SPEC §4) exactly; for nonlinear kinematics and end stops the exact partial derivatives.
 
 use super::bumper::{derivative_name, variables, INPUT_NAMES, STATE_NAMES};
-use crate::model::BumperModel;
-use nalgebra::{Matrix6, Vector6};
+use crate::large_motion::{Evaluation, EXCHANGE_STATE_DIM};
 use std::sync::OnceLock;
 
-/// The number of knowns: the continuous states, then the inputs.
-pub const KNOWNS: usize = 18;
-
-/// One row of the Jacobian over (x, u).
-pub type Row = [f64; KNOWNS];
-
-/// What a Real unknown is, for its row.
+/// What a Real unknown is.
 #[derive(Clone, Copy, Debug)]
-enum Unknown {
+pub enum Unknown {
     /// der(x_i).
     Derivative(usize),
     /// The absolute acceleration of the load at C, component i (linear; angular).
@@ -95,55 +89,29 @@ pub fn known_index(vr: u32) -> Result<usize, String> {
     })
 }
 
-/// The matrix of the linear map that carries a base acceleration from O to C
-/// ([`BumperModel::carry_to_com`]), column by column (each column is the image of a unit
-/// vector, so the entries are exactly 0, ±1 or ±p).
-pub fn carry_matrix(model: &BumperModel) -> Matrix6<f64> {
-    Matrix6::from_fn(|i, j| model.carry_to_com(&Vector6::ith(j, 1.0))[i])
+/// What unknown `vr` is, or an error naming it.
+pub fn unknown(vr: u32) -> Result<Unknown, String> {
+    unknowns().get(vr as usize).copied().flatten().ok_or_else(|| {
+        format!(
+            "unknown value reference {vr} ({}) is not a Real output or a state derivative",
+            name_of(vr)
+        )
+    })
 }
 
-/// `out = factor · matrix[i, ..]`.
-fn copy_row<C: nalgebra::Dim, S: nalgebra::RawStorage<f64, nalgebra::U6, C>>(
-    matrix: &nalgebra::Matrix<f64, nalgebra::U6, C, S>,
-    i: usize,
-    factor: f64,
-    out: &mut [f64],
-) {
-    for (o, m) in out.iter_mut().zip(matrix.row(i).iter()) {
-        *o = m * factor;
+/// The value of `unknown` at evaluation e of exchange state y (a history quantity has no
+/// dependence on the knowns: zero).
+pub fn value<T: Copy + From<f64>>(
+    unknown: &Unknown,
+    e: &Evaluation<T>,
+    y: &[T; EXCHANGE_STATE_DIM],
+) -> T {
+    match *unknown {
+        Unknown::Derivative(i) => e.rate[i],
+        Unknown::Acceleration(i) => e.load_acceleration[i],
+        Unknown::State(i) => y[i],
+        Unknown::Elongation(i) => e.strut_elongation[i],
+        Unknown::Force(i) => e.strut_force[i],
+        Unknown::History => T::from(0.0),
     }
-}
-
-/// The row of the Jacobian of unknown `vr` over (x, u), or an error naming it.
-pub fn jacobian_row(model: &BumperModel, vr: u32) -> Result<Row, String> {
-    let unknown = unknowns()
-        .get(vr as usize)
-        .copied()
-        .flatten()
-        .ok_or_else(|| {
-            format!(
-                "unknown value reference {vr} ({}) is not a Real output or a state derivative",
-                name_of(vr)
-            )
-        })?;
-    let mut row = [0.0; KNOWNS];
-    let strut = &model.parameters.strut;
-    let (states, inputs) = row.split_at_mut(12);
-    let (pose, rates) = states.split_at_mut(6);
-    match unknown {
-        Unknown::Derivative(i) if i < 6 => rates[i] = 1.0,
-        Unknown::Derivative(i) => {
-            copy_row(&model.acceleration_map, i - 6, 1.0, states);
-            copy_row(&carry_matrix(model), i - 6, -1.0, inputs);
-        }
-        Unknown::Acceleration(i) => copy_row(&model.acceleration_map, i, 1.0, states),
-        Unknown::State(i) => states[i] = 1.0,
-        Unknown::Elongation(i) => copy_row(&model.jacobian, i, 1.0, pose),
-        Unknown::Force(i) => {
-            copy_row(&model.jacobian, i, strut.k, pose);
-            copy_row(&model.jacobian, i, strut.c, rates);
-        }
-        Unknown::History => {}
-    }
-    Ok(row)
 }

@@ -17,12 +17,6 @@ enumeration!(Kinematics, "kinematics", {
     2 => Kinematics::Nonlinear = "nonlinear",
 });
 
-/// Why model exchange refuses a large-motion instance: its continuous states are the twelve
-/// states of the linear model.
-pub const MODEL_EXCHANGE_REFUSAL: &str = "model exchange supports kinematics = 1 without end \
-     stops in this version (its continuous states are the linear model's twelve); use \
-     co-simulation for kinematics = 2 or stop.enable = true";
-
 /// A strut lengthened by more than this many times its nominal length means the state has run
 /// away (the hexapod has come apart): the step is discarded rather than reported.
 pub const RUNAWAY_ELONGATION: f64 = 10.0;
@@ -210,6 +204,11 @@ impl BumperFmu {
         self.mirror_state(&end);
         self.peaks = peaks;
         self.exceeded = exceeded;
+        match &self.large_state {
+            PlantState::Nonlinear(x) => self.base_omega = [x[13], x[14], x[15]],
+            PlantState::Linear(_) => self.integrate_base_omega(step),
+        }
+        self.mode = end.mode;
         self.time = time + step;
         self.input_derivative = Vector6::zeros();
         Ok(StepOutcome {

@@ -162,3 +162,41 @@ pub fn quat_mul(a: &[f64; 4], b: &[f64; 4]) -> [f64; 4] {
         a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
     ]
 }
+
+/// The unit quaternion exp(θ/2) of a rotation vector θ, generic over the scalar; a series in
+/// |θ|² near zero, so that a dual number at θ = 0 has finite derivatives.
+#[inline]
+pub fn quat_from_rotation_vector<T: Scalar>(theta: V3<T>) -> Quat<T> {
+    let angle2 = dot(theta, theta);
+    let (w, s) = if angle2 < 1e-6 {
+        // cos(a/2) and sin(a/2)/a to O(a⁶) (below 1e-19 here).
+        let a4 = angle2 * angle2;
+        (
+            T::from(1.0) - angle2 * (1.0 / 8.0) + a4 * (1.0 / 384.0),
+            T::from(0.5) - angle2 * (1.0 / 48.0) + a4 * (1.0 / 3840.0),
+        )
+    } else {
+        let angle = angle2.sqrt();
+        let half = angle * 0.5;
+        (half.cos(), half.sin() / angle)
+    };
+    [w, theta[0] * s, theta[1] * s, theta[2] * s]
+}
+
+/// θ̇ for a rotation R = exp([θ]×) turning with the spatial angular velocity w (Ṙ = [w]× R):
+/// θ̇ = J_l(θ)⁻¹ w = w − ½ θ × w + c(θ) θ × (θ × w), c = (1 − (|θ|/2) cot(|θ|/2)) / |θ|²,
+/// singular only at |θ| = 2π; generic over the scalar, a series in |θ|² near zero.
+#[inline]
+pub fn rotation_vector_rate<T: Scalar>(theta: V3<T>, w: V3<T>) -> V3<T> {
+    let angle2 = dot(theta, theta);
+    let c = if angle2 < 1e-4 {
+        // 1/12 + a²/720 + a⁴/30240 (the next term is below 1e-18 here).
+        T::from(1.0 / 12.0) + angle2 * (1.0 / 720.0) + angle2 * angle2 * (1.0 / 30240.0)
+    } else {
+        let angle = angle2.sqrt();
+        let half = angle * 0.5;
+        (T::from(1.0) - half * half.cos() / half.sin()) / angle2
+    };
+    let tw = cross(theta, w);
+    add(sub(w, scale(tw, T::from(0.5))), scale(cross(theta, tw), c))
+}

@@ -31,6 +31,11 @@ impl LinearWithStops {
         }
     }
 
+    /// M⁻¹ J_qᵀ, the load acceleration per unit stop force.
+    pub fn stop_map(&self) -> &Matrix6<f64> {
+        &self.stop_map
+    }
+
     /// f_stop of each strut in state x and `mode` [N].
     pub fn stop_force(&self, mode: Mode, x: &State) -> Vector6<f64> {
         if mode == 0 {

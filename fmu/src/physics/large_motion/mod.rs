@@ -5,10 +5,12 @@
 //! - [`stops`]: the end-stop force law and contact modes, shared by both kinematics;
 //! - [`rigid`]: the nonlinear model (rigid load on six two-force struts, finite rotations);
 //! - [`linear_stops`]: the linear model with end stops;
+//! - [`exchange`]: the 15 continuous states of model exchange, and what is read at them;
 //! - [`plant`]: whichever of the three a set of settings asks for ([`Plant`]), its state
 //!   ([`PlantState`]) and one way to advance and read it.
 
 mod algebra;
+pub mod exchange;
 pub mod linear_stops;
 pub mod plant;
 pub mod rigid;
@@ -16,6 +18,7 @@ pub mod settings;
 pub mod stops;
 
 pub use algebra::{from_rotation_vector, rotation_vector};
+pub use exchange::{Evaluation, EVENT_INDICATOR_DIM, EXCHANGE_STATE_DIM};
 pub use linear_stops::LinearWithStops;
 pub use plant::{Plant, PlantState};
 pub use rigid::{NonlinearModel, NonlinearState, StrutMotion, Wrench, NONLINEAR_STATE_DIM};

@@ -170,7 +170,7 @@ impl NonlinearModel {
 
     /// [`struts`](Self::struts) with R(q) already computed.
     #[inline]
-    fn struts_rotated<T: Scalar>(&self, x: &[T; 16], rot: &[[T; 3]; 3]) -> [StrutMotion<T>; 6] {
+    pub(super) fn struts_rotated<T: Scalar>(&self, x: &[T; 16], rot: &[[T; 3]; 3]) -> [StrutMotion<T>; 6] {
         let r = [x[0] + self.com[0], x[1] + self.com[1], x[2] + self.com[2]];
         let v = [x[7], x[8], x[9]];
         let omega_rel = algebra::sub(
@@ -207,7 +207,7 @@ impl NonlinearModel {
 
     /// [`wrench`](Self::wrench) with R(q) already computed.
     #[inline]
-    fn wrench_rotated<T: Scalar>(&self, mode: Mode, x: &[T; 16], rot: &[[T; 3]; 3]) -> Wrench<T> {
+    pub(super) fn wrench_rotated<T: Scalar>(&self, mode: Mode, x: &[T; 16], rot: &[[T; 3]; 3]) -> Wrench<T> {
         let strut = &self.parameters.strut;
         let zero = T::from(0.0);
         let mut force = [
@@ -241,7 +241,7 @@ impl NonlinearModel {
 
     /// ω̇ = I_C⁻¹ (τ − ω × I_C ω), load axes.
     #[inline]
-    fn angular_acceleration<T: Scalar>(&self, x: &[T; 16], torque_body: V3<T>) -> V3<T> {
+    pub(super) fn angular_acceleration<T: Scalar>(&self, x: &[T; 16], torque_body: V3<T>) -> V3<T> {
         let w = [x[10], x[11], x[12]];
         let gyro = algebra::cross(w, algebra::mat_vec(&self.inertia, w));
         algebra::mat_vec(&self.inertia_inv, algebra::sub(torque_body, gyro))
