@@ -324,20 +324,24 @@ fn a_runaway_state_is_discarded_and_the_last_good_one_kept() {
     }
 }
 
+/// Model exchange serves large motion (ffi_model_exchange_nonlinear.rs checks it); a rotation
+/// vector of half a turn or more is not a state it represents, and is refused with a message,
+/// changing nothing.
 #[test]
-fn model_exchange_refuses_large_motion() {
+fn model_exchange_refuses_a_rotation_of_half_a_turn() {
     for api in APIS {
         let mut f = me_running(api, set_nonlinear_with_stops);
-        assert_eq!(f.set_states(&[0.0; 12]), ERROR);
-        f.log.expect(
-            ERROR,
-            &["model exchange supports kinematics = 1 without end stops"],
-        );
-        let (_, dx) = f.get_vector(Vector::Derivatives, 12);
-        assert!(
-            dx.iter().all(|v| v.is_nan()),
-            "no finite derivative that would be wrong"
-        );
+        let mut x = [0.0; 15];
+        x[5] = 0.1;
+        assert_eq!(f.set_states(&x), OK, "{:#?}", f.log.entries());
+        let (_, before) = f.get_vector(Vector::States, 15);
+        x[5] = 3.2;
+        assert_eq!(f.set_states(&x), ERROR);
+        f.log.expect(ERROR, &["rotation vector", "not below pi"]);
+        let (_, after) = f.get_vector(Vector::States, 15);
+        assert_bits_eq(&[after], &[before], "a refused call changes nothing");
+        let (_, dx) = f.get_vector(Vector::Derivatives, 15);
+        assert!(dx.iter().all(|v| v.is_finite()));
     }
 }
 
@@ -416,7 +420,7 @@ fn model_exchange_refuses_the_running_srs() {
         let mut f = me_running(api, |f| {
             assert_eq!(f.set_bool(&[vr("srs.enable")], &[true]), OK);
         });
-        assert_eq!(f.set_states(&[0.0; 12]), ERROR);
+        assert_eq!(f.set_states(&[0.0; 15]), ERROR);
         f.log.expect(
             ERROR,
             &["srs.enable = true", "not computed in model exchange"],

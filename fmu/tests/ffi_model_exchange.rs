@@ -18,7 +18,9 @@ use stewart_bumper::bumper_fmu::{derivative_name, BumperFmu, INPUT_NAMES, STATE_
 use stewart_bumper::instance::FmuModel;
 use stewart_bumper::model::BumperModel;
 
-const NX: usize = 12;
+const NX: usize = 15;
+/// Knowns: the states, then the six inputs.
+const NK: usize = NX + 6;
 
 /// Parameter sets: the paper's, and one with an offset centre of mass (so that the carry has
 /// all its ε × p terms), the rigid-body mass matrix and other strut constants.
@@ -52,7 +54,7 @@ fn model_of(case: &[(&str, f64)]) -> BumperModel {
     BumperModel::new(*fmu.parameters()).unwrap()
 }
 
-/// The reference: (rows of every Real unknown by value reference over the 18 knowns).
+/// The reference: (rows of every Real unknown by value reference over the 21 knowns).
 struct Reference {
     /// Unknown value reference → its row over (x, u).
     rows: Vec<(u32, DVector<f64>)>,
@@ -67,16 +69,18 @@ fn reference(model: &BumperModel) -> Reference {
     let cross_p = Matrix3::new(0.0, p.z, -p.y, -p.z, 0.0, p.x, p.y, -p.x, 0.0);
     let mut carry = Matrix6::<f64>::identity();
     carry.fixed_view_mut::<3, 3>(0, 3).copy_from(&cross_p);
-    let mut a = DMatrix::<f64>::zeros(12, 12);
+    // Ω (states 12..15) enters nothing of the linear model; Ω̇ = ε.
+    let mut a = DMatrix::<f64>::zeros(NX, NX);
     a.view_mut((0, 6), (6, 6)).fill_with_identity();
     a.view_mut((6, 0), (6, 6)).copy_from(&(-m_k));
     a.view_mut((6, 6), (6, 6)).copy_from(&(-m_c));
-    let mut b = DMatrix::<f64>::zeros(12, 6);
+    let mut b = DMatrix::<f64>::zeros(NX, 6);
     b.view_mut((6, 0), (6, 6)).copy_from(&(-carry));
+    b.view_mut((12, 3), (3, 3)).fill_with_identity();
     let row = |x: &[f64], u: &[f64]| {
-        let mut r = DVector::zeros(18);
+        let mut r = DVector::zeros(NK);
         r.as_mut_slice()[..x.len()].copy_from_slice(x);
-        r.as_mut_slice()[12..12 + u.len()].copy_from_slice(u);
+        r.as_mut_slice()[NX..NX + u.len()].copy_from_slice(u);
         r
     };
     let mut rows = Vec::new();
@@ -84,7 +88,7 @@ fn reference(model: &BumperModel) -> Reference {
         let x: Vec<f64> = a.row(i).iter().copied().collect();
         let u: Vec<f64> = b.row(i).iter().copied().collect();
         rows.push((vr(&derivative_name(s)), row(&x, &u)));
-        let mut e = vec![0.0; 12];
+        let mut e = vec![0.0; NX];
         e[i] = 1.0;
         rows.push((vr(s), row(&e, &[])));
     }
@@ -97,7 +101,7 @@ fn reference(model: &BumperModel) -> Reference {
         "load.alpha.z",
     ];
     for (i, name) in axes.iter().enumerate() {
-        let x: Vec<f64> = (0..12).map(|j| a[(6 + i, j)]).collect();
+        let x: Vec<f64> = (0..NX).map(|j| a[(6 + i, j)]).collect();
         rows.push((vr(name), row(&x, &[])));
     }
     let (k, c) = (model.parameters.strut.k, model.parameters.strut.c);
@@ -115,12 +119,12 @@ fn reference(model: &BumperModel) -> Reference {
         "sar.x",
         "sar.z",
     ] {
-        rows.push((vr(name), DVector::zeros(18)));
+        rows.push((vr(name), DVector::zeros(NK)));
     }
     Reference { rows }
 }
 
-/// The 18 knowns by value reference: the states, then the inputs.
+/// The 21 knowns by value reference: the states, then the inputs.
 fn knowns() -> Vec<u32> {
     STATE_NAMES
         .iter()
@@ -170,7 +174,7 @@ fn check_jacobian(f: &Fmu, reference: &Reference, label: &str) {
             }
         }
     }
-    let seed = pseudo_random(18, 7);
+    let seed = pseudo_random(NK, 7);
     let (s, sensitivity) = f.directional(&unknowns, &knowns, &seed);
     assert_eq!(s, OK);
     for ((vr, row), value) in reference.rows.iter().zip(&sensitivity) {
@@ -179,7 +183,7 @@ fn check_jacobian(f: &Fmu, reference: &Reference, label: &str) {
         assert_close(*value, exact, scale, &format!("{label}: seeded {vr}"));
     }
     // A subset of knowns in another order, seeded.
-    let subset = [15usize, 3, 10, 12, 0, 7];
+    let subset = [15usize, 3, 10, 12, 0, 7, 19, 13];
     let sub_knowns: Vec<u32> = subset.iter().map(|&j| knowns[j]).collect();
     let sub_seed = pseudo_random(subset.len(), 11);
     let (s, sensitivity) = f.directional(&unknowns, &sub_knowns, &sub_seed);
@@ -214,15 +218,20 @@ fn directional_derivatives_equal_the_analytic_matrices() {
     }
 }
 
-/// Every state derivative declared in the table depends on exactly the knowns whose Jacobian
-/// entries are non-zero (the ModelStructure is true to the code), for the offset case where the
-/// carry has all its terms.
+/// Every unknown declared in the table depends on at least the knowns whose entries in the
+/// linear model's Jacobian are non-zero (the ModelStructure is true to the code), for the
+/// offset case where the carry has all its terms; a dependency declared `constant` has the
+/// factor ±1. (The declarations also cover nonlinear kinematics, which adds entries: checked in
+/// `ffi_model_exchange_nonlinear.rs`.)
 #[test]
 fn declared_dependencies_cover_the_jacobian() {
     let reference = reference(&model_of(CASES[1]));
     let knowns = knowns();
     for (unknown, row) in &reference.rows {
         let variable = &BumperFmu::variables()[*unknown as usize];
+        if variable.name.starts_with("base.omega.") {
+            continue; // a local state, no output: no dependencies to declare
+        }
         let declared: Vec<u32> = variable
             .dependencies
             .as_ref()
@@ -236,11 +245,20 @@ fn declared_dependencies_cover_the_jacobian() {
             .filter(|(_, r)| **r != 0.0)
             .map(|(k, _)| *k)
             .collect();
-        let mut sorted = declared.clone();
-        sorted.sort();
-        let mut expected = nonzero.clone();
-        expected.sort();
-        assert_eq!(sorted, expected, "{}", variable.name);
+        for k in &nonzero {
+            assert!(
+                declared.contains(k),
+                "{} does not declare {}",
+                variable.name,
+                BumperFmu::variables()[*k as usize].name
+            );
+        }
+        for &(k, kind) in variable.dependencies.as_ref().unwrap() {
+            if kind == stewart_bumper::variables::DependencyKind::Constant {
+                let j = knowns.iter().position(|&v| v == k).unwrap();
+                assert_eq!(row[j].abs(), 1.0, "{} on {k}: constant", variable.name);
+            }
+        }
     }
 }
 
@@ -295,14 +313,16 @@ fn me_derivatives_are_the_equations_of_motion() {
             let exact: f64 = row.iter().zip(&known).map(|(r, k)| r * k).sum();
             assert_close(az, exact, row.amax() * 12.0, "load.a.z");
             assert_eq!(f.real("time"), 0.0125);
-            // Nominals: positive and finite; no event indicators.
+            // Nominals: positive and finite; the stops' indicators are 1 (no stops).
             let (s, nominals) = f.get_vector(Vector::Nominals, NX);
             assert_eq!(s, OK);
             assert!(
                 nominals.iter().all(|n| n.is_finite() && *n > 0.0),
                 "{nominals:?}"
             );
-            assert_eq!(f.get_vector(Vector::EventIndicators, 0).0, OK);
+            let (s, z) = f.get_vector(Vector::EventIndicators, 12);
+            assert_eq!(s, OK);
+            assert!(z.iter().all(|&z| z == 1.0), "{z:?}");
             if api == Api::Fmi3 {
                 let me = ffi_common::me::me_lib();
                 let (mut nx, mut nz) = (0usize, 7usize);
@@ -311,7 +331,7 @@ fn me_derivatives_are_the_equations_of_motion() {
                     assert_eq!((me.fmi3_get_number_of_continuous_states)(f.c, &mut nx), OK);
                     assert_eq!((me.fmi3_get_number_of_event_indicators)(f.c, &mut nz), OK);
                 }
-                assert_eq!((nx, nz), (NX, 0));
+                assert_eq!((nx, nz), (NX, 12));
             }
         }
     }
@@ -427,19 +447,19 @@ fn me_misuse_is_refused_with_a_message() {
         }
 
         // nx / nz mismatch.
-        assert_eq!(f.set_states(&x[..11]), ERROR);
-        f.log.expect(ERROR, &["nx = 11, but this FMU has 12"]);
-        assert_eq!(f.get_vector(Vector::Derivatives, 13).0, ERROR);
-        f.log.expect(ERROR, &["nx = 13, but this FMU has 12"]);
+        assert_eq!(f.set_states(&x[..14]), ERROR);
+        f.log.expect(ERROR, &["nx = 14, but this FMU has 15"]);
+        assert_eq!(f.get_vector(Vector::Derivatives, 16).0, ERROR);
+        f.log.expect(ERROR, &["nx = 16, but this FMU has 15"]);
         assert_eq!(f.get_vector(Vector::EventIndicators, 1).0, ERROR);
-        f.log.expect(ERROR, &["nz = 1, but this FMU has 0"]);
+        f.log.expect(ERROR, &["nz = 1, but this FMU has 12"]);
 
         // NULL arrays.
         // SAFETY: NULL with n > 0 is the misuse under test; the FMU refuses before reading.
         unsafe {
             assert_eq!(f.set_states_raw(std::ptr::null(), NX), ERROR);
             f.log
-                .expect(ERROR, &["x is NULL but 12 elements were announced"]);
+                .expect(ERROR, &["x is NULL but 15 elements were announced"]);
             assert_eq!(
                 f.get_vector_raw(Vector::Derivatives, std::ptr::null_mut(), NX),
                 ERROR

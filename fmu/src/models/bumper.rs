@@ -711,7 +711,11 @@ impl BumperFmu {
             return false;
         };
         self.peaks.update(&self.input, &sample);
-        if self.large_plant.as_ref().is_some_and(|p| p.kinematics() != crate::large_motion::Kinematics::Linear) {
+        if self
+            .large_plant
+            .as_ref()
+            .is_some_and(|p| p.kinematics() != crate::large_motion::Kinematics::Linear)
+        {
             return false;
         }
         let lengths = model.hexapod.lengths;

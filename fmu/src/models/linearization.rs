@@ -91,12 +91,16 @@ pub fn known_index(vr: u32) -> Result<usize, String> {
 
 /// What unknown `vr` is, or an error naming it.
 pub fn unknown(vr: u32) -> Result<Unknown, String> {
-    unknowns().get(vr as usize).copied().flatten().ok_or_else(|| {
-        format!(
-            "unknown value reference {vr} ({}) is not a Real output or a state derivative",
-            name_of(vr)
-        )
-    })
+    unknowns()
+        .get(vr as usize)
+        .copied()
+        .flatten()
+        .ok_or_else(|| {
+            format!(
+                "unknown value reference {vr} ({}) is not a Real output or a state derivative",
+                name_of(vr)
+            )
+        })
 }
 
 /// The value of `unknown` at evaluation e of exchange state y (a history quantity has no

@@ -57,9 +57,7 @@ pub struct Evaluation<T> {
 
 /// m v for a constant matrix m and a vector of scalars.
 fn apply<T: Scalar, const R: usize, const C: usize>(m: &SMatrix<f64, R, C>, v: &[T]) -> [T; R] {
-    std::array::from_fn(|r| {
-        (0..C).fold(T::from(0.0), |sum, c| sum + v[c] * m[(r, c)])
-    })
+    std::array::from_fn(|r| (0..C).fold(T::from(0.0), |sum, c| sum + v[c] * m[(r, c)]))
 }
 
 fn split<T: Scalar>(y: &[T; EXCHANGE_STATE_DIM]) -> [V3<T>; 5] {
@@ -127,8 +125,22 @@ impl NonlinearModel {
         let q = algebra::quat_from_rotation_vector(theta);
         let omega = algebra::rotate_back(q, algebra::add(omega_rel, big_omega));
         [
-            d[0], d[1], d[2], q[0], q[1], q[2], q[3], v[0], v[1], v[2], omega[0], omega[1],
-            omega[2], big_omega[0], big_omega[1], big_omega[2],
+            d[0],
+            d[1],
+            d[2],
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            v[0],
+            v[1],
+            v[2],
+            omega[0],
+            omega[1],
+            omega[2],
+            big_omega[0],
+            big_omega[1],
+            big_omega[2],
         ]
     }
 
@@ -175,10 +187,7 @@ impl NonlinearModel {
         ];
         let wrench = self.wrench_rotated(mode, &x, &rot);
         let struts = self.struts_rotated(&x, &rot);
-        let a = algebra::scale(
-            wrench.force,
-            T::from(1.0 / self.parameters.load.mass),
-        );
+        let a = algebra::scale(wrench.force, T::from(1.0 / self.parameters.load.mass));
         let alpha = algebra::apply(&rot, omega_dot);
         Evaluation {
             rate,

@@ -170,7 +170,11 @@ impl NonlinearModel {
 
     /// [`struts`](Self::struts) with R(q) already computed.
     #[inline]
-    pub(super) fn struts_rotated<T: Scalar>(&self, x: &[T; 16], rot: &[[T; 3]; 3]) -> [StrutMotion<T>; 6] {
+    pub(super) fn struts_rotated<T: Scalar>(
+        &self,
+        x: &[T; 16],
+        rot: &[[T; 3]; 3],
+    ) -> [StrutMotion<T>; 6] {
         let r = [x[0] + self.com[0], x[1] + self.com[1], x[2] + self.com[2]];
         let v = [x[7], x[8], x[9]];
         let omega_rel = algebra::sub(
@@ -207,7 +211,12 @@ impl NonlinearModel {
 
     /// [`wrench`](Self::wrench) with R(q) already computed.
     #[inline]
-    pub(super) fn wrench_rotated<T: Scalar>(&self, mode: Mode, x: &[T; 16], rot: &[[T; 3]; 3]) -> Wrench<T> {
+    pub(super) fn wrench_rotated<T: Scalar>(
+        &self,
+        mode: Mode,
+        x: &[T; 16],
+        rot: &[[T; 3]; 3],
+    ) -> Wrench<T> {
         let strut = &self.parameters.strut;
         let zero = T::from(0.0);
         let mut force = [
