@@ -150,11 +150,15 @@ def test_linearize_gives_the_model_matrices_and_modes(sets):
     stiffness, damping, mass = runs.model_matrices(
         k=sets.get("strut.k", 44000.0), c=sets.get("strut.c", 200.0), m=sets.get("load.m", 30.78))
     mi = np.linalg.inv(mass)
-    expected = np.zeros((12, 12))
-    expected[:6, 6:] = np.eye(6)
-    expected[6:, :6] = -mi @ stiffness
-    expected[6:, 6:] = -mi @ damping
-    scale = np.abs(expected).max(axis=1, keepdims=True)
+    # The load's twelve states; the base's angular velocity (states 12..14) enters nothing of
+    # the linear model and integrates base.alpha.
+    expected = np.zeros((15, 15))
+    expected[:6, 6:12] = np.eye(6)
+    expected[6:12, :6] = -mi @ stiffness
+    expected[6:12, 6:12] = -mi @ damping
+    assert doc["states"][12:] == ["base.omega.x", "base.omega.y", "base.omega.z"]
+    assert np.array_equal(b[12:], np.hstack([np.zeros((3, 3)), np.eye(3)]))
+    scale = np.maximum(np.abs(expected).max(axis=1, keepdims=True), np.finfo(float).tiny)
     assert np.all(np.abs(a - expected) <= 1e-9 * scale), np.abs(a - expected).max()
     assert doc["inputs"][:3] == ["base.a.x", "base.a.y", "base.a.z"]
     assert np.array_equal(b[6:9, :3], -np.eye(3)) and not b[:6].any()
@@ -164,7 +168,7 @@ def test_linearize_gives_the_model_matrices_and_modes(sets):
         assert abs(mode["frequency"] - frequencies[i]) <= 1e-9 * frequencies[i], mode
         assert abs(mode["damping"] - dampings[i]) <= 1e-9 * dampings[i], mode
     # The modes also follow from numpy's eigenvalues of the reference A.
-    w = np.linalg.eigvals(expected)
+    w = np.linalg.eigvals(expected[:12, :12])
     w = w[w.imag > 0]
     reference = np.sort(np.abs(w) / (2 * np.pi))
     assert np.allclose(sorted(m["frequency"] for m in doc["modes"]), reference, rtol=1e-9, atol=0)
@@ -186,3 +190,74 @@ def test_every_function_of_the_header_is_exported(tag):
     exported = {line.split()[-1] for line in symbols.splitlines() if line.strip()}
     missing = sorted(declared - exported)
     assert not missing, f"not exported: {missing}"
+
+
+# --- End stops and nonlinear kinematics in model exchange -----------------------------------
+
+#: the impact of test_large_motion: Table 3's z shape scaled to a 300 g peak, on stops of
+#: 15 mm, which it reaches; sampled on a 1e-4 s grid and held between samples
+STOPS_PEAK_G = 300.0
+STOPS_DT = 1e-4
+STOPS_DURATION = 0.06
+STOPS_SETTINGS = {"massModel": 2, "stop.enable": True, "stop.compression": 0.015,
+                  "stop.extension": 0.015, "solver.method": 1, "solver.step": 2e-6}
+#: what is compared: the running peaks and the histories
+STOPS_OUTPUTS = ["load.a.z", "load.pose.z", "strut[1].force", "peak.load.a.z", "peak.stroke",
+                 "peak.stopForce", "stop.contacts"]
+
+
+def _stops_samples() -> tuple[np.ndarray, np.ndarray]:
+    impact = pulses.TABLE3["z"]
+    n = int(round(STOPS_DURATION / STOPS_DT))
+    t = np.arange(n + 1) * STOPS_DT
+    scale = STOPS_PEAK_G / (pulses.KAPPA_PAPER * max(abs(impact.p1), abs(impact.p2)))
+    return t, pulses.double_half_sine(t, impact) * scale
+
+
+def _signal(rows: list[tuple[float, float]]) -> np.ndarray:
+    return np.array(rows, dtype=[("time", np.float64), ("base.a.z", np.float64)])
+
+
+@functools.lru_cache(maxsize=None)
+def stops_runs(tag: str, kinematics: int):
+    """The same held impact through co-simulation (RK4 at 2e-6 s, steps ended at each contact
+    onset and release) and through model exchange (CVode, rtol 1e-10, the record a staircase of
+    input events, the contacts found by CVode's root finding on the FMU's event indicators)."""
+    t, a = _stops_samples()
+    start = dict(STOPS_SETTINGS, kinematics=kinematics)
+    path = str(fmu_dir() / FMUS[tag][0])
+    cs = fmpy.simulate_fmu(path, fmi_type="CoSimulation", stop_time=STOPS_DURATION,
+                           output_interval=STOPS_DT, step_size=STOPS_DT,
+                           input=_signal(list(zip(t, a))), start_values=start,
+                           output=STOPS_OUTPUTS)
+    rows = [(t[0], a[0])]
+    for k in range(1, len(t)):
+        rows += [(t[k], a[k - 1]), (t[k], a[k])]
+    me_start = {k: v for k, v in start.items() if not k.startswith("solver.")}
+    me = fmpy.simulate_fmu(path, fmi_type="ModelExchange", solver="CVode",
+                           relative_tolerance=1e-10, stop_time=STOPS_DURATION,
+                           output_interval=1e-5, input=_signal(rows), start_values=me_start,
+                           output=STOPS_OUTPUTS)
+    return cs, me
+
+
+@pytest.mark.parametrize("tag", ["fmi2", "fmi3"])
+@pytest.mark.parametrize("kinematics", [1, 2])
+def test_model_exchange_finds_the_stop_contacts_of_co_simulation(tag, kinematics):
+    cs, me = stops_runs(tag, kinematics)
+    contacts = int(cs["stop.contacts"][-1])
+    assert contacts > 0, "the impact must reach the stops"
+    assert int(me["stop.contacts"][-1]) == contacts
+    for name in ["peak.load.a.z", "peak.stroke", "peak.stopForce"]:
+        got, ref = float(me[name][-1]), float(cs[name][-1])
+        print(f"{tag} kinematics={kinematics}: {name} ME {got:.9g} CS {ref:.9g} "
+              f"({abs(got - ref) / ref:.1e}); {contacts} contacts")
+        assert abs(got - ref) <= 1e-4 * ref, name
+    # The histories at the communication points (every tenth ME output).
+    k = np.searchsorted(me["time"], cs["time"] - 1e-12)
+    assert np.allclose(me["time"][k], cs["time"], rtol=0, atol=1e-9)
+    for name in ["load.a.z", "load.pose.z", "strut[1].force"]:
+        peak = np.abs(cs[name]).max()
+        deviation = np.abs(me[name][k] - cs[name]).max() / peak
+        print(f"{tag} kinematics={kinematics}: {name} deviation {deviation:.1e} of its peak")
+        assert deviation <= 1e-4, name
