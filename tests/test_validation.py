@@ -72,7 +72,13 @@ def test_model_description_basics(fmu):
             root = ET.fromstring(zf.read("modelDescription.xml"))
         for interface in ("ModelExchange", "CoSimulation"):
             assert root.find(interface).get("providesDirectionalDerivatives") == "true", interface
-    assert md.numberOfContinuousStates == 12 and md.numberOfEventIndicators == 0
+    # The load's pose and rate and the base's angular velocity; per strut, the distance to
+    # each end stop (FMI 3 lists them as ModelStructure/EventIndicator).
+    assert md.numberOfContinuousStates == 15 and md.numberOfEventIndicators == 12
+    if tag == "fmi3":
+        gaps = [u.variable.name for u in md.eventIndicators]
+        assert gaps == [f"strut[{i}].stopGap.{s}" for i in range(1, 7)
+                        for s in ("compression", "extension")]
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
     assert md.coSimulation.canHandleVariableCommunicationStepSize
     assert md.variableNamingConvention == "structured"
@@ -169,6 +175,14 @@ CONTRACT.update({
     "stop.contacts": ("output", None, None),
     "peak.stopForce": ("output", "N", None),
 })
+# Model exchange for large motion (issue 13): the base's angular velocity, a continuous
+# state, and the end stops' event indicators.
+for a in AXES:
+    CONTRACT[f"base.omega.{a}"] = ("local", "rad/s", None)
+    CONTRACT[f"der(base.omega.{a})"] = ("local", "rad/s2", None)
+for i in range(1, 7):
+    for stop in ("compression", "extension"):
+        CONTRACT[f"strut[{i}].stopGap.{stop}"] = ("local", "m", "mm")
 #: Issue 12 item 3: the running SRS, on the 1/6-octave grid 2 Hz-1 kHz (2 * 2^(k/6) <= 1000: 54 points).
 N_SRS = math.floor(6 * math.log2(1000 / 2) + 1e-9) + 1
 CONTRACT["srs.enable"] = ("parameter", None, None)

@@ -11,12 +11,15 @@
 //! `f64` of the table.
 //!
 //! ```
-//! use model_description::{fmi2, fmi3, Description};
+//! use model_description::{fmi2, fmi3, Capabilities, Description};
 //! use stewart_bumper::bumper_fmu::{self, BumperFmu};
 //! use stewart_bumper::instance::Instance;
 //!
 //! let token = Instance::<BumperFmu>::token();
-//! let description = Description::new(&bumper_fmu::INFO, bumper_fmu::variables(), &token);
+//! let description = Description {
+//!     capabilities: Capabilities::of::<BumperFmu>(),
+//!     ..Description::new(&bumper_fmu::INFO, bumper_fmu::variables(), &token)
+//! };
 //! let xml2 = fmi2(&description).unwrap();
 //! let xml3 = fmi3(&description).unwrap();
 //! assert!(xml2.contains("fmiVersion=\"2.0\"") && xml3.contains("fmiVersion=\"3.0\""));
@@ -275,6 +278,13 @@ impl<'a> Description<'a> {
     /// states only, on outputs and derivatives only.
     fn check_structure(&self) -> Result<(), Error> {
         let states: HashSet<u32> = self.variables.iter().filter_map(|v| v.derivative).collect();
+        let indicators = self.event_indicators().len();
+        if indicators != self.capabilities.number_of_event_indicators {
+            return Err(Error::new(format!(
+                "{indicators} event-indicator variables, but numberOfEventIndicators = {}",
+                self.capabilities.number_of_event_indicators
+            )));
+        }
         for v in self.variables {
             if let Some(vr) = v.derivative {
                 let state = self.referenced(v, vr, "derivative")?;
@@ -320,6 +330,11 @@ impl<'a> Description<'a> {
     /// continuous states).
     pub fn derivatives(&self) -> Vec<usize> {
         positions(self.variables, |v| v.derivative.is_some())
+    }
+
+    /// Positions (0-based) of the event indicators, in table order (FMI 3 lists them).
+    pub fn event_indicators(&self) -> Vec<usize> {
+        positions(self.variables, |v| v.event_indicator)
     }
 
     /// Positions (0-based) of the outputs, in table order.
@@ -935,6 +950,7 @@ pub fn fmi3(d: &Description) -> Result<String, Error> {
         ("Output", d.outputs(), true),
         ("ContinuousStateDerivative", d.derivatives(), true),
         ("InitialUnknown", d.initial_unknowns(), false),
+        ("EventIndicator", d.event_indicators(), false),
     ] {
         for i in positions {
             let v = &d.variables[i];

@@ -502,6 +502,7 @@ fn sample(name: &str, unit: Option<&'static str>, display_unit: Option<&'static 
         max: None,
         derivative: None,
         dependencies: None,
+        event_indicator: false,
     }
 }
 

@@ -94,6 +94,9 @@ pub struct Variable {
     /// depends on at the current instant, with how (FMI 2 §2.2.8 `dependencies` /
     /// `dependenciesKind`, FMI 3 §2.4.8). `None`: not stated, every known counts.
     pub dependencies: Option<Vec<(u32, DependencyKind)>>,
+    /// An event indicator of model exchange (FMI 3 `ModelStructure/EventIndicator`, in table
+    /// order, which is the order of fmi2/fmi3GetEventIndicators).
+    pub event_indicator: bool,
 }
 
 /// How an unknown depends on a known (FMI 2 dependenciesKind, FMI 3 dependenciesKind).
@@ -381,6 +384,7 @@ impl<M> TableBuilder<M> {
                 min: range.0,
                 max: range.1,
                 derivative: None,
+                event_indicator: false,
                 dependencies: None,
             },
             access,
@@ -467,6 +471,13 @@ impl<M> Row<M> {
     /// Declares this variable the time derivative of the continuous state named `state`.
     pub fn derivative_of(&mut self, state: &str) -> &mut Self {
         self.derivative_of = Some(state.to_owned());
+        self
+    }
+
+    /// Marks this variable an event indicator (model exchange): its value is the one
+    /// fmi*GetEventIndicators returns at its position among the indicators.
+    pub fn event_indicator(&mut self) -> &mut Self {
+        self.variable.event_indicator = true;
         self
     }
 

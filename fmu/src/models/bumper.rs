@@ -514,7 +514,36 @@ impl BumperFmu {
         Self::large_motion_rows(&mut t);
         Self::srs_rows(&mut t);
         Self::base_rotation_rows(&mut t);
+        Self::stop_gap_rows(&mut t);
         t.build()
+    }
+
+    /// The end stops' event indicators (model exchange), strut by strut: the distance to the
+    /// compression stop, then to the extension stop; after every other row.
+    fn stop_gap_rows(t: &mut TableBuilder<BumperFmu>) {
+        for i in 0..6 {
+            for (k, (stop, formula)) in [
+                ("compression", "dl + stop.compression"),
+                ("extension", "stop.extension - dl"),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                t.derived(
+                    format!("strut[{}].stopGap.{stop}", i + 1),
+                    Causality::Local,
+                    &format!(
+                        "Distance of strut {} to its {stop} stop, {formula} (negative: past it); \
+                         an event indicator of model exchange; 1 m while stop.enable = false \
+                         (no event)",
+                        i + 1
+                    ),
+                    move |m: &Self| m.stop_gaps()[2 * i + k],
+                )
+                .unit("m", Some("mm"))
+                .event_indicator();
+            }
+        }
     }
 
     /// The base's angular velocity Ω, a continuous state (Ω̇ = base.alpha) that the nonlinear
@@ -692,6 +721,16 @@ impl BumperFmu {
     fn exchange_rate(&self) -> [f64; EXCHANGE_STATE_DIM] {
         self.evaluation()
             .map_or([0.0; EXCHANGE_STATE_DIM], |e| e.rate)
+    }
+
+    /// Per strut, Δl + s_c and s_e − Δl, the event indicators of the end stops; 1 without
+    /// them (or before initialization).
+    fn stop_gaps(&self) -> [f64; EVENT_INDICATOR_DIM] {
+        let mut gaps = [1.0; EVENT_INDICATOR_DIM];
+        if let (Some(plant), Some(e)) = (&self.large_plant, self.evaluation()) {
+            plant.event_indicators(&e, &mut gaps);
+        }
+        gaps
     }
 
     /// Recomputes the outputs after the importer set the states (model exchange).
@@ -1008,14 +1047,9 @@ impl FmuModel for BumperFmu {
         dx.copy_from_slice(&self.exchange_rate());
     }
 
-    /// The end stops' indicators (Δl + s_c and s_e − Δl per strut; 1 without stops).
+    /// The end stops' indicators, the `strut[i].stopGap.*` variables.
     fn event_indicators(&self, z: &mut [f64]) {
-        let (Some(plant), Some(e)) = (&self.large_plant, self.evaluation()) else {
-            return z.fill(1.0);
-        };
-        let mut indicators = [0.0; EVENT_INDICATOR_DIM];
-        plant.event_indicators(&e, &mut indicators);
-        z.copy_from_slice(&indicators);
+        z.copy_from_slice(&self.stop_gaps());
     }
 
     /// The static deflection under 1 g of the softest mode, g / ω₁², for the pose (over the
