@@ -16,14 +16,21 @@ use ffi_common::*;
 
 /// Model exchange: set states, read derivatives and a directional derivative, an event, the
 /// FMU state serialized and restored, a refused call, free with a state outstanding.
+/// Every other cycle with nonlinear kinematics and end stops (the rotation-vector states, the
+/// stops' event indicators, AD through the nonlinear right-hand side).
 fn model_exchange_cycle(api: Api, k: usize) {
     let mut f = me_running(api, |f| {
         assert_eq!(f.set_real(&[vr("strut.c")], &[200.0 + k as f64]), OK);
+        if k % 2 == 1 {
+            assert_eq!(f.set_int(&[vr("massModel"), vr("kinematics")], &[2, 2]), OK);
+            assert_eq!(f.set_bool(&[vr("stop.enable")], &[true]), OK);
+        }
     });
-    let x: Vec<f64> = (0..12).map(|i| 1e-3 * (i as f64 + 1.0)).collect();
+    let x: Vec<f64> = (0..15).map(|i| 1e-3 * (i as f64 + 1.0)).collect();
     assert_eq!(f.set_time(1e-3), OK);
     assert_eq!(f.set_states(&x), OK);
-    assert_eq!(f.get_vector(Vector::Derivatives, 12).0, OK);
+    assert_eq!(f.get_vector(Vector::Derivatives, 15).0, OK);
+    assert_eq!(f.get_vector(Vector::EventIndicators, 12).0, OK);
     let (s, _) = f.directional(&[vr("der(load.v.z)")], &[vr("load.pose.z")], &[1.0]);
     assert_eq!(s, OK);
     assert_eq!(f.completed_integrator_step().0, OK);
