@@ -106,6 +106,14 @@ impl Default for Capabilities {
     }
 }
 
+/// When an unknown's dependencies hold: at the current instant (ModelStructure Outputs and
+/// Derivatives) or at initialization (InitialUnknowns).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Instant {
+    Current,
+    Initialization,
+}
+
 /// Everything a modelDescription.xml is rendered from.
 #[derive(Clone, Copy, Debug)]
 pub struct Description<'a> {
@@ -332,6 +340,55 @@ impl<'a> Description<'a> {
         positions(self.variables, |v| v.derivative.is_some())
     }
 
+    /// The knowns unknown `v` depends on `at` the current instant (the table's declaration)
+    /// or at initialization. There (FMI 2 §2.2.8, FMI 3 §2.4.8) the knowns are the inputs and
+    /// the variables with initial = "exact", the parameters: an unknown the table declares
+    /// independent of every known (a running peak, a count, a flag) starts at its start value
+    /// and depends on none; any other depends on every parameter (the model and its rest state
+    /// are built from them) and, unless it is a calculated parameter, on the inputs its
+    /// current dependencies name (every input when they are not stated); all `dependent`, the
+    /// kind FMI 2 allows here besides `constant`.
+    pub fn dependencies(&self, v: &Variable, at: Instant) -> Option<Vec<(u32, DependencyKind)>> {
+        if at == Instant::Current {
+            return v.dependencies.clone();
+        }
+        if v.dependencies.as_ref().is_some_and(|d| d.is_empty()) {
+            return Some(Vec::new());
+        }
+        let is_input = |vr: u32| {
+            self.variables
+                .iter()
+                .any(|k| k.value_reference == vr && k.causality == Causality::Input)
+        };
+        let inputs: Vec<u32> = match (&v.dependencies, v.causality) {
+            (_, Causality::CalculatedParameter) => Vec::new(),
+            (Some(d), _) => d
+                .iter()
+                .map(|&(vr, _)| vr)
+                .filter(|&vr| is_input(vr))
+                .collect(),
+            (None, _) => self
+                .variables
+                .iter()
+                .filter(|k| k.causality == Causality::Input)
+                .map(|k| k.value_reference)
+                .collect(),
+        };
+        let mut knowns: Vec<u32> = self
+            .variables
+            .iter()
+            .filter(|k| k.causality == Causality::Parameter || inputs.contains(&k.value_reference))
+            .map(|k| k.value_reference)
+            .collect();
+        knowns.sort_unstable();
+        Some(
+            knowns
+                .into_iter()
+                .map(|vr| (vr, DependencyKind::Dependent))
+                .collect(),
+        )
+    }
+
     /// Positions (0-based) of the event indicators, in table order (FMI 3 lists them).
     pub fn event_indicators(&self) -> Vec<usize> {
         positions(self.variables, |v| v.event_indicator)
@@ -463,8 +520,11 @@ fn dependency_kind(k: DependencyKind) -> &'static str {
 /// The `dependencies` and `dependenciesKind` attributes of an unknown, the knowns named by
 /// `name_known` (FMI 2: 1-based indices; FMI 3: value references). None stated: no attributes
 /// (the unknown depends on every known); an empty list: both attributes empty.
-fn dependency_attributes(v: &Variable, name_known: impl Fn(u32) -> String) -> Attributes {
-    let Some(dependencies) = &v.dependencies else {
+fn dependency_attributes(
+    dependencies: &Option<Vec<(u32, DependencyKind)>>,
+    name_known: impl Fn(u32) -> String,
+) -> Attributes {
+    let Some(dependencies) = dependencies else {
         return Attributes::new();
     };
     let knowns: Vec<String> = dependencies.iter().map(|&(vr, _)| name_known(vr)).collect();
@@ -798,10 +858,14 @@ pub fn fmi2(d: &Description) -> Result<String, Error> {
     }
     xml.end("ModelVariables")?;
     xml.start("ModelStructure", vec![])?;
-    for (list, positions, with_dependencies) in [
-        ("Outputs", d.outputs(), true),
-        ("Derivatives", d.derivatives(), true),
-        ("InitialUnknowns", d.initial_unknowns(), false),
+    for (list, positions, at) in [
+        ("Outputs", d.outputs(), Instant::Current),
+        ("Derivatives", d.derivatives(), Instant::Current),
+        (
+            "InitialUnknowns",
+            d.initial_unknowns(),
+            Instant::Initialization,
+        ),
     ] {
         if positions.is_empty() {
             continue;
@@ -809,9 +873,8 @@ pub fn fmi2(d: &Description) -> Result<String, Error> {
         xml.start(list, vec![])?;
         for i in positions {
             let mut attributes = vec![("index", (i + 1).to_string())];
-            if with_dependencies {
-                attributes.extend(dependency_attributes(&d.variables[i], |vr| index2(d, vr)));
-            }
+            let dependencies = d.dependencies(&d.variables[i], at);
+            attributes.extend(dependency_attributes(&dependencies, |vr| index2(d, vr)));
             xml.empty("Unknown", attributes)?;
         }
         xml.end(list)?;
@@ -946,17 +1009,27 @@ pub fn fmi3(d: &Description) -> Result<String, Error> {
     }
     xml.end("ModelVariables")?;
     xml.start("ModelStructure", vec![])?;
-    for (element, positions, with_dependencies) in [
-        ("Output", d.outputs(), true),
-        ("ContinuousStateDerivative", d.derivatives(), true),
-        ("InitialUnknown", d.initial_unknowns(), false),
-        ("EventIndicator", d.event_indicators(), false),
+    for (element, positions, at) in [
+        ("Output", d.outputs(), Some(Instant::Current)),
+        (
+            "ContinuousStateDerivative",
+            d.derivatives(),
+            Some(Instant::Current),
+        ),
+        (
+            "InitialUnknown",
+            d.initial_unknowns(),
+            Some(Instant::Initialization),
+        ),
+        // Not stated: an indicator depends on every known.
+        ("EventIndicator", d.event_indicators(), None),
     ] {
         for i in positions {
             let v = &d.variables[i];
             let mut attributes = vec![("valueReference", v.value_reference.to_string())];
-            if with_dependencies {
-                attributes.extend(dependency_attributes(v, |vr| vr.to_string()));
+            if let Some(at) = at {
+                let dependencies = d.dependencies(v, at);
+                attributes.extend(dependency_attributes(&dependencies, |vr| vr.to_string()));
             }
             xml.empty(element, attributes)?;
         }

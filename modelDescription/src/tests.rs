@@ -649,3 +649,69 @@ fn bad_structures_are_refused() {
         .check()
         .unwrap();
 }
+
+/// InitialUnknowns state their dependencies in both versions: knowns at initialization only
+/// (parameters and inputs), none for a quantity of the run's history, the parameters for a
+/// mode, the input for a state derivative that the input drives.
+#[test]
+fn initial_unknowns_state_their_knowns() {
+    let token = token();
+    let variables = bumper_fmu::variables();
+    let by_name = |n: &str| variables.iter().find(|v| v.name == n).unwrap();
+    let xml2 = fmi2(&bumper(&token)).unwrap();
+    let xml3 = fmi3(&bumper(&token)).unwrap();
+    // (unknown, its knowns) as value references, from each version's XML.
+    let mut lists: Vec<Vec<(u32, Vec<u32>)>> = Vec::new();
+    let elements = parse(&xml2);
+    lists.push(
+        elements
+            .iter()
+            .filter(|e| e.path.ends_with("InitialUnknowns/Unknown"))
+            .map(|e| {
+                let vr_of =
+                    |index: &str| variables[index.parse::<usize>().unwrap() - 1].value_reference;
+                let knowns = e.attributes["dependencies"]
+                    .split_whitespace()
+                    .map(vr_of)
+                    .collect();
+                (vr_of(&e.attributes["index"]), knowns)
+            })
+            .collect(),
+    );
+    let elements = parse(&xml3);
+    lists.push(
+        elements
+            .iter()
+            .filter(|e| e.name == "InitialUnknown")
+            .map(|e| {
+                let knowns = e.attributes["dependencies"]
+                    .split_whitespace()
+                    .map(|k| k.parse().unwrap())
+                    .collect();
+                (e.attributes["valueReference"].parse().unwrap(), knowns)
+            })
+            .collect(),
+    );
+    assert_eq!(lists[0], lists[1], "both versions state the same");
+    let list = &lists[0];
+    assert!(!list.is_empty());
+    let knowns_of = |name: &str| {
+        let vr = by_name(name).value_reference;
+        list.iter().find(|(u, _)| *u == vr).unwrap().1.clone()
+    };
+    for (_, knowns) in list {
+        for &k in knowns {
+            let c = variables[k as usize].causality;
+            assert!(
+                matches!(c, Causality::Parameter | Causality::Input),
+                "{c:?}"
+            );
+        }
+    }
+    assert!(knowns_of("peak.load.a.z").is_empty());
+    let mode = knowns_of("mode[1].frequency");
+    assert!(mode.contains(&by_name("strut.k").value_reference));
+    assert!(!mode.contains(&by_name("base.a.z").value_reference));
+    assert!(knowns_of("der(load.v.z)").contains(&by_name("base.a.z").value_reference));
+    assert!(knowns_of("der(base.omega.x)").contains(&by_name("base.alpha.x").value_reference));
+}
