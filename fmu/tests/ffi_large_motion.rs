@@ -413,17 +413,22 @@ fn running_srs_with_large_motion_is_refused() {
 }
 
 /// In model exchange the importer takes the steps and the running SRS is not advanced: an ME
-/// instance with `srs.enable` refuses its states instead of reading zeros with status OK.
+/// instance with `srs.enable` is refused at initialization, naming the parameter, instead of
+/// reading zeros with status OK; the same settings initialize in co-simulation.
 #[test]
 fn model_exchange_refuses_the_running_srs() {
     for api in APIS {
-        let mut f = me_running(api, |f| {
-            assert_eq!(f.set_bool(&[vr("srs.enable")], &[true]), OK);
-        });
-        assert_eq!(f.set_states(&[0.0; 15]), ERROR);
+        let mut f = ffi_common::me::me_instance(api);
+        assert_eq!(f.set_bool(&[vr("srs.enable")], &[true]), OK);
+        assert_eq!(f.enter_init(0.0, None), OK);
+        assert_eq!(f.exit_init(), ERROR);
         f.log.expect(
             ERROR,
             &["srs.enable = true", "not computed in model exchange"],
         );
+        let cs = Fmu::initialized(api, |f| {
+            assert_eq!(f.set_bool(&[vr("srs.enable")], &[true]), OK);
+        });
+        assert_eq!(cs.real("time"), 0.0);
     }
 }

@@ -70,6 +70,9 @@ pub trait FmuModel: Clone + Send + Sized + 'static {
     /// The event indicators, [`EVENT_INDICATORS`](Self::EVENT_INDICATORS) of them: a state
     /// event happens where one changes sign.
     fn event_indicators(&self, _z: &mut [f64]) {}
+    /// The interface the instance was instantiated for, told once after `new` (and after a
+    /// reset), so that initialization can refuse what one interface cannot serve.
+    fn set_interface(&mut self, _interface: Interface) {}
     /// Sets the model time (model exchange: the importer's solver owns time).
     fn set_time(&mut self, _time: f64) {}
     /// The importer accepted a step: the model may take the current point into what depends
@@ -273,6 +276,7 @@ impl<M: FmuModel> Instance<M> {
             .collect();
         let mut model = M::new();
         model.set_resources(resources.as_deref());
+        model.set_interface(interface);
         Ok(Instance {
             name: name.to_owned(),
             interface,
@@ -671,6 +675,7 @@ impl<M: FmuModel> Instance<M> {
     pub fn reset(&mut self) -> Status {
         self.model = M::new();
         self.model.set_resources(self.resources.as_deref());
+        self.model.set_interface(self.interface);
         self.phase = Phase::Instantiated;
         self.start_time = 0.0;
         self.stop_time = None;
@@ -930,8 +935,9 @@ impl<M: FmuModel> Instance<M> {
 
     pub fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
         self.require("DeSerializeFMUState", Self::STATE_PHASES)?;
-        let snapshot = Self::parse(bytes, self.resources.as_deref())
+        let mut snapshot = Self::parse(bytes, self.resources.as_deref())
             .map_err(|m| self.fail(Status::Error, &format!("DeSerializeFMUState: {m}")))?;
+        snapshot.model.set_interface(self.interface);
         if !snapshot.phase.belongs_to(self.interface) {
             return Err(self.fail(
                 Status::Error,

@@ -13,7 +13,7 @@ mod large;
 
 use super::linearization;
 use crate::instance::{
-    DiscreteUpdate, FmuModel, IntegratorStep, ModelFailure, Reader, StepOutcome,
+    DiscreteUpdate, FmuModel, IntegratorStep, Interface, ModelFailure, Reader, StepOutcome,
 };
 use crate::large_motion::{
     Evaluation, LargeMotion, Plant, PlantState, Scalar, EVENT_INDICATOR_DIM, EXCHANGE_STATE_DIM,
@@ -594,6 +594,11 @@ fn table() -> &'static Table<BumperFmu> {
     TABLE.get_or_init(BumperFmu::build_table)
 }
 
+/// Why model exchange refuses the running SRS.
+const SRS_IN_MODEL_EXCHANGE: &str = "srs.enable = true: the running SRS follows the \
+     co-simulation solver's internal steps and is not computed in model exchange; set \
+     srs.enable = false or use co-simulation";
+
 /// The variables of the bumper FMU, in value-reference order.
 pub fn variables() -> &'static [Variable] {
     table().variables()
@@ -636,6 +641,8 @@ pub struct BumperFmu {
     mode: Mode,
     /// The optional running SRS (`srs.*`).
     pub(crate) srs: BumperSrs,
+    /// Co-simulation or model exchange (the running SRS serves only the first).
+    interface: Interface,
 }
 
 /// The input over one communication step: the value set by the master, extrapolated with the
@@ -834,6 +841,7 @@ impl FmuModel for BumperFmu {
             base_omega: [0.0; 3],
             mode: 0,
             srs: BumperSrs::default(),
+            interface: Interface::CoSimulation,
         }
     }
 
@@ -856,7 +864,14 @@ impl FmuModel for BumperFmu {
         Ok(())
     }
 
+    fn set_interface(&mut self, interface: Interface) {
+        self.interface = interface;
+    }
+
     fn initialize(&mut self, start_time: f64) -> Result<(), ModelFailure> {
+        if self.srs.enable && self.interface == Interface::ModelExchange {
+            return Err(ModelFailure::Invalid(SRS_IN_MODEL_EXCHANGE.into()));
+        }
         let model =
             BumperModel::new(self.parameters).map_err(|e| ModelFailure::Invalid(e.to_string()))?;
         if !(self.stroke_limit.is_finite() && self.stroke_limit > 0.0) {
@@ -1023,13 +1038,9 @@ impl FmuModel for BumperFmu {
     /// a nonlinear rotation vector of π or more is refused, and so is any state while the
     /// running SRS is on.
     fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
+        // Refused at initialization already; a state restored from elsewhere is refused here.
         if self.srs.enable {
-            return Err(
-                "srs.enable = true: the running SRS follows the co-simulation solver's \
-                        internal steps and is not computed in model exchange; set srs.enable = \
-                        false or use co-simulation"
-                    .into(),
-            );
+            return Err(SRS_IN_MODEL_EXCHANGE.into());
         }
         let y: [f64; EXCHANGE_STATE_DIM] = x
             .try_into()
