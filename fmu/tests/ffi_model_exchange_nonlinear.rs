@@ -357,3 +357,61 @@ fn model_exchange_with_a_host_rk4_follows_co_simulation_on_a_turning_base() {
         eprintln!("{api:?}: largest ME−CS deviation {worst:.2e} of the peak");
     }
 }
+
+/// Every Real, the contact count and the flags after `steps` host RK4 steps from step `k0`
+/// under the turning pulse, an event after each step (so that the stops' mode follows).
+fn host_run(f: &mut Fmu, k0: usize, steps: usize) -> Vec<Vec<f64>> {
+    let h = 1e-5;
+    let flags: Vec<u32> = (1..=6).map(|i| vr(&format!("strut[{i}].inStop"))).collect();
+    (k0..k0 + steps)
+        .map(|k| {
+            let t = k as f64 * h;
+            host_rk4_step(f, t, h, &turning_pulse(t).map(|a| 8.0 * a));
+            assert_eq!(f.enter_event_mode(), OK);
+            assert_eq!(f.update_discrete_states().0, OK);
+            assert_eq!(f.enter_continuous_time_mode(), OK);
+            let mut row = f.snapshot();
+            row.push(f.get_int(&[vr("stop.contacts")]).1[0] as f64);
+            row.extend(f.get_bool(&flags).1.iter().map(|&b| b as u8 as f64));
+            row
+        })
+        .collect()
+}
+
+/// A model-exchange FMU state of the nonlinear model in contact (its rotation-vector states,
+/// Ω, the stops held since the last event, the contact count) restores bit for bit, on the same
+/// instance and through serialization into another.
+#[test]
+fn nonlinear_me_states_with_stops_round_trip_bit_exactly() {
+    for api in APIS {
+        let mut f = me_running(api, nonlinear(true));
+        let before = host_run(&mut f, 0, 700);
+        let contacts = before.last().unwrap()[before[0].len() - 7];
+        assert!(contacts > 0.0, "{api:?}: the run reaches the stops");
+        let mut state: State = std::ptr::null_mut();
+        assert_eq!(f.get_state(&mut state), OK);
+        let (s, bytes) = f.serialize(state);
+        assert_eq!(s, OK);
+        let first = host_run(&mut f, 700, 400);
+        assert_eq!(f.set_state(state), OK);
+        let again = host_run(&mut f, 700, 400);
+        assert_bits_eq(&again, &first, "after SetFMUState");
+        let mut g = ffi_common::me::me_instance(api);
+        let mut restored: State = std::ptr::null_mut();
+        assert_eq!(
+            g.deserialize(&bytes, &mut restored),
+            OK,
+            "{:#?}",
+            g.log.entries()
+        );
+        assert_eq!(g.set_state(restored), OK);
+        let third = host_run(&mut g, 700, 400);
+        assert_bits_eq(
+            &third,
+            &first,
+            "after DeSerializeFMUState in another instance",
+        );
+        assert_eq!(f.free_state(&mut state), OK);
+        assert_eq!(g.free_state(&mut restored), OK);
+    }
+}

@@ -1215,8 +1215,14 @@ impl FmuModel for BumperFmu {
         };
         if initialized {
             let time = self.time;
+            // The continuous states as the table stored them: in model exchange they, not the
+            // plant state, are what the importer set (a rotation vector read back from the
+            // quaternion may differ in its last bit), and in co-simulation they mirror it.
+            let y = self.exchange_state();
             self.initialize(time).map_err(|e| e.to_string())?;
             self.restore_large_state(&large)?;
+            self.state.copy_from_slice(&y[..12]);
+            self.base_omega.copy_from_slice(&y[12..]);
             self.mode = mode;
             if let Some(solver) = self.solver.as_mut() {
                 let n = r.u32()? as usize;
