@@ -775,8 +775,10 @@ impl BumperFmu {
     /// Ω over a communication step of the linear kinematics, exactly: base.alpha is linear
     /// over the step (its value and derivative as set).
     fn integrate_base_omega(&mut self, step: f64) {
-        for (k, omega) in self.base_omega.iter_mut().enumerate() {
-            *omega += step * (self.input[3 + k] + 0.5 * self.input_derivative[3 + k] * step);
+        let alpha = self.input.fixed_rows::<3>(3);
+        let rate = self.input_derivative.fixed_rows::<3>(3);
+        for ((omega, a), r) in self.base_omega.iter_mut().zip(alpha.iter()).zip(rate.iter()) {
+            *omega += step * (a + 0.5 * r * step);
         }
     }
 
