@@ -217,7 +217,8 @@ impl BumperFmu {
                 format!("load.pose.{a}"),
                 Output,
                 &format!(
-                    "Small rotation of the load relative to the base about {}",
+                    "Rotation of the load relative to the base about {}: the small angle \
+                     (kinematics = 1), the rotation vector's component (kinematics = 2)",
                     AXES[i]
                 ),
                 field!(state[3 + i]),
@@ -777,7 +778,12 @@ impl BumperFmu {
     fn integrate_base_omega(&mut self, step: f64) {
         let alpha = self.input.fixed_rows::<3>(3);
         let rate = self.input_derivative.fixed_rows::<3>(3);
-        for ((omega, a), r) in self.base_omega.iter_mut().zip(alpha.iter()).zip(rate.iter()) {
+        for ((omega, a), r) in self
+            .base_omega
+            .iter_mut()
+            .zip(alpha.iter())
+            .zip(rate.iter())
+        {
             *omega += step * (a + 0.5 * r * step);
         }
     }
@@ -1204,6 +1210,12 @@ impl FmuModel for BumperFmu {
         };
         self.peaks.in_stop = u16::from_le_bytes([r.u8()?, r.u8()?]);
         let mode = u16::from_le_bytes([r.u8()?, r.u8()?]);
+        if mode >> 12 != 0 || (mode != 0 && !self.large.stops.enable) {
+            return Err(format!(
+                "end-stop mode {mode:#x} in the state is not one of twelve stops, or the stops \
+                 are off"
+            ));
+        }
         let count = r.u8()?;
         let large = (0..count).map(|_| r.f64()).collect::<Result<Vec<_>, _>>()?;
         let initialized = match r.u8()? {
