@@ -20,6 +20,7 @@ EXAMPLES = {
     "replay_record.py": "replay_record.png",
     "ssp_libcosim.py": "ssp_libcosim.png",
     "naval_shock_spectrum.py": "naval_shock_spectrum.png",
+    "model_exchange_end_stops.py": "model_exchange_end_stops.png",
 }
 
 
