@@ -698,3 +698,23 @@ fn fmi3_variable_dependencies_are_the_declared_ones() {
     f.log
         .expect(ERROR, &["nDependencies = 2, but value reference"]);
 }
+
+/// An instance whose initialization failed, then terminated, has no model: its derivatives and
+/// event indicators are refused with a message, never zeros or ones with status OK.
+#[test]
+fn a_never_built_model_gives_no_derivatives() {
+    for api in APIS {
+        let mut f = ffi_common::me::me_instance(api);
+        assert_eq!(f.set_real(&[vr("strut.k")], &[-1.0]), OK);
+        assert_eq!(f.enter_init(0.0, None), OK);
+        assert_eq!(f.exit_init(), ERROR);
+        assert_eq!(f.terminate(), OK);
+        assert_eq!(f.get_vector(Vector::Derivatives, NX).0, ERROR);
+        f.log.expect(ERROR, &["the model is not initialized"]);
+        assert_eq!(f.get_vector(Vector::EventIndicators, 12).0, ERROR);
+        f.log.expect(ERROR, &["no derivatives or event indicators"]);
+        // The states (their start values) and the nominals stay readable.
+        assert_eq!(f.get_vector(Vector::States, NX).0, OK);
+        assert_eq!(f.get_vector(Vector::Nominals, NX).0, OK);
+    }
+}

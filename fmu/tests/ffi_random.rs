@@ -361,14 +361,20 @@ fn me_set_time(l: &mut Live, counts: &mut Counts, t: f64) -> i32 {
 fn me_get_vector(l: &mut Live, counts: &mut Counts, which: Vector, n: usize) -> (i32, Vec<f64>) {
     let (s, v) = l.fmu.get_vector(which, n);
     check(counts, s, "getVector");
-    let allowed = l.me && vector_phases(which).contains(&l.shadow.phase) && n == vector_len(which);
+    // Derivatives and indicators need the model, which a terminate from initialization or
+    // from the Error state never built.
+    let needs_model = matches!(which, Vector::Derivatives | Vector::EventIndicators);
+    let allowed = l.me
+        && vector_phases(which).contains(&l.shadow.phase)
+        && n == vector_len(which)
+        && (l.shadow.built || !needs_model);
     predicted(counts, l, s, allowed, &format!("get {which:?}[{n}]"));
     if allowed {
         match which {
             Vector::Derivatives => counts.me.derivative_reads += 1,
             Vector::EventIndicators => {
                 counts.me.indicator_reads += 1;
-                if !(l.shadow.stops && l.shadow.built) {
+                if !l.shadow.stops {
                     assert!(
                         v.iter().all(|&z| z == 1.0),
                         "indicators without stops: {v:?}"

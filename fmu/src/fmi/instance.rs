@@ -61,15 +61,20 @@ pub trait FmuModel: Clone + Send + Sized + 'static {
     fn set_continuous_states(&mut self, _x: &[f64]) -> Result<(), String> {
         Err("this model has no continuous states".into())
     }
-    /// The time derivatives of the continuous states at the current time, states and inputs.
-    fn derivatives(&self, _dx: &mut [f64]) {}
+    /// The time derivatives of the continuous states at the current time, states and inputs;
+    /// an error (never made-up values) when the model cannot give them (not built).
+    fn derivatives(&self, _dx: &mut [f64]) -> Result<(), String> {
+        Err("this model has no continuous states".into())
+    }
     /// Typical magnitudes of the continuous states, for the importer's error control.
     fn nominals_of_continuous_states(&self, nominals: &mut [f64]) {
         nominals.fill(1.0);
     }
     /// The event indicators, [`EVENT_INDICATORS`](Self::EVENT_INDICATORS) of them: a state
-    /// event happens where one changes sign.
-    fn event_indicators(&self, _z: &mut [f64]) {}
+    /// event happens where one changes sign; an error when the model cannot give them.
+    fn event_indicators(&self, _z: &mut [f64]) -> Result<(), String> {
+        Ok(())
+    }
     /// The interface the instance was instantiated for, told once after `new` (and after a
     /// reset), so that initialization can refuse what one interface cannot serve.
     fn set_interface(&mut self, _interface: Interface) {}
@@ -767,8 +772,10 @@ impl<M: FmuModel> Instance<M> {
     pub fn get_derivatives(&self, call: &str, out: &mut [f64]) -> Result<Status, Status> {
         self.require_me(call, Self::ME_READABLE)?;
         self.require_len(call, "nx", out.len(), M::CONTINUOUS_STATES)?;
-        self.model.derivatives(out);
-        Ok(Status::Ok)
+        self.model
+            .derivatives(out)
+            .map(|()| Status::Ok)
+            .map_err(|m| self.fail(Status::Error, &format!("{call}: {m}")))
     }
 
     /// fmi2GetNominalsOfContinuousStates / fmi3GetNominalsOfContinuousStates.
@@ -792,8 +799,10 @@ impl<M: FmuModel> Instance<M> {
     pub fn get_event_indicators(&self, call: &str, out: &mut [f64]) -> Result<Status, Status> {
         self.require_me(call, Self::ME_READABLE)?;
         self.require_len(call, "nz", out.len(), M::EVENT_INDICATORS)?;
-        self.model.event_indicators(out);
-        Ok(Status::Ok)
+        self.model
+            .event_indicators(out)
+            .map(|()| Status::Ok)
+            .map_err(|m| self.fail(Status::Error, &format!("{call}: {m}")))
     }
 
     /// fmi2EnterEventMode / fmi3EnterEventMode.

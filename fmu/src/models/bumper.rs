@@ -719,6 +719,18 @@ impl BumperFmu {
         }
     }
 
+    /// An error unless initialization built the model.
+    fn require_built(&self) -> Result<(), String> {
+        match self.model {
+            Some(_) => Ok(()),
+            None => Err(
+                "the model is not initialized (initialization did not complete), so \
+                         it has no derivatives or event indicators to give"
+                    .into(),
+            ),
+        }
+    }
+
     /// [`evaluate`](Self::evaluate) at the current states and inputs.
     fn evaluation(&self) -> Option<Evaluation<f64>> {
         self.evaluate(&self.exchange_state(), &self.input.into())
@@ -1062,13 +1074,20 @@ impl FmuModel for BumperFmu {
         Ok(())
     }
 
-    fn derivatives(&self, dx: &mut [f64]) {
+    /// Refused when the model was never built (terminated from initialization or after a
+    /// failed one): no derivative of a model that does not exist.
+    fn derivatives(&self, dx: &mut [f64]) -> Result<(), String> {
+        self.require_built()?;
         dx.copy_from_slice(&self.exchange_rate());
+        Ok(())
     }
 
-    /// The end stops' indicators, the `strut[i].stopGap.*` variables.
-    fn event_indicators(&self, z: &mut [f64]) {
+    /// The end stops' indicators, the `strut[i].stopGap.*` variables (refused as the
+    /// derivatives are).
+    fn event_indicators(&self, z: &mut [f64]) -> Result<(), String> {
+        self.require_built()?;
         z.copy_from_slice(&self.stop_gaps());
+        Ok(())
     }
 
     /// The static deflection under 1 g of the softest mode, g / ω₁², for the pose (over the
