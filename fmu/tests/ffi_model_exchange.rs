@@ -718,3 +718,20 @@ fn a_never_built_model_gives_no_derivatives() {
         assert_eq!(f.get_vector(Vector::Nominals, NX).0, OK);
     }
 }
+
+/// A finite state so far out that the derivatives overflow: refused with a message naming the
+/// first one, not infinities with status OK; a sane state afterwards is served again.
+#[test]
+fn overflowing_derivatives_are_refused() {
+    for api in APIS {
+        let mut f = me_running(api, |_| {});
+        let mut x = [0.0; NX];
+        x[2] = 1e308;
+        assert_eq!(f.set_states(&x), OK);
+        assert_eq!(f.get_vector(Vector::Derivatives, NX).0, ERROR);
+        f.log
+            .expect(ERROR, &["is not finite: the state has run away"]);
+        assert_eq!(f.set_states(&[0.0; NX]), OK);
+        assert_eq!(f.get_vector(Vector::Derivatives, NX).0, OK);
+    }
+}

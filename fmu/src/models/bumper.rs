@@ -1076,9 +1076,19 @@ impl FmuModel for BumperFmu {
 
     /// Refused when the model was never built (terminated from initialization or after a
     /// failed one): no derivative of a model that does not exist.
+    /// A state so far out that the derivatives overflow is refused too, naming the first
+    /// non-finite one, instead of returning it with OK.
     fn derivatives(&self, dx: &mut [f64]) -> Result<(), String> {
         self.require_built()?;
-        dx.copy_from_slice(&self.exchange_rate());
+        let rate = self.exchange_rate();
+        if let Some(i) = rate.iter().position(|v| !v.is_finite()) {
+            return Err(format!(
+                "der({}) = {} at this state is not finite: the state has run away (the \
+                 integration diverged?)",
+                STATE_NAMES[i], rate[i]
+            ));
+        }
+        dx.copy_from_slice(&rate);
         Ok(())
     }
 
