@@ -261,3 +261,27 @@ def test_model_exchange_finds_the_stop_contacts_of_co_simulation(tag, kinematics
         deviation = np.abs(me[name][k] - cs[name]).max() / peak
         print(f"{tag} kinematics={kinematics}: {name} deviation {deviation:.1e} of its peak")
         assert deviation <= 1e-4, name
+
+
+@pytest.mark.parametrize("tag", ["fmi2", "fmi3"])
+def test_contacts_are_found_without_any_input_event(tag):
+    """A base acceleration held from the start (a start value, no input table: fmpy makes no
+    input event at all), strong enough to throw the load onto its stops again and again: every
+    contact model exchange counts comes from CVode's root finding on the FMU's event indicators,
+    and the count and the peaks equal co-simulation's."""
+    start = dict(STOPS_SETTINGS, kinematics=2, **{"base.a.z": 150.0 * 9.80665})
+    path = str(fmu_dir() / FMUS[tag][0])
+    outputs = ["stop.contacts", "peak.load.a.z", "peak.stroke", "load.pose.z"]
+    cs = fmpy.simulate_fmu(path, fmi_type="CoSimulation", stop_time=0.05, output_interval=1e-4,
+                           step_size=1e-4, start_values=start, output=outputs)
+    me_start = {k: v for k, v in start.items() if not k.startswith("solver.")}
+    me = fmpy.simulate_fmu(path, fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10,
+                           stop_time=0.05, output_interval=1e-5, start_values=me_start,
+                           output=outputs)
+    contacts = int(cs["stop.contacts"][-1])
+    assert contacts >= 12, contacts
+    assert int(me["stop.contacts"][-1]) == contacts
+    for name in ["peak.load.a.z", "peak.stroke"]:
+        got, ref = float(me[name][-1]), float(cs[name][-1])
+        print(f"{tag}: {name} ME {got:.9g} CS {ref:.9g} ({abs(got - ref) / ref:.1e}); {contacts} contacts")
+        assert abs(got - ref) <= 1e-4 * ref, name
