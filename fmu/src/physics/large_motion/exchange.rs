@@ -35,7 +35,8 @@ pub const EXCHANGE_STATE_DIM: usize = 15;
 pub const EVENT_INDICATOR_DIM: usize = 12;
 /// Look-ahead that decides, at an event where a stop indicator is zero to within the
 /// importer's root tolerance, whether the strut is entering or leaving the stop: the sign of
-/// Δl + l̇ δ [s]. 1 ns is far below any step and far above a root's time resolution.
+/// Δl + l̇ δ [s]. 1 ns is far below the bumper's time scales (its contacts last milliseconds)
+/// and far above the time resolution of a located root.
 pub const EVENT_LOOK_AHEAD: f64 = 1e-9;
 
 /// What the importer reads at one point: the derivatives of the 15 states and the outputs.
@@ -233,25 +234,6 @@ impl Plant {
             Plant::LinearWithStops(m) => m.evaluate(mode, y, base),
             Plant::Nonlinear(m) => m.evaluate(mode, y, base),
         }
-    }
-
-    /// The exchange state of a plant state; `base_omega` is Ω, which the linear plants do
-    /// not carry (the nonlinear state does, and its own is taken).
-    pub fn exchange_state(
-        &self,
-        x: &PlantState,
-        base_omega: &[f64; 3],
-    ) -> Option<[f64; EXCHANGE_STATE_DIM]> {
-        let o = self.outputs(x)?;
-        let omega = match x {
-            PlantState::Nonlinear(x) => [x[13], x[14], x[15]],
-            PlantState::Linear(_) => *base_omega,
-        };
-        let mut y = [0.0; EXCHANGE_STATE_DIM];
-        y[..6].copy_from_slice(o.pose.as_slice());
-        y[6..12].copy_from_slice(o.velocity.as_slice());
-        y[12..].copy_from_slice(&omega);
-        Some(y)
     }
 
     /// The plant state of exchange state y, or why y is not one (a nonlinear rotation vector
