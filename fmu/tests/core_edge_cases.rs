@@ -172,12 +172,68 @@ fn a_decoded_solver_state_with_an_impossible_controller_is_refused() {
         ("step inf", with(0, f64::INFINITY)),
         ("scale -1", with(1, -1.0)),
         ("scale NaN", with(2, f64::NAN)),
+        // Below MIN_STEP_FRACTION of the cap (the open fuzz input had 4.7e-279 s).
+        ("step 4.7e-279", with(0, 4.7e-279)),
     ] {
         let mut s = Solver::new(settings).unwrap();
         let err = s.decode(&bytes).expect_err(what);
         assert!(err.contains("solver state"), "{what}: {err}");
     }
     assert!(Solver::new(settings).unwrap().decode(&good[..20]).is_err());
+}
+
+/// Found by fuzzing the FMU states (fuzz/open until issue 13's round, docs/robustness.md): a
+/// step the time cannot resolve repeated for ever. A fixed RK4 step of 1e-5 s at t = 1e12 s (whose
+/// resolution is 1.2e-4 s) and a dopri45 proposal that settled far below its cap (there
+/// 5e-252 s at t = 5e-71 s) both made no progress in time; now the first is refused as such, and
+/// dopri45's error control gives up below 1e-6 of its cap.
+#[test]
+fn a_step_that_does_not_advance_the_time_is_refused_not_repeated() {
+    let model = BumperModel::new(Parameters::paper()).unwrap();
+    let t0 = 1e12;
+    for method in [Method::Rk4, Method::DormandPrince45] {
+        let settings = SolverSettings {
+            method,
+            max_step: 1e-5,
+            ..SolverSettings::default()
+        };
+        let mut solver = Solver::new(settings).unwrap();
+        let mut x = State::zeros();
+        x[2] = 1e-3;
+        let before = x;
+        let err = solver
+            .advance(&model, &mut x, t0, t0 + 1.0, &Held, &mut |_, _| {})
+            .expect_err("no progress");
+        assert!(
+            matches!(err, SolverError::TimeUnresolved { .. }),
+            "{method:?}: {err}"
+        );
+        assert!(
+            err.to_string().contains("does not advance the time"),
+            "{err}"
+        );
+        assert_eq!(x, before, "{method:?}: the state is kept");
+    }
+    // dopri45 whose error control asks for ever smaller steps (a tolerance no step can meet):
+    // refused once the proposal is below 1e-6 of the cap, after a few rejections.
+    let settings = SolverSettings {
+        method: Method::DormandPrince45,
+        max_step: 1e-5,
+        tolerance: 1e-300,
+        ..SolverSettings::default()
+    };
+    let mut solver = Solver::new(settings).unwrap();
+    let mut x = State::zeros();
+    x[2] = 1e-3;
+    let err = solver
+        .advance(&model, &mut x, 0.0, 1e-3, &Held, &mut |_, _| {})
+        .expect_err("tolerance unreachable");
+    match err {
+        SolverError::StepTooSmall { step, .. } => {
+            assert!(step < 1e-11 && step > 1e-13, "gave up at {step:e} s")
+        }
+        other => panic!("{other}"),
+    }
 }
 
 /// A base at rest, for the controller test.

@@ -166,6 +166,8 @@ struct MeCounts {
     /// Refused for a rotation vector of norm ≥ π (nonlinear kinematics).
     half_turn_refusals: u64,
     derivative_reads: u64,
+    /// Derivatives refused because they overflow at a far-out random state.
+    overflow_refusals: u64,
     indicator_reads: u64,
     /// Event-indicator reads with a stop in contact (an indicator below zero).
     contacts_seen: u64,
@@ -364,10 +366,25 @@ fn me_get_vector(l: &mut Live, counts: &mut Counts, which: Vector, n: usize) -> 
     // Derivatives and indicators need the model, which a terminate from initialization or
     // from the Error state never built.
     let needs_model = matches!(which, Vector::Derivatives | Vector::EventIndicators);
-    let allowed = l.me
+    let mut allowed = l.me
         && vector_phases(which).contains(&l.shadow.phase)
         && n == vector_len(which)
         && (l.shadow.built || !needs_model);
+    // Random states can be far enough out that the derivatives overflow: refused with a
+    // message naming the first non-finite one (the shadow cannot predict the overflow).
+    if allowed && which == Vector::Derivatives && s == ERROR {
+        let overflow = l.fmu.log.entries().last().is_some_and(|e| {
+            e.message
+                .contains("at this state is not finite: the state has run away")
+        });
+        assert!(
+            overflow,
+            "derivatives refused: {:?}",
+            l.fmu.log.entries().last()
+        );
+        counts.me.overflow_refusals += 1;
+        allowed = false;
+    }
     predicted(counts, l, s, allowed, &format!("get {which:?}[{n}]"));
     if allowed {
         match which {

@@ -60,11 +60,19 @@ pub fn tableau() -> (Vec<&'static [f64]>, Vec<f64>) {
 /// Most error groups ([`FirstOrderSystem::ERROR_GROUPS`]) a system may have.
 pub const MAX_GROUPS: usize = 8;
 
+/// The smallest step the error control may ask for, as a fraction of the cap (`solver.step`).
+/// Below it the tolerance cannot be met at a cost a master can wait for (more than a million
+/// internal steps per cap: a fuzzed state with a subnormal tolerance settled at 1e-17 s and ran
+/// a 10 µs step for minutes), so the step is refused instead (`StepTooSmall`, a Discard).
+pub const MIN_STEP_FRACTION: f64 = 1e-6;
+
 /// Step-size controller state carried from step to step.
 #[derive(Clone, Debug)]
 pub struct Control {
     /// Proposed size of the next step.
     h: f64,
+    /// [`MIN_STEP_FRACTION`] of the cap: no proposal below it is followed.
+    min_step: f64,
     /// Per error group, the largest |x_i| any of its components has reached: the group's scale
     /// in the error norm.
     peak: [f64; MAX_GROUPS],
@@ -117,6 +125,7 @@ impl Control {
     pub fn new(max_step: f64) -> Self {
         Control {
             h: max_step,
+            min_step: max_step * MIN_STEP_FRACTION,
             peak: [0.0; MAX_GROUPS],
             groups: 0,
         }
@@ -128,7 +137,8 @@ impl Control {
             .collect()
     }
 
-    pub fn from_f64s(values: &[f64]) -> Result<Self, String> {
+    /// The controller [`to_f64s`](Self::to_f64s) wrote, for a cap of `max_step`.
+    pub fn from_f64s(values: &[f64], max_step: f64) -> Result<Self, String> {
         if values.is_empty() || values.len() > MAX_GROUPS + 1 {
             return Err(format!(
                 "solver state has {} values, expected 1 to {}",
@@ -145,6 +155,13 @@ impl Control {
                 "solver state: the next dopri45 step must be positive and finite, got {h}"
             ));
         }
+        let min_step = max_step * MIN_STEP_FRACTION;
+        if h < min_step {
+            return Err(format!(
+                "solver state: the next dopri45 step {h:e} s is below {MIN_STEP_FRACTION:e} of \
+                 solver.step ({max_step:e} s), where the error control gives up"
+            ));
+        }
         if let Some(bad) = values[1..].iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
             return Err(format!(
                 "solver state: a dopri45 error scale must be finite and non-negative, got {bad}"
@@ -154,6 +171,7 @@ impl Control {
         peak[..values.len() - 1].copy_from_slice(&values[1..]);
         Ok(Control {
             h,
+            min_step,
             peak,
             groups: values.len() - 1,
         })
@@ -188,6 +206,11 @@ impl Control {
             self.groups = groups.len();
         }
         let clipped = h < self.h;
+        // The proposal itself (not a step cut short by a breakpoint or the end) fell below
+        // the floor: the tolerance is not met at a reasonable cost.
+        if !clipped && h < self.min_step {
+            return Err(SolverError::StepTooSmall { time: t, step: h });
+        }
         let mut h = h;
         let mut rejected = 0;
         loop {
@@ -243,7 +266,7 @@ impl Control {
             }
             rejected += 1;
             h *= fac.min(0.9);
-            if h < 1e-14 * t.abs().max(1e-3) || !h.is_finite() {
+            if h < self.min_step.max(1e-14 * t.abs().max(1e-3)) || !h.is_finite() {
                 return Err(SolverError::StepTooSmall { time: t, step: h });
             }
         }

@@ -95,6 +95,8 @@ pub enum SolverError {
     NonFinite { time: f64 },
     /// Dormand–Prince could not meet the tolerance with a step above the floor.
     StepTooSmall { time: f64, step: f64 },
+    /// A step too small for the time to resolve (t + h == t): the loop would never end.
+    TimeUnresolved { time: f64, step: f64 },
     /// Settings that cannot work (non-positive or non-finite step or tolerance).
     Settings { reason: String },
     /// `solver.step` (the fixed step of RK4, the step-size cap of dopri45) is beyond the
@@ -122,6 +124,11 @@ impl fmt::Display for SolverError {
             SolverError::StepTooSmall { time, step } => write!(
                 f,
                 "dopri45 could not meet its tolerance at t = {time} s with a step of {step:e} s"
+            ),
+            SolverError::TimeUnresolved { time, step } => write!(
+                f,
+                "an internal step of {step:e} s does not advance the time t = {time} s (below \
+                 its resolution)"
             ),
             SolverError::Settings { reason } => write!(f, "solver settings: {reason}"),
             SolverError::BeyondStabilityLimit {
@@ -245,7 +252,7 @@ impl Solver {
             .chunks_exact(8)
             .map(|c| f64::from_le_bytes(c.try_into().expect("chunks of 8")))
             .collect();
-        self.dopri = dopri::Control::from_f64s(&values)?;
+        self.dopri = dopri::Control::from_f64s(&values, self.settings.max_step)?;
         Ok(())
     }
 
@@ -387,8 +394,17 @@ impl Solver {
                 }
                 mode = next_mode;
             }
+            let t_next = if taken == remaining { limit } else { t + taken };
+            // A step the time cannot resolve would repeat for ever (a fuzzed state settled
+            // dopri45 at 5e-252 s at t = 5e-71 s): refused, the state before it kept.
+            if t_next <= t {
+                return Err(SolverError::TimeUnresolved {
+                    time: t,
+                    step: taken,
+                });
+            }
             *x = next;
-            t = if taken == remaining { limit } else { t + taken };
+            t = t_next;
             self.stats.steps += 1;
             observe(t, x);
         }
