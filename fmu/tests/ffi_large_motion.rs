@@ -432,3 +432,38 @@ fn model_exchange_refuses_the_running_srs() {
         assert_eq!(cs.real("time"), 0.0);
     }
 }
+
+/// End stops stiffer than the step can follow: with every strut on its stop the stiffness is
+/// strut.k + stop.k, and a fixed RK4 step beyond that model's stability limit would grow
+/// without bound while the load rides on the stops. Refused at initialization in
+/// co-simulation, naming the cause; a step below the limit, or model exchange (the importer's
+/// solver steps), initializes.
+#[test]
+fn stops_too_stiff_for_the_step_are_refused() {
+    let stiff = |step: f64| {
+        move |f: &mut Fmu| {
+            assert_eq!(f.set_bool(&[vr("stop.enable")], &[true]), OK);
+            assert_eq!(
+                f.set_real(&[vr("stop.k"), vr("solver.step")], &[1e12, step]),
+                OK
+            );
+        }
+    };
+    for api in APIS {
+        let mut f = Fmu::new(api);
+        stiff(1e-5)(&mut f);
+        assert_eq!(f.enter_init(0.0, None), OK);
+        assert_eq!(f.exit_init(), ERROR);
+        f.log.expect(
+            ERROR,
+            &[
+                "with every strut on its end stop",
+                "parameter solver.step",
+                "stability limit",
+            ],
+        );
+        let f = Fmu::initialized(api, stiff(1e-6));
+        assert_eq!(f.real("time"), 0.0);
+        let _me = me_running(api, stiff(1e-5));
+    }
+}

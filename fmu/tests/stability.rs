@@ -301,3 +301,83 @@ fn eigenvalues_are_those_of_the_system_matrix() {
         limit.step
     );
 }
+
+/// The stops' part of the limit (`EndStops::contact_model`): the linear model with zero-travel
+/// stops held on them by a steady 5 g base acceleration along z is exactly linear with
+/// strut.k + stop.k (no strut leaves its stop, so no event cuts a step). RK4 just below the
+/// contact model's limit stays at the static deflection; 5 % above it, the same run grows to an
+/// order of magnitude off within 2 s: so the refusal of such a step
+/// (`check_contact_stability`) is the one that matters, while the paper's model alone (20 times
+/// softer here) would have let it through.
+#[test]
+fn with_the_load_on_its_stops_the_limit_is_the_contact_models() {
+    use stewart_bumper::large_motion::{EndStops, LinearWithStops};
+    let model = paper_model();
+    let stops = EndStops {
+        enable: true,
+        compression: 0.0,
+        extension: 0.0,
+        k: 20.0 * model.parameters.strut.k,
+        c: 0.0,
+    };
+    let contact = stops.contact_model(&model.parameters).unwrap().unwrap();
+    let limit = stability_limit(&contact, Method::Rk4).unwrap().step;
+    assert!(limit < 0.3 * stability_limit(&model, Method::Rk4).unwrap().step);
+    let system = LinearWithStops::new(model.clone(), stops);
+    struct Held(Vector6<f64>);
+    impl Input for Held {
+        fn at(&self, _t: f64) -> Vector6<f64> {
+            self.0
+        }
+        fn next_breakpoint(&self, _t: f64) -> Option<f64> {
+            None
+        }
+    }
+    let u = model.carry_to_com(&Vector6::new(
+        0.0,
+        0.0,
+        5.0 * STANDARD_GRAVITY,
+        0.0,
+        0.0,
+        0.0,
+    ));
+    // The static deflection on the stops, K' q = −M ü, plus a small tilt to stir every mode.
+    let q = contact.stiffness.lu().solve(&(-(model.mass * u))).unwrap();
+    let peak = |h: f64| {
+        let mut x = State::zeros();
+        x.fixed_rows_mut::<6>(0).copy_from(&q);
+        x[3] += 1e-6;
+        x[4] -= 1e-6;
+        let mut solver = Solver::new(settings(Method::Rk4, h)).unwrap();
+        let mut peak: f64 = 0.0;
+        let mut left_the_stops = false;
+        let result = solver.advance(&system, &mut x, 0.0, 2.0, &Held(u), &mut |_, x| {
+            let dl = model.strut_elongation(x);
+            left_the_stops |= dl.iter().any(|&d| d >= 0.0);
+            peak = peak.max(system.load_acceleration(0x3f, x).amax());
+        });
+        assert!(result.is_ok(), "{result:?}: every step succeeds");
+        (peak, left_the_stops, solver.stats.events)
+    };
+    let (below, left, events) = peak(0.999 * limit);
+    assert!(!left && events == 0, "below: the load stays on its stops");
+    assert!(
+        below < 6.0 * STANDARD_GRAVITY,
+        "{below} m/s² below the limit"
+    );
+    // Above it the spurious mode grows from the small tilt, every step "OK": an order of
+    // magnitude off within the 2 s.
+    let (above, _, _) = peak(1.05 * limit);
+    assert!(
+        above > 10.0 * below,
+        "{above} m/s² above the limit, {below} below"
+    );
+    assert!(settings(Method::Rk4, 1.05 * limit)
+        .check_stability(&model)
+        .is_ok());
+    assert!(stewart_bumper::simulation::check_contact_stability(
+        &settings(Method::Rk4, 1.05 * limit),
+        stops.contact_model(&model.parameters)
+    )
+    .is_err());
+}

@@ -912,7 +912,7 @@ impl FmuModel for BumperFmu {
         }
         // The exact method, which the stability message offers, is the linear model's alone.
         let exact_refused = self.large.check_method(Method::Exact).is_err();
-        let solver = Solver::for_model(settings, &model).map_err(|e| {
+        let solver_failure = |e: crate::solver::SolverError| {
             let mut message = e
                 .to_string()
                 .replace("max_step", "parameter solver.step")
@@ -924,11 +924,19 @@ impl FmuModel for BumperFmu {
                 );
             }
             ModelFailure::Invalid(message)
-        })?;
+        };
+        let solver = Solver::for_model(settings, &model).map_err(solver_failure)?;
         // The stability limit above is that of the linearization at the static pose, which for
         // nonlinear kinematics (with the rigid-body mass model it requires) is the nonlinear
         // model's own linearization there (without gravity's geometric stiffness).
         let large_plant = self.build_large_plant()?;
+        // In co-simulation, where the FMU's own solver steps, also the limit with every strut
+        // on its end stop (the stops' stiffness adds to the struts').
+        if self.interface == Interface::CoSimulation {
+            let contact = self.large.stops.contact_model(&self.parameters);
+            crate::simulation::check_contact_stability(&settings, contact)
+                .map_err(solver_failure)?;
+        }
         if large_plant.is_some() && self.srs.enable {
             return Err(ModelFailure::Invalid(
                 "srs.enable = true is supported with kinematics = 1 and stop.enable = false only \

@@ -3,6 +3,7 @@
 use crate::excitation::Excitation;
 use crate::large_motion::{stops, LinearWithStops, NonlinearModel, Outputs, Plant};
 use crate::model::{BumperModel, State};
+use crate::params::ModelError;
 use crate::solver::{
     FirstOrderSystem, Input, Mode, Solver, SolverError, SolverSettings, SolverStats,
 };
@@ -188,6 +189,34 @@ pub trait Simulated<const N: usize>: FirstOrderSystem<N> {
     /// ([`SolverSettings::check_stability`]); `None` for the nonlinear model (its small-motion
     /// limit is the rigid-body linear model, not checked here).
     fn linear_model(&self) -> Option<&BumperModel>;
+    /// The linear model with every strut on its end stop ([`crate::large_motion::EndStops::contact_model`]), whose
+    /// stability limit the explicit methods must respect too; `None` without stops.
+    fn contact_model(&self) -> Result<Option<BumperModel>, ModelError> {
+        Ok(None)
+    }
+}
+
+/// [`SolverSettings::check_stability`] for the model with every strut on its stop, the
+/// message saying so.
+pub fn check_contact_stability(
+    solver: &SolverSettings,
+    contact: Result<Option<BumperModel>, ModelError>,
+) -> Result<(), SolverError> {
+    let contact = contact.map_err(|e| SolverError::Settings {
+        reason: format!("the model with every strut on its end stop: {e}"),
+    })?;
+    match contact {
+        Some(model) => solver
+            .check_stability(&model)
+            .map_err(|e| SolverError::Settings {
+                reason: format!(
+                "with every strut on its end stop (strut.k + stop.k = {} N/m, strut.c + stop.c = \
+                 {} N.s/m): {e}",
+                model.parameters.strut.k, model.parameters.strut.c
+            ),
+            }),
+        None => Ok(()),
+    }
 }
 
 /// The linear relative state jumps by the base's motion carried to C.
@@ -238,6 +267,9 @@ impl Simulated<12> for LinearWithStops {
     fn linear_model(&self) -> Option<&BumperModel> {
         Some(&self.model)
     }
+    fn contact_model(&self) -> Result<Option<BumperModel>, ModelError> {
+        self.stops.contact_model(&self.model.parameters)
+    }
 }
 
 impl Simulated<16> for NonlinearModel {
@@ -260,6 +292,9 @@ impl Simulated<16> for NonlinearModel {
     }
     fn linear_model(&self) -> Option<&BumperModel> {
         None
+    }
+    fn contact_model(&self) -> Result<Option<BumperModel>, ModelError> {
+        self.settings.stops.contact_model(&self.parameters)
     }
 }
 
@@ -340,6 +375,7 @@ pub fn simulate_system<S: Simulated<N>, const N: usize>(
     if let Some(linear) = system.linear_model() {
         settings.solver.check_stability(linear)?;
     }
+    check_contact_stability(&settings.solver, system.contact_model())?;
     let input = AtCom {
         com: system.com(),
         excitation,

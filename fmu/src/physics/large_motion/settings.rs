@@ -2,6 +2,7 @@
 //! stops of the struts and gravity (issue 11; README "Large motion"). Validated here, once,
 //! with errors that name the FMU parameter.
 
+use crate::model::BumperModel;
 use crate::params::{MassModel, ModelError, Parameters};
 use crate::solver::Method;
 
@@ -60,6 +61,27 @@ pub struct EndStops {
     pub k: f64,
     /// c_s, `stop.c` [N·s/m].
     pub c: f64,
+}
+
+impl EndStops {
+    /// The paper's linear model with every strut on its stop, for the stability check of the
+    /// explicit methods: a stop acts along its strut as the spring and damper do
+    /// (J_qᵀ f_stop, f_stop = k_s Δl + c_s l̇ past the stop), so K and C become those of
+    /// strut.k + stop.k and strut.c + stop.c. A fixed step beyond its limit grows without bound
+    /// while the load rides on the stops (all six at once in a vertical impact). `None` without
+    /// stops; an error if that model cannot be built (the sums out of range).
+    pub fn contact_model(
+        &self,
+        parameters: &Parameters,
+    ) -> Result<Option<BumperModel>, ModelError> {
+        if !self.enable {
+            return Ok(None);
+        }
+        let mut contact = *parameters;
+        contact.strut.k += self.k;
+        contact.strut.c += self.c;
+        BumperModel::new(contact).map(Some)
+    }
 }
 
 impl Default for EndStops {
