@@ -218,17 +218,20 @@ fn paper_model_with_rk4_at_20_ms_is_refused() {
     assert!(settings(Method::Exact, 1.0).check_stability(&model).is_ok());
 }
 
+/// A base acceleration held for the whole run.
+struct Held(Vector6<f64>);
+
+impl Input for Held {
+    fn at(&self, _t: f64) -> Vector6<f64> {
+        self.0
+    }
+    fn next_breakpoint(&self, _t: f64) -> Option<f64> {
+        None
+    }
+}
+
 /// Peak |load.a.x| over `duration` of RK4 with step h under a 1 g step of the base along x.
 fn held_step_peak(model: &BumperModel, h: f64, duration: f64) -> f64 {
-    struct Held(Vector6<f64>);
-    impl Input for Held {
-        fn at(&self, _t: f64) -> Vector6<f64> {
-            self.0
-        }
-        fn next_breakpoint(&self, _t: f64) -> Option<f64> {
-            None
-        }
-    }
     let input = Held(model.carry_to_com(&Vector6::new(STANDARD_GRAVITY, 0.0, 0.0, 0.0, 0.0, 0.0)));
     let mut solver = Solver::new(settings(Method::Rk4, h)).unwrap();
     let mut x = State::zeros();
@@ -324,15 +327,6 @@ fn with_the_load_on_its_stops_the_limit_is_the_contact_models() {
     let limit = stability_limit(&contact, Method::Rk4).unwrap().step;
     assert!(limit < 0.3 * stability_limit(&model, Method::Rk4).unwrap().step);
     let system = LinearWithStops::new(model.clone(), stops);
-    struct Held(Vector6<f64>);
-    impl Input for Held {
-        fn at(&self, _t: f64) -> Vector6<f64> {
-            self.0
-        }
-        fn next_breakpoint(&self, _t: f64) -> Option<f64> {
-            None
-        }
-    }
     let u = model.carry_to_com(&Vector6::new(
         0.0,
         0.0,

@@ -5,9 +5,11 @@
 //! In co-simulation the base acceleration is an input that the master sets before each
 //! communication step; the relative equation (eq. 31) is integrated throughout (the FMU cannot
 //! know when an impact ends, so it does not switch to the paper's stage III). In model exchange
-//! the importer integrates the same equation: the twelve states are the relative pose and its
-//! rate, their derivatives come from [`BumperModel::derivative`], and the exact Jacobian for
-//! directional derivatives from [`super::linearization`].
+//! the importer integrates the same equations: the 15 states of
+//! [`exchange`](crate::large_motion::exchange) (the load's pose and rate, the base's angular
+//! velocity) for every plant, their derivatives and the end stops' event indicators from the
+//! plant's generic evaluation, and the directional derivatives from that evaluation on dual
+//! numbers ([`super::linearization`] names the unknowns).
 
 mod large;
 
