@@ -4,12 +4,16 @@
 #
 #   scripts/test.sh
 #
-# Stages: system packages, Python venv (.venv, pinned from tests/requirements.txt), bumper-study
-# (study/, editable into .venv), cargo fmt, clippy, cargo test (release), clippy and cargo test of
-# the ShockPulse build, cargo xtask paper, cargo xtask readme --check, the valgrind leak check
-# through the C ABI, cargo xtask fmu, cargo xtask ssp, pytest tests/ (the FMUs in fmpy and
-# libcosim, the SSP, the examples, bumper-study on a Dask cluster). Prints the time of each stage
-# and a summary.
+# Stages: system packages (with the cross linkers, Wine and qemu-user), the Rust targets of the
+# other platforms, Python venv (.venv, pinned from tests/requirements.txt, with ziglang and
+# cargo-zigbuild), bumper-study (study/, editable into .venv), cargo fmt, clippy (both builds),
+# cargo xtask paper, cargo xtask readme --check, cargo xtask fmu (every platform's binary),
+# cargo test (release; the C-ABI tests load the x86_64 Linux binary of the packaged FMU), cargo
+# test of the ShockPulse build (likewise), the valgrind leak check of that binary, the C-ABI
+# tests on the Windows binary under Wine and on the aarch64 Linux binary under qemu-user, cargo
+# xtask ssp, pytest tests/ (the binaries of every platform, the FMUs in fmpy and libcosim, the
+# SSP, the examples, bumper-study on a Dask cluster). Prints the time of each stage and a
+# summary.
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -66,7 +70,11 @@ find_python() {
 }
 
 system_packages() {
-    local wanted=(valgrind libfontconfig1-dev fonts-dejavu-core pkg-config)
+    # The cross linkers and the emulators that run the other platforms' binaries: mingw-w64 and
+    # Wine (Windows), the aarch64 C compiler and glibc and qemu-user (aarch64 Linux), LLVM's lld
+    # (ld64.lld links the macOS dylibs).
+    local wanted=(valgrind libfontconfig1-dev fonts-dejavu-core pkg-config
+        gcc-mingw-w64-x86-64 wine wine64 qemu-user gcc-aarch64-linux-gnu libc6-dev-arm64-cross lld)
     find_python
     # Debian's Python needs its venv package for `python3 -m venv` (ensurepip).
     if ! "${PYTHON}" -c 'import ensurepip, venv' >/dev/null 2>&1; then
@@ -95,6 +103,23 @@ system_packages() {
     echo "installing: ${missing[*]}"
     "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq
     "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+# --- Rust targets of the other platforms ------------------------------------------------------
+
+RUST_TARGETS=(x86_64-pc-windows-gnu aarch64-unknown-linux-gnu x86_64-apple-darwin aarch64-apple-darwin)
+
+rust_targets() {
+    local installed missing=() t
+    installed=$(rustup target list --installed)
+    for t in "${RUST_TARGETS[@]}"; do
+        grep -qx "${t}" <<<"${installed}" || missing+=("${t}")
+    done
+    if [ ${#missing[@]} -eq 0 ]; then
+        echo "all present: ${RUST_TARGETS[*]}"
+        return
+    fi
+    rustup target add "${missing[@]}"
 }
 
 # --- Python venv -----------------------------------------------------------------------------
@@ -133,21 +158,35 @@ pytest_run() {
     "${VENV}/bin/python" -m pytest tests/ -q
 }
 
+# The binary of a packaged FMU, extracted to target/cross/<platform>/ (scripts/fmu_binary.py).
+packaged_binary() {
+    "${VENV}/bin/python" scripts/fmu_binary.py "$@"
+}
+
 stage "system packages" system_packages
+stage "rust targets" rust_targets
 stage "python venv" python_venv
 stage "bumper-study (study/)" study_package
+# ziglang and cargo-zigbuild (PyPI, pinned) are in the venv; cargo xtask fmu finds them there too.
+export PATH="${VENV}/bin:${PATH}"
 stage "cargo fmt --check" cargo fmt --all -- --check
 stage "cargo clippy" cargo clippy --workspace --all-targets -- -D warnings
-stage "cargo test --release" cargo test --workspace --release
 # The ShockPulse build of the library (one model per binary) in the target directory that
 # `cargo xtask fmu` builds it in, so that the bumper's target/release stays the bumper's.
 SHOCK_PULSE=(-p stewart-bumper --no-default-features --features shock-pulse --target-dir "${CARGO_TARGET_DIR:-target}/shock-pulse")
 stage "cargo clippy (shock-pulse)" cargo clippy "${SHOCK_PULSE[@]}" --all-targets -- -D warnings
-stage "cargo test --release (shock-pulse)" cargo test "${SHOCK_PULSE[@]}" --release
 stage "cargo xtask paper" cargo xtask paper
 stage "cargo xtask readme --check" cargo xtask readme --check
-stage "valgrind (C ABI, 1000 cycles)" scripts/valgrind.sh 1000
-stage "cargo xtask fmu" cargo xtask fmu
+stage "cargo xtask fmu (every platform)" cargo xtask fmu --platforms all
+# Everything below that loads the x86_64 Linux library loads the packaged FMU's binary (glibc
+# 2.17), not the one cargo test builds beside it.
+BUMPER_SO=$(packaged_binary StewartBumper-fmi3.fmu x86_64-linux)
+PULSE_SO=$(packaged_binary ShockPulse-fmi3.fmu x86_64-linux)
+stage "cargo test --release" env STEWART_BUMPER_SO="${BUMPER_SO}" cargo test --workspace --release
+stage "cargo test --release (shock-pulse)" env STEWART_BUMPER_SO="${PULSE_SO}" cargo test "${SHOCK_PULSE[@]}" --release
+stage "valgrind (C ABI, 40 cycles)" env STEWART_BUMPER_SO="${BUMPER_SO}" scripts/valgrind.sh 40
+stage "C-ABI tests, Windows DLL (Wine)" scripts/cross_test.sh windows
+stage "C-ABI tests, aarch64 .so (qemu)" scripts/cross_test.sh aarch64
 stage "cargo xtask ssp" cargo xtask ssp
 stage "pytest tests/" pytest_run
 echo

@@ -1,15 +1,21 @@
 #!/usr/bin/env bash
-# Leak check of the FMU through its C ABI (issue 4 item 4): builds the cdylib and the
-# lifecycle_cycles driver in release, runs 1,000 instantiate/initialize/step/get-state/
-# serialize/free cycles (and as many model-exchange cycles) through FMI 2 and FMI 3 under
-# valgrind memcheck, and fails unless
-# valgrind reports 0 bytes definitely and indirectly lost (and no memory errors).
+# Leak check of the FMU through its C ABI: builds the lifecycle_cycles driver (and the cdylib) in
+# release and runs N cycles (default 40) of instantiate/initialize/step/get-state/serialize/
+# free through FMI 2 and FMI 3, in co-simulation (four plants: linear rk4 with the running SRS,
+# the exact solver, nonlinear kinematics with end stops and gravity, nonlinear with dopri45) and
+# model exchange (linear; nonlinear with end stops), with the refused paths that allocate, under
+# valgrind memcheck; fails unless valgrind reports 0 bytes definitely and indirectly lost and no
+# memory errors. Four cycles reach every path (fmu/examples/lifecycle_cycles.rs); the default
+# runs each ten times.
 #
-#   scripts/valgrind.sh [cycles]        (default 1000)
+#   scripts/valgrind.sh [cycles]
+#
+# The library checked is STEWART_BUMPER_SO if set (scripts/test.sh sets it to the x86_64 Linux
+# binary of the packaged FMU), else the cdylib just built.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-cycles="${1:-1000}"
+cycles="${1:-40}"
 if ! command -v valgrind >/dev/null 2>&1; then
     echo "valgrind.sh: valgrind is not installed (apt-get install valgrind)" >&2
     exit 2
@@ -18,7 +24,7 @@ fi
 cargo build --release -p stewart-bumper --lib --example lifecycle_cycles
 target_dir="$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json,sys; print(json.load(sys.stdin)["target_directory"])')"
 driver="$target_dir/release/examples/lifecycle_cycles"
-lib="$target_dir/release/libstewart_bumper.so"
+lib="${STEWART_BUMPER_SO:-$target_dir/release/libstewart_bumper.so}"
 [[ -f "$lib" ]] || { echo "valgrind.sh: $lib was not built" >&2; exit 1; }
 
 log="$(mktemp)"

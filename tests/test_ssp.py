@@ -218,9 +218,12 @@ def test_package_layout_and_schema(ssp):
         for name in sorted(n for n in names if n.endswith(".ssd")):
             validate_tree(etree.fromstring(archive.read(name)), "SystemStructureDescription.xsd")
         for fmu in ("ShockPulse", "StewartBumper"):
-            with zipfile.ZipFile(io.BytesIO(archive.read(f"resources/{fmu}.fmu"))) as inner:
+            packed = archive.read(f"resources/{fmu}.fmu")
+            with zipfile.ZipFile(io.BytesIO(packed)) as inner:
                 assert 'fmiVersion="2.0"' in inner.read("modelDescription.xml").decode()
-                assert f"binaries/linux64/{fmu}.so" in inner.namelist()
+                assert {f"binaries/{p}/{fmu}.{e}" for p, e in (("linux64", "so"), ("win64", "dll"), ("darwin64", "dylib"))} <= set(inner.namelist())
+            # The FMU in the package is the one `cargo xtask fmu` wrote, every platform's binary in it.
+            assert packed == (fmu_dir() / f"{fmu}-fmi2.fmu").read_bytes(), f"{fmu}.fmu differs from target/fmu/"
     for a in pulses.AXES:
         values = {p.name: p.value for p in read_ssv(str(ssp), resource=f"resources/impact-{a}.ssv").parameters}
         impact = pulses.TABLE3[a]

@@ -28,9 +28,8 @@ def test_archive_layout(fmu):
             assert required in names, f"{tag}: {required} missing from {path.name} ({names})"
         assert not any("\\" in n for n in names), "backslash in an archive path"
         assert len(names) == len(set(names)), "duplicate archive members"
-        # Only the binary of this FMI version's platform folder.
-        assert [n for n in names if n.startswith("binaries/")] == [binary]
-
+        # The other platforms' binaries are checked by test_platforms.py; this one is the
+        # x86_64 Linux binary that every other test here runs.
         elf = archive.read(binary)
         assert elf[:4] == b"\x7fELF", "the binary is not an ELF file"
         assert elf[4] == 2, "the binary is not 64-bit"
@@ -50,8 +49,9 @@ def test_archive_layout(fmu):
 
 def test_platform_is_recognised(fmu):
     tag, path = fmu
-    # fmpy names both linux64 (FMI 2) and x86_64-linux (FMI 3) "linux64".
-    assert fmpy.supported_platforms(str(path)) == ["linux64"], tag
+    # fmpy names linux64 (FMI 2) and x86_64-linux (FMI 3) "linux64", win64 and x86_64-windows
+    # "win64", and any macOS folder "darwin64" (it knows no aarch64 Linux).
+    assert fmpy.supported_platforms(str(path)) == ["darwin64", "linux64", "win64"], tag
 
 
 def test_model_description_basics(fmu):

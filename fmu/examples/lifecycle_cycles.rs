@@ -1,10 +1,14 @@
-//! A C-ABI driver for valgrind (scripts/valgrind.sh): N (default 1,000) cycles through each API
+//! A C-ABI driver for valgrind (scripts/valgrind.sh): N (default 40) cycles through each API
 //! of the real shared library of instantiate, initialize, step, get FMU state, serialize,
 //! deserialize, set state, step, free FMU states, terminate, free, plus the refused paths that
 //! allocate (wrong token, a bad blob, an exitInitializationMode error, free with states
 //! outstanding), and a model-exchange cycle (states, derivatives, a directional derivative, an
-//! event, FMU state round trip). Loads `libstewart_bumper.so` next to this binary (`target/<profile>/`), or
-//! `STEWART_BUMPER_SO`.
+//! event, FMU state round trip). The co-simulation cycles go round four plants (cycle k mod 4:
+//! the paper's linear model with rk4 and the running SRS; the exact solver; nonlinear kinematics
+//! with end stops and gravity; nonlinear kinematics with dopri45), the model-exchange cycles
+//! round two (linear; nonlinear with end stops), and every other cycle frees with FMU states
+//! outstanding: so four cycles reach every path, and more only repeat them. Loads the cdylib next
+//! to this binary (`target/<profile>/`), or `STEWART_BUMPER_SO`.
 //!
 //! `cargo run --release -p stewart-bumper --example lifecycle_cycles -- [cycles]`
 
@@ -52,10 +56,33 @@ fn model_exchange_cycle(api: Api, k: usize) {
     f.free();
 }
 
+/// Cycle k's co-simulation plant (k mod 4), set before initialization.
+fn configure_plant(f: &mut Fmu, k: usize) {
+    assert_eq!(f.set_real(&[vr("strut.k")], &[40_000.0 + k as f64]), OK);
+    let large_motion = [vr("massModel"), vr("kinematics")];
+    match k % 4 {
+        0 => {}
+        1 => assert_eq!(f.set_int(&[vr("solver.method")], &[3]), OK),
+        2 => {
+            assert_eq!(f.set_int(&large_motion, &[2, 2]), OK);
+            assert_eq!(
+                f.set_bool(&[vr("stop.enable"), vr("srs.enable")], &[true, false]),
+                OK
+            );
+            assert_eq!(f.set_real(&[vr("gravity")], &[9.80665]), OK);
+        }
+        _ => {
+            assert_eq!(f.set_int(&large_motion, &[2, 2]), OK);
+            assert_eq!(f.set_int(&[vr("solver.method")], &[2]), OK);
+            assert_eq!(f.set_bool(&[vr("srs.enable")], &[false]), OK);
+        }
+    }
+}
+
 fn cycle(api: Api, k: usize) {
     let sink = LogSink::new();
     let mut f = try_instantiate(api, &Options::default(), &sink).expect("instance");
-    assert_eq!(f.set_real(&[vr("strut.k")], &[40_000.0 + k as f64]), OK);
+    configure_plant(&mut f, k);
     assert_eq!(f.enter_init(0.0, None), OK);
     assert_eq!(f.exit_init(), OK);
     run_pulse(&mut f, 0, 1e-4, 5);
@@ -98,7 +125,7 @@ fn main() {
     let cycles: usize = std::env::args()
         .nth(1)
         .and_then(|a| a.parse().ok())
-        .unwrap_or(1000);
+        .unwrap_or(40);
     for k in 0..cycles {
         for api in APIS {
             cycle(api, k);

@@ -1,16 +1,25 @@
-//! `cargo xtask fmu`: builds the cdylib in release, once per model, and packages the four
-//! FMUs: the bumper (co-simulation and model exchange in each) and the ShockPulse source
-//! (co-simulation), each for FMI 2.0 and FMI 3.0.
+//! `cargo xtask fmu [--platforms LIST]`: builds the cdylib in release, once per model and
+//! platform, and packages the four FMUs: the bumper (co-simulation and model exchange in each)
+//! and the ShockPulse source (co-simulation), each for FMI 2.0 and FMI 3.0.
+//!
+//! Every FMU carries a binary for each platform built (see [`crate::platforms`]: x86_64 and
+//! aarch64 Linux at glibc 2.17, x86_64 Windows, x86_64 and arm64 macOS); `--platforms` names
+//! them (FMI 3 tuples, comma-separated, or `all`), and by default every platform whose tools are
+//! present is built, with a line naming what each one left out lacks.
 //!
 //! Writes, under `target/fmu/`:
 //!
-//! - `StewartBumper-fmi2.fmu`: `modelDescription.xml` (FMI 2.0 CS and ME), `binaries/linux64/StewartBumper.so`,
+//! - `StewartBumper-fmi2.fmu`: `modelDescription.xml` (FMI 2.0 CS and ME),
+//!   `binaries/linux64/StewartBumper.so`, `binaries/win64/StewartBumper.dll`,
+//!   `binaries/darwin64/StewartBumper.dylib` (universal: x86_64 and arm64),
 //!   `documentation/index.html`, `model.png`, and an empty `resources/` folder (the model needs
 //!   none; importers then pass a resource location that exists);
 //! - `StewartBumper-fmi3.fmu`: `modelDescription.xml` (FMI 3.0 CS and ME),
-//!   `binaries/x86_64-linux/StewartBumper.so`, `documentation/index.html`,
+//!   `binaries/{x86_64-linux,aarch64-linux}/StewartBumper.so`,
+//!   `binaries/x86_64-windows/StewartBumper.dll`,
+//!   `binaries/{x86_64-darwin,aarch64-darwin}/StewartBumper.dylib`, `documentation/index.html`,
 //!   `terminalsAndIcons/icon.png`, and the empty `resources/`;
-//! - `ShockPulse-fmi2.fmu` and `ShockPulse-fmi3.fmu`: the same layout with `ShockPulse.so`
+//! - `ShockPulse-fmi2.fmu` and `ShockPulse-fmi3.fmu`: the same layout with `ShockPulse.*`
 //!   (the library built with `--no-default-features --features shock-pulse`, in
 //!   `target/shock-pulse/`), and `resources/record.csv`, the default `table.file` (a copy of
 //!   `examples/data/synthetic_vertical_shock.csv`);
@@ -24,8 +33,9 @@
 //! `target/paper/table4.json` (written by `cargo xtask paper`, which is run first when the file
 //! is missing).
 
+use crate::platforms::{self, Platform, Tools, DARWIN64};
 use crate::table4::{self, Table4Json};
-use crate::{paths, reject_unknown, Result};
+use crate::{paths, Result, UsageError};
 use model_description::{escape, fmi2, fmi3, real, Capabilities, Description};
 use plotters::prelude::*;
 use std::fmt::Write as _;
@@ -47,28 +57,151 @@ use zip::{CompressionMethod, ZipWriter};
 struct Package {
     version: &'static str,
     tag: &'static str,
-    platform: &'static str,
+    /// The binaries, as (path in the archive, bytes).
+    binaries: Vec<(String, Vec<u8>)>,
     icon_path: &'static str,
     xml: String,
 }
 
-pub fn run(args: &[String]) -> Result<()> {
-    reject_unknown(args, &[])?;
-    if !(cfg!(target_os = "linux") && cfg!(target_arch = "x86_64")) {
-        return Err(
-            "the FMUs are packaged for x86_64 Linux only (binaries/linux64, binaries/x86_64-linux)"
-                .into(),
-        );
+impl Package {
+    /// The binaries' paths, for the documentation.
+    fn binary_list(&self) -> String {
+        self.binaries
+            .iter()
+            .map(|(path, _)| format!("<code>{}</code>", esc(path)))
+            .collect::<Vec<_>>()
+            .join(", ")
     }
+}
+
+/// One model's binary for each platform built.
+struct Binaries(Vec<(Platform, Vec<u8>)>);
+
+impl Binaries {
+    /// Builds the cdylib with `features` in `target_dir` for every platform.
+    fn build(
+        tools: &Tools,
+        platforms: &[Platform],
+        identifier: &str,
+        features: &[&str],
+        target_dir: &Path,
+    ) -> Result<Binaries> {
+        let mut built = Vec::new();
+        for platform in platforms {
+            let started = Instant::now();
+            let bytes = tools.build(platform, identifier, features, target_dir)?;
+            println!(
+                "fmu: {identifier} for {}: {} bytes ({:.1} s)",
+                platform.name,
+                bytes.len(),
+                started.elapsed().as_secs_f64()
+            );
+            built.push((*platform, bytes));
+        }
+        Ok(Binaries(built))
+    }
+
+    /// FMI 2's folders: `linux64`, `win64`, and `darwin64` (one universal binary of the macOS
+    /// builds).
+    fn fmi2(&self, identifier: &str) -> Result<Vec<(String, Vec<u8>)>> {
+        let mut out: Vec<(String, Vec<u8>)> = self
+            .0
+            .iter()
+            .filter_map(|(p, bytes)| {
+                let folder = p.fmi2_folder?;
+                Some((
+                    format!("binaries/{folder}/{identifier}.{}", p.extension()),
+                    bytes.clone(),
+                ))
+            })
+            .collect();
+        let darwin: Vec<&[u8]> = self
+            .0
+            .iter()
+            .filter(|(p, _)| p.is_darwin())
+            .map(|(_, bytes)| bytes.as_slice())
+            .collect();
+        if !darwin.is_empty() {
+            out.push((
+                format!("binaries/{DARWIN64}/{identifier}.dylib"),
+                platforms::universal_macho(&darwin)?,
+            ));
+        }
+        Ok(out)
+    }
+
+    /// FMI 3's folders: one per platform, named by its tuple.
+    fn fmi3(&self, identifier: &str) -> Vec<(String, Vec<u8>)> {
+        self.0
+            .iter()
+            .map(|(p, bytes)| {
+                (
+                    format!("binaries/{}/{identifier}.{}", p.name, p.extension()),
+                    bytes.clone(),
+                )
+            })
+            .collect()
+    }
+}
+
+/// `--platforms LIST`, the only option.
+fn parse_args(args: &[String]) -> Result<Option<String>> {
+    match args {
+        [] => Ok(None),
+        [flag, list] if flag == "--platforms" => Ok(Some(list.clone())),
+        [flag] if flag == "--platforms" => Err(UsageError(format!(
+            "--platforms needs a list, e.g. --platforms x86_64-linux,x86_64-windows, or all (known: {})",
+            platforms::PLATFORMS.map(|p| p.name).join(", ")
+        ))
+        .into()),
+        _ => Err(UsageError(format!(
+            "unknown options {args:?} (accepted: --platforms LIST)"
+        ))
+        .into()),
+    }
+}
+
+pub fn run(args: &[String]) -> Result<()> {
+    let asked = parse_args(args)?;
     let started = Instant::now();
+    let tools = Tools::find();
+    let platforms = platforms::select(&tools, asked.as_deref())?;
+    println!(
+        "fmu: platforms {}",
+        platforms
+            .iter()
+            .map(|p| p.name)
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     let out = paths::target_dir().join("fmu");
     fs::create_dir_all(&out)?;
     let icon_file = out.join("icon.png");
     draw_icon(&icon_file)?;
     let icon = fs::read(&icon_file)?;
 
-    // The bumper: the default build of the cdylib.
-    let bumper_binary = build_library(&[], &paths::target_dir())?;
+    // Both models' builds at once: the bumper (the default build of the cdylib) in target/, the
+    // ShockPulse (the same crate and glue, exporting the other model) in a target directory of
+    // its own, so that neither replaces the other's library. Two cargo processes keep both cores
+    // busy where one alone leaves one idle for much of the time (a crate's front end is serial).
+    let build = |identifier: &str, features: &[&str], dir: PathBuf| {
+        Binaries::build(&tools, &platforms, identifier, features, &dir).map_err(|e| e.to_string())
+    };
+    let (bumper_binaries, pulse_binaries) = std::thread::scope(|scope| {
+        let pulse = scope.spawn(|| {
+            build(
+                shock_pulse_fmu::INFO.model_identifier,
+                &["--no-default-features", "--features", "shock-pulse"],
+                paths::target_dir().join("shock-pulse"),
+            )
+        });
+        let bumper = build(bumper_fmu::INFO.model_identifier, &[], paths::target_dir());
+        let pulse = pulse
+            .join()
+            .unwrap_or_else(|_| Err("the ShockPulse build panicked".into()));
+        (bumper, pulse)
+    });
+    let (bumper_binaries, pulse_binaries) = (bumper_binaries?, pulse_binaries?);
     let token = Instance::<BumperFmu>::token();
     let description = Description {
         capabilities: Capabilities::of::<BumperFmu>(),
@@ -78,19 +211,14 @@ pub fn run(args: &[String]) -> Result<()> {
     package_model(
         &out,
         &description,
-        &bumper_binary,
+        &bumper_binaries,
         &icon,
         &[],
         "",
         |package| documentation(&description, package, table4.as_ref()),
     )?;
 
-    // The ShockPulse source: the same crate and glue, exporting the other model. Built in a
-    // target directory of its own, so that it never replaces the bumper's library.
-    let pulse_binary = build_library(
-        &["--no-default-features", "--features", "shock-pulse"],
-        &paths::target_dir().join("shock-pulse"),
-    )?;
+    // The ShockPulse source.
     let pulse_token = Instance::<ShockPulseFmu>::token();
     let pulse_description = Description::new(
         &shock_pulse_fmu::INFO,
@@ -106,7 +234,7 @@ pub fn run(args: &[String]) -> Result<()> {
     package_model(
         &out,
         &pulse_description,
-        &pulse_binary,
+        &pulse_binaries,
         &icon,
         &resources,
         "ShockPulse-",
@@ -124,7 +252,7 @@ const SHOCK_RECORD: &str = "examples/data/synthetic_vertical_shock.csv";
 fn package_model(
     out: &Path,
     description: &Description,
-    binary: &[u8],
+    binaries: &Binaries,
     icon: &[u8],
     resources: &[(String, Vec<u8>)],
     copy_prefix: &str,
@@ -135,14 +263,14 @@ fn package_model(
         Package {
             version: "2.0",
             tag: "fmi2",
-            platform: "linux64",
+            binaries: binaries.fmi2(identifier)?,
             icon_path: "model.png",
             xml: fmi2(description)?,
         },
         Package {
             version: "3.0",
             tag: "fmi3",
-            platform: "x86_64-linux",
+            binaries: binaries.fmi3(identifier),
             icon_path: "terminalsAndIcons/icon.png",
             xml: fmi3(description)?,
         },
@@ -156,13 +284,18 @@ fn package_model(
         )?;
         fs::write(out.join(format!("{copy_prefix}index-{tag}.html")), &html)?;
         let path = out.join(format!("{identifier}-{tag}.fmu"));
-        let binary_path = format!("binaries/{}/{identifier}.so", package.platform);
-        let mut entries: Vec<(&str, &[u8], bool)> = vec![
-            ("modelDescription.xml", package.xml.as_bytes(), false),
-            (&binary_path, binary, true),
+        let mut entries: Vec<(&str, &[u8], bool)> =
+            vec![("modelDescription.xml", package.xml.as_bytes(), false)];
+        entries.extend(
+            package
+                .binaries
+                .iter()
+                .map(|(path, bytes)| (path.as_str(), bytes.as_slice(), true)),
+        );
+        entries.extend([
             ("documentation/index.html", html.as_bytes(), false),
             (package.icon_path, icon, false),
-        ];
+        ]);
         entries.extend(
             resources
                 .iter()
@@ -170,24 +303,20 @@ fn package_model(
         );
         write_zip(&path, &entries)?;
         println!(
-            "wrote {} (FMI {}, {} variables, token {})",
+            "wrote {} (FMI {}, {} variables, token {}, {} binaries)",
             paths::display(&path),
             package.version,
             description.variables.len(),
-            description.token
+            description.token,
+            package.binaries.len()
         );
     }
     Ok(())
 }
 
 /// `cargo build --release -p stewart-bumper <features>` into `target_dir`, with the cargo that
-/// runs this xtask; returns the built library.
-fn build_library(features: &[&str], target_dir: &Path) -> Result<Vec<u8>> {
-    let library = build_library_path(features, target_dir)?;
-    Ok(fs::read(&library).map_err(|e| format!("cannot read {}: {e}", paths::display(&library)))?)
-}
-
-/// As [`build_library`], returning the library's path.
+/// runs this xtask, for this machine (not a packaged platform: the linearization loads it into
+/// the xtask's own process); returns the built library.
 pub fn build_library_path(features: &[&str], target_dir: &Path) -> Result<PathBuf> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let status = Command::new(cargo)
@@ -204,7 +333,11 @@ pub fn build_library_path(features: &[&str], target_dir: &Path) -> Result<PathBu
         )
         .into());
     }
-    Ok(target_dir.join("release").join("libstewart_bumper.so"))
+    Ok(target_dir.join("release").join(format!(
+        "{}stewart_bumper{}",
+        std::env::consts::DLL_PREFIX,
+        std::env::consts::DLL_SUFFIX
+    )))
 }
 
 /// The ShockPulse FMU's documentation: what it is, how to use it, its variables.
@@ -228,14 +361,13 @@ fn shock_pulse_documentation(d: &Description, package: &Package) -> String {
          times <code>table.scale</code> in m/s<sup>2</sup>), linearly interpolated and zero outside its time range. \
          The FMU ships <code>resources/{table}</code>, a synthetic vertical shock in the shape of the paper's \
          Figure 6 (not a measurement); a relative <code>table.file</code> is read from <code>resources/</code>.</li>\n</ul>\n\
-         <p>Binary: <code>binaries/{platform}/{id}.so</code>; instantiation token / GUID <code>{token}</code>.</p>\n",
+         <p>Binaries: {binaries}; instantiation token / GUID <code>{token}</code>.</p>\n",
         name = esc(info.model_name),
         version = package.version,
         mv = esc(info.version),
         desc = esc(info.description),
         table = esc(shock_pulse_fmu::DEFAULT_TABLE),
-        platform = package.platform,
-        id = esc(info.model_identifier),
+        binaries = package.binary_list(),
         token = esc(d.token),
     );
     html.push_str("<h2>Variables</h2>\n");
@@ -543,12 +675,12 @@ fn documentation(d: &Description, package: &Package, table4: Option<&Table4Json>
          motion about the static pose), with the paper's parameters as start values. For large motion \
          (co-simulation) <code>kinematics</code> = 2 takes the struts' lengths from the current pose (rigid load \
          on six two-force struts, finite rotations; needs <code>massModel</code> = 2 and solver.method 1 or 2), \
-         <code>stop.enable</code> adds end stops to every strut and <code>gravity</code> preloads the struts; \
-         model exchange supports kinematics = 1 without end stops in this version.</p>\n",
+         <code>stop.enable</code> adds end stops to every strut and <code>gravity</code> preloads the struts. \
+         Model exchange offers the same plants (15 continuous states; the end stops are state events).</p>\n",
     );
     let _ = write!(
         html,
-        "<h2>Use</h2>\n<ul>\n<li>Binary: <code>binaries/{platform}/{id}.so</code>; instantiation token / GUID \
+        "<h2>Use</h2>\n<ul>\n<li>Binaries: {binaries}; instantiation token / GUID \
          <code>{token}</code> (derived from the variable table and the version: a binary refuses the \
          modelDescription of another build).</li>\n\
          <li>Any communication step size is accepted; <code>doStep</code> integrates over the step with internal \
@@ -557,8 +689,7 @@ fn documentation(d: &Description, package: &Package, table4: Option<&Table4Json>
          <li>Default experiment: {t0} s to {t1} s, step {step} s.</li>\n\
          <li>FMU state: get, set, free, serialize and deserialize.</li>\n\
          <li>Log categories: {cats}.</li>\n</ul>\n",
-        platform = package.platform,
-        id = esc(info.model_identifier),
+        binaries = package.binary_list(),
         token = esc(d.token),
         step = real(info.default_step),
         t0 = real(info.default_start_time),

@@ -7,6 +7,7 @@ mod large_motion;
 mod linearize;
 mod paper;
 mod paths;
+mod platforms;
 mod plot;
 mod readme;
 mod simulate;
@@ -30,8 +31,12 @@ subcommands:
                     <!-- validation:begin --> and <!-- validation:end -->) with the one
                     generated from target/paper/table4.json
   readme --check    exit non-zero if README.md's validation section differs from the generated one
-  fmu               build the cdylib in release and package target/fmu/StewartBumper-fmi2.fmu and
-                    StewartBumper-fmi3.fmu (modelDescription, binary, documentation, icon)
+  fmu [--platforms LIST]
+                    build the cdylib in release for every platform (default: each one whose tools
+                    are present; LIST: x86_64-linux, aarch64-linux, x86_64-windows, x86_64-darwin,
+                    aarch64-darwin, comma-separated, or all) and package target/fmu/StewartBumper-
+                    and ShockPulse-fmi2.fmu / -fmi3.fmu (modelDescription, binaries, documentation,
+                    icon)
   linearize         A, B, C, D at the static pose from the FMU's directional derivatives (C ABI),
                     CSV + JSON under target/linearize/, modes of A vs mode[i] (--help)
   simulate          the core's answer for a base-acceleration record, configured with the FMU's

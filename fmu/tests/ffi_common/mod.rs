@@ -77,28 +77,31 @@ pub fn inputs() -> [u32; 6] {
 /// A value reference no variable has.
 pub const UNKNOWN_VR: u32 = 99_999;
 
-/// Where the shared library is: `STEWART_BUMPER_SO` if set, else next to the test binary
-/// (`target/<profile>/libstewart_bumper.so`, the test binary being in `target/<profile>/deps`
-/// or, for examples, `target/<profile>/examples`).
+/// Where the shared library is: `STEWART_BUMPER_SO` if set (scripts/test.sh points it at the
+/// binary of the packaged FMU), else next to the test binary (`target/<profile>/`, the test
+/// binary being in `target/<profile>/deps` or, for examples, `target/<profile>/examples`), named
+/// as cargo names a cdylib on the platform the test runs on (`libstewart_bumper.so`,
+/// `stewart_bumper.dll`, `libstewart_bumper.dylib`).
 pub fn library_path() -> PathBuf {
     if let Some(p) = std::env::var_os("STEWART_BUMPER_SO") {
         return PathBuf::from(p);
     }
+    let file = format!(
+        "{}stewart_bumper{}",
+        std::env::consts::DLL_PREFIX,
+        std::env::consts::DLL_SUFFIX
+    );
     let exe = std::env::current_exe().expect("current exe");
     let dir = exe.parent().expect("exe dir");
     let candidates = [
-        dir.join("libstewart_bumper.so"),
-        dir.parent()
-            .expect("profile dir")
-            .join("libstewart_bumper.so"),
+        dir.join(&file),
+        dir.parent().expect("profile dir").join(&file),
     ];
     candidates
         .iter()
         .find(|p| p.exists())
         .cloned()
-        .unwrap_or_else(|| {
-            panic!("libstewart_bumper.so not found in {candidates:?}; build the cdylib first")
-        })
+        .unwrap_or_else(|| panic!("{file} not found in {candidates:?}; build the cdylib first"))
 }
 
 // ---------------------------------------------------------------------------------------

@@ -1,0 +1,513 @@
+//! The platforms the FMUs carry a binary for, and how this machine cross-builds each one.
+//!
+//! | platform (FMI 3 folder) | FMI 2 folder | Rust target | linked by |
+//! |---|---|---|---|
+//! | `x86_64-linux` | `linux64` | x86_64-unknown-linux-gnu | zig (cargo-zigbuild), against glibc 2.17 |
+//! | `aarch64-linux` | none (FMI 2 defines no folder) | aarch64-unknown-linux-gnu | zig, against glibc 2.17 |
+//! | `x86_64-windows` | `win64` | x86_64-pc-windows-gnu | Debian's mingw-w64 gcc |
+//! | `x86_64-darwin` | `darwin64` (universal, with arm64) | x86_64-apple-darwin | LLVM's ld64.lld, macOS 10.12 |
+//! | `aarch64-darwin` | `darwin64` (universal, with x86_64) | aarch64-apple-darwin | LLVM's ld64.lld, macOS 11.0 |
+//!
+//! Why these linkers: zig links an ELF against the symbol versions of an old glibc, so one
+//! `.so` loads on every Linux from glibc 2.17 (RHEL 7) on. For macOS, zig's own Mach-O linker
+//! ignores rustc's list of exported symbols (the dylib then exports ~2,000 Rust internals);
+//! `ld64.lld` honours it, needs no SDK beyond the `libSystem.tbd` that zig ships, and signs
+//! the arm64 dylib ad hoc as it links it (Apple silicon loads no unsigned code). Nothing
+//! touches a Mach-O file after the link (no `strip`): that would void its signature.
+//!
+//! The tools are looked for on `PATH` and in the project's `.venv/bin` (where
+//! `scripts/test.sh` installs ziglang and cargo-zigbuild from PyPI, pinned in
+//! `tests/requirements.txt`).
+
+use crate::{paths, Result};
+use std::ffi::OsString;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// How a platform's binary is linked.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Linker {
+    /// `cargo-zigbuild`, zig as the C linker, against glibc 2.17 (target `<triple>.2.17`).
+    ZigGlibc,
+    /// Debian's mingw-w64 gcc, rustc's default linker for the windows-gnu target.
+    Mingw,
+    /// LLVM's `ld64.lld` against zig's `libSystem.tbd`, for the given minimum macOS.
+    Ld64 { minimum_macos: &'static str },
+}
+
+/// One platform an FMU can carry a binary for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Platform {
+    /// The FMI 3 platform tuple (`binaries/<name>/`), also its name for `--platforms`.
+    pub name: &'static str,
+    /// The FMI 2 folder; `None` where FMI 2 defines none, and for macOS, whose FMI 2 binary
+    /// is the universal one of both architectures ([`DARWIN64`]).
+    pub fmi2_folder: Option<&'static str>,
+    pub rust_target: &'static str,
+    pub linker: Linker,
+}
+
+/// The FMI 2 folder of the macOS binary: one universal (fat) Mach-O of every darwin platform
+/// built.
+pub const DARWIN64: &str = "darwin64";
+
+/// Every platform, in the order the FMUs list them.
+pub const PLATFORMS: [Platform; 5] = [
+    Platform {
+        name: "x86_64-linux",
+        fmi2_folder: Some("linux64"),
+        rust_target: "x86_64-unknown-linux-gnu",
+        linker: Linker::ZigGlibc,
+    },
+    Platform {
+        name: "aarch64-linux",
+        fmi2_folder: None,
+        rust_target: "aarch64-unknown-linux-gnu",
+        linker: Linker::ZigGlibc,
+    },
+    Platform {
+        name: "x86_64-windows",
+        fmi2_folder: Some("win64"),
+        rust_target: "x86_64-pc-windows-gnu",
+        linker: Linker::Mingw,
+    },
+    Platform {
+        name: "x86_64-darwin",
+        fmi2_folder: None,
+        rust_target: "x86_64-apple-darwin",
+        linker: Linker::Ld64 {
+            minimum_macos: "10.12",
+        },
+    },
+    Platform {
+        name: "aarch64-darwin",
+        fmi2_folder: None,
+        rust_target: "aarch64-apple-darwin",
+        linker: Linker::Ld64 {
+            minimum_macos: "11.0",
+        },
+    },
+];
+
+/// The glibc whose symbol versions the Linux binaries are linked against.
+pub const GLIBC_BASELINE: &str = "2.17";
+
+impl Platform {
+    /// The platform named `name` (an FMI 3 tuple).
+    pub fn named(name: &str) -> Option<Platform> {
+        PLATFORMS.iter().copied().find(|p| p.name == name)
+    }
+
+    /// The file extension of a shared library here (FMI: `.so`, `.dll`, `.dylib`).
+    pub fn extension(&self) -> &'static str {
+        match self.linker {
+            Linker::ZigGlibc => "so",
+            Linker::Mingw => "dll",
+            Linker::Ld64 { .. } => "dylib",
+        }
+    }
+
+    pub fn is_darwin(&self) -> bool {
+        matches!(self.linker, Linker::Ld64 { .. })
+    }
+
+    /// The file cargo writes, `<target-dir>/<triple>/release/<file>`.
+    fn cargo_output(&self, target_dir: &Path) -> PathBuf {
+        let file = match self.linker {
+            Linker::Mingw => "stewart_bumper.dll".to_string(),
+            _ => format!("libstewart_bumper.{}", self.extension()),
+        };
+        target_dir.join(self.rust_target).join("release").join(file)
+    }
+}
+
+/// The tools found on this machine.
+pub struct Tools {
+    /// `PATH` with `.venv/bin` in front, for the commands run from here.
+    search_path: OsString,
+    installed_targets: Vec<String>,
+    zigbuild: Option<PathBuf>,
+    /// zig's `lib` folder (its `libc/darwin/libSystem.tbd` serves the macOS link).
+    zig_lib: Option<PathBuf>,
+    mingw: Option<PathBuf>,
+    ld64: Option<PathBuf>,
+}
+
+impl Tools {
+    pub fn find() -> Tools {
+        let venv_bin = paths::workspace_root().join(".venv").join("bin");
+        let mut dirs = vec![venv_bin];
+        if let Some(path) = std::env::var_os("PATH") {
+            dirs.extend(std::env::split_paths(&path));
+        }
+        let search_path = std::env::join_paths(&dirs).unwrap_or_default();
+        let which = |names: &[&str]| {
+            names
+                .iter()
+                .flat_map(|name| dirs.iter().map(move |d| d.join(name)))
+                .find(|p| p.is_file())
+        };
+        let zig_lib = zig_lib_dir(&which(&["zig"]), &which(&["python3"]), &search_path);
+        let ld64_names: Vec<String> = std::iter::once("ld64.lld".to_string())
+            .chain((14..=22).rev().map(|v| format!("ld64.lld-{v}")))
+            .collect();
+        let ld64_refs: Vec<&str> = ld64_names.iter().map(String::as_str).collect();
+        Tools {
+            installed_targets: installed_targets(),
+            zigbuild: which(&["cargo-zigbuild"]),
+            zig_lib,
+            mingw: which(&["x86_64-w64-mingw32-gcc"]),
+            ld64: which(&ld64_refs),
+            search_path,
+        }
+    }
+
+    /// What `platform` lacks here, each with how to install it; empty when it can be built.
+    pub fn missing(&self, platform: &Platform) -> Vec<String> {
+        let mut missing = Vec::new();
+        if !self
+            .installed_targets
+            .iter()
+            .any(|t| t == platform.rust_target)
+        {
+            missing.push(format!(
+                "Rust's standard library for {t} (rustup target add {t})",
+                t = platform.rust_target
+            ));
+        }
+        const ZIG: &str = "pip install ziglang==0.15.2 cargo-zigbuild==0.24.1 \
+                           (scripts/test.sh installs both into .venv)";
+        match platform.linker {
+            Linker::ZigGlibc => {
+                if self.zigbuild.is_none() {
+                    missing.push(format!("cargo-zigbuild ({ZIG})"));
+                }
+                if self.zig_lib.is_none() {
+                    missing.push(format!("zig ({ZIG})"));
+                }
+            }
+            Linker::Mingw => {
+                if self.mingw.is_none() {
+                    missing.push(
+                        "x86_64-w64-mingw32-gcc (apt-get install gcc-mingw-w64-x86-64)".into(),
+                    );
+                }
+            }
+            Linker::Ld64 { .. } => {
+                if self.ld64.is_none() {
+                    missing.push("ld64.lld (apt-get install lld)".into());
+                }
+                if !self
+                    .zig_lib
+                    .as_ref()
+                    .is_some_and(|l| libsystem(l).is_file())
+                {
+                    missing.push(format!("zig's libSystem.tbd ({ZIG})"));
+                }
+            }
+        }
+        missing
+    }
+
+    /// Builds the cdylib with `features` for `platform` in `target_dir` and returns its bytes:
+    /// `cargo rustc --release --crate-type cdylib`, the link options of the platform given to
+    /// the final crate only (so both models share the dependencies' build).
+    pub fn build(
+        &self,
+        platform: &Platform,
+        identifier: &str,
+        features: &[&str],
+        target_dir: &Path,
+    ) -> Result<Vec<u8>> {
+        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+        let mut command = match platform.linker {
+            Linker::ZigGlibc => {
+                let mut c = Command::new(self.zigbuild.as_ref().ok_or("no cargo-zigbuild")?);
+                c.args(["rustc", "--target"])
+                    .arg(format!("{}.{GLIBC_BASELINE}", platform.rust_target));
+                c
+            }
+            Linker::Mingw | Linker::Ld64 { .. } => {
+                let mut c = Command::new(&cargo);
+                c.args(["rustc", "--target", platform.rust_target]);
+                c
+            }
+        };
+        command
+            .args([
+                "--release",
+                "-p",
+                "stewart-bumper",
+                "--lib",
+                "--crate-type",
+                "cdylib",
+            ])
+            .args(features)
+            .arg("--target-dir")
+            .arg(target_dir)
+            .env("PATH", &self.search_path)
+            .current_dir(paths::workspace_root());
+        match platform.linker {
+            // ELF and PE: no symbol table beyond the exports (and no debug information).
+            Linker::ZigGlibc | Linker::Mingw => {
+                command.args(["--", "-C", "strip=symbols"]);
+            }
+            Linker::Ld64 { minimum_macos } => self.configure_ld64(
+                &mut command,
+                platform,
+                identifier,
+                minimum_macos,
+                target_dir,
+            )?,
+        }
+        let status = command
+            .status()
+            .map_err(|e| format!("cannot run the build for {}: {e}", platform.name))?;
+        if !status.success() {
+            return Err(format!("the build for {} failed ({status})", platform.name).into());
+        }
+        let output = platform.cargo_output(target_dir);
+        fs_read(&output)
+    }
+
+    /// The environment and final-crate options of a macOS link by `ld64.lld`: a minimal SDK
+    /// (zig's `libSystem.tbd`, also as `libc.tbd` and `libm.tbd`, which rustc links as on a
+    /// real SDK), the install name `@rpath/<identifier>.dylib`, ad-hoc signatures on both
+    /// architectures, and no strip.
+    fn configure_ld64(
+        &self,
+        command: &mut Command,
+        platform: &Platform,
+        identifier: &str,
+        minimum_macos: &str,
+        target_dir: &Path,
+    ) -> Result<()> {
+        let sdk = target_dir.join("macos-sdk");
+        let lib = sdk.join("usr").join("lib");
+        std::fs::create_dir_all(&lib)?;
+        let tbd = libsystem(self.zig_lib.as_ref().ok_or("no zig")?);
+        for name in ["libSystem.tbd", "libc.tbd", "libm.tbd"] {
+            std::fs::copy(&tbd, lib.join(name))?;
+        }
+        let env_target = platform.rust_target.to_uppercase().replace('-', "_");
+        command
+            .env("SDKROOT", &sdk)
+            .env("MACOSX_DEPLOYMENT_TARGET", minimum_macos)
+            .env(
+                format!("CARGO_TARGET_{env_target}_LINKER"),
+                self.ld64.as_ref().ok_or("no ld64.lld")?,
+            )
+            .env(
+                format!("CARGO_TARGET_{env_target}_RUSTFLAGS"),
+                "-C linker-flavor=ld64.lld",
+            )
+            .args(["--", "-C", "strip=none"])
+            .args(["-C", "link-arg=-adhoc_codesign"])
+            .args(["-C", "link-arg=-install_name"])
+            .arg("-C")
+            .arg(format!("link-arg=@rpath/{identifier}.dylib"));
+        Ok(())
+    }
+}
+
+/// The platforms `--platforms` names (comma-separated FMI 3 tuples, or `all`), or by default
+/// every platform whose tools are present (a line for each one left out, naming what it
+/// lacks). A platform asked for by name whose tools are missing is an error.
+pub fn select(tools: &Tools, asked: Option<&str>) -> Result<Vec<Platform>> {
+    let chosen: Vec<Platform> = match asked {
+        None => {
+            let mut chosen = Vec::new();
+            for platform in PLATFORMS {
+                let missing = tools.missing(&platform);
+                if missing.is_empty() {
+                    chosen.push(platform);
+                } else {
+                    println!(
+                        "fmu: no {} binary: missing {}",
+                        platform.name,
+                        missing.join("; ")
+                    );
+                }
+            }
+            chosen
+        }
+        Some(list) => {
+            let names: Vec<&str> = if list == "all" {
+                PLATFORMS.iter().map(|p| p.name).collect()
+            } else {
+                list.split(',').map(str::trim).collect()
+            };
+            let mut chosen = Vec::new();
+            let mut problems = String::new();
+            for name in names {
+                match Platform::named(name) {
+                    None => {
+                        let _ = writeln!(
+                            problems,
+                            "  unknown platform {name:?} (known: {})",
+                            PLATFORMS.map(|p| p.name).join(", ")
+                        );
+                    }
+                    Some(p) => {
+                        let missing = tools.missing(&p);
+                        if !missing.is_empty() {
+                            let _ = writeln!(problems, "  {name}: missing {}", missing.join("; "));
+                        }
+                        if !chosen.contains(&p) {
+                            chosen.push(p);
+                        }
+                    }
+                }
+            }
+            if !problems.is_empty() {
+                return Err(format!("--platforms {list}:\n{problems}").into());
+            }
+            chosen
+        }
+    };
+    if chosen.is_empty() {
+        return Err("no platform can be built here (see the lines above)".into());
+    }
+    Ok(chosen)
+}
+
+/// A universal (fat) Mach-O of the thin ones given, each slice unchanged (so an arm64 slice
+/// keeps its signature) at an offset aligned to 2^14 (the page size of arm64 macOS); a single
+/// slice is returned as it is. The fat header is what `lipo -create` writes: big-endian
+/// `0xcafebabe`, the number of slices, then cputype, cpusubtype, offset, size, align of each.
+pub fn universal_macho(thin: &[&[u8]]) -> Result<Vec<u8>> {
+    if let [only] = thin {
+        return Ok(only.to_vec());
+    }
+    const ALIGN_LOG2: u32 = 14;
+    let align = 1usize << ALIGN_LOG2;
+    let header_size = 8 + 20 * thin.len();
+    let mut out = Vec::new();
+    out.extend_from_slice(&0xcafe_babe_u32.to_be_bytes());
+    out.extend_from_slice(&(thin.len() as u32).to_be_bytes());
+    let mut offset = header_size.next_multiple_of(align);
+    for slice in thin {
+        let magic = slice
+            .get(..4)
+            .ok_or("a Mach-O slice shorter than its header")?;
+        if magic != 0xfeed_facf_u32.to_le_bytes() {
+            return Err("not a 64-bit little-endian Mach-O file".into());
+        }
+        out.extend_from_slice(&slice[4..8].iter().rev().copied().collect::<Vec<u8>>()); // cputype
+        out.extend_from_slice(&slice[8..12].iter().rev().copied().collect::<Vec<u8>>()); // cpusubtype
+        out.extend_from_slice(&(offset as u32).to_be_bytes());
+        out.extend_from_slice(&(slice.len() as u32).to_be_bytes());
+        out.extend_from_slice(&ALIGN_LOG2.to_be_bytes());
+        offset = (offset + slice.len()).next_multiple_of(align);
+    }
+    for slice in thin {
+        out.resize(out.len().next_multiple_of(align), 0);
+        out.extend_from_slice(slice);
+    }
+    Ok(out)
+}
+
+fn libsystem(zig_lib: &Path) -> PathBuf {
+    zig_lib.join("libc").join("darwin").join("libSystem.tbd")
+}
+
+fn fs_read(path: &Path) -> Result<Vec<u8>> {
+    Ok(std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", paths::display(path)))?)
+}
+
+/// The Rust targets rustup has installed (`rustc --print sysroot`/lib/rustlib/<target>/lib).
+fn installed_targets() -> Vec<String> {
+    let Ok(output) = Command::new("rustc").args(["--print", "sysroot"]).output() else {
+        return Vec::new();
+    };
+    let sysroot = PathBuf::from(String::from_utf8_lossy(&output.stdout).trim());
+    PLATFORMS
+        .iter()
+        .map(|p| p.rust_target)
+        .filter(|t| {
+            sysroot
+                .join("lib")
+                .join("rustlib")
+                .join(t)
+                .join("lib")
+                .is_dir()
+        })
+        .map(str::to_string)
+        .collect()
+}
+
+/// zig's `lib` folder, from `zig env` (zig on the path, or the `ziglang` package of PyPI run
+/// as `python3 -m ziglang`, the way cargo-zigbuild finds it).
+fn zig_lib_dir(
+    zig: &Option<PathBuf>,
+    python: &Option<PathBuf>,
+    path: &OsString,
+) -> Option<PathBuf> {
+    let mut command = match (zig, python) {
+        (Some(zig), _) => Command::new(zig),
+        (None, Some(python)) => {
+            let mut c = Command::new(python);
+            c.args(["-m", "ziglang"]);
+            c
+        }
+        (None, None) => return None,
+    };
+    let output = command.arg("env").env("PATH", path).output().ok()?;
+    if !output.status.success() {
+        return None;
+    }
+    // `zig env` prints ZON (`.lib_dir = "..."`) since 0.14 and JSON (`"lib_dir": "..."`) before.
+    let text = String::from_utf8_lossy(&output.stdout);
+    let rest = &text[text.find("lib_dir")? + "lib_dir".len()..];
+    let start = rest.find('"')? + 1;
+    let end = start + rest[start..].find('"')?;
+    Some(PathBuf::from(&rest[start..end]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn thin(cpu: u32, len: usize) -> Vec<u8> {
+        let mut v = vec![0u8; len];
+        v[..4].copy_from_slice(&0xfeed_facf_u32.to_le_bytes());
+        v[4..8].copy_from_slice(&cpu.to_le_bytes());
+        v[8..12].copy_from_slice(&3u32.to_le_bytes());
+        v
+    }
+
+    #[test]
+    fn universal_binary_lays_out_aligned_unchanged_slices() {
+        let (a, b) = (thin(0x0100_0007, 5000), thin(0x0100_000c, 300));
+        let fat = universal_macho(&[&a, &b]).unwrap();
+        let word = |at: usize| u32::from_be_bytes(fat[at..at + 4].try_into().unwrap());
+        assert_eq!((word(0), word(4)), (0xcafe_babe, 2));
+        for (i, slice) in [&a, &b].into_iter().enumerate() {
+            let entry = 8 + 20 * i;
+            let cpu = u32::from_le_bytes(slice[4..8].try_into().unwrap());
+            let (offset, size) = (word(entry + 8) as usize, word(entry + 12) as usize);
+            assert_eq!(
+                (word(entry), word(entry + 4), word(entry + 16)),
+                (cpu, 3, 14)
+            );
+            assert_eq!(offset % (1 << 14), 0);
+            assert_eq!(&fat[offset..offset + size], slice.as_slice());
+        }
+        assert_eq!(universal_macho(&[&a]).unwrap(), a);
+        assert!(universal_macho(&[&a, &[0u8; 16]]).is_err());
+    }
+
+    #[test]
+    fn platform_names_are_unique_and_found_by_name() {
+        for (i, p) in PLATFORMS.iter().enumerate() {
+            assert!(
+                PLATFORMS[..i].iter().all(|q| q.name != p.name),
+                "{}",
+                p.name
+            );
+            assert_eq!(Platform::named(p.name), Some(*p));
+        }
+        assert_eq!(Platform::named("x86_64-plan9"), None);
+    }
+}
