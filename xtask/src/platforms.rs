@@ -498,6 +498,49 @@ mod tests {
         assert!(universal_macho(&[&a, &[0u8; 16]]).is_err());
     }
 
+    /// A machine with Rust's targets but none of the linkers.
+    fn bare_machine() -> Tools {
+        Tools {
+            search_path: OsString::new(),
+            installed_targets: PLATFORMS
+                .iter()
+                .map(|p| p.rust_target.to_string())
+                .collect(),
+            zigbuild: None,
+            zig_lib: None,
+            mingw: None,
+            ld64: None,
+        }
+    }
+
+    #[test]
+    fn selection_names_what_is_missing_and_how_to_install_it() {
+        let mut tools = bare_machine();
+        let error = select(&tools, None).unwrap_err().to_string();
+        assert!(error.contains("no platform can be built"), "{error}");
+        let error = select(&tools, Some("x86_64-windows,x86_64-plan9"))
+            .unwrap_err()
+            .to_string();
+        assert!(error.contains("gcc-mingw-w64-x86-64"), "{error}");
+        assert!(
+            error.contains("unknown platform \"x86_64-plan9\""),
+            "{error}"
+        );
+        // With mingw present, the default is exactly the Windows platform.
+        tools.mingw = Some(PathBuf::from("/usr/bin/x86_64-w64-mingw32-gcc"));
+        let chosen = select(&tools, None).unwrap();
+        assert_eq!(
+            chosen.iter().map(|p| p.name).collect::<Vec<_>>(),
+            ["x86_64-windows"]
+        );
+        tools.installed_targets.clear();
+        let error = select(&tools, Some("all")).unwrap_err().to_string();
+        assert!(
+            error.contains("rustup target add x86_64-pc-windows-gnu"),
+            "{error}"
+        );
+    }
+
     #[test]
     fn platform_names_are_unique_and_found_by_name() {
         for (i, p) in PLATFORMS.iter().enumerate() {
