@@ -388,14 +388,18 @@ pub fn universal_macho(thin: &[&[u8]]) -> Result<Vec<u8>> {
     out.extend_from_slice(&(thin.len() as u32).to_be_bytes());
     let mut offset = header_size.next_multiple_of(align);
     for slice in thin {
-        let magic = slice
-            .get(..4)
-            .ok_or("a Mach-O slice shorter than its header")?;
-        if magic != 0xfeed_facf_u32.to_le_bytes() {
+        // mach_header_64: magic, cputype, cpusubtype (little-endian on both architectures).
+        let word = |at: usize| -> Result<u32> {
+            let bytes = slice
+                .get(at..at + 4)
+                .ok_or("a Mach-O slice shorter than its header")?;
+            Ok(u32::from_le_bytes(bytes.try_into()?))
+        };
+        if word(0)? != 0xfeed_facf {
             return Err("not a 64-bit little-endian Mach-O file".into());
         }
-        out.extend_from_slice(&slice[4..8].iter().rev().copied().collect::<Vec<u8>>()); // cputype
-        out.extend_from_slice(&slice[8..12].iter().rev().copied().collect::<Vec<u8>>()); // cpusubtype
+        out.extend_from_slice(&word(4)?.to_be_bytes());
+        out.extend_from_slice(&word(8)?.to_be_bytes());
         out.extend_from_slice(&(offset as u32).to_be_bytes());
         out.extend_from_slice(&(slice.len() as u32).to_be_bytes());
         out.extend_from_slice(&ALIGN_LOG2.to_be_bytes());
