@@ -64,13 +64,23 @@ struct Package {
 }
 
 impl Package {
-    /// The binaries' paths, for the documentation.
+    /// The binaries' paths, for the documentation, with what our tests could not do.
     fn binary_list(&self) -> String {
-        self.binaries
+        let list = self
+            .binaries
             .iter()
             .map(|(path, _)| format!("<code>{}</code>", esc(path)))
             .collect::<Vec<_>>()
-            .join(", ")
+            .join(", ");
+        if self
+            .binaries
+            .iter()
+            .any(|(path, _)| path.ends_with(".dylib"))
+        {
+            format!("{list} (the macOS binaries are built and checked as files, not run, by the project's tests)")
+        } else {
+            list
+        }
     }
 }
 
