@@ -390,25 +390,22 @@ fn nonlinear_beyond_the_stability_limit_at_the_static_pose_is_refused() {
     }
 }
 
-/// The large-motion step does not advance the running SRS: asking for both is refused at
-/// initialization, naming the parameters, instead of reading zeros with status OK.
+/// The running SRS follows the large-motion steps as it follows the linear ones (one step
+/// loop for every plant): through the C ABI, nonlinear kinematics with end stops and
+/// `srs.enable` initialize, and the impact fills the base and load spectra on z.
 #[test]
-fn running_srs_with_large_motion_is_refused() {
+fn running_srs_with_large_motion_advances() {
     for api in APIS {
         let mut f = Fmu::new(api);
         set_nonlinear_with_stops(&mut f);
         assert_eq!(f.set_bool(&[vr("srs.enable")], &[true]), OK);
         assert_eq!(f.enter_init(0.0, None), OK);
-        assert_eq!(f.exit_init(), ERROR);
-        f.log.expect(
-            ERROR,
-            &["srs.enable = true is supported with kinematics = 1 and stop.enable = false only"],
-        );
-        // Without the running SRS the same settings initialize.
-        assert_eq!(f.reset(), OK);
-        set_nonlinear_with_stops(&mut f);
-        assert_eq!(f.enter_init(0.0, None), OK);
         assert_eq!(f.exit_init(), OK);
+        assert_eq!(f.real("srs.load.z[30]"), 0.0);
+        run(&mut f, 0, STEPS);
+        for what in ["srs.base.z[30]", "srs.load.z[30]", "srs.ratio.z[30]"] {
+            assert!(f.real(what) > 0.0, "{what}");
+        }
     }
 }
 

@@ -10,8 +10,9 @@
 //!   the record the core's batch SRS sees, so `srs.base.z` and `srs.load.z` at the end of a run
 //!   long enough for every residual equal the batch SRS of the sampled base input and load
 //!   output (within 1e-7: the load still rings faintly at the end, where the batch SRS lets it
-//!   fall to 0); the ratio is their quotient; disabled, every output is 0; states restore it bit
-//!   for bit.
+//!   fall to 0); the ratio is their quotient; the same holds, to the step cuts at the contacts,
+//!   with nonlinear kinematics and end stops; disabled, every output is 0; states restore it
+//!   bit for bit.
 
 use std::sync::{Arc, Mutex};
 use stewart_bumper::bumper_fmu::BumperFmu;
@@ -260,6 +261,11 @@ fn bad_dva_parameters_are_refused_at_initialization_naming_them() {
 // --- the bumper's running SRS -------------------------------------------------------------
 
 const H: f64 = 1e-5;
+/// The end stops' free stroke in the nonlinear run [m].
+const STOP_GAP: f64 = 0.005;
+/// How close the running SRS of the nonlinear run with stops is to the batch SRS (relative;
+/// 6.4e-6 found).
+const NONLINEAR_TOLERANCE: f64 = 2e-5;
 
 /// Runs the bumper on the Table 3 z impact for `stop` s, steps of H, the input linear between
 /// the pulse's samples (each step sets the sample at its start and the slope to the next);
@@ -303,49 +309,95 @@ fn the_grid_is_one_sixth_octave_from_2_hz_to_1_khz() {
     );
 }
 
-#[test]
-fn the_running_srs_at_the_end_equals_the_batch_srs_of_the_sampled_input_and_output() {
-    let (mut i, _) = instance::<BumperFmu>();
-    set(&mut i, "srs.enable", Value::Boolean(true));
-    assert_eq!(initialize(&mut i), Status::Ok);
-    // 0.8 s: the pulse ends at 13 ms, and the lowest oscillator (2 Hz) and the bumper have rung
-    // out for longer than the batch SRS's residual period (0.5 s) after it.
+/// Runs an initialized bumper with `srs.enable` through the Table 3 z impact for 0.8 s (the
+/// pulse ends at 13 ms, and the lowest oscillator (2 Hz) and the bumper have rung out for
+/// longer than the batch SRS's residual period (0.5 s) after it) and checks that `srs.base.z`
+/// and `srs.load.z` equal the core's batch SRS of the sampled base input and load output within
+/// `tolerance` (relative), and that the ratio is their quotient; returns the largest relative
+/// difference and the ratio at the highest frequency.
+fn running_against_batch(i: &mut Instance<BumperFmu>, tolerance: f64) -> (f64, f64) {
     let n = (0.8 / H) as usize;
-    let (mut base, mut load) = run_bumper(&mut i, 0, n);
+    let (mut base, mut load) = run_bumper(i, 0, n);
     base.push(0.0);
-    load.push(real(&i, "load.a.z"));
-    let grid = srs_outputs(&i, "srs.frequency");
+    load.push(real(i, "load.a.z"));
+    let grid = srs_outputs(i, "srs.frequency");
     let batch = |record: &[f64]| {
         shock_response_spectrum(record, H, &grid, 0.05, SpectrumKind::Maximax).expect("srs")
     };
     let mut worst = 0.0f64;
     for (what, record) in [("srs.base.z", &base), ("srs.load.z", &load)] {
-        let running = srs_outputs(&i, what);
+        let running = srs_outputs(i, what);
         for (k, (r, b)) in running.iter().zip(batch(record)).enumerate() {
             let e = (r - b).abs() / b;
             worst = worst.max(e);
             assert!(
-                e <= 1e-7,
+                e <= tolerance,
                 "{what}[{}] ({} Hz): {r} against {b}",
                 k + 1,
                 grid[k]
             );
         }
     }
-    println!("running against batch SRS: largest relative difference {worst:.2e}");
     let (b, l, ratio) = (
-        srs_outputs(&i, "srs.base.z"),
-        srs_outputs(&i, "srs.load.z"),
-        srs_outputs(&i, "srs.ratio.z"),
+        srs_outputs(i, "srs.base.z"),
+        srs_outputs(i, "srs.load.z"),
+        srs_outputs(i, "srs.ratio.z"),
     );
     for k in 0..grid.len() {
         assert_eq!(ratio[k], l[k] / b[k]);
     }
     // The impact is vertical: nothing on x, and 0/0 reads 0.
-    assert!(srs_outputs(&i, "srs.base.x").iter().all(|&v| v == 0.0));
-    assert!(srs_outputs(&i, "srs.ratio.x").iter().all(|&v| v == 0.0));
+    assert!(srs_outputs(i, "srs.base.x").iter().all(|&v| v == 0.0));
+    assert!(srs_outputs(i, "srs.ratio.x").iter().all(|&v| v == 0.0));
+    (worst, ratio[grid.len() - 1])
+}
+
+#[test]
+fn the_running_srs_at_the_end_equals_the_batch_srs_of_the_sampled_input_and_output() {
+    let (mut i, _) = instance::<BumperFmu>();
+    set(&mut i, "srs.enable", Value::Boolean(true));
+    assert_eq!(initialize(&mut i), Status::Ok);
+    let (worst, top_ratio) = running_against_batch(&mut i, 1e-7);
+    println!("running against batch SRS: largest relative difference {worst:.2e}");
     // Isolation: far above the modes the load's spectrum is a small fraction of the base's.
-    assert!(ratio[grid.len() - 1] < 0.1, "{}", ratio[grid.len() - 1]);
+    assert!(top_ratio < 0.1, "{top_ratio}");
+}
+
+/// The same with nonlinear kinematics (the rigid-body mass model it needs) and end stops close
+/// enough for the impact to reach them: one step loop serves every plant, so the running SRS
+/// follows the large-motion steps too. Where a stop is met the solver ends an internal step
+/// at the contact, inside a communication step: the bank follows that step, the batch SRS the
+/// line between the communication points, hence the looser bound.
+#[test]
+fn the_running_srs_with_nonlinear_kinematics_and_end_stops_equals_the_batch_srs() {
+    let (mut i, _) = instance::<BumperFmu>();
+    set(&mut i, "srs.enable", Value::Boolean(true));
+    set(&mut i, "kinematics", Value::Integer(2));
+    set(&mut i, "massModel", Value::Integer(2));
+    set(&mut i, "stop.enable", Value::Boolean(true));
+    for name in ["stop.compression", "stop.extension"] {
+        set(&mut i, name, Value::Real(STOP_GAP));
+    }
+    assert_eq!(initialize(&mut i), Status::Ok);
+    let (worst, _) = running_against_batch(&mut i, NONLINEAR_TOLERANCE);
+    println!(
+        "nonlinear with stops, running against batch SRS: largest relative difference {worst:.2e}"
+    );
+    let mut contacts = 0;
+    assert_eq!(
+        i.get(
+            "get",
+            &[vr::<BumperFmu>("stop.contacts")],
+            Kind::Integer,
+            |_, v| {
+                if let Value::Integer(n) = v {
+                    contacts = n
+                }
+            }
+        ),
+        Status::Ok
+    );
+    assert!(contacts > 0, "the impact must reach the stops");
 }
 
 #[test]

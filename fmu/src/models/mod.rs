@@ -1,13 +1,9 @@
-//! The FMUs built on the physics and the FMI framework.
+//! The FMUs built on the physics and the FMI framework, one folder each.
 //!
-//! - [`bumper`]: the bumper's variable table and its binding to the core;
-//! - [`bumper_srs`]: the bumper's optional running shock response spectrum (`srs.*`);
-//! - [`linearization`]: the bumper's exact Jacobian (A, B, C, D) for directional derivatives;
-//! - [`shock_pulse`]: the ShockPulse source FMU (the impact as an output);
-//! - [`shock_pulse_dva`]: its synthesized kind (`source` = 3, `dva.*`).
+//! - [`bumper`]: the bumper (its variable table, co-simulation step, model exchange, running
+//!   shock response spectrum and directional derivatives);
+//! - [`shock_pulse`]: the ShockPulse source FMU (the impact as an output), with its
+//!   synthesized kind.
 
 pub mod bumper;
-pub mod bumper_srs;
-pub mod linearization;
 pub mod shock_pulse;
-pub mod shock_pulse_dva;

@@ -34,6 +34,16 @@ pub struct BumperModel {
     identity: u64,
 }
 
+/// Carries a base quantity (linear; angular) from O to C at p (SPEC §4): ü = [a_O + ε × p ; ε].
+/// The same linear map carries base velocity and displacement (small rotations).
+pub fn carry(p: &Vector3<f64>, at_o: &Vector6<f64>) -> Vector6<f64> {
+    let angular: Vector3<f64> = at_o.fixed_rows::<3>(3).into();
+    let linear = at_o.fixed_rows::<3>(0) + angular.cross(p);
+    Vector6::new(
+        linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
+    )
+}
+
 /// The source of [`BumperModel::identity`].
 static NEXT_IDENTITY: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
@@ -101,20 +111,14 @@ impl BumperModel {
         })
     }
 
-    /// Carries a base quantity (linear; angular) from O to C (SPEC §4): ü = [a_O + ε × p ; ε].
-    /// The same linear map carries base velocity and displacement (small rotations).
     /// Equal for a model and its clones, different for every model built by [`new`](Self::new).
     pub fn identity(&self) -> u64 {
         self.identity
     }
 
+    /// [`carry`] to this model's C.
     pub fn carry_to_com(&self, at_o: &Vector6<f64>) -> Vector6<f64> {
-        let p = self.parameters.load.com;
-        let angular: Vector3<f64> = at_o.fixed_rows::<3>(3).into();
-        let linear = at_o.fixed_rows::<3>(0) + angular.cross(&p);
-        Vector6::new(
-            linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
-        )
+        carry(&self.parameters.load.com, at_o)
     }
 
     /// Time derivative of the relative state (eq. 31): M q̈_u + C q̇_u + K q_u = −M ü,

@@ -2,7 +2,7 @@
 
 use crate::excitation::Excitation;
 use crate::large_motion::{stops, LinearWithStops, NonlinearModel, Outputs, Plant};
-use crate::model::{BumperModel, State};
+use crate::model::{carry, BumperModel, State};
 use crate::params::ModelError;
 use crate::solver::{
     FirstOrderSystem, Input, Mode, Solver, SolverError, SolverSettings, SolverStats,
@@ -75,6 +75,24 @@ pub struct Sample {
     pub in_stop: Mode,
 }
 
+impl Sample {
+    /// The sample at time t of outputs `o` under base acceleration `base` (at O).
+    #[inline]
+    pub fn new(t: f64, o: &Outputs, base: Vector6<f64>) -> Sample {
+        Sample {
+            t,
+            base_acceleration: base,
+            load_acceleration: o.load_acceleration,
+            pose: o.pose,
+            velocity: o.velocity,
+            strut_elongation: o.strut_elongation,
+            strut_force: o.strut_force,
+            stop_force: o.stop_force,
+            in_stop: o.mode,
+        }
+    }
+}
+
 /// Peaks over the whole run (all stages), each the largest absolute value.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Peaks {
@@ -139,15 +157,6 @@ pub struct RunResult {
     pub samples: Vec<Sample>,
     pub peaks: Peaks,
     pub stats: SolverStats,
-}
-
-/// Carries a base quantity (linear; angular) from O to C (SPEC §4): [a_O + ε × p ; ε].
-pub fn carry(p: &Vector3<f64>, at_o: &Vector6<f64>) -> Vector6<f64> {
-    let angular: Vector3<f64> = at_o.fixed_rows::<3>(3).into();
-    let linear = at_o.fixed_rows::<3>(0) + angular.cross(p);
-    Vector6::new(
-        linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
-    )
 }
 
 /// The excitation carried to C as the solver's input.
@@ -298,40 +307,6 @@ impl Simulated<16> for NonlinearModel {
     }
 }
 
-/// The sample of outputs `o` at time t under base acceleration `base` (at O).
-pub fn sample_of(t: f64, o: &Outputs, base: Vector6<f64>) -> Sample {
-    Sample {
-        t,
-        base_acceleration: base,
-        load_acceleration: o.load_acceleration,
-        pose: o.pose,
-        velocity: o.velocity,
-        strut_elongation: o.strut_elongation,
-        strut_force: o.strut_force,
-        stop_force: o.stop_force,
-        in_stop: o.mode,
-    }
-}
-
-impl BumperModel {
-    /// The sample of state x at time t under base acceleration `base` (at O).
-    /// Built in place (not through [`BumperModel::outputs`]): the FMU's hot path.
-    #[inline]
-    pub fn sample(&self, t: f64, x: &State, base: Vector6<f64>) -> Sample {
-        Sample {
-            t,
-            base_acceleration: base,
-            load_acceleration: self.load_acceleration(x),
-            pose: x.fixed_rows::<6>(0).into(),
-            velocity: x.fixed_rows::<6>(6).into(),
-            strut_elongation: self.strut_elongation(x),
-            strut_force: self.strut_force(x),
-            stop_force: Vector6::zeros(),
-            in_stop: 0,
-        }
-    }
-}
-
 /// Runs the three stages from rest: stages I and II (t < t₂, the impact) with the relative
 /// equation (eq. 31), stage III as `settings.stage_three` says (only if the run lasts until
 /// t₂). Refuses solver settings beyond the stability limit of the method for the model.
@@ -389,7 +364,7 @@ pub fn simulate_system<S: Simulated<N>, const N: usize>(
     let mut next_record: u64 = 0;
     let mut observe = |t: f64, x: &SVector<f64, N>| {
         let base = excitation.acceleration(t);
-        let sample = sample_of(t, &system.outputs_of(x), base);
+        let sample = Sample::new(t, &system.outputs_of(x), base);
         peaks.update(&base, &sample);
         // Sample k is due at k · interval (a product, not a running sum, so that rounding
         // cannot drift past a step and drop a row).

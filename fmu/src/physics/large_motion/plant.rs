@@ -163,15 +163,18 @@ impl Plant {
     /// Advances x from t to t_end with `solver` (RK4 or dopri45 for every plant, exact for the
     /// linear one without stops; a refused method is an error and changes nothing), and calls
     /// `observe(t, outputs)` after every internal step.
-    pub fn advance(
+    pub fn advance<F>(
         &self,
         solver: &mut Solver,
         x: &mut PlantState,
         t: f64,
         t_end: f64,
         input: &dyn Input,
-        observe: &mut dyn FnMut(f64, &Outputs),
-    ) -> Result<(), SolverError> {
+        observe: &mut F,
+    ) -> Result<(), SolverError>
+    where
+        F: FnMut(f64, &Outputs) + ?Sized,
+    {
         match (self, x) {
             (Plant::Linear(m), PlantState::Linear(x)) => {
                 advance_one(m, solver, x, t, t_end, input, observe, BumperModel::outputs)
@@ -204,7 +207,7 @@ impl Plant {
 
     /// The base acceleration at O carried to C, the solver's input (SPEC §4).
     pub fn carry_to_com(&self, at_o: &Vector6<f64>) -> Vector6<f64> {
-        crate::simulation::carry(&self.parameters().load.com, at_o)
+        crate::model::carry(&self.parameters().load.com, at_o)
     }
 }
 
@@ -212,16 +215,20 @@ const MISMATCH: &str = "the state does not belong to this model (linear and nonl
                         kinematics have states of 12 and 16 components)";
 
 #[allow(clippy::too_many_arguments)]
-fn advance_one<S: FirstOrderSystem<N>, const N: usize>(
+fn advance_one<S, F, const N: usize>(
     system: &S,
     solver: &mut Solver,
     x: &mut SVector<f64, N>,
     t: f64,
     t_end: f64,
     input: &dyn Input,
-    observe: &mut dyn FnMut(f64, &Outputs),
+    observe: &mut F,
     outputs: fn(&S, &SVector<f64, N>) -> Outputs,
-) -> Result<(), SolverError> {
+) -> Result<(), SolverError>
+where
+    S: FirstOrderSystem<N>,
+    F: FnMut(f64, &Outputs) + ?Sized,
+{
     solver.advance(system, x, t, t_end, input, &mut |t, x| {
         observe(t, &outputs(system, x))
     })

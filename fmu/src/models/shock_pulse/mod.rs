@@ -2,20 +2,23 @@
 //! bumper in a co-simulation system (an SSP, a libcosim configuration). Either the paper's
 //! double half-sine (eq. 21–22, Table 3) along a direction, or a measured record replayed from
 //! a CSV file shipped in the FMU's `resources/` or named by the `table.file` parameter, or a
-//! shock synthesized at initialization to match a D-V-A design spectrum ([`crate::shock_synthesis`]).
+//! shock synthesized at initialization to match a D-V-A design spectrum ([`crate::physics::shock_synthesis`]).
 //!
 //! The output at a communication point t is the excitation's value at t, so a master that
 //! copies it to the bumper's input before each step reproduces the bumper driven directly by
 //! the same samples, held over each step.
 
-use crate::excitation::{Excitation, HalfSinePulse, Interpolation, SampledRecord};
-use crate::instance::{FmuModel, ModelFailure, Reader, StepOutcome};
-use crate::models::shock_pulse_dva::DvaShock;
-use crate::variables::{Causality, ModelInfo, Table, TableBuilder, Variable};
+use crate::fmi::instance::{FmuModel, ModelFailure, Reader, StepOutcome};
+use crate::fmi::variables::{Causality, ModelInfo, Table, TableBuilder, Variable};
+use crate::physics::excitation::{Excitation, HalfSinePulse, Interpolation, SampledRecord};
 use crate::{enumeration, field};
 use nalgebra::{Vector3, Vector6};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
+
+mod dva;
+
+use dva::DvaShock;
 
 /// Model metadata of the ShockPulse FMU.
 pub const INFO: ModelInfo = ModelInfo {
@@ -186,7 +189,7 @@ pub struct ShockPulseFmu {
     table_file: String,
     table_scale: f64,
     /// The target and settings of a synthesized shock (`dva.*`).
-    pub(crate) dva: DvaShock,
+    dva: DvaShock,
     resources: Option<PathBuf>,
     time: f64,
     /// Built at initialization (shared by FMU states: it never changes after that).
@@ -266,8 +269,8 @@ impl FmuModel for ShockPulseFmu {
 
     fn new() -> Self {
         let mut pulse = HalfSinePulse::table3(
-            crate::excitation::Axis::Z,
-            crate::excitation::KAPPA_EQUAL_VELOCITY,
+            crate::physics::excitation::Axis::Z,
+            crate::physics::excitation::KAPPA_EQUAL_VELOCITY,
         );
         pulse.direction = Vector3::z();
         ShockPulseFmu {
@@ -376,5 +379,70 @@ impl FmuModel for ShockPulseFmu {
 
     fn set_resources(&mut self, dir: Option<&Path>) {
         self.resources = dir.map(Path::to_path_buf);
+    }
+}
+
+impl ShockPulseFmu {
+    /// The rows of `dva.*` (appended to the table after `table.scale`).
+    fn dva_rows(t: &mut TableBuilder<ShockPulseFmu>) {
+        use Causality::Parameter;
+        t.stored(
+            "dva.D",
+            Parameter,
+            "source = 3: D of the design spectrum min(D w^2, V w, A), the constant relative \
+             displacement at low frequency",
+            field!(dva.displacement),
+        )
+        .unit("m", Some("mm"))
+        .range(Some(0.0), None);
+        t.stored(
+            "dva.V",
+            Parameter,
+            "source = 3: V of the design spectrum, the constant pseudo-velocity in the middle",
+            field!(dva.velocity),
+        )
+        .unit("m/s", None)
+        .range(Some(0.0), None);
+        t.stored(
+            "dva.A",
+            Parameter,
+            "source = 3: A of the design spectrum, the constant acceleration at high frequency",
+            field!(dva.acceleration),
+        )
+        .unit("m/s2", Some("g"))
+        .range(Some(0.0), None);
+        t.stored(
+            "dva.fmin",
+            Parameter,
+            "source = 3: lowest frequency of the band matched within +-1.5 dB (maximax SRS, \
+             zeta = 0.05, every 1/12 octave)",
+            field!(dva.fmin),
+        )
+        .unit("Hz", None)
+        .range(Some(0.0), None);
+        t.stored(
+            "dva.fmax",
+            Parameter,
+            "source = 3: highest frequency of the band (the record is sampled at 20 dva.fmax, at \
+             least 1 kHz)",
+            field!(dva.fmax),
+        )
+        .unit("Hz", None)
+        .range(Some(0.0), None);
+        t.stored(
+            "dva.duration",
+            Parameter,
+            "source = 3: length of the synthesized shock, at least 1.5/dva.fmin; 0 = 16/dva.fmin",
+            field!(dva.duration),
+        )
+        .unit("s", Some("ms"))
+        .range(Some(0.0), None);
+        t.stored(
+            "dva.seed",
+            Parameter,
+            "source = 3: seed of the wavelets' delays and signs (>= 0; a seed gives the same shock)",
+            field!(dva.seed),
+        )
+        .range(Some(0.0), None);
     }
 }

@@ -4,8 +4,8 @@
 //! here. For the linear model the result is its matrices ẋ = A x + B u, y = C x + D u (eq. 31,
 //! SPEC §4) exactly; for nonlinear kinematics and end stops the exact partial derivatives.
 
-use super::bumper::{derivative_name, variables, INPUT_NAMES, STATE_NAMES};
-use crate::large_motion::{Evaluation, EXCHANGE_STATE_DIM};
+use super::{derivative_name, variables, INPUT_NAMES, STATE_NAMES};
+use crate::physics::large_motion::{Evaluation, EXCHANGE_STATE_DIM};
 use std::sync::OnceLock;
 
 /// What a Real unknown is.

@@ -2,27 +2,22 @@
 //! of the base input `base.a.x|y|z` and of the load output `load.a.x|y|z`, on the fixed
 //! 1/6-octave grid 2 Hz–1 kHz, and their ratio.
 //!
-//! The bank ([`RunningSrs`], six channels) follows the solver's internal steps: `doStep`'s
-//! observe callback records each internal step's end time, the base input at both of its ends
+//! The bank ([`RunningSrs`], six channels) follows the solver's internal steps of every plant:
+//! the co-simulation step's observation ([`super::cosim`]) records each internal step's end
+//! time, the base input at both of its ends
 //! (as applied: the value set, ramped by its derivative) and the load acceleration at its end;
 //! when the step has succeeded, each recorded step advances the bank with the input linear
 //! over it, from the previous end (the load at the last step's end) to this one. The
 //! ramp-invariant step is the oscillator's exact solution for such an input whatever the step's
 //! length (ISO 18431-4, Smallwood), so fixed RK4 steps, adaptive Dormand–Prince steps and
 //! shorter last steps are all followed exactly. Peaks are read at step ends. A refused step
-//! leaves the bank as it was. Disabled (the default), no bank is built and doStep only tests
-//! one `Option`. Co-simulation only: in model exchange the importer's integrator takes the
+//! leaves the bank as it was. Disabled (the default), no bank is built and the observation
+//! tests one `Option`. Co-simulation only: in model exchange the importer's integrator takes the
 //! steps and the bank is not advanced (`srs.*` read 0).
 
-use super::bumper::BumperFmu;
-use crate::field;
-use crate::instance::Reader;
-use crate::model::State;
-use crate::simulation::Sample;
-use crate::srs::{octave_grid, RunningSrs, SpectrumKind, DEFAULT_DAMPING};
-use crate::variables::{Causality, DependencyKind, TableBuilder};
+use crate::fmi::instance::Reader;
+use crate::physics::srs::{octave_grid, RunningSrs, SpectrumKind, DEFAULT_DAMPING};
 use nalgebra::Vector6;
-use std::cell::Cell;
 use std::sync::OnceLock;
 
 /// The grid: f_k = 2 Hz · 2^(k/6) up to 1 kHz (54 frequencies).
@@ -30,13 +25,16 @@ pub const SRS_FMIN: f64 = 2.0;
 pub const SRS_FMAX: f64 = 1000.0;
 pub const SRS_PER_OCTAVE: u32 = 6;
 
-const AXES: [&str; 3] = ["x", "y", "z"];
-
 /// The natural frequencies of `srs.frequency[1..N]` [Hz].
 pub fn srs_frequencies() -> &'static [f64] {
     static GRID: OnceLock<Vec<f64>> = OnceLock::new();
     GRID.get_or_init(|| octave_grid(SRS_FMIN, SRS_FMAX, SRS_PER_OCTAVE).expect("a valid grid"))
 }
+
+/// Why model exchange refuses the running SRS.
+pub(super) const SRS_IN_MODEL_EXCHANGE: &str = "srs.enable = true: the running SRS follows the \
+     co-simulation solver's internal steps and is not computed in model exchange; set \
+     srs.enable = false or use co-simulation";
 
 /// One recorded internal step: its end time, base x|y|z at its start and at its end, load
 /// x|y|z at its end.
@@ -45,8 +43,8 @@ type RecordedStep = [f64; 10];
 /// The running SRS of the bumper FMU.
 #[derive(Clone, Debug)]
 pub struct BumperSrs {
-    pub(crate) enable: bool,
-    pub(crate) damping: f64,
+    pub(super) enable: bool,
+    pub(super) damping: f64,
     /// Built at initialization when enabled; channels base x, y, z, then load x, y, z.
     bank: Option<RunningSrs>,
     /// The internal steps of the doStep under way (reused: no allocation once warm).
@@ -70,8 +68,8 @@ impl Default for BumperSrs {
     }
 }
 
-/// Where doStep's observe callback records the internal steps.
-struct StepRecorder<'a> {
+/// Where the co-simulation step's observation records the internal steps.
+pub(super) struct StepRecorder<'a> {
     steps: &'a mut Vec<RecordedStep>,
     start: f64,
 }
@@ -80,7 +78,12 @@ impl StepRecorder<'_> {
     /// Records the internal step ending at `t`, the base input being `base(τ)` (at O, linear
     /// components 0..3) and the load's absolute acceleration at t being `load`.
     #[inline]
-    fn record(&mut self, t: f64, base: impl Fn(f64) -> Vector6<f64>, load: &Vector6<f64>) {
+    pub(super) fn record(
+        &mut self,
+        t: f64,
+        base: impl Fn(f64) -> Vector6<f64>,
+        load: &Vector6<f64>,
+    ) {
         let t0 = self.steps.last().map_or(self.start, |s| s[0]);
         let (b0, b1) = (base(t0), base(t));
         self.steps.push([
@@ -91,7 +94,7 @@ impl StepRecorder<'_> {
 
 impl BumperSrs {
     /// Builds the bank when `srs.enable`; `load` is load.a at the start time.
-    pub(crate) fn initialize(&mut self, load: &Vector6<f64>) -> Result<(), String> {
+    pub(super) fn initialize(&mut self, load: &Vector6<f64>) -> Result<(), String> {
         self.bank = None;
         self.steps.clear();
         if !self.enable {
@@ -111,55 +114,21 @@ impl BumperSrs {
         Ok(())
     }
 
-    /// Runs a doStep's solver (`run`, from `start`) with `observe` as its callback after each
-    /// internal step (which leaves the outputs there in `last`); when enabled, records the steps
-    /// and, if `run` succeeds, advances the bank over them. `base(t)` is the base input as
-    /// applied. Disabled, `run` gets `observe` alone: one test of an `Option` per doStep.
-    #[inline(always)]
-    pub(crate) fn observe_steps<T, E>(
-        &mut self,
-        start: f64,
-        base: impl Fn(f64) -> Vector6<f64>,
-        last: &Cell<Option<Sample>>,
-        observe: &mut impl FnMut(f64, &State),
-        run: impl FnOnce(&mut dyn FnMut(f64, &State)) -> Result<T, E>,
-    ) -> Result<T, E> {
-        if self.bank.is_none() {
-            return run(observe);
-        }
-        self.observe_and_advance(start, base, last, observe, run)
-    }
-
-    /// [`observe_steps`](Self::observe_steps) when enabled (kept out of line: the disabled
-    /// doStep stays as it was).
-    #[inline(never)]
-    fn observe_and_advance<T, E>(
-        &mut self,
-        start: f64,
-        base: impl Fn(f64) -> Vector6<f64>,
-        last: &Cell<Option<Sample>>,
-        observe: &mut impl FnMut(f64, &State),
-        run: impl FnOnce(&mut dyn FnMut(f64, &State)) -> Result<T, E>,
-    ) -> Result<T, E> {
+    /// Where a communication step from `start` records its internal steps; `None` when
+    /// disabled (then nothing is recorded).
+    #[inline]
+    pub(super) fn recorder(&mut self, start: f64) -> Option<StepRecorder<'_>> {
+        self.bank.as_ref()?;
         self.steps.clear();
-        let mut recorder = StepRecorder {
+        Some(StepRecorder {
             steps: &mut self.steps,
             start,
-        };
-        let result = run(&mut |t, x| {
-            observe(t, x);
-            if let Some(sample) = last.get() {
-                recorder.record(t, &base, &sample.load_acceleration);
-            }
-        });
-        if result.is_ok() {
-            self.advance_bank(start);
-        }
-        result
+        })
     }
 
-    /// Advances the bank over the recorded steps of a doStep from `start` that succeeded.
-    fn advance_bank(&mut self, start: f64) {
+    /// Advances the bank over the recorded steps of a communication step from `start` that
+    /// succeeded (nothing when disabled).
+    pub(super) fn advance_bank(&mut self, start: f64) {
         let Some(bank) = self.bank.as_mut() else {
             return;
         };
@@ -195,14 +164,14 @@ impl BumperSrs {
 
     /// Maximax SRS so far of channel 0..6 (base x, y, z, load x, y, z) at grid point k;
     /// 0 when disabled.
-    fn value(&self, channel: usize, k: usize) -> f64 {
+    pub(super) fn value(&self, channel: usize, k: usize) -> f64 {
         self.bank
             .as_ref()
             .map_or(0.0, |b| b.value(channel, k, SpectrumKind::Maximax))
     }
 
     /// Load over base on `axis` at grid point k; 0 while the base SRS is 0 (no input yet).
-    fn ratio(&self, axis: usize, k: usize) -> f64 {
+    pub(super) fn ratio(&self, axis: usize, k: usize) -> f64 {
         let base = self.value(axis, k);
         if base > 0.0 {
             self.value(3 + axis, k) / base
@@ -212,7 +181,7 @@ impl BumperSrs {
     }
 
     /// Appends the bank's state (flag, oscillators, last load and step) to an FMU state.
-    pub(crate) fn encode(&self, out: &mut Vec<u8>) {
+    pub(super) fn encode(&self, out: &mut Vec<u8>) {
         out.push(self.bank.is_some() as u8);
         if let Some(bank) = &self.bank {
             for v in bank
@@ -228,7 +197,7 @@ impl BumperSrs {
 
     /// Reads what [`encode`](Self::encode) wrote, after [`initialize`](Self::initialize) has
     /// rebuilt the bank from the restored parameters.
-    pub(crate) fn decode(&mut self, r: &mut Reader) -> Result<(), String> {
+    pub(super) fn decode(&mut self, r: &mut Reader) -> Result<(), String> {
         let saved = match r.u8()? {
             0 => false,
             1 => true,
@@ -254,78 +223,6 @@ impl BumperSrs {
             (true, None) => Err("the state holds a running SRS, but srs.enable is false".into()),
             (false, Some(_)) => {
                 Err("srs.enable is true, but the state holds no running SRS".into())
-            }
-        }
-    }
-}
-
-/// The spectra depend on the run's history, not on the current inputs and states.
-fn history() -> Vec<(&'static str, DependencyKind)> {
-    Vec::new()
-}
-
-impl BumperFmu {
-    /// The rows of `srs.*`, appended at the end of the table.
-    pub(crate) fn srs_rows(t: &mut TableBuilder<BumperFmu>) {
-        use Causality::*;
-        t.stored(
-            "srs.enable",
-            Parameter,
-            "Running shock response spectrum (maximax, absolute acceleration) of base.a.* and \
-             load.a.* over the run, on srs.frequency; off by default (then nothing is computed)",
-            field!(srs.enable),
-        );
-        t.stored(
-            "srs.damping",
-            Parameter,
-            "Damping ratio of the SRS oscillators (0.05: Q = 10)",
-            field!(srs.damping),
-        )
-        .unit("1", None)
-        .range(Some(0.0), Some(1.0));
-        let n = srs_frequencies().len();
-        for k in 0..n {
-            t.derived(
-                format!("srs.frequency[{}]", k + 1),
-                CalculatedParameter,
-                "Natural frequency of the SRS oscillator (1/6 octave, 2 Hz to 1 kHz)",
-                move |_: &Self| srs_frequencies()[k],
-            )
-            .unit("Hz", None);
-        }
-        for (side, offset, what) in [("base", 0, "base.a"), ("load", 3, "load.a")] {
-            for (i, a) in AXES.iter().enumerate() {
-                for k in 0..n {
-                    t.derived(
-                        format!("srs.{side}.{a}[{}]", k + 1),
-                        Output,
-                        &format!(
-                            "Maximax SRS so far of {what}.{a} at srs.frequency[{}] (0 unless \
-                             srs.enable)",
-                            k + 1
-                        ),
-                        move |m: &Self| m.srs.value(offset + i, k),
-                    )
-                    .unit("m/s2", Some("g"))
-                    .depends_on(history());
-                }
-            }
-        }
-        for (i, a) in AXES.iter().enumerate() {
-            for k in 0..n {
-                t.derived(
-                    format!("srs.ratio.{a}[{}]", k + 1),
-                    Output,
-                    &format!(
-                        "srs.load.{a}[{0}] / srs.base.{a}[{0}]: the isolation at \
-                         srs.frequency[{0}] (below 1 the bumper protects); 0 while the base \
-                         SRS is 0",
-                        k + 1
-                    ),
-                    move |m: &Self| m.srs.ratio(i, k),
-                )
-                .unit("1", None)
-                .depends_on(history());
             }
         }
     }

@@ -1,30 +1,27 @@
 //! The ShockPulse FMU's synthesized kind (`source` = 3): a base acceleration whose maximax
 //! shock response spectrum (ζ = 0.05) matches the D-V-A design spectrum
 //! SRS(f) = min(D ω², V ω, A) within ±1.5 dB over the band `dva.fmin`–`dva.fmax`, ending at
-//! rest ([`crate::shock_synthesis`]). It is synthesized once, at initialization; the FMU state
+//! rest ([`crate::physics::shock_synthesis`]). It is synthesized once, at initialization; the FMU state
 //! carries the record's samples like a table's, so a restored state never synthesizes again.
 
-use super::shock_pulse::ShockPulseFmu;
-use crate::excitation::{Interpolation, SampledRecord};
-use crate::field;
-use crate::shock_synthesis::{synthesize, SynthesisSettings, Target};
-use crate::variables::{Causality, TableBuilder};
+use crate::physics::excitation::{Interpolation, SampledRecord};
+use crate::physics::shock_synthesis::{synthesize, SynthesisSettings, Target};
 use nalgebra::{Vector3, Vector6};
 
 /// The `dva.*` parameters.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DvaShock {
     /// D [m]: the constant relative displacement of the low-frequency side.
-    pub(crate) displacement: f64,
+    pub(super) displacement: f64,
     /// V [m/s]: the constant pseudo-velocity of the middle.
-    pub(crate) velocity: f64,
+    pub(super) velocity: f64,
     /// A [m/s²]: the constant acceleration of the high-frequency side.
-    pub(crate) acceleration: f64,
-    pub(crate) fmin: f64,
-    pub(crate) fmax: f64,
+    pub(super) acceleration: f64,
+    pub(super) fmin: f64,
+    pub(super) fmax: f64,
     /// Length of the history [s]; 0 = the synthesis's default, 16/fmin.
-    pub(crate) duration: f64,
-    pub(crate) seed: i32,
+    pub(super) duration: f64,
+    pub(super) seed: i32,
 }
 
 impl Default for DvaShock {
@@ -45,7 +42,7 @@ impl Default for DvaShock {
 impl DvaShock {
     /// The synthesized record along `direction` (normalised here), linear between samples;
     /// an error names the parameter at fault or says why the target cannot be met.
-    pub(crate) fn synthesize(&self, direction: &Vector3<f64>) -> Result<SampledRecord, String> {
+    pub(super) fn synthesize(&self, direction: &Vector3<f64>) -> Result<SampledRecord, String> {
         let fail = |reason: String| format!("source = 3 (synthesized): {reason}");
         let norm = direction.norm();
         if !(norm.is_finite() && norm > 0.0) {
@@ -101,70 +98,5 @@ impl DvaShock {
             .collect();
         SampledRecord::new(shock.times(), values, Interpolation::Linear)
             .map_err(|e| fail(format!("the synthesized record: {e}")))
-    }
-}
-
-impl ShockPulseFmu {
-    /// The rows of `dva.*` (appended to the table after `table.scale`).
-    pub(crate) fn dva_rows(t: &mut TableBuilder<ShockPulseFmu>) {
-        use Causality::Parameter;
-        t.stored(
-            "dva.D",
-            Parameter,
-            "source = 3: D of the design spectrum min(D w^2, V w, A), the constant relative \
-             displacement at low frequency",
-            field!(dva.displacement),
-        )
-        .unit("m", Some("mm"))
-        .range(Some(0.0), None);
-        t.stored(
-            "dva.V",
-            Parameter,
-            "source = 3: V of the design spectrum, the constant pseudo-velocity in the middle",
-            field!(dva.velocity),
-        )
-        .unit("m/s", None)
-        .range(Some(0.0), None);
-        t.stored(
-            "dva.A",
-            Parameter,
-            "source = 3: A of the design spectrum, the constant acceleration at high frequency",
-            field!(dva.acceleration),
-        )
-        .unit("m/s2", Some("g"))
-        .range(Some(0.0), None);
-        t.stored(
-            "dva.fmin",
-            Parameter,
-            "source = 3: lowest frequency of the band matched within +-1.5 dB (maximax SRS, \
-             zeta = 0.05, every 1/12 octave)",
-            field!(dva.fmin),
-        )
-        .unit("Hz", None)
-        .range(Some(0.0), None);
-        t.stored(
-            "dva.fmax",
-            Parameter,
-            "source = 3: highest frequency of the band (the record is sampled at 20 dva.fmax, at \
-             least 1 kHz)",
-            field!(dva.fmax),
-        )
-        .unit("Hz", None)
-        .range(Some(0.0), None);
-        t.stored(
-            "dva.duration",
-            Parameter,
-            "source = 3: length of the synthesized shock, at least 1.5/dva.fmin; 0 = 16/dva.fmin",
-            field!(dva.duration),
-        )
-        .unit("s", Some("ms"))
-        .range(Some(0.0), None);
-        t.stored(
-            "dva.seed",
-            Parameter,
-            "source = 3: seed of the wavelets' delays and signs (>= 0; a seed gives the same shock)",
-            field!(dva.seed),
-        )
-        .range(Some(0.0), None);
     }
 }

@@ -1,0 +1,219 @@
+//! The bumper's co-simulation step, one loop for every plant ([`Plant`]: the paper's linear
+//! model, with or without end stops, and nonlinear kinematics): the input held (or ramped by
+//! its derivative) over the communication step, the plant advanced by the FMU's solver, and
+//! every internal step observed once: its [`Sample`] built from the plant's outputs feeds the
+//! running peaks, the stroke limit, the runaway guard and the running SRS.
+
+use super::BumperFmu;
+use crate::fmi::instance::{ModelFailure, StepOutcome};
+use crate::physics::large_motion::{Kinematics, Outputs, Plant, PlantState};
+use crate::physics::model::carry;
+use crate::physics::simulation::Sample;
+use crate::physics::solver::Input;
+use nalgebra::{Vector3, Vector6};
+
+/// A strut lengthened by more than this many times its nominal length means the state has run
+/// away (the hexapod has come apart): the step is discarded rather than reported.
+const RUNAWAY_ELONGATION: f64 = 10.0;
+
+/// The input over one communication step: the value set by the master at O, extrapolated with
+/// the derivative it gave (zero unless fmi2SetRealInputDerivatives was called); the solver
+/// reads it carried to the load's C.
+#[derive(Clone, Copy)]
+struct HeldInput {
+    start: f64,
+    value: Vector6<f64>,
+    slope: Vector6<f64>,
+    com: Vector3<f64>,
+}
+
+impl HeldInput {
+    /// The base acceleration at O at time t, as applied.
+    #[inline]
+    fn at_o(&self, t: f64) -> Vector6<f64> {
+        self.value + self.slope * (t - self.start)
+    }
+}
+
+impl Input for HeldInput {
+    fn at(&self, t: f64) -> Vector6<f64> {
+        carry(&self.com, &self.at_o(t))
+    }
+
+    fn next_breakpoint(&self, _t: f64) -> Option<f64> {
+        None
+    }
+}
+
+impl BumperFmu {
+    /// One communication step from `time`: refused (the state kept) for an input that is not
+    /// finite, a solver.step the time cannot resolve, a solver failure, or a large-motion
+    /// state that has run away.
+    pub(super) fn step(&mut self, time: f64, step: f64) -> Result<StepOutcome, ModelFailure> {
+        self.check_step(time, step)?;
+        let (Some(plant), Some(solver), Some(model)) = (
+            self.plant.as_ref(),
+            self.solver.as_mut(),
+            self.model.as_ref(),
+        ) else {
+            return Err(ModelFailure::Invalid("not initialized".into()));
+        };
+        let held = HeldInput {
+            start: time,
+            value: self.input,
+            slope: self.input_derivative,
+            com: plant.parameters().load.com,
+        };
+        let lengths = model.hexapod.lengths;
+        let limit = self.stroke_limit;
+        // validity.exceeded is the linear kinematics' flag: nonlinear runs leave it false.
+        let linear = plant.kinematics() == Kinematics::Linear;
+        // The paper's linear model without stops has no runaway to guard against: far out it
+        // stays the linear model, and validity.exceeded says so.
+        let guard = !matches!(plant, Plant::Linear(_));
+        let mut x = self.plant_state;
+        let mut peaks = self.peaks;
+        let mut exceeded = self.exceeded;
+        let mut runaway = None;
+        let mut last = None;
+        // The input applied from the step's start counts towards the running peaks; the state
+        // there is the last step's end, already observed.
+        peaks.update_base(&held.value);
+        // With srs.enable, the internal steps also advance the running SRS (srs.rs).
+        let mut recorder = self.srs.recorder(time);
+        let mut observe = |t: f64, o: &Outputs| {
+            if guard && runaway.is_none() {
+                runaway = runaway_cause(o, &lengths).map(|cause| format!("t = {t} s: {cause}"));
+            }
+            let base = held.at_o(t);
+            let sample = Sample::new(t, o, base);
+            peaks.update(&base, &sample);
+            if linear && !exceeded {
+                exceeded = (0..6).any(|i| o.strut_elongation[i].abs() > limit * lengths[i]);
+            }
+            if let Some(recorder) = recorder.as_mut() {
+                recorder.record(t, |t| held.at_o(t), &o.load_acceleration);
+            }
+            last = Some(sample);
+        };
+        plant
+            .advance(solver, &mut x, time, time + step, &held, &mut observe)
+            .map_err(|e| ModelFailure::Discard(e.to_string()))?;
+        if let Some(cause) = runaway {
+            return Err(ModelFailure::Discard(format!(
+                "{cause}; the step is not taken (the state before it is kept)"
+            )));
+        }
+        self.srs.advance_bank(time);
+        let newly_exceeded = exceeded && !self.exceeded;
+        if let Some(sample) = last {
+            self.mirror(&sample);
+            self.mode = sample.in_stop;
+            self.outputs = Some(sample);
+        }
+        self.plant_state = x;
+        self.peaks = peaks;
+        self.exceeded = exceeded;
+        match &self.plant_state {
+            PlantState::Nonlinear(x) => self.base_omega = [x[13], x[14], x[15]],
+            PlantState::Linear(_) => self.integrate_base_omega(step),
+        }
+        self.time = time + step;
+        // An input derivative is for the communication step that follows it (FMI 2 §4.2.1):
+        // the next step holds the value last set unless the master gives a new derivative.
+        self.input_derivative = Vector6::zeros();
+        Ok(StepOutcome {
+            warning: newly_exceeded.then(|| self.exceedance_warning()),
+        })
+    }
+
+    /// The refusals before a step is tried: not initialized, an input that is not finite, an
+    /// internal step the time cannot resolve.
+    fn check_step(&self, time: f64, step: f64) -> Result<(), ModelFailure> {
+        if self.plant.is_none() || self.solver.is_none() {
+            return Err(ModelFailure::Invalid("not initialized".into()));
+        }
+        if self
+            .input
+            .iter()
+            .chain(self.input_derivative.iter())
+            .any(|v| !v.is_finite())
+        {
+            return Err(ModelFailure::Discard(format!(
+                "a base input or its derivative is not finite ({:?}); the step is not taken",
+                self.input.as_slice()
+            )));
+        }
+        // An internal step that the time cannot resolve (t + solver.step == t: a tiny
+        // solver.step or a huge time) would never end the solver's loop: refuse the step
+        // instead of hanging the master. A communication step no longer than solver.step is
+        // taken whole and always ends.
+        // |t| is largest, and its resolution coarsest, at one of the two ends.
+        let end = time + step;
+        let unresolved = |t: f64| t + self.max_step == t;
+        if self.max_step < step && (unresolved(time) || unresolved(end)) {
+            return Err(ModelFailure::Discard(format!(
+                "solver.step = {:e} s is below the resolution of the time over [{time}, {end}] s \
+                 (t + solver.step == t); the step is not taken",
+                self.max_step
+            )));
+        }
+        Ok(())
+    }
+
+    /// Ω over a communication step of the linear kinematics, exactly: base.alpha is linear
+    /// over the step (its value and derivative as set).
+    fn integrate_base_omega(&mut self, step: f64) {
+        let alpha = self.input.fixed_rows::<3>(3);
+        let rate = self.input_derivative.fixed_rows::<3>(3);
+        for ((omega, a), r) in self
+            .base_omega
+            .iter_mut()
+            .zip(alpha.iter())
+            .zip(rate.iter())
+        {
+            *omega += step * (a + 0.5 * r * step);
+        }
+    }
+
+    /// The warning of a first exceedance of validity.strokeLimit.
+    pub(super) fn exceedance_warning(&self) -> String {
+        let length = self.model.as_ref().map_or(0.0, |m| m.hexapod.lengths[0]);
+        format!(
+            "t = {:.6} s: a strut's stroke ({:.1} mm) exceeded validity.strokeLimit = {} of its \
+             static length ({:.1} mm); the small-motion (constant Jacobian) model is no longer valid",
+            self.time,
+            self.peaks.stroke * 1e3,
+            self.stroke_limit,
+            length * 1e3
+        )
+    }
+}
+
+/// Why outputs `o` show a state that has run away, if they do: a non-finite value, or a strut
+/// lengthened by more than [`RUNAWAY_ELONGATION`] times its nominal length.
+fn runaway_cause(o: &Outputs, lengths: &[f64; 6]) -> Option<String> {
+    let all = o
+        .pose
+        .iter()
+        .chain(o.velocity.iter())
+        .chain(o.load_acceleration.iter())
+        .chain(o.strut_force.iter());
+    if let Some(v) = all.into_iter().find(|v| !v.is_finite()) {
+        return Some(format!(
+            "the state is not finite ({v} in the pose, velocity, acceleration or strut forces): \
+             the integration diverged (solver.step too large for the contact stiffness?)"
+        ));
+    }
+    (0..6)
+        .find(|&i| o.strut_elongation[i] > RUNAWAY_ELONGATION * lengths[i])
+        .map(|i| {
+            format!(
+                "strut {} lengthened by {:.3} m, more than {RUNAWAY_ELONGATION} times its \
+                 nominal length ({:.3} m): the state ran away",
+                i + 1,
+                o.strut_elongation[i],
+                lengths[i]
+            )
+        })
+}
