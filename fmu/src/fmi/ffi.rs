@@ -2,7 +2,7 @@
 //! live instances (a lock-free slab), pointer and array checks, C strings. All `unsafe` of the crate is here and
 //! in the glue modules, each block with its justification.
 
-use crate::instance::{FmuModel, Instance, Snapshot, Status};
+use crate::fmi::instance::{FmuModel, Instance, Snapshot, Status};
 use std::any::TypeId;
 use std::collections::BTreeSet;
 use std::ffi::{c_char, c_void, CStr};

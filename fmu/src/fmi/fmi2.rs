@@ -4,11 +4,11 @@
 //!
 //! [`export_fmi2!`]: crate::export_fmi2
 
-use crate::ffi::{self, array, array_mut, string, HostPtr};
-use crate::glue::{call, code};
-pub use crate::glue::{ERROR, FATAL};
-use crate::instance::{FmuModel, Interface, LogFn, Status};
-use crate::variables::Value;
+use crate::fmi::ffi::{self, array, array_mut, string, HostPtr};
+use crate::fmi::glue::{call, code};
+pub use crate::fmi::glue::{ERROR, FATAL};
+use crate::fmi::instance::{FmuModel, Interface, LogFn, Status};
+use crate::fmi::variables::Value;
 use std::ffi::{c_char, c_int, c_void};
 
 /// fmi2ModelExchange and fmi2CoSimulation in the fmi2Type enum.
@@ -111,7 +111,7 @@ pub unsafe fn instantiate<M: FmuModel>(
     let guid = unsafe { string(guid) }.unwrap_or_default();
     // SAFETY: as above.
     let resources = unsafe { string(resources) };
-    crate::glue::register_instance::<M>(
+    crate::fmi::glue::register_instance::<M>(
         name.as_deref().unwrap_or_default(),
         interface,
         "fmi2Instantiate",
@@ -205,7 +205,7 @@ pub unsafe fn get_boolean_status<M: FmuModel>(
 /// `info` must be NULL or a writable fmi2EventInfo.
 pub unsafe fn new_discrete_states<M: FmuModel>(c: *mut c_void, info: *mut EventInfo) -> c_int {
     let name = "fmi2NewDiscreteStates";
-    crate::glue::update_discrete_states::<M>(c, name, |instance, update| {
+    crate::fmi::glue::update_discrete_states::<M>(c, name, |instance, update| {
         // SAFETY: the host passes room for one fmi2EventInfo.
         let out = unsafe { array_mut(instance, name, "eventInfo", info, 1)? };
         out[0] = EventInfo {
@@ -230,33 +230,33 @@ pub unsafe fn completed_integrator_step<M: FmuModel>(
     terminate: *mut c_int,
 ) -> c_int {
     let name = "fmi2CompletedIntegratorStep";
-    crate::glue::completed_integrator_step::<M>(c, name, |instance, enter| {
+    crate::fmi::glue::completed_integrator_step::<M>(c, name, |instance, enter| {
         // SAFETY: the host passes room for one fmi2Boolean in each.
         unsafe {
-            crate::glue::write_flag(
+            crate::fmi::glue::write_flag(
                 instance,
                 name,
                 "enterEventMode",
                 enter_event_mode,
                 enter as c_int,
             )?;
-            crate::glue::write_flag(instance, name, "terminateSimulation", terminate, 0)
+            crate::fmi::glue::write_flag(instance, name, "terminateSimulation", terminate, 0)
         }
     })
 }
 
 /// Emits the 44 FMI 2.0 functions (common, co-simulation and model exchange) for model type
 /// `$model`, each a one-line
-/// call into [`crate::fmi2`] behind the panic boundary of [`ffi_fn!`](crate::ffi_fn).
+/// call into [`crate::fmi::fmi2`] behind the panic boundary of [`ffi_fn!`](crate::ffi_fn).
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {
         const _: () = {
             use std::ffi::{c_char, c_int, c_void};
-            use $crate::fmi2::{self, CallbackFunctions, EventInfo, FATAL};
-            use $crate::glue;
-            use $crate::instance::Instance;
-            use $crate::variables::{Kind, Value};
+            use $crate::fmi::fmi2::{self, CallbackFunctions, EventInfo, FATAL};
+            use $crate::fmi::glue;
+            use $crate::fmi::instance::Instance;
+            use $crate::fmi::variables::{Kind, Value};
             type M = $model;
 
             $crate::ffi_fn! { fn fmi2GetTypesPlatform() -> *const c_char { c"default".as_ptr() } ?= std::ptr::null() }

@@ -7,13 +7,13 @@
 //! Input derivatives: FMI 3.0 has no counterpart of fmi2SetRealInputDerivatives in
 //! co-simulation, so through FMI 3 the input is held constant over each communication step.
 
-use crate::ffi::{array_mut, string, HostPtr};
-use crate::glue::{call, code};
-use crate::instance::{FmuModel, Interface, LogFn, Status};
-use crate::variables::{DependencyKind, Value};
+use crate::fmi::ffi::{array_mut, string, HostPtr};
+use crate::fmi::glue::{call, code};
+use crate::fmi::instance::{FmuModel, Interface, LogFn, Status};
+use crate::fmi::variables::{DependencyKind, Value};
 use std::ffi::{c_char, c_void, CString};
 
-pub use crate::glue::{ERROR, FATAL};
+pub use crate::fmi::glue::{ERROR, FATAL};
 
 /// fmi3LogMessageCallback.
 pub type LogMessage = unsafe extern "C" fn(*mut c_void, i32, *const c_char, *const c_char);
@@ -58,7 +58,7 @@ pub unsafe fn instantiate_model_exchange<M: FmuModel>(
         );
         return std::ptr::null_mut();
     };
-    crate::glue::register_instance::<M>(
+    crate::fmi::glue::register_instance::<M>(
         &name,
         Interface::ModelExchange,
         "fmi3InstantiateModelExchange",
@@ -105,7 +105,7 @@ pub unsafe fn instantiate<M: FmuModel>(
         log(Status::Error, "logStatusError", "fmi3InstantiateCoSimulation: intermediate variables were requested, but this FMU provides no intermediate update");
         return std::ptr::null_mut();
     }
-    crate::glue::register_instance::<M>(
+    crate::fmi::glue::register_instance::<M>(
         &name,
         Interface::CoSimulation,
         "fmi3InstantiateCoSimulation",
@@ -237,8 +237,8 @@ pub unsafe fn update_discrete_states<M: FmuModel>(
     next_time: *mut f64,
 ) -> i32 {
     let name = "fmi3UpdateDiscreteStates";
-    crate::glue::update_discrete_states::<M>(c, name, |instance, update| {
-        use crate::glue::write_flag;
+    crate::fmi::glue::update_discrete_states::<M>(c, name, |instance, update| {
+        use crate::fmi::glue::write_flag;
         // SAFETY: the host passes room for one value in each.
         unsafe {
             write_flag(instance, name, "discreteStatesNeedUpdate", needs_update, 0)?;
@@ -285,17 +285,17 @@ pub unsafe fn completed_integrator_step<M: FmuModel>(
     terminate: *mut u8,
 ) -> i32 {
     let name = "fmi3CompletedIntegratorStep";
-    crate::glue::completed_integrator_step::<M>(c, name, |instance, enter| {
+    crate::fmi::glue::completed_integrator_step::<M>(c, name, |instance, enter| {
         // SAFETY: the host passes room for one fmi3Boolean in each.
         unsafe {
-            crate::glue::write_flag(
+            crate::fmi::glue::write_flag(
                 instance,
                 name,
                 "enterEventMode",
                 enter_event_mode,
                 enter as u8,
             )?;
-            crate::glue::write_flag(instance, name, "terminateSimulation", terminate, 0)
+            crate::fmi::glue::write_flag(instance, name, "terminateSimulation", terminate, 0)
         }
     })
 }
@@ -303,7 +303,7 @@ pub unsafe fn completed_integrator_step<M: FmuModel>(
 /// The dependencies the table states for `vr` (outputs and state derivatives), or an error
 /// naming the variable.
 fn dependencies_of<M: FmuModel>(
-    instance: &crate::instance::Instance<M>,
+    instance: &crate::fmi::instance::Instance<M>,
     call: &str,
     vr: u32,
 ) -> Result<&'static [(u32, DependencyKind)], Status> {
@@ -421,8 +421,8 @@ macro_rules! fmi3_unsupported {
     ($model:ty, $name:ident($($arg:ident: $ty:ty),*), $why:expr) => {
         $crate::ffi_fn! {
             fn $name(c: *mut std::ffi::c_void $(, $arg: $ty)*) -> i32 {
-                $crate::glue::unsupported::<$model>(c, stringify!($name), $why)
-            } ?= $crate::glue::FATAL
+                $crate::fmi::glue::unsupported::<$model>(c, stringify!($name), $why)
+            } ?= $crate::fmi::glue::FATAL
         }
     };
 }
@@ -434,13 +434,13 @@ macro_rules! fmi3_none_of_type {
     ($model:ty, $get:ident, $set:ident, $t:ty, $type_name:expr) => {
         $crate::ffi_fn! {
             fn $get(c: *mut std::ffi::c_void, _vr: *const u32, n: usize, _v: *mut $t, _nv: usize) -> i32 {
-                $crate::glue::none_of_type::<$model>(c, stringify!($get), $type_name, n)
-            } ?= $crate::glue::FATAL
+                $crate::fmi::glue::none_of_type::<$model>(c, stringify!($get), $type_name, n)
+            } ?= $crate::fmi::glue::FATAL
         }
         $crate::ffi_fn! {
             fn $set(c: *mut std::ffi::c_void, _vr: *const u32, n: usize, _v: *const $t, _nv: usize) -> i32 {
-                $crate::glue::none_of_type::<$model>(c, stringify!($set), $type_name, n)
-            } ?= $crate::glue::FATAL
+                $crate::fmi::glue::none_of_type::<$model>(c, stringify!($set), $type_name, n)
+            } ?= $crate::fmi::glue::FATAL
         }
     };
 }
@@ -451,10 +451,10 @@ macro_rules! export_fmi3 {
     ($model:ty) => {
         const _: () = {
             use std::ffi::{c_char, c_void};
-            use $crate::fmi3::{self, LogMessage, FATAL};
-            use $crate::glue;
-            use $crate::instance::{FmuModel, Instance};
-            use $crate::variables::{Kind, Value};
+            use $crate::fmi::fmi3::{self, LogMessage, FATAL};
+            use $crate::fmi::glue;
+            use $crate::fmi::instance::{FmuModel, Instance};
+            use $crate::fmi::variables::{Kind, Value};
             type M = $model;
             type Vr = *const u32;
 

@@ -2,9 +2,9 @@
 //! (OK 0, Warning 1, Discard 2, Error 3, Fatal 4), so the bodies return the C status directly;
 //! `name` is the C function's name, for the log messages.
 
-use crate::ffi::{self, array, array_mut};
-use crate::instance::{DiscreteUpdate, FmuModel, Instance, Interface, LogFn, Status};
-use crate::variables::{Kind, Value};
+use crate::fmi::ffi::{self, array, array_mut};
+use crate::fmi::instance::{DiscreteUpdate, FmuModel, Instance, Interface, LogFn, Status};
+use crate::fmi::variables::{Kind, Value};
 use std::ffi::{c_char, c_int, c_void, CString};
 
 pub const OK: c_int = 0;

@@ -4,7 +4,7 @@
 //! The glue modules translate C calls into these methods and [`Status`] into the C enums;
 //! everything that decides lives here or in the model.
 
-use crate::variables::{
+use crate::fmi::variables::{
     fnv1a, instantiation_token, Causality, Kind, ModelInfo, Table, Value, Variable, LOG_CATEGORIES,
 };
 

@@ -197,18 +197,18 @@ impl Scalar for String {
 #[macro_export]
 macro_rules! enumeration {
     ($ty:ty, $name:literal, { $($code:literal => $variant:path = $label:literal),+ $(,)? }) => {
-        impl $crate::variables::Scalar for $ty {
-            const KIND: $crate::variables::Kind = $crate::variables::Kind::Integer;
-            fn to_value(&self) -> $crate::variables::Value {
-                $crate::variables::Value::Integer(match self { $($variant => $code),+ })
+        impl $crate::fmi::variables::Scalar for $ty {
+            const KIND: $crate::fmi::variables::Kind = $crate::fmi::variables::Kind::Integer;
+            fn to_value(&self) -> $crate::fmi::variables::Value {
+                $crate::fmi::variables::Value::Integer(match self { $($variant => $code),+ })
             }
-            fn from_value(value: &$crate::variables::Value) -> Result<Self, String> {
+            fn from_value(value: &$crate::fmi::variables::Value) -> Result<Self, String> {
                 match value {
-                    $($crate::variables::Value::Integer($code) => Ok($variant),)+
-                    $crate::variables::Value::Integer(other) => Err(format!(
+                    $($crate::fmi::variables::Value::Integer($code) => Ok($variant),)+
+                    $crate::fmi::variables::Value::Integer(other) => Err(format!(
                         "{} must be {}, got {other}",
                         $name,
-                        $crate::variables::list_codes(&[$(($code, $label)),+])
+                        $crate::fmi::variables::list_codes(&[$(($code, $label)),+])
                     )),
                     other => Err(format!("{} must be an Integer, got {other:?}", $name)),
                 }
@@ -275,7 +275,7 @@ impl<M> Field<M> {
 #[macro_export]
 macro_rules! field {
     ($($path:tt)+) => {
-        $crate::variables::Field::new(
+        $crate::fmi::variables::Field::new(
             move |m: &Self| m.$($path)+.clone(),
             move |m: &mut Self, v| m.$($path)+ = v,
         )
@@ -575,7 +575,11 @@ impl<M> Table<M> {
 
     /// Reads what [`encode`](Self::encode) wrote into `model`, checking every value as a setter
     /// would; an error names the variable.
-    pub fn decode(&self, model: &mut M, r: &mut crate::instance::Reader) -> Result<(), String> {
+    pub fn decode(
+        &self,
+        model: &mut M,
+        r: &mut crate::fmi::instance::Reader,
+    ) -> Result<(), String> {
         for (variable, f) in self.stored() {
             let value = match f.kind {
                 Kind::Real => Value::Real(r.f64()?),
@@ -659,7 +663,7 @@ pub const UNITS: &[Unit] = &[
         factor: 1.0,
         display_units: &[DisplayUnit {
             name: "g",
-            factor: 1.0 / crate::params::STANDARD_GRAVITY,
+            factor: 1.0 / crate::physics::params::STANDARD_GRAVITY,
         }],
     },
     Unit {
@@ -773,7 +777,7 @@ pub const UNITS: &[Unit] = &[
         m: 1,
         s: -2,
         rad: 0,
-        factor: crate::params::STANDARD_GRAVITY,
+        factor: crate::physics::params::STANDARD_GRAVITY,
         display_units: &[],
     },
     Unit {

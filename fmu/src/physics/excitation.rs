@@ -4,7 +4,7 @@
 //! All quantities are six-vectors at O in the base frame: (linear x, y, z; angular x, y, z),
 //! in m/s² and rad/s² (velocities and displacements in m/s, rad/s, m, rad).
 
-use crate::params::{ModelError, STANDARD_GRAVITY};
+use crate::physics::params::{ModelError, STANDARD_GRAVITY};
 use nalgebra::{Vector3, Vector6};
 use std::f64::consts::PI;
 

@@ -1,6 +1,6 @@
 //! Hinge geometry and the strut Jacobian (paper 3.1.1–3.1.2, eq. 8–10; SPEC §2).
 
-use crate::params::{Geometry, ModelError};
+use crate::physics::params::{Geometry, ModelError};
 use nalgebra::{Matrix6, Vector3};
 
 /// Largest accepted condition number of the (dimensionless) strut Jacobian.

@@ -1,6 +1,6 @@
 //! Stiffness, damping and mass matrices (paper 3.1.3–3.1.4, eq. 16–20; SPEC §3).
 
-use crate::params::{Load, MassModel, Strut};
+use crate::physics::params::{Load, MassModel, Strut};
 use nalgebra::{Matrix3, Matrix6};
 
 /// K = k J_qᵀ J_q (eq. 16): six identical struts, each a spring along its axis.

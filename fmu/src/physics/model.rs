@@ -1,10 +1,10 @@
 //! The bumper model assembled from its parameters: the equations of motion in one place
 //! (paper 3.3, eq. 28–32; SPEC §4).
 
-use crate::geometry::{self, Hexapod};
-use crate::matrices;
-use crate::modes::{self, Modes};
-use crate::params::{ModelError, Parameters};
+use crate::physics::geometry::{self, Hexapod};
+use crate::physics::matrices;
+use crate::physics::modes::{self, Modes};
+use crate::physics::params::{ModelError, Parameters};
 use nalgebra::{Matrix6, SMatrix, SVector, Vector3, Vector6};
 
 /// State of the 12-state linear system: (q, q̇), q = (x, y, z, α, β, γ) of C.

@@ -32,8 +32,11 @@ pub fn solve(stiffness: &Matrix6<f64>, mass: &Matrix6<f64>, c_over_k: f64) -> Op
     if !reduced.iter().all(|v| v.is_finite()) {
         return None;
     }
-    let eigen =
-        nalgebra::SymmetricEigen::try_new(reduced, f64::EPSILON, crate::geometry::MAX_ITERATIONS)?;
+    let eigen = nalgebra::SymmetricEigen::try_new(
+        reduced,
+        f64::EPSILON,
+        crate::physics::geometry::MAX_ITERATIONS,
+    )?;
     // nalgebra's SymmetricEigen can pair eigenvalues with the wrong eigenvectors
     // (dimforge/nalgebra#1109); the vectors themselves are right, so each eigenvalue is taken as
     // the Rayleigh quotient vᵀ A v of its own (unit) vector.

@@ -179,9 +179,11 @@ fn check_inertia(inertia: &Matrix3<f64>) -> Result<(), ModelError> {
             reason: format!("not symmetric (largest |I_ij − I_ji| = {asymmetry:e} kg·m²)"),
         });
     }
-    let Some(eigen) =
-        nalgebra::SymmetricEigen::try_new(*inertia, f64::EPSILON, crate::geometry::MAX_ITERATIONS)
-    else {
+    let Some(eigen) = nalgebra::SymmetricEigen::try_new(
+        *inertia,
+        f64::EPSILON,
+        crate::physics::geometry::MAX_ITERATIONS,
+    ) else {
         return Err(ModelError::InertiaNotSpd {
             reason: "so extreme that its eigenvalues cannot be computed".into(),
         });

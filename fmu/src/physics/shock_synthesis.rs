@@ -1,5 +1,5 @@
 //! Spectrum-matched shock synthesis: a base-acceleration history whose maximax shock response
-//! spectrum (ζ = 0.05, [`crate::srs`]) matches a target within ±1.5 dB at every 1/12-octave
+//! spectrum (ζ = 0.05, [`crate::physics::srs`]) matches a target within ±1.5 dB at every 1/12-octave
 //! point of a band, and that ends with zero base velocity and displacement.
 //!
 //! The history is a sum of wavelets W(t) = A sin(2πf (t−τ)/N) sin(2πf (t−τ)) on
@@ -21,7 +21,7 @@
 //! constant pseudo-velocity V₀, constant acceleration A₀ at high frequency:
 //! SRS(f) = min(D₀ω², V₀ω, A₀)) or a table of (frequency, SRS) points, interpolated log–log.
 
-use crate::srs::{octave_grid, shock_response_spectrum, SpectrumKind, SrsError};
+use crate::physics::srs::{octave_grid, shock_response_spectrum, SpectrumKind, SrsError};
 use std::f64::consts::PI;
 use std::fmt;
 

@@ -1,10 +1,10 @@
 //! The paper's three-stage solution (4.2; SPEC §6) and the peaks it is judged by (eq. 33).
 
-use crate::excitation::Excitation;
-use crate::large_motion::{stops, LinearWithStops, NonlinearModel, Outputs, Plant};
-use crate::model::{carry, BumperModel, State};
-use crate::params::ModelError;
-use crate::solver::{
+use crate::physics::excitation::Excitation;
+use crate::physics::large_motion::{stops, LinearWithStops, NonlinearModel, Outputs, Plant};
+use crate::physics::model::{carry, BumperModel, State};
+use crate::physics::params::ModelError;
+use crate::physics::solver::{
     FirstOrderSystem, Input, Mode, Solver, SolverError, SolverSettings, SolverStats,
 };
 use nalgebra::{SVector, Vector3, Vector6};
@@ -198,7 +198,7 @@ pub trait Simulated<const N: usize>: FirstOrderSystem<N> {
     /// ([`SolverSettings::check_stability`]); `None` for the nonlinear model (its small-motion
     /// limit is the rigid-body linear model, not checked here).
     fn linear_model(&self) -> Option<&BumperModel>;
-    /// The linear model with every strut on its end stop ([`crate::large_motion::EndStops::contact_model`]), whose
+    /// The linear model with every strut on its end stop ([`crate::physics::large_motion::EndStops::contact_model`]), whose
     /// stability limit the explicit methods must respect too; `None` without stops.
     fn contact_model(&self) -> Result<Option<BumperModel>, ModelError> {
         Ok(None)

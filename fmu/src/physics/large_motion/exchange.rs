@@ -25,8 +25,8 @@
 use super::algebra::{self, V3};
 use super::stops;
 use super::{LinearWithStops, NonlinearModel, Outputs, Plant, PlantState, Scalar};
-use crate::model::{BumperModel, State};
-use crate::solver::Mode;
+use crate::physics::model::{BumperModel, State};
+use crate::physics::solver::Mode;
 use nalgebra::{SMatrix, Vector6};
 
 /// The number of continuous states in model exchange.

@@ -4,8 +4,8 @@
 
 use super::settings::EndStops;
 use super::stops;
-use crate::model::{BumperModel, State};
-use crate::solver::{FirstOrderSystem, Mode};
+use crate::physics::model::{BumperModel, State};
+use crate::physics::solver::{FirstOrderSystem, Mode};
 use nalgebra::{Matrix6, Vector6};
 
 /// The linear model with its struts' end stops.

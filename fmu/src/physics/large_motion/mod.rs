@@ -24,7 +24,7 @@ pub use plant::{Plant, PlantState};
 pub use rigid::{NonlinearModel, NonlinearState, StrutMotion, Wrench, NONLINEAR_STATE_DIM};
 pub use settings::{EndStops, Kinematics, LargeMotion};
 
-use crate::solver::Mode;
+use crate::physics::solver::Mode;
 use nalgebra::Vector6;
 
 /// The scalar the nonlinear right-hand side is generic over: f64, or a dual number of

@@ -4,9 +4,9 @@
 //! linear model keeps its fast path.
 
 use super::{Kinematics, LargeMotion, LinearWithStops, NonlinearModel, NonlinearState, Outputs};
-use crate::model::{BumperModel, State};
-use crate::params::{ModelError, Parameters};
-use crate::solver::{FirstOrderSystem, Input, Solver, SolverError};
+use crate::physics::model::{BumperModel, State};
+use crate::physics::params::{ModelError, Parameters};
+use crate::physics::solver::{FirstOrderSystem, Input, Solver, SolverError};
 use nalgebra::{SVector, Vector6};
 
 /// The model a [`LargeMotion`] setting asks for.
@@ -72,7 +72,7 @@ impl BumperModel {
 impl LinearWithStops {
     /// Outputs of the linear model with stops.
     pub fn outputs(&self, x: &State) -> Outputs {
-        use crate::solver::FirstOrderSystem;
+        use crate::physics::solver::FirstOrderSystem;
         let mode = self.mode(x);
         let stop_force = self.stop_force(mode, x);
         Outputs {
@@ -207,7 +207,7 @@ impl Plant {
 
     /// The base acceleration at O carried to C, the solver's input (SPEC §4).
     pub fn carry_to_com(&self, at_o: &Vector6<f64>) -> Vector6<f64> {
-        crate::model::carry(&self.parameters().load.com, at_o)
+        crate::physics::model::carry(&self.parameters().load.com, at_o)
     }
 }
 

@@ -29,10 +29,10 @@
 use super::algebra::{self, Quat, V3};
 use super::settings::LargeMotion;
 use super::{stops, Scalar};
-use crate::geometry::Hexapod;
-use crate::model::BumperModel;
-use crate::params::{ModelError, Parameters};
-use crate::solver::{FirstOrderSystem, Mode};
+use crate::physics::geometry::Hexapod;
+use crate::physics::model::BumperModel;
+use crate::physics::params::{ModelError, Parameters};
+use crate::physics::solver::{FirstOrderSystem, Mode};
 use nalgebra::{Matrix3, SVector, Vector3, Vector6};
 
 /// Dimension of the nonlinear state.

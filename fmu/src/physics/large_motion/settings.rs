@@ -2,9 +2,9 @@
 //! stops of the struts and gravity (issue 11; README "Large motion"). Validated here, once,
 //! with errors that name the FMU parameter.
 
-use crate::model::BumperModel;
-use crate::params::{MassModel, ModelError, Parameters};
-use crate::solver::Method;
+use crate::physics::model::BumperModel;
+use crate::physics::params::{MassModel, ModelError, Parameters};
+use crate::physics::solver::Method;
 
 /// How strut lengths follow the pose.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -11,7 +11,7 @@
 
 use super::settings::EndStops;
 use super::Scalar;
-use crate::solver::Mode;
+use crate::physics::solver::Mode;
 
 /// Bit of strut i's compression stop in a [`Mode`].
 pub fn compression_bit(i: usize) -> Mode {

@@ -5,7 +5,7 @@
 //! exponential of the augmented matrix [[A, B, 0], [0, 0, I], [0, 0, 0]] h (Van Loan).
 
 use super::{FirstOrderSystem, Input, Mode, SolverError};
-use crate::model::{BumperModel, State};
+use crate::physics::model::{BumperModel, State};
 use nalgebra::{DMatrix, SMatrix};
 
 /// How the input is read over one step of the exact method.

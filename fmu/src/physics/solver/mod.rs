@@ -13,7 +13,7 @@ mod rk4;
 pub mod stability;
 mod system;
 
-use crate::model::BumperModel;
+use crate::physics::model::BumperModel;
 use nalgebra::{SVector, Vector6};
 use std::fmt;
 

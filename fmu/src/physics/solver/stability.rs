@@ -12,7 +12,7 @@
 //! is stable (on each ray the stable set near the origin is an interval).
 
 use super::{dopri, rk4, Method};
-use crate::model::BumperModel;
+use crate::physics::model::BumperModel;
 use nalgebra::{Complex, SMatrix};
 
 /// The 12×12 first-order system matrix A = [[0, I], [−M⁻¹K, −M⁻¹C]] of eq. 31.
