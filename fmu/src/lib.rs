@@ -17,6 +17,7 @@
 pub mod fmi;
 pub mod models;
 pub mod physics;
+pub mod units;
 
 pub use physics::{
     excitation, geometry, large_motion, matrices, model, modes, params, shock_synthesis,

@@ -663,7 +663,7 @@ pub const UNITS: &[Unit] = &[
         factor: 1.0,
         display_units: &[DisplayUnit {
             name: "g",
-            factor: 1.0 / crate::physics::params::STANDARD_GRAVITY,
+            factor: 1.0 / crate::units::STANDARD_GRAVITY,
         }],
     },
     Unit {
@@ -777,7 +777,7 @@ pub const UNITS: &[Unit] = &[
         m: 1,
         s: -2,
         rad: 0,
-        factor: crate::physics::params::STANDARD_GRAVITY,
+        factor: crate::units::STANDARD_GRAVITY,
         display_units: &[],
     },
     Unit {

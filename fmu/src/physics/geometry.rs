@@ -1,5 +1,6 @@
 //! Hinge geometry and the strut Jacobian (paper 3.1.1–3.1.2, eq. 8–10; SPEC §2).
 
+use crate::physics::numerics::MAX_ITERATIONS;
 use crate::physics::params::{Geometry, ModelError};
 use nalgebra::{Matrix6, Vector3};
 
@@ -9,11 +10,6 @@ use nalgebra::{Matrix6, Vector3};
 /// frequency keeps only about four of the sixteen significant digits of f64. Beyond that the
 /// hexapod is, for practical purposes, a mechanism (a singular configuration), not an isolator.
 pub const JACOBIAN_CONDITION_LIMIT: f64 = 1e6;
-
-/// Bound on the iterations of the core's eigenvalue and singular value decompositions: far
-/// above what a 6×6 or 12×12 matrix needs (tens), so that it only ever stops a decomposition
-/// that would not converge (nalgebra's default is unbounded).
-pub const MAX_ITERATIONS: usize = 10_000;
 
 /// Hinge centres and strut directions at the static pose, in the base frame OXYZ.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,6 +1,7 @@
 //! The physics core: the bumper's equations and their solution, with no FFI in it.
 //!
 //! - [`params`]: the parameters (paper Tables 1–2) and their validation;
+//! - [`numerics`]: the iteration bound of the decompositions;
 //! - [`geometry`]: hinge layout and the strut Jacobian (eq. 8–10);
 //! - [`matrices`]: stiffness, damping and mass (eq. 16–20);
 //! - [`modes`]: natural frequencies, mode shapes, modal damping;
@@ -19,6 +20,7 @@ pub mod large_motion;
 pub mod matrices;
 pub mod model;
 pub mod modes;
+pub mod numerics;
 pub mod params;
 pub mod shock_synthesis;
 pub mod simulation;

@@ -52,7 +52,7 @@ fn extreme_dynamics(parameters: &Parameters, what: &'static str) -> ModelError {
     let moments = nalgebra::SymmetricEigen::try_new(
         parameters.load.inertia,
         f64::EPSILON,
-        geometry::MAX_ITERATIONS,
+        crate::physics::numerics::MAX_ITERATIONS,
     )
     .map_or((f64::NAN, f64::NAN), |e| {
         (e.eigenvalues.min(), e.eigenvalues.max())

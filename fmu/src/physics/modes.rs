@@ -35,7 +35,7 @@ pub fn solve(stiffness: &Matrix6<f64>, mass: &Matrix6<f64>, c_over_k: f64) -> Op
     let eigen = nalgebra::SymmetricEigen::try_new(
         reduced,
         f64::EPSILON,
-        crate::physics::geometry::MAX_ITERATIONS,
+        crate::physics::numerics::MAX_ITERATIONS,
     )?;
     // nalgebra's SymmetricEigen can pair eigenvalues with the wrong eigenvectors
     // (dimforge/nalgebra#1109); the vectors themselves are right, so each eigenvalue is taken as

@@ -7,7 +7,7 @@ use nalgebra::{Matrix3, Vector3};
 use std::fmt;
 
 /// Standard gravity, used to convert the paper's g to SI (SPEC §1).
-pub const STANDARD_GRAVITY: f64 = 9.80665;
+pub use crate::units::STANDARD_GRAVITY;
 
 /// Which mass matrix to use (SPEC §3): the paper's eq. 18–20 or the rigid-body form.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -182,7 +182,7 @@ fn check_inertia(inertia: &Matrix3<f64>) -> Result<(), ModelError> {
     let Some(eigen) = nalgebra::SymmetricEigen::try_new(
         *inertia,
         f64::EPSILON,
-        crate::physics::geometry::MAX_ITERATIONS,
+        crate::physics::numerics::MAX_ITERATIONS,
     ) else {
         return Err(ModelError::InertiaNotSpd {
             reason: "so extreme that its eigenvalues cannot be computed".into(),
