@@ -4,31 +4,41 @@
 //! Eng. 2025, 13, 1007) as a plain Rust library: a hexapod of six spring-damper struts carrying
 //! a rigid load, driven by the motion of its base.
 //!
-//! The tree reads as the design:
+//! The tree reads as the design, in layers that import only downwards:
+//! - [`units`]: the standard gravity, the one constant both layers below need;
 //! - [`physics`]: the core (parameters, geometry, matrices, modes, the model, excitations,
 //!   solvers, the offline run, shock response spectra and spectrum-matched shocks), a plain
-//!   library with no FFI in it;
-//! - [`fmi`]: the FMI framework (the C ABI edge, the instance life cycle, variable tables);
+//!   library with no FFI in it; its solver knows systems only through
+//!   [`FirstOrderSystem`](physics::solver::FirstOrderSystem) and
+//!   [`LinearSystem`](physics::solver::LinearSystem);
+//! - [`fmi`]: the FMI framework (the C ABI edge, the instance life cycle, variable tables),
+//!   which knows no bumper physics;
 //! - [`models`]: the two FMUs built on both, the bumper and the ShockPulse source.
 //!
-//! The physics modules are re-exported at the crate root (`stewart_bumper::params`, ...), the
-//! framework's and the models' under their earlier names too.
+//! Code inside the crate names the real homes (`crate::physics::model`, `crate::fmi::instance`,
+//! ...). The root's public face, below, is for the tools, benches, fuzzers and tests: the
+//! physics modules under short paths (`stewart_bumper::params`, ...), the framework's modules
+//! and the two FMUs under the names they have always had, and the types a run needs.
 
 pub mod fmi;
 pub mod models;
 pub mod physics;
 pub mod units;
 
+// The physics modules, under short paths.
 pub use physics::{
     excitation, geometry, large_motion, matrices, model, modes, params, shock_synthesis,
     simulation, solver, srs,
 };
 
+// The framework's modules (the C glue hidden: only the fuzzer reaches into it).
 #[doc(hidden)]
 pub use fmi::{ffi, glue};
 pub use fmi::{fmi2, fmi3, instance, variables};
+// The two FMUs.
 pub use models::{bumper as bumper_fmu, shock_pulse as shock_pulse_fmu};
 
+// The types of a run, at the root.
 pub use excitation::{Axis, Excitation, HalfSinePulse, Interpolation, SampledRecord};
 pub use large_motion::{EndStops, Kinematics, LargeMotion, NonlinearModel, Plant, PlantState};
 pub use model::{BumperModel, State};
@@ -41,10 +51,10 @@ pub use solver::{InputInterpolation, Method, Solver, SolverError, SolverSettings
 #[cfg(all(feature = "bumper", feature = "shock-pulse"))]
 compile_error!("features `bumper` and `shock-pulse` select the FMU a binary exports: enable one");
 #[cfg(feature = "bumper")]
-export_fmi2!(bumper_fmu::BumperFmu);
+fmi::fmi2::export_fmi2!(models::bumper::BumperFmu);
 #[cfg(feature = "bumper")]
-export_fmi3!(bumper_fmu::BumperFmu);
+fmi::fmi3::export_fmi3!(models::bumper::BumperFmu);
 #[cfg(feature = "shock-pulse")]
-export_fmi2!(shock_pulse_fmu::ShockPulseFmu);
+fmi::fmi2::export_fmi2!(models::shock_pulse::ShockPulseFmu);
 #[cfg(feature = "shock-pulse")]
-export_fmi3!(shock_pulse_fmu::ShockPulseFmu);
+fmi::fmi3::export_fmi3!(models::shock_pulse::ShockPulseFmu);

@@ -2,7 +2,9 @@
 //! live instances (a lock-free slab), pointer and array checks, C strings. All `unsafe` of the crate is here and
 //! in the glue modules, each block with its justification.
 
-use crate::fmi::instance::{FmuModel, Instance, Snapshot, Status};
+use crate::fmi::instance::{Instance, Status};
+use crate::fmi::model::FmuModel;
+use crate::fmi::state::Snapshot;
 use std::any::TypeId;
 use std::collections::BTreeSet;
 use std::ffi::{c_char, c_void, CStr};
@@ -15,7 +17,6 @@ use std::sync::atomic::{AtomicPtr, AtomicU64, AtomicU8, AtomicUsize, Ordering};
 /// ```ignore
 /// ffi_fn! { fn fmi2Terminate(c: *mut c_void) -> c_int { fmi2::terminate::<M>(c) } ?= FMI2_ERROR }
 /// ```
-#[macro_export]
 #[doc(hidden)]
 macro_rules! ffi_fn {
     ($(#[$meta:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty $body:block ?= $fallback:expr) => {
@@ -36,6 +37,7 @@ macro_rules! ffi_fn {
         }
     };
 }
+pub(crate) use ffi_fn;
 
 /// The handles of live instances: a fixed slab of entries, each an atomic word (generation and
 /// state) and the boxed instance it owns.

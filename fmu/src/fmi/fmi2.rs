@@ -7,7 +7,9 @@
 use crate::fmi::ffi::{self, array, array_mut, string, HostPtr};
 use crate::fmi::glue::{call, code};
 pub use crate::fmi::glue::{ERROR, FATAL};
-use crate::fmi::instance::{FmuModel, Interface, LogFn, Status};
+use crate::fmi::instance::{LogFn, Status};
+use crate::fmi::model::FmuModel;
+use crate::fmi::phase::Interface;
 use crate::fmi::variables::Value;
 use std::ffi::{c_char, c_int, c_void};
 
@@ -248,7 +250,6 @@ pub unsafe fn completed_integrator_step<M: FmuModel>(
 /// Emits the 44 FMI 2.0 functions (common, co-simulation and model exchange) for model type
 /// `$model`, each a one-line
 /// call into [`crate::fmi::fmi2`] behind the panic boundary of [`ffi_fn!`](crate::ffi_fn).
-#[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {
         const _: () = {
@@ -259,50 +260,51 @@ macro_rules! export_fmi2 {
             use $crate::fmi::variables::{Kind, Value};
             type M = $model;
 
-            $crate::ffi_fn! { fn fmi2GetTypesPlatform() -> *const c_char { c"default".as_ptr() } ?= std::ptr::null() }
-            $crate::ffi_fn! { fn fmi2GetVersion() -> *const c_char { c"2.0".as_ptr() } ?= std::ptr::null() }
-            $crate::ffi_fn! { fn fmi2SetDebugLogging(c: *mut c_void, on: c_int, n: usize, cats: *const *const c_char) -> c_int { glue::set_debug_logging::<M>(c, "fmi2SetDebugLogging", on != 0, n, cats) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2Instantiate(name: *const c_char, kind: c_int, guid: *const c_char, resources: *const c_char, functions: *const CallbackFunctions, _visible: c_int, logging_on: c_int) -> *mut c_void { fmi2::instantiate::<M>(name, kind, guid, resources, functions, logging_on) } ?= std::ptr::null_mut() }
-            $crate::ffi_fn! { fn fmi2FreeInstance(c: *mut c_void) { glue::free_instance::<M>(c, "fmi2FreeInstance") } }
-            $crate::ffi_fn! { fn fmi2SetupExperiment(c: *mut c_void, _tol_defined: c_int, _tol: f64, start: f64, stop_defined: c_int, stop: f64) -> c_int { fmi2::setup_experiment::<M>(c, start, stop_defined, stop) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2EnterInitializationMode(c: *mut c_void) -> c_int { fmi2::enter_initialization_mode::<M>(c) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2ExitInitializationMode(c: *mut c_void) -> c_int { glue::exit_initialization_mode::<M>(c, "fmi2ExitInitializationMode") } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2Terminate(c: *mut c_void) -> c_int { glue::terminate::<M>(c, "fmi2Terminate") } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2Reset(c: *mut c_void) -> c_int { glue::reset::<M>(c, "fmi2Reset") } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetReal(c: *mut c_void, vr: *const u32, n: usize, v: *mut f64) -> c_int { glue::get::<M, f64>(c, "fmi2GetReal", Kind::Real, vr, n, v, glue::real) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetInteger(c: *mut c_void, vr: *const u32, n: usize, v: *mut c_int) -> c_int { glue::get::<M, c_int>(c, "fmi2GetInteger", Kind::Integer, vr, n, v, glue::integer) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetBoolean(c: *mut c_void, vr: *const u32, n: usize, v: *mut c_int) -> c_int { glue::get::<M, c_int>(c, "fmi2GetBoolean", Kind::Boolean, vr, n, v, fmi2::boolean) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetString(c: *mut c_void, vr: *const u32, n: usize, v: *mut *const c_char) -> c_int { glue::get_strings::<M>(c, "fmi2GetString", vr, n, v) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2SetReal(c: *mut c_void, vr: *const u32, n: usize, v: *const f64) -> c_int { glue::set::<M, f64>(c, "fmi2SetReal", Kind::Real, vr, n, v, Value::Real) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2SetInteger(c: *mut c_void, vr: *const u32, n: usize, v: *const c_int) -> c_int { glue::set::<M, c_int>(c, "fmi2SetInteger", Kind::Integer, vr, n, v, Value::Integer) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2SetBoolean(c: *mut c_void, vr: *const u32, n: usize, v: *const c_int) -> c_int { glue::set::<M, c_int>(c, "fmi2SetBoolean", Kind::Boolean, vr, n, v, |b| Value::Boolean(b != 0)) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2SetString(c: *mut c_void, vr: *const u32, n: usize, v: *const *const c_char) -> c_int { glue::set_strings::<M>(c, "fmi2SetString", vr, n, v) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetFMUstate(c: *mut c_void, state: *mut *mut c_void) -> c_int { glue::get_fmu_state::<M>(c, "fmi2GetFMUstate", state) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2SetFMUstate(c: *mut c_void, state: *mut c_void) -> c_int { glue::set_fmu_state::<M>(c, "fmi2SetFMUstate", state) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2FreeFMUstate(c: *mut c_void, state: *mut *mut c_void) -> c_int { glue::free_fmu_state::<M>(c, "fmi2FreeFMUstate", state) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2SerializedFMUstateSize(c: *mut c_void, state: *mut c_void, size: *mut usize) -> c_int { glue::serialized_size::<M>(c, "fmi2SerializedFMUstateSize", state, size) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2SerializeFMUstate(c: *mut c_void, state: *mut c_void, buffer: *mut c_char, size: usize) -> c_int { glue::serialize::<M>(c, "fmi2SerializeFMUstate", state, buffer, size) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2DeSerializeFMUstate(c: *mut c_void, buffer: *const c_char, size: usize, state: *mut *mut c_void) -> c_int { glue::deserialize::<M>(c, "fmi2DeSerializeFMUstate", buffer, size, state) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetDirectionalDerivative(c: *mut c_void, u: *const u32, nu: usize, k: *const u32, nk: usize, dk: *const f64, du: *mut f64) -> c_int { glue::directional_derivative::<M>(c, "fmi2GetDirectionalDerivative", u, nu, k, nk, dk, nk, du, nu) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2SetRealInputDerivatives(c: *mut c_void, vr: *const u32, n: usize, order: *const c_int, v: *const f64) -> c_int { fmi2::set_input_derivatives::<M>(c, vr, n, order, v) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetRealOutputDerivatives(c: *mut c_void, _vr: *const u32, _n: usize, _order: *const c_int, _v: *mut f64) -> c_int { glue::unsupported::<M>(c, "fmi2GetRealOutputDerivatives", "output derivatives are not provided (maxOutputDerivativeOrder = 0)") } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2DoStep(c: *mut c_void, t: f64, h: f64, _no_prior: c_int) -> c_int { glue::do_step::<M>(c, "fmi2DoStep", t, h) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2CancelStep(c: *mut c_void) -> c_int { glue::unsupported::<M>(c, "fmi2CancelStep", "fmi2DoStep is synchronous: there is never a pending step to cancel") } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetStatus(c: *mut c_void, _kind: c_int, _v: *mut c_int) -> c_int { glue::unsupported::<M>(c, "fmi2GetStatus", "fmi2DoStep is synchronous and never returns fmi2Pending") } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetRealStatus(c: *mut c_void, kind: c_int, v: *mut f64) -> c_int { fmi2::get_real_status::<M>(c, kind, v) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetIntegerStatus(c: *mut c_void, _kind: c_int, _v: *mut c_int) -> c_int { glue::unsupported::<M>(c, "fmi2GetIntegerStatus", "no integer status is defined for co-simulation") } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetBooleanStatus(c: *mut c_void, kind: c_int, v: *mut c_int) -> c_int { fmi2::get_boolean_status::<M>(c, kind, v) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2EnterEventMode(c: *mut c_void) -> c_int { glue::enter_event_mode::<M>(c, "fmi2EnterEventMode") } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2NewDiscreteStates(c: *mut c_void, info: *mut EventInfo) -> c_int { fmi2::new_discrete_states::<M>(c, info) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2EnterContinuousTimeMode(c: *mut c_void) -> c_int { glue::enter_continuous_time_mode::<M>(c, "fmi2EnterContinuousTimeMode") } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2CompletedIntegratorStep(c: *mut c_void, _no_prior: c_int, enter: *mut c_int, term: *mut c_int) -> c_int { fmi2::completed_integrator_step::<M>(c, enter, term) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2SetTime(c: *mut c_void, t: f64) -> c_int { glue::set_time::<M>(c, "fmi2SetTime", t) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2SetContinuousStates(c: *mut c_void, x: *const f64, nx: usize) -> c_int { glue::set_continuous_states::<M>(c, "fmi2SetContinuousStates", x, nx) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetDerivatives(c: *mut c_void, dx: *mut f64, nx: usize) -> c_int { glue::get_vector::<M>(c, "fmi2GetDerivatives", "derivatives", dx, nx, Instance::get_derivatives) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetEventIndicators(c: *mut c_void, z: *mut f64, nz: usize) -> c_int { glue::get_vector::<M>(c, "fmi2GetEventIndicators", "eventIndicators", z, nz, Instance::get_event_indicators) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetContinuousStates(c: *mut c_void, x: *mut f64, nx: usize) -> c_int { glue::get_vector::<M>(c, "fmi2GetContinuousStates", "x", x, nx, Instance::get_continuous_states) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetNominalsOfContinuousStates(c: *mut c_void, x: *mut f64, nx: usize) -> c_int { glue::get_vector::<M>(c, "fmi2GetNominalsOfContinuousStates", "x_nominal", x, nx, Instance::get_nominals) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi2GetStringStatus(c: *mut c_void, _kind: c_int, _v: *mut *const c_char) -> c_int { glue::unsupported::<M>(c, "fmi2GetStringStatus", "fmi2DoStep is synchronous and has no pending status") } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetTypesPlatform() -> *const c_char { c"default".as_ptr() } ?= std::ptr::null() }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetVersion() -> *const c_char { c"2.0".as_ptr() } ?= std::ptr::null() }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2SetDebugLogging(c: *mut c_void, on: c_int, n: usize, cats: *const *const c_char) -> c_int { glue::set_debug_logging::<M>(c, "fmi2SetDebugLogging", on != 0, n, cats) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2Instantiate(name: *const c_char, kind: c_int, guid: *const c_char, resources: *const c_char, functions: *const CallbackFunctions, _visible: c_int, logging_on: c_int) -> *mut c_void { fmi2::instantiate::<M>(name, kind, guid, resources, functions, logging_on) } ?= std::ptr::null_mut() }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2FreeInstance(c: *mut c_void) { glue::free_instance::<M>(c, "fmi2FreeInstance") } }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2SetupExperiment(c: *mut c_void, _tol_defined: c_int, _tol: f64, start: f64, stop_defined: c_int, stop: f64) -> c_int { fmi2::setup_experiment::<M>(c, start, stop_defined, stop) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2EnterInitializationMode(c: *mut c_void) -> c_int { fmi2::enter_initialization_mode::<M>(c) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2ExitInitializationMode(c: *mut c_void) -> c_int { glue::exit_initialization_mode::<M>(c, "fmi2ExitInitializationMode") } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2Terminate(c: *mut c_void) -> c_int { glue::terminate::<M>(c, "fmi2Terminate") } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2Reset(c: *mut c_void) -> c_int { glue::reset::<M>(c, "fmi2Reset") } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetReal(c: *mut c_void, vr: *const u32, n: usize, v: *mut f64) -> c_int { glue::get::<M, f64>(c, "fmi2GetReal", Kind::Real, vr, n, v, glue::real) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetInteger(c: *mut c_void, vr: *const u32, n: usize, v: *mut c_int) -> c_int { glue::get::<M, c_int>(c, "fmi2GetInteger", Kind::Integer, vr, n, v, glue::integer) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetBoolean(c: *mut c_void, vr: *const u32, n: usize, v: *mut c_int) -> c_int { glue::get::<M, c_int>(c, "fmi2GetBoolean", Kind::Boolean, vr, n, v, fmi2::boolean) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetString(c: *mut c_void, vr: *const u32, n: usize, v: *mut *const c_char) -> c_int { glue::get_strings::<M>(c, "fmi2GetString", vr, n, v) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2SetReal(c: *mut c_void, vr: *const u32, n: usize, v: *const f64) -> c_int { glue::set::<M, f64>(c, "fmi2SetReal", Kind::Real, vr, n, v, Value::Real) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2SetInteger(c: *mut c_void, vr: *const u32, n: usize, v: *const c_int) -> c_int { glue::set::<M, c_int>(c, "fmi2SetInteger", Kind::Integer, vr, n, v, Value::Integer) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2SetBoolean(c: *mut c_void, vr: *const u32, n: usize, v: *const c_int) -> c_int { glue::set::<M, c_int>(c, "fmi2SetBoolean", Kind::Boolean, vr, n, v, |b| Value::Boolean(b != 0)) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2SetString(c: *mut c_void, vr: *const u32, n: usize, v: *const *const c_char) -> c_int { glue::set_strings::<M>(c, "fmi2SetString", vr, n, v) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetFMUstate(c: *mut c_void, state: *mut *mut c_void) -> c_int { glue::get_fmu_state::<M>(c, "fmi2GetFMUstate", state) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2SetFMUstate(c: *mut c_void, state: *mut c_void) -> c_int { glue::set_fmu_state::<M>(c, "fmi2SetFMUstate", state) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2FreeFMUstate(c: *mut c_void, state: *mut *mut c_void) -> c_int { glue::free_fmu_state::<M>(c, "fmi2FreeFMUstate", state) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2SerializedFMUstateSize(c: *mut c_void, state: *mut c_void, size: *mut usize) -> c_int { glue::serialized_size::<M>(c, "fmi2SerializedFMUstateSize", state, size) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2SerializeFMUstate(c: *mut c_void, state: *mut c_void, buffer: *mut c_char, size: usize) -> c_int { glue::serialize::<M>(c, "fmi2SerializeFMUstate", state, buffer, size) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2DeSerializeFMUstate(c: *mut c_void, buffer: *const c_char, size: usize, state: *mut *mut c_void) -> c_int { glue::deserialize::<M>(c, "fmi2DeSerializeFMUstate", buffer, size, state) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetDirectionalDerivative(c: *mut c_void, u: *const u32, nu: usize, k: *const u32, nk: usize, dk: *const f64, du: *mut f64) -> c_int { glue::directional_derivative::<M>(c, "fmi2GetDirectionalDerivative", u, nu, k, nk, dk, nk, du, nu) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2SetRealInputDerivatives(c: *mut c_void, vr: *const u32, n: usize, order: *const c_int, v: *const f64) -> c_int { fmi2::set_input_derivatives::<M>(c, vr, n, order, v) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetRealOutputDerivatives(c: *mut c_void, _vr: *const u32, _n: usize, _order: *const c_int, _v: *mut f64) -> c_int { glue::unsupported::<M>(c, "fmi2GetRealOutputDerivatives", "output derivatives are not provided (maxOutputDerivativeOrder = 0)") } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2DoStep(c: *mut c_void, t: f64, h: f64, _no_prior: c_int) -> c_int { glue::do_step::<M>(c, "fmi2DoStep", t, h) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2CancelStep(c: *mut c_void) -> c_int { glue::unsupported::<M>(c, "fmi2CancelStep", "fmi2DoStep is synchronous: there is never a pending step to cancel") } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetStatus(c: *mut c_void, _kind: c_int, _v: *mut c_int) -> c_int { glue::unsupported::<M>(c, "fmi2GetStatus", "fmi2DoStep is synchronous and never returns fmi2Pending") } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetRealStatus(c: *mut c_void, kind: c_int, v: *mut f64) -> c_int { fmi2::get_real_status::<M>(c, kind, v) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetIntegerStatus(c: *mut c_void, _kind: c_int, _v: *mut c_int) -> c_int { glue::unsupported::<M>(c, "fmi2GetIntegerStatus", "no integer status is defined for co-simulation") } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetBooleanStatus(c: *mut c_void, kind: c_int, v: *mut c_int) -> c_int { fmi2::get_boolean_status::<M>(c, kind, v) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2EnterEventMode(c: *mut c_void) -> c_int { glue::enter_event_mode::<M>(c, "fmi2EnterEventMode") } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2NewDiscreteStates(c: *mut c_void, info: *mut EventInfo) -> c_int { fmi2::new_discrete_states::<M>(c, info) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2EnterContinuousTimeMode(c: *mut c_void) -> c_int { glue::enter_continuous_time_mode::<M>(c, "fmi2EnterContinuousTimeMode") } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2CompletedIntegratorStep(c: *mut c_void, _no_prior: c_int, enter: *mut c_int, term: *mut c_int) -> c_int { fmi2::completed_integrator_step::<M>(c, enter, term) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2SetTime(c: *mut c_void, t: f64) -> c_int { glue::set_time::<M>(c, "fmi2SetTime", t) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2SetContinuousStates(c: *mut c_void, x: *const f64, nx: usize) -> c_int { glue::set_continuous_states::<M>(c, "fmi2SetContinuousStates", x, nx) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetDerivatives(c: *mut c_void, dx: *mut f64, nx: usize) -> c_int { glue::get_vector::<M>(c, "fmi2GetDerivatives", "derivatives", dx, nx, Instance::get_derivatives) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetEventIndicators(c: *mut c_void, z: *mut f64, nz: usize) -> c_int { glue::get_vector::<M>(c, "fmi2GetEventIndicators", "eventIndicators", z, nz, Instance::get_event_indicators) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetContinuousStates(c: *mut c_void, x: *mut f64, nx: usize) -> c_int { glue::get_vector::<M>(c, "fmi2GetContinuousStates", "x", x, nx, Instance::get_continuous_states) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetNominalsOfContinuousStates(c: *mut c_void, x: *mut f64, nx: usize) -> c_int { glue::get_vector::<M>(c, "fmi2GetNominalsOfContinuousStates", "x_nominal", x, nx, Instance::get_nominals) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetStringStatus(c: *mut c_void, _kind: c_int, _v: *mut *const c_char) -> c_int { glue::unsupported::<M>(c, "fmi2GetStringStatus", "fmi2DoStep is synchronous and has no pending status") } ?= FATAL }
         };
     };
 }
+pub(crate) use export_fmi2;

@@ -9,7 +9,9 @@
 
 use crate::fmi::ffi::{array_mut, string, HostPtr};
 use crate::fmi::glue::{call, code};
-use crate::fmi::instance::{FmuModel, Interface, LogFn, Status};
+use crate::fmi::instance::{LogFn, Status};
+use crate::fmi::model::FmuModel;
+use crate::fmi::phase::Interface;
 use crate::fmi::variables::{DependencyKind, Value};
 use std::ffi::{c_char, c_void, CString};
 
@@ -415,45 +417,45 @@ pub unsafe fn variable_dependencies<M: FmuModel>(
 }
 
 /// One fmi3* function of an interface this FMU does not offer: fmi3Error and a log message.
-#[macro_export]
 #[doc(hidden)]
 macro_rules! fmi3_unsupported {
     ($model:ty, $name:ident($($arg:ident: $ty:ty),*), $why:expr) => {
-        $crate::ffi_fn! {
+        $crate::fmi::ffi::ffi_fn! {
             fn $name(c: *mut std::ffi::c_void $(, $arg: $ty)*) -> i32 {
                 $crate::fmi::glue::unsupported::<$model>(c, stringify!($name), $why)
             } ?= $crate::fmi::glue::FATAL
         }
     };
 }
+pub(crate) use fmi3_unsupported;
 
 /// The getter and setter of an FMI 3 type the FMU has no variables of.
-#[macro_export]
 #[doc(hidden)]
 macro_rules! fmi3_none_of_type {
     ($model:ty, $get:ident, $set:ident, $t:ty, $type_name:expr) => {
-        $crate::ffi_fn! {
+        $crate::fmi::ffi::ffi_fn! {
             fn $get(c: *mut std::ffi::c_void, _vr: *const u32, n: usize, _v: *mut $t, _nv: usize) -> i32 {
                 $crate::fmi::glue::none_of_type::<$model>(c, stringify!($get), $type_name, n)
             } ?= $crate::fmi::glue::FATAL
         }
-        $crate::ffi_fn! {
+        $crate::fmi::ffi::ffi_fn! {
             fn $set(c: *mut std::ffi::c_void, _vr: *const u32, n: usize, _v: *const $t, _nv: usize) -> i32 {
                 $crate::fmi::glue::none_of_type::<$model>(c, stringify!($set), $type_name, n)
             } ?= $crate::fmi::glue::FATAL
         }
     };
 }
+pub(crate) use fmi3_none_of_type;
 
 /// Emits every fmi3* function for model type `$model`.
-#[macro_export]
 macro_rules! export_fmi3 {
     ($model:ty) => {
         const _: () = {
             use std::ffi::{c_char, c_void};
             use $crate::fmi::fmi3::{self, LogMessage, FATAL};
             use $crate::fmi::glue;
-            use $crate::fmi::instance::{FmuModel, Instance};
+            use $crate::fmi::instance::Instance;
+use $crate::fmi::model::FmuModel;
             use $crate::fmi::variables::{Kind, Value};
             type M = $model;
             type Vr = *const u32;
@@ -462,79 +464,80 @@ macro_rules! export_fmi3 {
             const NO_CLOCKS: &str = "this FMU has no clocks";
             const NO_ADJOINTS: &str = "adjoint derivatives are not provided (providesAdjointDerivatives = false); use fmi3GetDirectionalDerivative";
 
-            $crate::ffi_fn! { fn fmi3GetVersion() -> *const c_char { c"3.0".as_ptr() } ?= std::ptr::null() }
-            $crate::ffi_fn! { fn fmi3SetDebugLogging(c: *mut c_void, on: u8, n: usize, cats: *const *const c_char) -> i32 { glue::set_debug_logging::<M>(c, "fmi3SetDebugLogging", on != 0, n, cats) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3InstantiateModelExchange(name: *const c_char, token: *const c_char, res: *const c_char, _visible: u8, logging_on: u8, env: *mut c_void, log_message: Option<LogMessage>) -> *mut c_void { fmi3::instantiate_model_exchange::<M>(name, token, res, logging_on, env, log_message) } ?= std::ptr::null_mut() }
-            $crate::ffi_fn! { fn fmi3InstantiateCoSimulation(name: *const c_char, token: *const c_char, res: *const c_char, _visible: u8, logging_on: u8, event_mode_used: u8, _early_return_allowed: u8, _required: Vr, n_required: usize, env: *mut c_void, log_message: Option<LogMessage>, _intermediate_update: *mut c_void) -> *mut c_void { fmi3::instantiate::<M>(name, token, res, logging_on, event_mode_used, n_required, env, log_message) } ?= std::ptr::null_mut() }
-            $crate::ffi_fn! { fn fmi3InstantiateScheduledExecution(_name: *const c_char, _token: *const c_char, _res: *const c_char, _visible: u8, _log: u8, env: *mut c_void, log_message: Option<LogMessage>, _clock_update: *mut c_void, _lock: *mut c_void, _unlock: *mut c_void) -> *mut c_void { fmi3::refuse_instantiation("fmi3InstantiateScheduledExecution", env, log_message) } ?= std::ptr::null_mut() }
-            $crate::ffi_fn! { fn fmi3FreeInstance(c: *mut c_void) { glue::free_instance::<M>(c, "fmi3FreeInstance") } }
-            $crate::ffi_fn! { fn fmi3EnterInitializationMode(c: *mut c_void, _tol_defined: u8, _tol: f64, start: f64, stop_defined: u8, stop: f64) -> i32 { fmi3::enter_initialization_mode::<M>(c, start, stop_defined, stop) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3ExitInitializationMode(c: *mut c_void) -> i32 { glue::exit_initialization_mode::<M>(c, "fmi3ExitInitializationMode") } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3Terminate(c: *mut c_void) -> i32 { glue::terminate::<M>(c, "fmi3Terminate") } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3Reset(c: *mut c_void) -> i32 { glue::reset::<M>(c, "fmi3Reset") } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3EnterEventMode(c: *mut c_void) -> i32 { glue::enter_event_mode::<M>(c, "fmi3EnterEventMode") } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3GetVersion() -> *const c_char { c"3.0".as_ptr() } ?= std::ptr::null() }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3SetDebugLogging(c: *mut c_void, on: u8, n: usize, cats: *const *const c_char) -> i32 { glue::set_debug_logging::<M>(c, "fmi3SetDebugLogging", on != 0, n, cats) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3InstantiateModelExchange(name: *const c_char, token: *const c_char, res: *const c_char, _visible: u8, logging_on: u8, env: *mut c_void, log_message: Option<LogMessage>) -> *mut c_void { fmi3::instantiate_model_exchange::<M>(name, token, res, logging_on, env, log_message) } ?= std::ptr::null_mut() }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3InstantiateCoSimulation(name: *const c_char, token: *const c_char, res: *const c_char, _visible: u8, logging_on: u8, event_mode_used: u8, _early_return_allowed: u8, _required: Vr, n_required: usize, env: *mut c_void, log_message: Option<LogMessage>, _intermediate_update: *mut c_void) -> *mut c_void { fmi3::instantiate::<M>(name, token, res, logging_on, event_mode_used, n_required, env, log_message) } ?= std::ptr::null_mut() }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3InstantiateScheduledExecution(_name: *const c_char, _token: *const c_char, _res: *const c_char, _visible: u8, _log: u8, env: *mut c_void, log_message: Option<LogMessage>, _clock_update: *mut c_void, _lock: *mut c_void, _unlock: *mut c_void) -> *mut c_void { fmi3::refuse_instantiation("fmi3InstantiateScheduledExecution", env, log_message) } ?= std::ptr::null_mut() }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3FreeInstance(c: *mut c_void) { glue::free_instance::<M>(c, "fmi3FreeInstance") } }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3EnterInitializationMode(c: *mut c_void, _tol_defined: u8, _tol: f64, start: f64, stop_defined: u8, stop: f64) -> i32 { fmi3::enter_initialization_mode::<M>(c, start, stop_defined, stop) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3ExitInitializationMode(c: *mut c_void) -> i32 { glue::exit_initialization_mode::<M>(c, "fmi3ExitInitializationMode") } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3Terminate(c: *mut c_void) -> i32 { glue::terminate::<M>(c, "fmi3Terminate") } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3Reset(c: *mut c_void) -> i32 { glue::reset::<M>(c, "fmi3Reset") } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3EnterEventMode(c: *mut c_void) -> i32 { glue::enter_event_mode::<M>(c, "fmi3EnterEventMode") } ?= FATAL }
 
-            $crate::ffi_fn! { fn fmi3GetFloat64(c: *mut c_void, vr: Vr, n: usize, v: *mut f64, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3GetFloat64", n, nv).unwrap_or_else(|| glue::get::<M, f64>(c, "fmi3GetFloat64", Kind::Real, vr, n, v, glue::real)) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3SetFloat64(c: *mut c_void, vr: Vr, n: usize, v: *const f64, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3SetFloat64", n, nv).unwrap_or_else(|| glue::set::<M, f64>(c, "fmi3SetFloat64", Kind::Real, vr, n, v, Value::Real)) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3GetInt32(c: *mut c_void, vr: Vr, n: usize, v: *mut i32, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3GetInt32", n, nv).unwrap_or_else(|| glue::get::<M, i32>(c, "fmi3GetInt32", Kind::Integer, vr, n, v, glue::integer)) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3SetInt32(c: *mut c_void, vr: Vr, n: usize, v: *const i32, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3SetInt32", n, nv).unwrap_or_else(|| glue::set::<M, i32>(c, "fmi3SetInt32", Kind::Integer, vr, n, v, Value::Integer)) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3GetBoolean(c: *mut c_void, vr: Vr, n: usize, v: *mut u8, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3GetBoolean", n, nv).unwrap_or_else(|| glue::get::<M, u8>(c, "fmi3GetBoolean", Kind::Boolean, vr, n, v, fmi3::boolean)) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3SetBoolean(c: *mut c_void, vr: Vr, n: usize, v: *const u8, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3SetBoolean", n, nv).unwrap_or_else(|| glue::set::<M, u8>(c, "fmi3SetBoolean", Kind::Boolean, vr, n, v, |b| Value::Boolean(b != 0))) } ?= FATAL }
-            $crate::fmi3_none_of_type!(M, fmi3GetFloat32, fmi3SetFloat32, f32, "Float32");
-            $crate::fmi3_none_of_type!(M, fmi3GetInt8, fmi3SetInt8, i8, "Int8");
-            $crate::fmi3_none_of_type!(M, fmi3GetUInt8, fmi3SetUInt8, u8, "UInt8");
-            $crate::fmi3_none_of_type!(M, fmi3GetInt16, fmi3SetInt16, i16, "Int16");
-            $crate::fmi3_none_of_type!(M, fmi3GetUInt16, fmi3SetUInt16, u16, "UInt16");
-            $crate::fmi3_none_of_type!(M, fmi3GetUInt32, fmi3SetUInt32, u32, "UInt32");
-            $crate::fmi3_none_of_type!(M, fmi3GetInt64, fmi3SetInt64, i64, "Int64");
-            $crate::fmi3_none_of_type!(M, fmi3GetUInt64, fmi3SetUInt64, u64, "UInt64");
-            $crate::ffi_fn! { fn fmi3GetString(c: *mut c_void, vr: Vr, n: usize, v: *mut *const c_char, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3GetString", n, nv).unwrap_or_else(|| glue::get_strings::<M>(c, "fmi3GetString", vr, n, v)) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3SetString(c: *mut c_void, vr: Vr, n: usize, v: *const *const c_char, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3SetString", n, nv).unwrap_or_else(|| glue::set_strings::<M>(c, "fmi3SetString", vr, n, v)) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3GetBinary(c: *mut c_void, _vr: Vr, n: usize, _sizes: *mut usize, _v: *mut *const u8, _nv: usize) -> i32 { glue::none_of_type::<M>(c, "fmi3GetBinary", "Binary", n) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3SetBinary(c: *mut c_void, _vr: Vr, n: usize, _sizes: *const usize, _v: *const *const u8, _nv: usize) -> i32 { glue::none_of_type::<M>(c, "fmi3SetBinary", "Binary", n) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3GetClock(c: *mut c_void, _vr: Vr, n: usize, _v: *mut u8) -> i32 { glue::none_of_type::<M>(c, "fmi3GetClock", "Clock", n) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3SetClock(c: *mut c_void, _vr: Vr, n: usize, _v: *const u8) -> i32 { glue::none_of_type::<M>(c, "fmi3SetClock", "Clock", n) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3GetFloat64(c: *mut c_void, vr: Vr, n: usize, v: *mut f64, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3GetFloat64", n, nv).unwrap_or_else(|| glue::get::<M, f64>(c, "fmi3GetFloat64", Kind::Real, vr, n, v, glue::real)) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3SetFloat64(c: *mut c_void, vr: Vr, n: usize, v: *const f64, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3SetFloat64", n, nv).unwrap_or_else(|| glue::set::<M, f64>(c, "fmi3SetFloat64", Kind::Real, vr, n, v, Value::Real)) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3GetInt32(c: *mut c_void, vr: Vr, n: usize, v: *mut i32, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3GetInt32", n, nv).unwrap_or_else(|| glue::get::<M, i32>(c, "fmi3GetInt32", Kind::Integer, vr, n, v, glue::integer)) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3SetInt32(c: *mut c_void, vr: Vr, n: usize, v: *const i32, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3SetInt32", n, nv).unwrap_or_else(|| glue::set::<M, i32>(c, "fmi3SetInt32", Kind::Integer, vr, n, v, Value::Integer)) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3GetBoolean(c: *mut c_void, vr: Vr, n: usize, v: *mut u8, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3GetBoolean", n, nv).unwrap_or_else(|| glue::get::<M, u8>(c, "fmi3GetBoolean", Kind::Boolean, vr, n, v, fmi3::boolean)) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3SetBoolean(c: *mut c_void, vr: Vr, n: usize, v: *const u8, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3SetBoolean", n, nv).unwrap_or_else(|| glue::set::<M, u8>(c, "fmi3SetBoolean", Kind::Boolean, vr, n, v, |b| Value::Boolean(b != 0))) } ?= FATAL }
+            $crate::fmi::fmi3::fmi3_none_of_type!(M, fmi3GetFloat32, fmi3SetFloat32, f32, "Float32");
+            $crate::fmi::fmi3::fmi3_none_of_type!(M, fmi3GetInt8, fmi3SetInt8, i8, "Int8");
+            $crate::fmi::fmi3::fmi3_none_of_type!(M, fmi3GetUInt8, fmi3SetUInt8, u8, "UInt8");
+            $crate::fmi::fmi3::fmi3_none_of_type!(M, fmi3GetInt16, fmi3SetInt16, i16, "Int16");
+            $crate::fmi::fmi3::fmi3_none_of_type!(M, fmi3GetUInt16, fmi3SetUInt16, u16, "UInt16");
+            $crate::fmi::fmi3::fmi3_none_of_type!(M, fmi3GetUInt32, fmi3SetUInt32, u32, "UInt32");
+            $crate::fmi::fmi3::fmi3_none_of_type!(M, fmi3GetInt64, fmi3SetInt64, i64, "Int64");
+            $crate::fmi::fmi3::fmi3_none_of_type!(M, fmi3GetUInt64, fmi3SetUInt64, u64, "UInt64");
+            $crate::fmi::ffi::ffi_fn! { fn fmi3GetString(c: *mut c_void, vr: Vr, n: usize, v: *mut *const c_char, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3GetString", n, nv).unwrap_or_else(|| glue::get_strings::<M>(c, "fmi3GetString", vr, n, v)) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3SetString(c: *mut c_void, vr: Vr, n: usize, v: *const *const c_char, nv: usize) -> i32 { fmi3::check_counts::<M>(c, "fmi3SetString", n, nv).unwrap_or_else(|| glue::set_strings::<M>(c, "fmi3SetString", vr, n, v)) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3GetBinary(c: *mut c_void, _vr: Vr, n: usize, _sizes: *mut usize, _v: *mut *const u8, _nv: usize) -> i32 { glue::none_of_type::<M>(c, "fmi3GetBinary", "Binary", n) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3SetBinary(c: *mut c_void, _vr: Vr, n: usize, _sizes: *const usize, _v: *const *const u8, _nv: usize) -> i32 { glue::none_of_type::<M>(c, "fmi3SetBinary", "Binary", n) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3GetClock(c: *mut c_void, _vr: Vr, n: usize, _v: *mut u8) -> i32 { glue::none_of_type::<M>(c, "fmi3GetClock", "Clock", n) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3SetClock(c: *mut c_void, _vr: Vr, n: usize, _v: *const u8) -> i32 { glue::none_of_type::<M>(c, "fmi3SetClock", "Clock", n) } ?= FATAL }
 
-            $crate::ffi_fn! { fn fmi3GetNumberOfVariableDependencies(c: *mut c_void, vr: u32, n: *mut usize) -> i32 { fmi3::number_of_variable_dependencies::<M>(c, vr, n) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3GetVariableDependencies(c: *mut c_void, dependent: u32, ei: *mut usize, ind: *mut u32, eii: *mut usize, kinds: *mut i32, n: usize) -> i32 { fmi3::variable_dependencies::<M>(c, dependent, ei, ind, eii, kinds, n) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3GetNumberOfVariableDependencies(c: *mut c_void, vr: u32, n: *mut usize) -> i32 { fmi3::number_of_variable_dependencies::<M>(c, vr, n) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3GetVariableDependencies(c: *mut c_void, dependent: u32, ei: *mut usize, ind: *mut u32, eii: *mut usize, kinds: *mut i32, n: usize) -> i32 { fmi3::variable_dependencies::<M>(c, dependent, ei, ind, eii, kinds, n) } ?= FATAL }
 
-            $crate::ffi_fn! { fn fmi3GetFMUState(c: *mut c_void, state: *mut *mut c_void) -> i32 { glue::get_fmu_state::<M>(c, "fmi3GetFMUState", state) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3SetFMUState(c: *mut c_void, state: *mut c_void) -> i32 { glue::set_fmu_state::<M>(c, "fmi3SetFMUState", state) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3FreeFMUState(c: *mut c_void, state: *mut *mut c_void) -> i32 { glue::free_fmu_state::<M>(c, "fmi3FreeFMUState", state) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3SerializedFMUStateSize(c: *mut c_void, state: *mut c_void, size: *mut usize) -> i32 { glue::serialized_size::<M>(c, "fmi3SerializedFMUStateSize", state, size) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3SerializeFMUState(c: *mut c_void, state: *mut c_void, buffer: *mut u8, size: usize) -> i32 { glue::serialize::<M>(c, "fmi3SerializeFMUState", state, buffer as *mut c_char, size) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3DeserializeFMUState(c: *mut c_void, buffer: *const u8, size: usize, state: *mut *mut c_void) -> i32 { glue::deserialize::<M>(c, "fmi3DeserializeFMUState", buffer as *const c_char, size, state) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3GetFMUState(c: *mut c_void, state: *mut *mut c_void) -> i32 { glue::get_fmu_state::<M>(c, "fmi3GetFMUState", state) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3SetFMUState(c: *mut c_void, state: *mut c_void) -> i32 { glue::set_fmu_state::<M>(c, "fmi3SetFMUState", state) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3FreeFMUState(c: *mut c_void, state: *mut *mut c_void) -> i32 { glue::free_fmu_state::<M>(c, "fmi3FreeFMUState", state) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3SerializedFMUStateSize(c: *mut c_void, state: *mut c_void, size: *mut usize) -> i32 { glue::serialized_size::<M>(c, "fmi3SerializedFMUStateSize", state, size) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3SerializeFMUState(c: *mut c_void, state: *mut c_void, buffer: *mut u8, size: usize) -> i32 { glue::serialize::<M>(c, "fmi3SerializeFMUState", state, buffer as *mut c_char, size) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3DeserializeFMUState(c: *mut c_void, buffer: *const u8, size: usize, state: *mut *mut c_void) -> i32 { glue::deserialize::<M>(c, "fmi3DeserializeFMUState", buffer as *const c_char, size, state) } ?= FATAL }
 
-            $crate::ffi_fn! { fn fmi3GetDirectionalDerivative(c: *mut c_void, u: Vr, nu: usize, k: Vr, nk: usize, seed: *const f64, ns: usize, sens: *mut f64, nsens: usize) -> i32 { glue::directional_derivative::<M>(c, "fmi3GetDirectionalDerivative", u, nu, k, nk, seed, ns, sens, nsens) } ?= FATAL }
-            $crate::fmi3_unsupported!(M, fmi3GetAdjointDerivative(_u: Vr, _nu: usize, _k: Vr, _nk: usize, _seed: *const f64, _ns: usize, _sens: *mut f64, _nsens: usize), NO_ADJOINTS);
-            $crate::fmi3_unsupported!(M, fmi3EnterConfigurationMode(), "this FMU has no structural parameters (no configuration mode)");
-            $crate::fmi3_unsupported!(M, fmi3ExitConfigurationMode(), "this FMU has no structural parameters (no configuration mode)");
-            $crate::fmi3_unsupported!(M, fmi3GetIntervalDecimal(_vr: Vr, _n: usize, _i: *mut f64, _q: *mut i32), NO_CLOCKS);
-            $crate::fmi3_unsupported!(M, fmi3GetIntervalFraction(_vr: Vr, _n: usize, _counters: *mut u64, _r: *mut u64, _q: *mut i32), NO_CLOCKS);
-            $crate::fmi3_unsupported!(M, fmi3GetShiftDecimal(_vr: Vr, _n: usize, _s: *mut f64), NO_CLOCKS);
-            $crate::fmi3_unsupported!(M, fmi3GetShiftFraction(_vr: Vr, _n: usize, _counters: *mut u64, _r: *mut u64), NO_CLOCKS);
-            $crate::fmi3_unsupported!(M, fmi3SetIntervalDecimal(_vr: Vr, _n: usize, _i: *const f64), NO_CLOCKS);
-            $crate::fmi3_unsupported!(M, fmi3SetIntervalFraction(_vr: Vr, _n: usize, _counters: *const u64, _r: *const u64), NO_CLOCKS);
-            $crate::fmi3_unsupported!(M, fmi3SetShiftDecimal(_vr: Vr, _n: usize, _s: *const f64), NO_CLOCKS);
-            $crate::fmi3_unsupported!(M, fmi3SetShiftFraction(_vr: Vr, _n: usize, _counters: *const u64, _r: *const u64), NO_CLOCKS);
-            $crate::fmi3_unsupported!(M, fmi3EvaluateDiscreteStates(), NO_EVENT_MODE);
-            $crate::ffi_fn! { fn fmi3UpdateDiscreteStates(c: *mut c_void, needs: *mut u8, term: *mut u8, nominals: *mut u8, values: *mut u8, defined: *mut u8, next: *mut f64) -> i32 { fmi3::update_discrete_states::<M>(c, needs, term, nominals, values, defined, next) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3GetDirectionalDerivative(c: *mut c_void, u: Vr, nu: usize, k: Vr, nk: usize, seed: *const f64, ns: usize, sens: *mut f64, nsens: usize) -> i32 { glue::directional_derivative::<M>(c, "fmi3GetDirectionalDerivative", u, nu, k, nk, seed, ns, sens, nsens) } ?= FATAL }
+            $crate::fmi::fmi3::fmi3_unsupported!(M, fmi3GetAdjointDerivative(_u: Vr, _nu: usize, _k: Vr, _nk: usize, _seed: *const f64, _ns: usize, _sens: *mut f64, _nsens: usize), NO_ADJOINTS);
+            $crate::fmi::fmi3::fmi3_unsupported!(M, fmi3EnterConfigurationMode(), "this FMU has no structural parameters (no configuration mode)");
+            $crate::fmi::fmi3::fmi3_unsupported!(M, fmi3ExitConfigurationMode(), "this FMU has no structural parameters (no configuration mode)");
+            $crate::fmi::fmi3::fmi3_unsupported!(M, fmi3GetIntervalDecimal(_vr: Vr, _n: usize, _i: *mut f64, _q: *mut i32), NO_CLOCKS);
+            $crate::fmi::fmi3::fmi3_unsupported!(M, fmi3GetIntervalFraction(_vr: Vr, _n: usize, _counters: *mut u64, _r: *mut u64, _q: *mut i32), NO_CLOCKS);
+            $crate::fmi::fmi3::fmi3_unsupported!(M, fmi3GetShiftDecimal(_vr: Vr, _n: usize, _s: *mut f64), NO_CLOCKS);
+            $crate::fmi::fmi3::fmi3_unsupported!(M, fmi3GetShiftFraction(_vr: Vr, _n: usize, _counters: *mut u64, _r: *mut u64), NO_CLOCKS);
+            $crate::fmi::fmi3::fmi3_unsupported!(M, fmi3SetIntervalDecimal(_vr: Vr, _n: usize, _i: *const f64), NO_CLOCKS);
+            $crate::fmi::fmi3::fmi3_unsupported!(M, fmi3SetIntervalFraction(_vr: Vr, _n: usize, _counters: *const u64, _r: *const u64), NO_CLOCKS);
+            $crate::fmi::fmi3::fmi3_unsupported!(M, fmi3SetShiftDecimal(_vr: Vr, _n: usize, _s: *const f64), NO_CLOCKS);
+            $crate::fmi::fmi3::fmi3_unsupported!(M, fmi3SetShiftFraction(_vr: Vr, _n: usize, _counters: *const u64, _r: *const u64), NO_CLOCKS);
+            $crate::fmi::fmi3::fmi3_unsupported!(M, fmi3EvaluateDiscreteStates(), NO_EVENT_MODE);
+            $crate::fmi::ffi::ffi_fn! { fn fmi3UpdateDiscreteStates(c: *mut c_void, needs: *mut u8, term: *mut u8, nominals: *mut u8, values: *mut u8, defined: *mut u8, next: *mut f64) -> i32 { fmi3::update_discrete_states::<M>(c, needs, term, nominals, values, defined, next) } ?= FATAL }
 
-            $crate::ffi_fn! { fn fmi3EnterContinuousTimeMode(c: *mut c_void) -> i32 { glue::enter_continuous_time_mode::<M>(c, "fmi3EnterContinuousTimeMode") } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3CompletedIntegratorStep(c: *mut c_void, _no_prior: u8, enter: *mut u8, term: *mut u8) -> i32 { fmi3::completed_integrator_step::<M>(c, enter, term) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3SetTime(c: *mut c_void, t: f64) -> i32 { glue::set_time::<M>(c, "fmi3SetTime", t) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3SetContinuousStates(c: *mut c_void, x: *const f64, nx: usize) -> i32 { glue::set_continuous_states::<M>(c, "fmi3SetContinuousStates", x, nx) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3GetContinuousStateDerivatives(c: *mut c_void, dx: *mut f64, nx: usize) -> i32 { glue::get_vector::<M>(c, "fmi3GetContinuousStateDerivatives", "derivatives", dx, nx, Instance::get_derivatives) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3GetEventIndicators(c: *mut c_void, z: *mut f64, nz: usize) -> i32 { glue::get_vector::<M>(c, "fmi3GetEventIndicators", "eventIndicators", z, nz, Instance::get_event_indicators) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3GetContinuousStates(c: *mut c_void, x: *mut f64, nx: usize) -> i32 { glue::get_vector::<M>(c, "fmi3GetContinuousStates", "continuousStates", x, nx, Instance::get_continuous_states) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3GetNominalsOfContinuousStates(c: *mut c_void, x: *mut f64, nx: usize) -> i32 { glue::get_vector::<M>(c, "fmi3GetNominalsOfContinuousStates", "nominals", x, nx, Instance::get_nominals) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3GetNumberOfEventIndicators(c: *mut c_void, n: *mut usize) -> i32 { fmi3::count::<M>(c, "fmi3GetNumberOfEventIndicators", n, <M as FmuModel>::EVENT_INDICATORS) } ?= FATAL }
-            $crate::ffi_fn! { fn fmi3GetNumberOfContinuousStates(c: *mut c_void, n: *mut usize) -> i32 { fmi3::count::<M>(c, "fmi3GetNumberOfContinuousStates", n, <M as FmuModel>::CONTINUOUS_STATES) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3EnterContinuousTimeMode(c: *mut c_void) -> i32 { glue::enter_continuous_time_mode::<M>(c, "fmi3EnterContinuousTimeMode") } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3CompletedIntegratorStep(c: *mut c_void, _no_prior: u8, enter: *mut u8, term: *mut u8) -> i32 { fmi3::completed_integrator_step::<M>(c, enter, term) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3SetTime(c: *mut c_void, t: f64) -> i32 { glue::set_time::<M>(c, "fmi3SetTime", t) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3SetContinuousStates(c: *mut c_void, x: *const f64, nx: usize) -> i32 { glue::set_continuous_states::<M>(c, "fmi3SetContinuousStates", x, nx) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3GetContinuousStateDerivatives(c: *mut c_void, dx: *mut f64, nx: usize) -> i32 { glue::get_vector::<M>(c, "fmi3GetContinuousStateDerivatives", "derivatives", dx, nx, Instance::get_derivatives) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3GetEventIndicators(c: *mut c_void, z: *mut f64, nz: usize) -> i32 { glue::get_vector::<M>(c, "fmi3GetEventIndicators", "eventIndicators", z, nz, Instance::get_event_indicators) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3GetContinuousStates(c: *mut c_void, x: *mut f64, nx: usize) -> i32 { glue::get_vector::<M>(c, "fmi3GetContinuousStates", "continuousStates", x, nx, Instance::get_continuous_states) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3GetNominalsOfContinuousStates(c: *mut c_void, x: *mut f64, nx: usize) -> i32 { glue::get_vector::<M>(c, "fmi3GetNominalsOfContinuousStates", "nominals", x, nx, Instance::get_nominals) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3GetNumberOfEventIndicators(c: *mut c_void, n: *mut usize) -> i32 { fmi3::count::<M>(c, "fmi3GetNumberOfEventIndicators", n, <M as FmuModel>::EVENT_INDICATORS) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi3GetNumberOfContinuousStates(c: *mut c_void, n: *mut usize) -> i32 { fmi3::count::<M>(c, "fmi3GetNumberOfContinuousStates", n, <M as FmuModel>::CONTINUOUS_STATES) } ?= FATAL }
 
-            $crate::fmi3_unsupported!(M, fmi3EnterStepMode(), "after fmi3ExitInitializationMode a co-simulation instance of this FMU is in step mode already (no event mode)");
-            $crate::fmi3_unsupported!(M, fmi3GetOutputDerivatives(_vr: Vr, _n: usize, _orders: *const i32, _v: *mut f64, _nv: usize), "output derivatives are not provided (maxOutputDerivativeOrder = 0)");
-            $crate::ffi_fn! { fn fmi3DoStep(c: *mut c_void, t: f64, h: f64, _no_prior: u8, event: *mut u8, term: *mut u8, early: *mut u8, last: *mut f64) -> i32 { fmi3::do_step::<M>(c, t, h, event, term, early, last) } ?= FATAL }
-            $crate::fmi3_unsupported!(M, fmi3ActivateModelPartition(_clock: u32, _t: f64), "this FMU does not implement scheduled execution");
+            $crate::fmi::fmi3::fmi3_unsupported!(M, fmi3EnterStepMode(), "after fmi3ExitInitializationMode a co-simulation instance of this FMU is in step mode already (no event mode)");
+            $crate::fmi::fmi3::fmi3_unsupported!(M, fmi3GetOutputDerivatives(_vr: Vr, _n: usize, _orders: *const i32, _v: *mut f64, _nv: usize), "output derivatives are not provided (maxOutputDerivativeOrder = 0)");
+            $crate::fmi::ffi::ffi_fn! { fn fmi3DoStep(c: *mut c_void, t: f64, h: f64, _no_prior: u8, event: *mut u8, term: *mut u8, early: *mut u8, last: *mut f64) -> i32 { fmi3::do_step::<M>(c, t, h, event, term, early, last) } ?= FATAL }
+            $crate::fmi::fmi3::fmi3_unsupported!(M, fmi3ActivateModelPartition(_clock: u32, _t: f64), "this FMU does not implement scheduled execution");
         };
     };
 }
+pub(crate) use export_fmi3;

@@ -3,7 +3,9 @@
 //! `name` is the C function's name, for the log messages.
 
 use crate::fmi::ffi::{self, array, array_mut};
-use crate::fmi::instance::{DiscreteUpdate, FmuModel, Instance, Interface, LogFn, Status};
+use crate::fmi::instance::{Instance, LogFn, Status};
+use crate::fmi::model::{DiscreteUpdate, FmuModel};
+use crate::fmi::phase::Interface;
 use crate::fmi::variables::{Kind, Value};
 use std::ffi::{c_char, c_int, c_void, CString};
 

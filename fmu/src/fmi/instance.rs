@@ -4,162 +4,17 @@
 //! The glue modules translate C calls into these methods and [`Status`] into the C enums;
 //! everything that decides lives here or in the model.
 
+use super::state;
 use crate::fmi::variables::{
-    fnv1a, instantiation_token, Causality, Kind, ModelInfo, Table, Value, Variable, LOG_CATEGORIES,
+    instantiation_token, Causality, Kind, Value, Variable, LOG_CATEGORIES,
 };
 
-/// An FMU model: its variable table, how to initialize and advance it (co-simulation) and,
-/// if it offers model exchange, its continuous states, derivatives and events.
-pub trait FmuModel: Clone + Send + Sized + 'static {
-    fn info() -> &'static ModelInfo;
-    /// The variable table; a variable's value reference is its position.
-    fn table() -> &'static Table<Self>;
-    /// The variables, in value-reference order.
-    fn variables() -> &'static [Variable] {
-        Self::table().variables()
-    }
-    /// A model holding its start values.
-    fn new() -> Self;
-    /// Sets the `order`-th time derivative of real input `index` for the next step.
-    fn set_input_derivative(&mut self, index: usize, order: i32, value: f64) -> Result<(), String>;
-    /// Leaves initialization mode: validates the parameters and builds what stepping needs.
-    fn initialize(&mut self, start_time: f64) -> Result<(), ModelFailure>;
-    /// Advances from `time` by `step`. On failure the model keeps its last good state.
-    fn do_step(&mut self, time: f64, step: f64) -> Result<StepOutcome, ModelFailure>;
-    /// The model's current time.
-    fn time(&self) -> f64;
-    /// Appends the state that the table's stored variables do not hold (the FMU state is the
-    /// table's [`encode`](Table::encode) followed by this).
-    fn encode_hidden(&self, out: &mut Vec<u8>);
-    /// Reads what [`encode_hidden`](Self::encode_hidden) wrote, into a model whose stored
-    /// variables have just been decoded, and rebuilds what stepping needs.
-    fn decode_hidden(&mut self, r: &mut Reader) -> Result<(), String>;
-    /// The FMU's `resources/` directory, if the host gave a readable one (at instantiation,
-    /// after every reset and into every deserialized state). Models that ship no data ignore it.
-    fn set_resources(&mut self, _dir: Option<&std::path::Path>) {}
-
-    // --- Model exchange (FMI 2 §3, FMI 3 §3) ----------------------------------------------
-    // A model that offers it sets MODEL_EXCHANGE and implements the methods below; the
-    // defaults describe a co-simulation-only model. The counts are constants of the model
-    // (the modelDescription states them); the vectors are slices of those lengths, so a model
-    // with another state vector or with event indicators fits without a change here.
-
-    /// Whether the model offers model exchange.
-    const MODEL_EXCHANGE: bool = false;
-    /// The number of continuous states (the length of [`continuous_states`](Self::continuous_states)).
-    const CONTINUOUS_STATES: usize = 0;
-    /// The number of event indicators.
-    const EVENT_INDICATORS: usize = 0;
-    /// Whether [`directional_derivative`](Self::directional_derivative) is implemented.
-    const DIRECTIONAL_DERIVATIVES: bool = false;
-
-    /// The continuous states into `out`, [`CONTINUOUS_STATES`](Self::CONTINUOUS_STATES) of
-    /// them.
-    fn continuous_states(&self, _out: &mut [f64]) {}
-    /// Sets the continuous states from a slice of the right length with finite values (both
-    /// checked by the instance).
-    fn set_continuous_states(&mut self, _x: &[f64]) -> Result<(), String> {
-        Err("this model has no continuous states".into())
-    }
-    /// The time derivatives of the continuous states at the current time, states and inputs;
-    /// an error (never made-up values) when the model cannot give them (not built).
-    fn derivatives(&self, _dx: &mut [f64]) -> Result<(), String> {
-        Err("this model has no continuous states".into())
-    }
-    /// Typical magnitudes of the continuous states, for the importer's error control.
-    fn nominals_of_continuous_states(&self, nominals: &mut [f64]) {
-        nominals.fill(1.0);
-    }
-    /// The event indicators, [`EVENT_INDICATORS`](Self::EVENT_INDICATORS) of them: a state
-    /// event happens where one changes sign; an error when the model cannot give them.
-    fn event_indicators(&self, _z: &mut [f64]) -> Result<(), String> {
-        Ok(())
-    }
-    /// The interface the instance was instantiated for, told once after `new` (and after a
-    /// reset), so that initialization can refuse what one interface cannot serve.
-    fn set_interface(&mut self, _interface: Interface) {}
-    /// Sets the model time (model exchange: the importer's solver owns time).
-    fn set_time(&mut self, _time: f64) {}
-    /// The importer accepted a step: the model may take the current point into what depends
-    /// on the run's history, and ask for an event.
-    fn completed_integrator_step(&mut self) -> IntegratorStep {
-        IntegratorStep::default()
-    }
-    /// Event mode: the discrete states are updated at the current point.
-    fn update_discrete_states(&mut self) -> DiscreteUpdate {
-        DiscreteUpdate::default()
-    }
-    /// The directional derivative `sensitivity = J seed` of the unknowns (outputs, state
-    /// derivatives; by value reference) with respect to the knowns (inputs, continuous
-    /// states), exact at the current point. The slices have the lengths of their references.
-    fn directional_derivative(
-        &self,
-        _unknowns: &[u32],
-        _knowns: &[u32],
-        _seed: &[f64],
-        _sensitivity: &mut [f64],
-    ) -> Result<(), String> {
-        Err("directional derivatives are not provided by this model".into())
-    }
-}
-
-/// What the model says after an accepted integrator step (model exchange).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct IntegratorStep {
-    /// The model needs event mode at this point (a discrete variable is to change).
-    pub enter_event_mode: bool,
-    /// A warning to log once.
-    pub warning: Option<String>,
-}
-
-/// What an update of the discrete states in event mode reports (model exchange).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct DiscreteUpdate {
-    /// The continuous states were changed by the event (the importer must read them again).
-    pub states_changed: bool,
-    /// The next time event, if any.
-    pub next_event_time: Option<f64>,
-}
-
-/// Which FMI interface an instance was instantiated for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Interface {
-    CoSimulation,
-    ModelExchange,
-}
-
-impl Interface {
-    fn name(self) -> &'static str {
-        match self {
-            Interface::CoSimulation => "co-simulation",
-            Interface::ModelExchange => "model exchange",
-        }
-    }
-}
-
-/// Why the model refused.
-#[derive(Clone, Debug, PartialEq)]
-pub enum ModelFailure {
-    /// The parameters or settings are invalid: an error, the instance must be reset.
-    Invalid(String),
-    /// This step could not be taken (e.g. it diverged); the state is that before the step.
-    Discard(String),
-}
-
-impl std::fmt::Display for ModelFailure {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ModelFailure::Invalid(m) | ModelFailure::Discard(m) => f.write_str(m),
-        }
-    }
-}
-
-/// What a successful step has to report.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct StepOutcome {
-    /// A warning to log once (e.g. the small-motion assumption was just violated).
-    pub warning: Option<String>,
-}
+// The model's contract, the phases and the state format, re-exported where the life cycle
+// that uses them is (the paths that tools and tests have always used).
+pub use super::model::{DiscreteUpdate, FmuModel, IntegratorStep, ModelFailure, StepOutcome};
+pub use super::phase::{Interface, Phase};
+pub use super::reader::Reader;
+pub use super::state::Snapshot;
 
 /// Status of a call, common to both APIs (the glue maps it to fmi2Status / fmi3Status).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -169,35 +24,6 @@ pub enum Status {
     Discard,
     Error,
     Fatal,
-}
-
-/// The phases of the state machines of co-simulation (FMI 2 §4.2.4, FMI 3 §4.2) and model
-/// exchange (FMI 2 §3.2.3, FMI 3 §3.2): Instantiated → InitializationMode → StepMode (CS) or
-/// EventMode ⇄ ContinuousTimeMode (ME) → Terminated. The numbers are those of serialized states.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Phase {
-    Instantiated = 0,
-    InitializationMode = 1,
-    /// Co-simulation after initialization.
-    StepMode = 2,
-    Terminated = 3,
-    /// Model exchange: discrete states are updated here (after initialization, at events).
-    EventMode = 4,
-    /// Model exchange: the importer integrates the continuous states.
-    ContinuousTimeMode = 5,
-    /// A model error happened: only getters, reset and free are allowed.
-    Error = 6,
-}
-
-impl Phase {
-    /// Whether an instance of `interface` can be in this phase.
-    fn belongs_to(self, interface: Interface) -> bool {
-        match self {
-            Phase::StepMode => interface == Interface::CoSimulation,
-            Phase::EventMode | Phase::ContinuousTimeMode => interface == Interface::ModelExchange,
-            _ => true,
-        }
-    }
 }
 
 /// The host's logger: (status, category, message).
@@ -216,17 +42,6 @@ pub struct Instance<M: FmuModel> {
     /// Per entry of [`LOG_CATEGORIES`]: whether messages of that category reach the logger.
     enabled: Vec<bool>,
 }
-
-/// A saved FMU state (fmi2GetFMUstate / fmi3GetFMUState).
-#[derive(Clone)]
-pub struct Snapshot<M: FmuModel> {
-    phase: Phase,
-    model: M,
-    start_time: f64,
-    stop_time: Option<f64>,
-}
-
-const MAGIC: &[u8; 8] = b"SBFMUST1";
 
 fn category_index(name: &str) -> Option<usize> {
     LOG_CATEGORIES.iter().position(|(c, _)| *c == name)
@@ -923,28 +738,14 @@ impl<M: FmuModel> Instance<M> {
         Status::Ok
     }
 
-    /// The serialized form: magic, the build's token, the phase and times, the model's state,
-    /// and an FNV-1a checksum of all that, so that a foreign, truncated or other-version blob
-    /// is recognised and refused.
+    /// The serialized form of a snapshot ([`state::serialize`]).
     pub fn serialize(snapshot: &Snapshot<M>) -> Vec<u8> {
-        let mut out = Vec::with_capacity(1024);
-        out.extend_from_slice(MAGIC);
-        let token = Self::token();
-        out.extend_from_slice(&(token.len() as u32).to_le_bytes());
-        out.extend_from_slice(token.as_bytes());
-        out.push(snapshot.phase as u8);
-        out.extend_from_slice(&snapshot.start_time.to_le_bytes());
-        out.extend_from_slice(&snapshot.stop_time.unwrap_or(f64::NAN).to_le_bytes());
-        M::table().encode(&snapshot.model, &mut out);
-        snapshot.model.encode_hidden(&mut out);
-        let sum = fnv1a(&out, 0xcbf29ce484222325);
-        out.extend_from_slice(&sum.to_le_bytes());
-        out
+        state::serialize(snapshot)
     }
 
     pub fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
         self.require("DeSerializeFMUState", Self::STATE_PHASES)?;
-        let mut snapshot = Self::parse(bytes, self.resources.as_deref())
+        let mut snapshot = state::parse::<M>(bytes, self.resources.as_deref())
             .map_err(|m| self.fail(Status::Error, &format!("DeSerializeFMUState: {m}")))?;
         snapshot.model.set_interface(self.interface);
         if !snapshot.phase.belongs_to(self.interface) {
@@ -959,100 +760,5 @@ impl<M: FmuModel> Instance<M> {
             ));
         }
         Ok(snapshot)
-    }
-
-    fn parse(bytes: &[u8], resources: Option<&std::path::Path>) -> Result<Snapshot<M>, String> {
-        if bytes.len() < MAGIC.len() + 8 || &bytes[..MAGIC.len()] != MAGIC {
-            return Err("the data is not a serialized state of this FMU".into());
-        }
-        let (body, sum) = bytes.split_at(bytes.len() - 8);
-        let mut r = Reader::new(&body[MAGIC.len()..]);
-        let token_len = r.u32()? as usize;
-        let token = String::from_utf8_lossy(r.take(token_len)?).into_owned();
-        if token != Self::token() {
-            return Err(format!(
-                "the state comes from another build or version of the FMU (token {token})"
-            ));
-        }
-        if fnv1a(body, 0xcbf29ce484222325).to_le_bytes() != sum {
-            return Err("the data is truncated or corrupted (checksum mismatch)".into());
-        }
-        let phase = match r.u8()? {
-            0 => Phase::Instantiated,
-            1 => Phase::InitializationMode,
-            2 => Phase::StepMode,
-            3 => Phase::Terminated,
-            4 => Phase::EventMode,
-            5 => Phase::ContinuousTimeMode,
-            other => return Err(format!("phase {other} in the state is not valid")),
-        };
-        let start_time = r.f64()?;
-        let stop = r.f64()?;
-        // The resources belong to the instance, not to the state: the restored model gets the
-        // directory of the instance it is restored into.
-        let mut model = M::new();
-        model.set_resources(resources);
-        M::table().decode(&mut model, &mut r)?;
-        model.decode_hidden(&mut r)?;
-        if !r.rest().is_empty() {
-            return Err("the state has trailing bytes".into());
-        }
-        Ok(Snapshot {
-            phase,
-            model,
-            start_time,
-            stop_time: (!stop.is_nan()).then_some(stop),
-        })
-    }
-}
-
-/// Little-endian reader over a byte slice, for state deserialization.
-pub struct Reader<'a> {
-    bytes: &'a [u8],
-}
-
-impl<'a> Reader<'a> {
-    pub fn new(bytes: &'a [u8]) -> Self {
-        Reader { bytes }
-    }
-
-    pub fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
-        if self.bytes.len() < n {
-            return Err("the state is truncated".into());
-        }
-        let (head, tail) = self.bytes.split_at(n);
-        self.bytes = tail;
-        Ok(head)
-    }
-
-    pub fn u8(&mut self) -> Result<u8, String> {
-        Ok(self.take(1)?[0])
-    }
-
-    pub fn u32(&mut self) -> Result<u32, String> {
-        Ok(u32::from_le_bytes(
-            self.take(4)?.try_into().expect("4 bytes"),
-        ))
-    }
-
-    pub fn i32(&mut self) -> Result<i32, String> {
-        Ok(i32::from_le_bytes(
-            self.take(4)?.try_into().expect("4 bytes"),
-        ))
-    }
-
-    pub fn f64(&mut self) -> Result<f64, String> {
-        Ok(f64::from_le_bytes(
-            self.take(8)?.try_into().expect("8 bytes"),
-        ))
-    }
-
-    /// Bytes not read yet.
-    pub fn remaining(&self) -> usize {
-        self.bytes.len()
-    }
-
-    pub fn rest(&mut self) -> &'a [u8] {
-        std::mem::take(&mut self.bytes)
     }
 }

@@ -1,6 +1,10 @@
 //! The FMI framework, shared by every model: the C ABI edge and the instance life cycle.
 //!
 //! - [`variables`]: the vocabulary of a variable table (causality, units, the token);
+//! - [`reader`]: reading a serialized state (a leaf);
+//! - [`phase`]: the interface and the phase of its state machine;
+//! - [`model`]: what a model provides to the framework ([`model::FmuModel`]);
+//! - [`state`]: FMU states and their serialized form;
 //! - [`instance`]: the life cycle shared by both APIs;
 //! - `ffi`: the panic boundary and the pointer checks of every exported function;
 //! - `glue`: the bodies shared by the FMI 2 and FMI 3 functions;
@@ -13,4 +17,8 @@ pub mod fmi3;
 #[doc(hidden)]
 pub mod glue;
 pub mod instance;
+pub mod model;
+pub mod phase;
+pub mod reader;
+pub mod state;
 pub mod variables;

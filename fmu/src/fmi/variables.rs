@@ -194,7 +194,6 @@ impl Scalar for String {
 ///     2 => MassModel::RigidBody = "rigidBody",
 /// });
 /// ```
-#[macro_export]
 macro_rules! enumeration {
     ($ty:ty, $name:literal, { $($code:literal => $variant:path = $label:literal),+ $(,)? }) => {
         impl $crate::fmi::variables::Scalar for $ty {
@@ -223,6 +222,7 @@ macro_rules! enumeration {
         }
     };
 }
+pub(crate) use enumeration;
 
 /// "1 (rk4), 2 (dopri45) or 3 (exact)".
 pub fn list_codes(codes: &[(i32, &str)]) -> String {
@@ -272,7 +272,6 @@ impl<M> Field<M> {
 /// ```ignore
 /// field!(parameters.strut.k)   // reads and writes self.parameters.strut.k
 /// ```
-#[macro_export]
 macro_rules! field {
     ($($path:tt)+) => {
         $crate::fmi::variables::Field::new(
@@ -281,6 +280,7 @@ macro_rules! field {
         )
     };
 }
+pub(crate) use field;
 
 /// How a row reaches its value.
 enum Access<M> {
@@ -575,11 +575,7 @@ impl<M> Table<M> {
 
     /// Reads what [`encode`](Self::encode) wrote into `model`, checking every value as a setter
     /// would; an error names the variable.
-    pub fn decode(
-        &self,
-        model: &mut M,
-        r: &mut crate::fmi::instance::Reader,
-    ) -> Result<(), String> {
+    pub fn decode(&self, model: &mut M, r: &mut crate::fmi::reader::Reader) -> Result<(), String> {
         for (variable, f) in self.stored() {
             let value = match f.kind {
                 Kind::Real => Value::Real(r.f64()?),

@@ -5,7 +5,11 @@ use crate::physics::geometry::{self, Hexapod};
 use crate::physics::matrices;
 use crate::physics::modes::{self, Modes};
 use crate::physics::params::{ModelError, Parameters};
-use nalgebra::{Matrix6, SMatrix, SVector, Vector3, Vector6};
+use crate::physics::solver::{
+    exact_step, ExactCache, FirstOrderSystem, Input, InputInterpolation, LinearSystem, Mode,
+    SolverError,
+};
+use nalgebra::{Complex, Matrix6, SMatrix, SVector, Vector3, Vector6};
 
 /// State of the 12-state linear system: (q, q̇), q = (x, y, z, α, β, γ) of C.
 pub type State = SVector<f64, 12>;
@@ -154,5 +158,59 @@ impl BumperModel {
         let q = x.fixed_rows::<6>(0);
         let v = x.fixed_rows::<6>(6);
         0.5 * (v.transpose() * self.mass * v)[0] + 0.5 * (q.transpose() * self.stiffness * q)[0]
+    }
+}
+
+/// The linear model of eq. 31 as a first-order system: ẋ = A x + B u, the one system with an
+/// exact discretization.
+impl FirstOrderSystem<12> for BumperModel {
+    /// Pose and velocity (as before the generic solver: one scale for each).
+    const ERROR_GROUPS: &'static [(usize, usize)] = &[(0, 6), (6, 12)];
+
+    #[inline(always)]
+    fn derivative(&self, _mode: Mode, x: &State, u: &Vector6<f64>) -> State {
+        BumperModel::derivative(self, x, u)
+    }
+
+    #[inline]
+    fn exact_step(
+        &self,
+        cache: &mut ExactCache,
+        x: &State,
+        t: f64,
+        h: f64,
+        input: &dyn Input,
+        interpolation: InputInterpolation,
+    ) -> Result<State, SolverError> {
+        exact_step(self, cache, x, t, h, input, interpolation)
+    }
+
+    fn has_exact(&self) -> bool {
+        true
+    }
+}
+
+impl LinearSystem for BumperModel {
+    fn acceleration_map(&self) -> &AccelerationMap {
+        &self.acceleration_map
+    }
+
+    /// From the modes: with C = (c/k) K (eq. 17) A decouples mode by mode into
+    /// ẍ + 2ζω ẋ + ω² x = 0, so λ = ω(−ζ ± i√(1 − ζ²)) exactly (real for ζ > 1). Taken from
+    /// the symmetric eigenproblem K φ = ω² M φ rather than from A itself, whose non-symmetric
+    /// eigenvalue solver loses them when the stiffness is extreme (|λ| larger than ‖A‖).
+    fn eigenvalues(&self) -> Vec<Complex<f64>> {
+        let modes = &self.modes;
+        let mut out = Vec::with_capacity(12);
+        for (w, z) in modes.omega.iter().zip(modes.damping_ratio.iter()) {
+            let root = Complex::new(1.0 - z * z, 0.0).sqrt();
+            out.push(Complex::new(-z * w, 0.0) + root * Complex::new(0.0, *w));
+            out.push(Complex::new(-z * w, 0.0) - root * Complex::new(0.0, *w));
+        }
+        out
+    }
+
+    fn identity(&self) -> u64 {
+        self.identity
     }
 }

@@ -5,7 +5,7 @@
 //! running peaks, the stroke limit, the runaway guard and the running SRS.
 
 use super::BumperFmu;
-use crate::fmi::instance::{ModelFailure, StepOutcome};
+use crate::fmi::model::{ModelFailure, StepOutcome};
 use crate::physics::large_motion::{Kinematics, Outputs, Plant, PlantState};
 use crate::physics::model::carry;
 use crate::physics::simulation::Sample;

@@ -7,7 +7,7 @@
 use super::linearization;
 use super::srs::SRS_IN_MODEL_EXCHANGE;
 use super::{BumperFmu, STATE_NAMES};
-use crate::fmi::instance::{DiscreteUpdate, IntegratorStep};
+use crate::fmi::model::{DiscreteUpdate, IntegratorStep};
 use crate::physics::large_motion::{
     Evaluation, Kinematics, Scalar, EVENT_INDICATOR_DIM, EXCHANGE_STATE_DIM,
 };

@@ -27,9 +27,9 @@ mod table;
 pub use srs::{srs_frequencies, SRS_FMAX, SRS_FMIN, SRS_PER_OCTAVE};
 pub use table::variables;
 
-use crate::fmi::instance::{
-    DiscreteUpdate, FmuModel, IntegratorStep, Interface, ModelFailure, Reader, StepOutcome,
-};
+use crate::fmi::model::{DiscreteUpdate, FmuModel, IntegratorStep, ModelFailure, StepOutcome};
+use crate::fmi::phase::Interface;
+use crate::fmi::reader::Reader;
 use crate::fmi::variables::{Causality, Kind, ModelInfo, Table, Value};
 use crate::physics::large_motion::{
     LargeMotion, Plant, PlantState, EVENT_INDICATOR_DIM, EXCHANGE_STATE_DIM,

@@ -15,7 +15,7 @@
 //! tests one `Option`. Co-simulation only: in model exchange the importer's integrator takes the
 //! steps and the bank is not advanced (`srs.*` read 0).
 
-use crate::fmi::instance::Reader;
+use crate::fmi::reader::Reader;
 use crate::physics::srs::{octave_grid, RunningSrs, SpectrumKind, DEFAULT_DAMPING};
 use nalgebra::Vector6;
 use std::sync::OnceLock;

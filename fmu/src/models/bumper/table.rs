@@ -5,12 +5,12 @@
 
 use super::srs::srs_frequencies;
 use super::{derivative_name, BumperFmu, INPUT_NAMES, MIN_SOLVER_STEP, STATE_NAMES};
-use crate::fmi::instance::FmuModel;
+use crate::fmi::model::FmuModel;
+use crate::fmi::variables::{enumeration, field};
 use crate::fmi::variables::{Causality, DependencyKind, Field, Table, TableBuilder, Variable};
 use crate::physics::large_motion::{stops, Kinematics};
 use crate::physics::params::MassModel;
 use crate::physics::solver::Method;
-use crate::{enumeration, field};
 use std::sync::OnceLock;
 
 const AXES: [&str; 3] = ["x", "y", "z"];

@@ -8,10 +8,11 @@
 //! copies it to the bumper's input before each step reproduces the bumper driven directly by
 //! the same samples, held over each step.
 
-use crate::fmi::instance::{FmuModel, ModelFailure, Reader, StepOutcome};
+use crate::fmi::model::{FmuModel, ModelFailure, StepOutcome};
+use crate::fmi::reader::Reader;
+use crate::fmi::variables::{enumeration, field};
 use crate::fmi::variables::{Causality, ModelInfo, Table, TableBuilder, Variable};
 use crate::physics::excitation::{Excitation, HalfSinePulse, Interpolation, SampledRecord};
-use crate::{enumeration, field};
 use nalgebra::{Vector3, Vector6};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};

@@ -4,9 +4,11 @@
 //! Φ = e^{Ah}, Γ₁ = ∫₀ʰ e^{Aσ} dσ B and Γ₂ = ∫₀ʰ e^{Aσ}(h − σ) dσ B. All three are blocks of the
 //! exponential of the augmented matrix [[A, B, 0], [0, 0, I], [0, 0, 0]] h (Van Loan).
 
-use super::{FirstOrderSystem, Input, Mode, SolverError};
-use crate::physics::model::{BumperModel, State};
-use nalgebra::{DMatrix, SMatrix};
+use super::{Input, LinearSystem, SolverError};
+use nalgebra::{DMatrix, SMatrix, SVector};
+
+/// The state of a [`LinearSystem`]: (q, q̇).
+type State = SVector<f64, 12>;
 
 /// How the input is read over one step of the exact method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -33,7 +35,8 @@ pub struct Matrices {
 const MAX_NORM: f64 = 1e20;
 
 impl Matrices {
-    fn new(model: &BumperModel, h: f64) -> Result<Self, SolverError> {
+    fn new(system: &impl LinearSystem, h: f64) -> Result<Self, SolverError> {
+        let g = system.acceleration_map();
         let mut aug = DMatrix::<f64>::zeros(24, 24);
         for i in 0..6 {
             aug[(i, 6 + i)] = 1.0; // q̇
@@ -42,7 +45,7 @@ impl Matrices {
         }
         for r in 0..6 {
             for c in 0..12 {
-                aug[(6 + r, c)] = model.acceleration_map[(r, c)];
+                aug[(6 + r, c)] = g[(r, c)];
             }
         }
         let scaled = aug * h;
@@ -73,10 +76,10 @@ impl Matrices {
 /// before a breakpoint or a communication point). Bounded, so that a master with ever-changing
 /// communication steps cannot grow it without limit.
 ///
-/// The entries belong to one model: the cache is keyed by the model's
-/// [`identity`](BumperModel::identity) (new for every model built, shared by its clones) and
-/// starts afresh when asked for another model, so that a solver reused with changed parameters
-/// never steps with stale matrices.
+/// The entries belong to one system: the cache is keyed by the system's
+/// [`identity`](LinearSystem::identity) (new for every system built, shared by its clones) and
+/// starts afresh when asked for another system, so that a solver reused with changed
+/// parameters never steps with stale matrices.
 #[derive(Clone, Debug, Default)]
 pub struct Cache {
     model: Option<u64>,
@@ -86,15 +89,15 @@ pub struct Cache {
 const CACHE_CAPACITY: usize = 8;
 
 impl Cache {
-    pub fn get(&mut self, model: &BumperModel, h: f64) -> Result<&Matrices, SolverError> {
-        if self.model != Some(model.identity()) {
-            self.model = Some(model.identity());
+    pub fn get(&mut self, system: &impl LinearSystem, h: f64) -> Result<&Matrices, SolverError> {
+        if self.model != Some(system.identity()) {
+            self.model = Some(system.identity());
             self.entries.clear();
         }
         if let Some(i) = self.entries.iter().position(|m| m.h == h) {
             return Ok(&self.entries[i]);
         }
-        let matrices = Matrices::new(model, h)?;
+        let matrices = Matrices::new(system, h)?;
         if self.entries.len() == CACHE_CAPACITY {
             self.entries.remove(0);
         }
@@ -106,7 +109,7 @@ impl Cache {
 /// One exact step of size h from (t, x). Out of line, as before the solver became generic:
 /// inlined into the solver's loop it slows the RK4 path down (register pressure).
 #[inline(never)]
-fn step(
+fn step_with(
     m: &Matrices,
     x: &State,
     t: f64,
@@ -126,31 +129,25 @@ fn step(
     next
 }
 
-/// The linear model of eq. 31 as a first-order system: ẋ = A x + B u, the one system with an
-/// exact discretization.
-impl FirstOrderSystem<12> for BumperModel {
-    /// Pose and velocity (as before the generic solver: one scale for each).
-    const ERROR_GROUPS: &'static [(usize, usize)] = &[(0, 6), (6, 12)];
-
-    #[inline(always)]
-    fn derivative(&self, _mode: Mode, x: &State, u: &nalgebra::Vector6<f64>) -> State {
-        BumperModel::derivative(self, x, u)
-    }
-
-    #[inline]
-    fn exact_step(
-        &self,
-        cache: &mut Cache,
-        x: &State,
-        t: f64,
-        h: f64,
-        input: &dyn Input,
-        interpolation: InputInterpolation,
-    ) -> Result<State, SolverError> {
-        Ok(step(cache.get(self, h)?, x, t, h, input, interpolation))
-    }
-
-    fn has_exact(&self) -> bool {
-        true
-    }
+/// One exact step of size h from (t, x) of `system`, its matrices from `cache`: what a
+/// [`LinearSystem`]'s [`FirstOrderSystem::exact_step`](super::FirstOrderSystem::exact_step)
+/// does.
+#[inline]
+pub fn step(
+    system: &impl LinearSystem,
+    cache: &mut Cache,
+    x: &State,
+    t: f64,
+    h: f64,
+    input: &dyn Input,
+    interpolation: InputInterpolation,
+) -> Result<State, SolverError> {
+    Ok(step_with(
+        cache.get(system, h)?,
+        x,
+        t,
+        h,
+        input,
+        interpolation,
+    ))
 }

@@ -13,12 +13,11 @@ mod rk4;
 pub mod stability;
 mod system;
 
-use crate::physics::model::BumperModel;
 use nalgebra::{SVector, Vector6};
 use std::fmt;
 
-pub use exact::{Cache as ExactCache, InputInterpolation};
-pub use system::{FirstOrderSystem, Mode};
+pub use exact::{step as exact_step, Cache as ExactCache, InputInterpolation};
+pub use system::{FirstOrderSystem, LinearSystem, Mode};
 
 /// Width of the time bracket in which a contact onset or release is located [s]: the step
 /// that meets it ends at most this much after the switch.
@@ -152,10 +151,10 @@ impl std::error::Error for SolverError {}
 
 impl SolverSettings {
     /// Refuses a `max_step` (`solver.step`) beyond the linear stability limit of an explicit
-    /// method for `model` (RK4: the fixed step; dopri45: the cap on its steps). The exact
-    /// method is stable for every step. Call it once the model is known (initialization).
-    pub fn check_stability(&self, model: &BumperModel) -> Result<(), SolverError> {
-        let Some(limit) = stability::stability_limit(model, self.method) else {
+    /// method for `system` (RK4: the fixed step; dopri45: the cap on its steps). The exact
+    /// method is stable for every step. Call it once the system is known (initialization).
+    pub fn check_stability(&self, system: &impl LinearSystem) -> Result<(), SolverError> {
+        let Some(limit) = stability::stability_limit(system, self.method) else {
             return Ok(());
         };
         if self.max_step > limit.step {
@@ -222,9 +221,12 @@ impl Solver {
 
     /// [`new`](Self::new) for one model, with [`SolverSettings::check_stability`]: what an
     /// initialization calls.
-    pub fn for_model(settings: SolverSettings, model: &BumperModel) -> Result<Self, SolverError> {
+    pub fn for_model(
+        settings: SolverSettings,
+        system: &impl LinearSystem,
+    ) -> Result<Self, SolverError> {
         let solver = Solver::new(settings)?;
-        settings.check_stability(model)?;
+        settings.check_stability(system)?;
         Ok(solver)
     }
 

@@ -11,18 +11,17 @@
 //! 1, then h = r / |λ|, and the smallest h over the eigenvalues. Every step size in (0, limit]
 //! is stable (on each ray the stable set near the origin is an interval).
 
-use super::{dopri, rk4, Method};
-use crate::physics::model::BumperModel;
+use super::{dopri, rk4, LinearSystem, Method};
 use nalgebra::{Complex, SMatrix};
 
-/// The 12×12 first-order system matrix A = [[0, I], [−M⁻¹K, −M⁻¹C]] of eq. 31.
-pub fn system_matrix(model: &BumperModel) -> SMatrix<f64, 12, 12> {
+/// The 12×12 first-order system matrix A = [[0, I], G] (eq. 31: G = [−M⁻¹K, −M⁻¹C]).
+pub fn system_matrix(system: &impl LinearSystem) -> SMatrix<f64, 12, 12> {
     let mut a = SMatrix::<f64, 12, 12>::zeros();
     for i in 0..6 {
         a[(i, 6 + i)] = 1.0;
     }
     a.fixed_view_mut::<6, 12>(6, 0)
-        .copy_from(&model.acceleration_map);
+        .copy_from(system.acceleration_map());
     a
 }
 
@@ -107,25 +106,15 @@ pub struct StabilityLimit {
     pub eigenvalue: Complex<f64>,
 }
 
-/// The eigenvalues of A, from the modes: with C = (c/k) K (eq. 17) A decouples mode by mode
-/// into ẍ + 2ζω ẋ + ω² x = 0, so λ = ω(−ζ ± i√(1 − ζ²)) exactly (real for ζ > 1). Taken from
-/// the symmetric eigenproblem K φ = ω² M φ rather than from A itself, whose non-symmetric
-/// eigenvalue solver loses them when the stiffness is extreme (|λ| larger than ‖A‖).
-pub fn eigenvalues(model: &BumperModel) -> Vec<Complex<f64>> {
-    let modes = &model.modes;
-    let mut out = Vec::with_capacity(12);
-    for (w, z) in modes.omega.iter().zip(modes.damping_ratio.iter()) {
-        let root = Complex::new(1.0 - z * z, 0.0).sqrt();
-        out.push(Complex::new(-z * w, 0.0) + root * Complex::new(0.0, *w));
-        out.push(Complex::new(-z * w, 0.0) - root * Complex::new(0.0, *w));
-    }
-    out
+/// The eigenvalues of A, as the system gives them ([`LinearSystem::eigenvalues`]).
+pub fn eigenvalues(system: &impl LinearSystem) -> Vec<Complex<f64>> {
+    system.eigenvalues()
 }
 
-/// The stability limit of `method` for `model`, `None` for a method without one.
-pub fn stability_limit(model: &BumperModel, method: Method) -> Option<StabilityLimit> {
+/// The stability limit of `method` for `system`, `None` for a method without one.
+pub fn stability_limit(system: &impl LinearSystem, method: Method) -> Option<StabilityLimit> {
     let coefficients = method_polynomial(method)?;
-    let eigenvalues = eigenvalues(model);
+    let eigenvalues = system.eigenvalues();
     let mut best: Option<StabilityLimit> = None;
     for &lambda in eigenvalues.iter() {
         let size = lambda.norm();

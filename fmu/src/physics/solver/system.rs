@@ -1,15 +1,16 @@
 //! The first-order system the explicit integrators advance: ẋ = f(mode, x, u(t)).
 //!
 //! RK4 and Dormand–Prince take any such system (the linear model of eq. 31, the linear model
-//! with end stops, the large-motion model); the exact discretization needs the linear model
-//! itself and is offered only by it ([`FirstOrderSystem::exact_step`]).
+//! with end stops, the large-motion model); the exact discretization needs a [`LinearSystem`]
+//! and is offered only by one ([`FirstOrderSystem::exact_step`]). The solver knows systems only
+//! through these two traits, not the bumper's model.
 //!
 //! A *mode* is the set of end stops in contact. Within one internal step the right-hand side
 //! is evaluated in the mode of the step's start, so that it is smooth over the step; the solver
 //! ends a step where the mode changes (contact onset or release), located by bisection.
 
 use super::{exact, Input, InputInterpolation, SolverError};
-use nalgebra::{SVector, Vector6};
+use nalgebra::{Complex, SMatrix, SVector, Vector6};
 
 /// The set of end stops in contact: bit i (i = 0..5) is strut i + 1 past its compression stop,
 /// bit 6 + i past its extension stop. Zero for a system without stops.
@@ -58,4 +59,18 @@ pub trait FirstOrderSystem<const N: usize> {
     fn has_exact(&self) -> bool {
         false
     }
+}
+
+/// A linear second-order system in first-order form, ẋ = A x + B u with A = [[0, I], G] and
+/// B = [0; −I] (x = (q, q̇), u the six-vector input): the relative equation of eq. 31, G =
+/// [−M⁻¹K, −M⁻¹C]. What the exact discretization and the stability limits of the explicit
+/// methods need to know of a system, and no more.
+pub trait LinearSystem {
+    /// G, the acceleration's rows of A.
+    fn acceleration_map(&self) -> &SMatrix<f64, 6, 12>;
+    /// The twelve eigenvalues of A (each system knows how to get them exactly).
+    fn eigenvalues(&self) -> Vec<Complex<f64>>;
+    /// Equal for a system and its clones, different for every system built: what caches of
+    /// matrices derived from it ([`exact::Cache`]) are keyed by.
+    fn identity(&self) -> u64;
 }

@@ -1,0 +1,49 @@
+//! Where an instance stands: the interface it was instantiated for and the phase of that
+//! interface's state machine (a leaf: the model trait, the instance and the saved states use
+//! it).
+
+/// Which FMI interface an instance was instantiated for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    CoSimulation,
+    ModelExchange,
+}
+
+impl Interface {
+    /// The interface as messages name it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Interface::CoSimulation => "co-simulation",
+            Interface::ModelExchange => "model exchange",
+        }
+    }
+}
+
+/// The phases of the state machines of co-simulation (FMI 2 §4.2.4, FMI 3 §4.2) and model
+/// exchange (FMI 2 §3.2.3, FMI 3 §3.2): Instantiated → InitializationMode → StepMode (CS) or
+/// EventMode ⇄ ContinuousTimeMode (ME) → Terminated. The numbers are those of serialized states.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    Instantiated = 0,
+    InitializationMode = 1,
+    /// Co-simulation after initialization.
+    StepMode = 2,
+    Terminated = 3,
+    /// Model exchange: discrete states are updated here (after initialization, at events).
+    EventMode = 4,
+    /// Model exchange: the importer integrates the continuous states.
+    ContinuousTimeMode = 5,
+    /// A model error happened: only getters, reset and free are allowed.
+    Error = 6,
+}
+
+impl Phase {
+    /// Whether an instance of `interface` can be in this phase.
+    pub fn belongs_to(self, interface: Interface) -> bool {
+        match self {
+            Phase::StepMode => interface == Interface::CoSimulation,
+            Phase::EventMode | Phase::ContinuousTimeMode => interface == Interface::ModelExchange,
+            _ => true,
+        }
+    }
+}
