@@ -143,11 +143,13 @@ impl BumperModel {
     }
 
     /// Strut elongations Δl = J_q q_u [m] (positive = extension).
+    #[inline]
     pub fn strut_elongation(&self, x: &State) -> Vector6<f64> {
         self.jacobian * x.fixed_rows::<6>(0)
     }
 
     /// Strut forces f = k Δl + c Δl̇ [N] (positive = tension).
+    #[inline]
     pub fn strut_force(&self, x: &State) -> Vector6<f64> {
         let s = &self.parameters.strut;
         self.jacobian * (x.fixed_rows::<6>(0) * s.k + x.fixed_rows::<6>(6) * s.c)

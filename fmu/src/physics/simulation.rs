@@ -133,20 +133,21 @@ impl Peaks {
         }
     }
 
-    /// Takes the applied base acceleration and a sample into the running peaks.
-    pub fn update(&mut self, base: &Vector6<f64>, sample: &Sample) {
+    /// Takes the applied base acceleration and the outputs at that instant into the running
+    /// peaks.
+    #[inline]
+    pub fn update(&mut self, base: &Vector6<f64>, o: &Outputs) {
         self.update_base(base);
         for i in 0..6 {
-            self.load_acceleration[i] =
-                self.load_acceleration[i].max(sample.load_acceleration[i].abs());
+            self.load_acceleration[i] = self.load_acceleration[i].max(o.load_acceleration[i].abs());
         }
-        self.stroke = self.stroke.max(sample.strut_elongation.amax());
-        self.strut_force = self.strut_force.max(sample.strut_force.amax());
+        self.stroke = self.stroke.max(o.strut_elongation.amax());
+        self.strut_force = self.strut_force.max(o.strut_force.amax());
         // Out of contact the stop force is zero: nothing to do on the linear model's path.
-        if sample.in_stop != 0 || self.in_stop != 0 {
-            self.stop_force = self.stop_force.max(sample.stop_force.amax());
-            self.stop_contacts += u64::from(stops::entries(self.in_stop, sample.in_stop));
-            self.in_stop = sample.in_stop;
+        if o.mode != 0 || self.in_stop != 0 {
+            self.stop_force = self.stop_force.max(o.stop_force.amax());
+            self.stop_contacts += u64::from(stops::entries(self.in_stop, o.mode));
+            self.in_stop = o.mode;
         }
     }
 }
@@ -364,13 +365,13 @@ pub fn simulate_system<S: Simulated<N>, const N: usize>(
     let mut next_record: u64 = 0;
     let mut observe = |t: f64, x: &SVector<f64, N>| {
         let base = excitation.acceleration(t);
-        let sample = Sample::new(t, &system.outputs_of(x), base);
-        peaks.update(&base, &sample);
+        let outputs = system.outputs_of(x);
+        peaks.update(&base, &outputs);
         // Sample k is due at k · interval (a product, not a running sum, so that rounding
         // cannot drift past a step and drop a row).
         let interval = settings.record_interval;
         if t >= next_record as f64 * interval * (1.0 - 1e-9) {
-            samples.push(sample);
+            samples.push(Sample::new(t, &outputs, base));
             next_record = (t / interval * (1.0 + 1e-9)).floor() as u64 + 1;
         }
     };

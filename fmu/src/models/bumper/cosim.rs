@@ -85,16 +85,14 @@ impl BumperFmu {
             if guard && runaway.is_none() {
                 runaway = runaway_cause(o, &lengths).map(|cause| format!("t = {t} s: {cause}"));
             }
-            let base = held.at_o(t);
-            let sample = Sample::new(t, o, base);
-            peaks.update(&base, &sample);
+            peaks.update(&held.at_o(t), o);
             if linear && !exceeded {
                 exceeded = (0..6).any(|i| o.strut_elongation[i].abs() > limit * lengths[i]);
             }
             if let Some(recorder) = recorder.as_mut() {
                 recorder.record(t, |t| held.at_o(t), &o.load_acceleration);
             }
-            last = Some(sample);
+            last = Some((t, *o));
         };
         plant
             .advance(solver, &mut x, time, time + step, &held, &mut observe)
@@ -106,7 +104,8 @@ impl BumperFmu {
         }
         self.srs.advance_bank(time);
         let newly_exceeded = exceeded && !self.exceeded;
-        if let Some(sample) = last {
+        if let Some((t, o)) = last {
+            let sample = Sample::new(t, &o, held.at_o(t));
             self.mirror(&sample);
             self.mode = sample.in_stop;
             self.outputs = Some(sample);

@@ -9,7 +9,7 @@ use super::srs::SRS_IN_MODEL_EXCHANGE;
 use super::{BumperFmu, STATE_NAMES};
 use crate::fmi::model::{DiscreteUpdate, IntegratorStep};
 use crate::physics::large_motion::{
-    Evaluation, Kinematics, Scalar, EVENT_INDICATOR_DIM, EXCHANGE_STATE_DIM,
+    Evaluation, Kinematics, Outputs, Scalar, EVENT_INDICATOR_DIM, EXCHANGE_STATE_DIM,
 };
 use crate::physics::params::STANDARD_GRAVITY;
 use crate::physics::simulation::Sample;
@@ -108,29 +108,29 @@ impl BumperFmu {
         gaps
     }
 
-    /// Recomputes the outputs after the importer set the states.
-    fn refresh_outputs(&mut self) {
-        if let Some(e) = self.evaluation() {
-            let o = e.outputs(&self.exchange_state(), self.mode);
-            self.outputs = Some(Sample::new(self.time, &o, self.input));
-        }
+    /// Recomputes the outputs after the importer set the states; `None` before
+    /// initialization.
+    fn refresh_outputs(&mut self) -> Option<Outputs> {
+        let e = self.evaluation()?;
+        let o = e.outputs(&self.exchange_state(), self.mode);
+        self.outputs = Some(Sample::new(self.time, &o, self.input));
+        Some(o)
     }
 
     /// Takes the current point into the running peaks (and the stop entries) and checks the
     /// stroke limit of the linear kinematics; true when it is exceeded for the first time.
     fn observe_point(&mut self) -> bool {
-        self.refresh_outputs();
-        let (Some(model), Some(plant), Some(sample)) = (&self.model, &self.plant, self.outputs)
+        let (Some(o), Some(model), Some(plant)) =
+            (self.refresh_outputs(), &self.model, &self.plant)
         else {
             return false;
         };
-        self.peaks.update(&self.input, &sample);
+        self.peaks.update(&self.input, &o);
         if plant.kinematics() != Kinematics::Linear {
             return false;
         }
         let lengths = model.hexapod.lengths;
-        let over =
-            (0..6).any(|i| sample.strut_elongation[i].abs() > self.stroke_limit * lengths[i]);
+        let over = (0..6).any(|i| o.strut_elongation[i].abs() > self.stroke_limit * lengths[i]);
         let newly = over && !self.exceeded && !self.exceeded_pending;
         self.exceeded_pending |= newly;
         newly

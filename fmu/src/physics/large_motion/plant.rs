@@ -55,7 +55,9 @@ impl Plant {
 }
 
 impl BumperModel {
-    /// Outputs of the linear model without stops.
+    /// Outputs of the linear model without stops (inlined: the FMU's observation of every
+    /// internal step).
+    #[inline]
     pub fn outputs(&self, x: &State) -> Outputs {
         Outputs {
             load_acceleration: self.load_acceleration(x),
@@ -215,7 +217,7 @@ const MISMATCH: &str = "the state does not belong to this model (linear and nonl
                         kinematics have states of 12 and 16 components)";
 
 #[allow(clippy::too_many_arguments)]
-fn advance_one<S, F, const N: usize>(
+fn advance_one<S, F, O, const N: usize>(
     system: &S,
     solver: &mut Solver,
     x: &mut SVector<f64, N>,
@@ -223,11 +225,13 @@ fn advance_one<S, F, const N: usize>(
     t_end: f64,
     input: &dyn Input,
     observe: &mut F,
-    outputs: fn(&S, &SVector<f64, N>) -> Outputs,
+    outputs: O,
 ) -> Result<(), SolverError>
 where
     S: FirstOrderSystem<N>,
     F: FnMut(f64, &Outputs) + ?Sized,
+    // A function item, not a pointer: each plant's outputs are inlined into its observer.
+    O: Fn(&S, &SVector<f64, N>) -> Outputs,
 {
     solver.advance(system, x, t, t_end, input, &mut |t, x| {
         observe(t, &outputs(system, x))
