@@ -490,33 +490,6 @@ fn boolean(b: bool) -> &'static str {
     }
 }
 
-fn causality(c: Causality) -> &'static str {
-    match c {
-        Causality::Independent => "independent",
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-    }
-}
-
-fn variability(v: Variability) -> &'static str {
-    match v {
-        Variability::Fixed => "fixed",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
-    }
-}
-
-fn dependency_kind(k: DependencyKind) -> &'static str {
-    match k {
-        DependencyKind::Constant => "constant",
-        DependencyKind::Fixed => "fixed",
-        DependencyKind::Dependent => "dependent",
-    }
-}
-
 /// The `dependencies` and `dependenciesKind` attributes of an unknown, the knowns named by
 /// `name_known` (FMI 2: 1-based indices; FMI 3: value references). None stated: no attributes
 /// (the unknown depends on every known); an empty list: both attributes empty.
@@ -528,21 +501,11 @@ fn dependency_attributes(
         return Attributes::new();
     };
     let knowns: Vec<String> = dependencies.iter().map(|&(vr, _)| name_known(vr)).collect();
-    let kinds: Vec<&str> = dependencies
-        .iter()
-        .map(|&(_, k)| dependency_kind(k))
-        .collect();
+    let kinds: Vec<&str> = dependencies.iter().map(|&(_, k)| k.fmi_name()).collect();
     vec![
         ("dependencies", knowns.join(" ")),
         ("dependenciesKind", kinds.join(" ")),
     ]
-}
-
-fn initial(i: Initial) -> &'static str {
-    match i {
-        Initial::Exact => "exact",
-        Initial::Calculated => "calculated",
-    }
 }
 
 /// An element's attributes, in the order they are written.
@@ -658,10 +621,14 @@ fn common_attributes(v: &Variable) -> Attributes {
         ("name", v.name.clone()),
         ("valueReference", v.value_reference.to_string()),
         ("description", v.description.clone()),
-        ("causality", causality(v.causality).to_string()),
-        ("variability", variability(v.variability).to_string()),
+        ("causality", v.causality.fmi_name().to_string()),
+        ("variability", v.variability.fmi_name().to_string()),
     ];
-    push_opt(&mut a, "initial", v.initial.map(|i| initial(i).to_string()));
+    push_opt(
+        &mut a,
+        "initial",
+        v.initial.map(|i| i.fmi_name().to_string()),
+    );
     a
 }
 
@@ -746,6 +713,76 @@ fn index2(d: &Description, vr: u32) -> String {
     (position + 1).to_string()
 }
 
+/// The attributes of an FMI 2 `<ModelExchange>` or `<CoSimulation>` element: the capabilities
+/// both share, with the interface's `own` after the first two (the order of the standard's
+/// schema).
+fn fmi2_interface(d: &Description, own: Attributes) -> Attributes {
+    let c = &d.capabilities;
+    let mut a = vec![
+        ("modelIdentifier", d.info.model_identifier.to_string()),
+        (
+            "needsExecutionTool",
+            boolean(c.needs_execution_tool).to_string(),
+        ),
+    ];
+    a.extend(own);
+    a.extend([
+        (
+            "canBeInstantiatedOnlyOncePerProcess",
+            boolean(c.can_be_instantiated_only_once_per_process).to_string(),
+        ),
+        (
+            "canNotUseMemoryManagementFunctions",
+            boolean(c.can_not_use_memory_management_functions).to_string(),
+        ),
+        (
+            "canGetAndSetFMUstate",
+            boolean(c.can_get_and_set_fmu_state).to_string(),
+        ),
+        (
+            "canSerializeFMUstate",
+            boolean(c.can_serialize_fmu_state).to_string(),
+        ),
+        (
+            "providesDirectionalDerivative",
+            boolean(c.provides_directional_derivative).to_string(),
+        ),
+    ]);
+    a
+}
+
+/// The attributes of an FMI 3 `<ModelExchange>` or `<CoSimulation>` element: the capabilities
+/// both share, then the interface's `own`.
+fn fmi3_interface(d: &Description, own: Attributes) -> Attributes {
+    let c = &d.capabilities;
+    let mut a = vec![
+        ("modelIdentifier", d.info.model_identifier.to_string()),
+        (
+            "needsExecutionTool",
+            boolean(c.needs_execution_tool).to_string(),
+        ),
+        (
+            "canBeInstantiatedOnlyOncePerProcess",
+            boolean(c.can_be_instantiated_only_once_per_process).to_string(),
+        ),
+        (
+            "canGetAndSetFMUState",
+            boolean(c.can_get_and_set_fmu_state).to_string(),
+        ),
+        (
+            "canSerializeFMUState",
+            boolean(c.can_serialize_fmu_state).to_string(),
+        ),
+        (
+            "providesDirectionalDerivatives",
+            boolean(c.provides_directional_derivative).to_string(),
+        ),
+        ("providesAdjointDerivatives", "false".to_string()),
+    ];
+    a.extend(own);
+    a
+}
+
 /// Renders the FMI 2.0 modelDescription.xml.
 pub fn fmi2(d: &Description) -> Result<String, Error> {
     d.check()?;
@@ -758,82 +795,26 @@ pub fn fmi2(d: &Description) -> Result<String, Error> {
     ));
     xml.start("fmiModelDescription", root)?;
     if c.model_exchange {
-        xml.empty(
-            "ModelExchange",
-            vec![
-                ("modelIdentifier", d.info.model_identifier.to_string()),
-                (
-                    "needsExecutionTool",
-                    boolean(c.needs_execution_tool).to_string(),
-                ),
-                // The running peaks and the validity flag take the accepted steps.
-                ("completedIntegratorStepNotNeeded", "false".to_string()),
-                (
-                    "canBeInstantiatedOnlyOncePerProcess",
-                    boolean(c.can_be_instantiated_only_once_per_process).to_string(),
-                ),
-                (
-                    "canNotUseMemoryManagementFunctions",
-                    boolean(c.can_not_use_memory_management_functions).to_string(),
-                ),
-                (
-                    "canGetAndSetFMUstate",
-                    boolean(c.can_get_and_set_fmu_state).to_string(),
-                ),
-                (
-                    "canSerializeFMUstate",
-                    boolean(c.can_serialize_fmu_state).to_string(),
-                ),
-                (
-                    "providesDirectionalDerivative",
-                    boolean(c.provides_directional_derivative).to_string(),
-                ),
-            ],
-        )?;
+        // The running peaks and the validity flag take the accepted steps.
+        let own = vec![("completedIntegratorStepNotNeeded", "false".to_string())];
+        xml.empty("ModelExchange", fmi2_interface(d, own))?;
     }
-    xml.empty(
-        "CoSimulation",
-        vec![
-            ("modelIdentifier", d.info.model_identifier.to_string()),
-            (
-                "needsExecutionTool",
-                boolean(c.needs_execution_tool).to_string(),
-            ),
-            (
-                "canHandleVariableCommunicationStepSize",
-                boolean(c.can_handle_variable_communication_step_size).to_string(),
-            ),
-            (
-                "canInterpolateInputs",
-                boolean(c.can_interpolate_inputs).to_string(),
-            ),
-            (
-                "maxOutputDerivativeOrder",
-                c.max_output_derivative_order.to_string(),
-            ),
-            ("canRunAsynchronuously", "false".to_string()),
-            (
-                "canBeInstantiatedOnlyOncePerProcess",
-                boolean(c.can_be_instantiated_only_once_per_process).to_string(),
-            ),
-            (
-                "canNotUseMemoryManagementFunctions",
-                boolean(c.can_not_use_memory_management_functions).to_string(),
-            ),
-            (
-                "canGetAndSetFMUstate",
-                boolean(c.can_get_and_set_fmu_state).to_string(),
-            ),
-            (
-                "canSerializeFMUstate",
-                boolean(c.can_serialize_fmu_state).to_string(),
-            ),
-            (
-                "providesDirectionalDerivative",
-                boolean(c.provides_directional_derivative).to_string(),
-            ),
-        ],
-    )?;
+    let own = vec![
+        (
+            "canHandleVariableCommunicationStepSize",
+            boolean(c.can_handle_variable_communication_step_size).to_string(),
+        ),
+        (
+            "canInterpolateInputs",
+            boolean(c.can_interpolate_inputs).to_string(),
+        ),
+        (
+            "maxOutputDerivativeOrder",
+            c.max_output_derivative_order.to_string(),
+        ),
+        ("canRunAsynchronuously", "false".to_string()),
+    ];
+    xml.empty("CoSimulation", fmi2_interface(d, own))?;
     unit_definitions(&mut xml, d)?;
     log_categories(&mut xml, d)?;
     default_experiment(&mut xml, d.info)?;
@@ -903,84 +884,34 @@ pub fn fmi3(d: &Description) -> Result<String, Error> {
         root_attributes(d, "3.0", "instantiationToken"),
     )?;
     if c.model_exchange {
-        xml.empty(
-            "ModelExchange",
-            vec![
-                ("modelIdentifier", d.info.model_identifier.to_string()),
-                (
-                    "needsExecutionTool",
-                    boolean(c.needs_execution_tool).to_string(),
-                ),
-                (
-                    "canBeInstantiatedOnlyOncePerProcess",
-                    boolean(c.can_be_instantiated_only_once_per_process).to_string(),
-                ),
-                (
-                    "canGetAndSetFMUState",
-                    boolean(c.can_get_and_set_fmu_state).to_string(),
-                ),
-                (
-                    "canSerializeFMUState",
-                    boolean(c.can_serialize_fmu_state).to_string(),
-                ),
-                (
-                    "providesDirectionalDerivatives",
-                    boolean(c.provides_directional_derivative).to_string(),
-                ),
-                ("providesAdjointDerivatives", "false".to_string()),
-                // The running peaks and the validity flag take the accepted steps.
-                ("needsCompletedIntegratorStep", "true".to_string()),
-            ],
-        )?;
+        // The running peaks and the validity flag take the accepted steps.
+        let own = vec![("needsCompletedIntegratorStep", "true".to_string())];
+        xml.empty("ModelExchange", fmi3_interface(d, own))?;
     }
-    xml.empty(
-        "CoSimulation",
-        vec![
-            ("modelIdentifier", d.info.model_identifier.to_string()),
-            (
-                "needsExecutionTool",
-                boolean(c.needs_execution_tool).to_string(),
-            ),
-            (
-                "canBeInstantiatedOnlyOncePerProcess",
-                boolean(c.can_be_instantiated_only_once_per_process).to_string(),
-            ),
-            (
-                "canGetAndSetFMUState",
-                boolean(c.can_get_and_set_fmu_state).to_string(),
-            ),
-            (
-                "canSerializeFMUState",
-                boolean(c.can_serialize_fmu_state).to_string(),
-            ),
-            (
-                "providesDirectionalDerivatives",
-                boolean(c.provides_directional_derivative).to_string(),
-            ),
-            ("providesAdjointDerivatives", "false".to_string()),
-            (
-                "canHandleVariableCommunicationStepSize",
-                boolean(c.can_handle_variable_communication_step_size).to_string(),
-            ),
-            (
-                "maxOutputDerivativeOrder",
-                c.max_output_derivative_order.to_string(),
-            ),
-            (
-                "providesIntermediateUpdate",
-                boolean(c.provides_intermediate_update).to_string(),
-            ),
-            (
-                "mightReturnEarlyFromDoStep",
-                boolean(c.might_return_early_from_do_step).to_string(),
-            ),
-            (
-                "canReturnEarlyAfterIntermediateUpdate",
-                boolean(c.can_return_early_after_intermediate_update).to_string(),
-            ),
-            ("hasEventMode", boolean(c.has_event_mode).to_string()),
-        ],
-    )?;
+    let own = vec![
+        (
+            "canHandleVariableCommunicationStepSize",
+            boolean(c.can_handle_variable_communication_step_size).to_string(),
+        ),
+        (
+            "maxOutputDerivativeOrder",
+            c.max_output_derivative_order.to_string(),
+        ),
+        (
+            "providesIntermediateUpdate",
+            boolean(c.provides_intermediate_update).to_string(),
+        ),
+        (
+            "mightReturnEarlyFromDoStep",
+            boolean(c.might_return_early_from_do_step).to_string(),
+        ),
+        (
+            "canReturnEarlyAfterIntermediateUpdate",
+            boolean(c.can_return_early_after_intermediate_update).to_string(),
+        ),
+        ("hasEventMode", boolean(c.has_event_mode).to_string()),
+    ];
+    xml.empty("CoSimulation", fmi3_interface(d, own))?;
     unit_definitions(&mut xml, d)?;
     log_categories(&mut xml, d)?;
     default_experiment(&mut xml, d.info)?;

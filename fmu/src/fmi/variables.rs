@@ -110,6 +110,53 @@ pub enum DependencyKind {
     Dependent,
 }
 
+impl Causality {
+    /// The attribute value, as FMI 2 and FMI 3 spell it (the one spelling the modelDescription
+    /// and the documentation share).
+    pub fn fmi_name(self) -> &'static str {
+        match self {
+            Causality::Independent => "independent",
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+            Causality::Local => "local",
+        }
+    }
+}
+
+impl Variability {
+    /// The attribute value, as FMI 2 and FMI 3 spell it.
+    pub fn fmi_name(self) -> &'static str {
+        match self {
+            Variability::Fixed => "fixed",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+impl Initial {
+    /// The attribute value, as FMI 2 and FMI 3 spell it.
+    pub fn fmi_name(self) -> &'static str {
+        match self {
+            Initial::Exact => "exact",
+            Initial::Calculated => "calculated",
+        }
+    }
+}
+
+impl DependencyKind {
+    /// The `dependenciesKind` entry, as FMI 2 and FMI 3 spell it.
+    pub fn fmi_name(self) -> &'static str {
+        match self {
+            DependencyKind::Constant => "constant",
+            DependencyKind::Fixed => "fixed",
+            DependencyKind::Dependent => "dependent",
+        }
+    }
+}
+
 impl Variable {
     pub fn kind(&self) -> Kind {
         self.start.kind()
