@@ -20,25 +20,14 @@ use std::sync::Once;
 
 #[cfg(not(feature = "shock-pulse"))]
 use stewart_bumper::bumper_fmu::BumperFmu as Model;
+use stewart_bumper::fmi::host::Callbacks as Fmi2Callbacks;
 use stewart_bumper::instance::{FmuModel, Instance};
 #[cfg(feature = "shock-pulse")]
 use stewart_bumper::shock_pulse_fmu::ShockPulseFmu as Model;
 
 type Ptr = *mut c_void;
 
-/// fmi2CallbackLogger, non-variadic: the FMU passes no variadic arguments (it removes `%`),
-/// and on x86-64 System V a non-variadic callee reads the fixed ones as passed.
-type Fmi2Logger = unsafe extern "C" fn(Ptr, *const c_char, c_int, *const c_char, *const c_char);
 type Fmi3Logger = unsafe extern "C" fn(Ptr, i32, *const c_char, *const c_char);
-
-#[repr(C)]
-struct Fmi2Callbacks {
-    logger: Option<Fmi2Logger>,
-    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> Ptr>,
-    free_memory: Option<unsafe extern "C" fn(Ptr)>,
-    step_finished: Option<unsafe extern "C" fn(Ptr, c_int)>,
-    component_environment: Ptr,
-}
 
 // The FMI functions the library exports (fmi2Functions.h, fmi3Functions.h), resolved by the
 // linker from the `stewart_bumper` rlib.

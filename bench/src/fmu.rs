@@ -3,39 +3,15 @@
 //! input, fmi2DoStep, fmi2GetReal of the output.
 
 use libloading::Library;
-use std::ffi::{c_char, c_int, c_void, CString};
+use std::ffi::{c_char, c_int, CString};
 use std::path::PathBuf;
 use stewart_bumper::bumper_fmu::BumperFmu;
 use stewart_bumper::instance::Instance;
 
-type Ptr = *mut c_void;
-type Logger = unsafe extern "C" fn(Ptr, *const c_char, c_int, *const c_char, *const c_char);
-
-#[repr(C)]
-struct Callbacks {
-    logger: Option<Logger>,
-    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> Ptr>,
-    free_memory: Option<unsafe extern "C" fn(Ptr)>,
-    step_finished: Option<unsafe extern "C" fn(Ptr, c_int)>,
-    component_environment: Ptr,
-}
-
-type Instantiate = unsafe extern "C" fn(
-    *const c_char,
-    c_int,
-    *const c_char,
-    *const c_char,
-    *const Callbacks,
-    c_int,
-    c_int,
-) -> Ptr;
-type SetupExperiment = unsafe extern "C" fn(Ptr, c_int, f64, f64, c_int, f64) -> c_int;
-type Simple = unsafe extern "C" fn(Ptr) -> c_int;
-type FreeInstance = unsafe extern "C" fn(Ptr);
-type GetReal = unsafe extern "C" fn(Ptr, *const u32, usize, *mut f64) -> c_int;
-type SetReal = unsafe extern "C" fn(Ptr, *const u32, usize, *const f64) -> c_int;
-type SetInteger = unsafe extern "C" fn(Ptr, *const u32, usize, *const c_int) -> c_int;
-type DoStep = unsafe extern "C" fn(Ptr, f64, f64, c_int) -> c_int;
+use stewart_bumper::fmi::host::{
+    Callbacks, Component as Ptr, DoStep, FreeInstance, GetReal, Instantiate, SetInteger, SetReal,
+    SetupExperiment, Simple,
+};
 
 /// Messages are dropped (the benchmark lifts the stroke limit, the only warning a step logs).
 unsafe extern "C" fn quiet(_: Ptr, _: *const c_char, _: c_int, _: *const c_char, _: *const c_char) {

@@ -17,10 +17,14 @@ use crate::{paths, Result, UsageError};
 use libloading::Library;
 use nalgebra::DMatrix;
 use serde_json::json;
-use std::ffi::{c_char, c_int, c_void, CString};
+use std::ffi::{c_char, c_int, CString};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use stewart_bumper::bumper_fmu::BumperFmu;
+use stewart_bumper::fmi::host::{
+    Callbacks, Component as Ptr, DirectionalDerivative, EventInfo, FreeInstance, GetReal,
+    Instantiate, NewDiscreteStates, SetInteger, SetReal, SetupExperiment, Simple,
+};
 use stewart_bumper::instance::{FmuModel, Instance};
 use stewart_bumper::variables::{Causality, Kind, Variable};
 
@@ -36,31 +40,6 @@ Writes A.csv, B.csv, C.csv, D.csv and linearization.json (the matrices, the name
 inputs and outputs, and the modes: frequency [Hz] and damping ratio from the eigenvalues of A
 beside the FMU's mode[i].frequency and mode[i].damping).";
 
-type Ptr = *mut c_void;
-type Logger = unsafe extern "C" fn(Ptr, *const c_char, c_int, *const c_char, *const c_char);
-
-/// fmi2CallbackFunctions.
-#[repr(C)]
-struct Callbacks {
-    logger: Option<Logger>,
-    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> Ptr>,
-    free_memory: Option<unsafe extern "C" fn(Ptr)>,
-    step_finished: Option<unsafe extern "C" fn(Ptr, c_int)>,
-    component_environment: Ptr,
-}
-
-/// fmi2EventInfo.
-#[repr(C)]
-#[derive(Default)]
-struct EventInfo {
-    new_discrete_states_needed: c_int,
-    terminate_simulation: c_int,
-    nominals_changed: c_int,
-    values_changed: c_int,
-    next_event_time_defined: c_int,
-    next_event_time: f64,
-}
-
 /// Prints what the FMU logs (a printf format; the FMU passes no arguments).
 unsafe extern "C" fn print_log(
     _env: Ptr,
@@ -75,25 +54,6 @@ unsafe extern "C" fn print_log(
         eprintln!("FMU (status {status}): {text}");
     }
 }
-
-type Instantiate = unsafe extern "C" fn(
-    *const c_char,
-    c_int,
-    *const c_char,
-    *const c_char,
-    *const Callbacks,
-    c_int,
-    c_int,
-) -> Ptr;
-type SetupExperiment = unsafe extern "C" fn(Ptr, c_int, f64, f64, c_int, f64) -> c_int;
-type Simple = unsafe extern "C" fn(Ptr) -> c_int;
-type FreeInstance = unsafe extern "C" fn(Ptr);
-type GetReal = unsafe extern "C" fn(Ptr, *const u32, usize, *mut f64) -> c_int;
-type SetReal = unsafe extern "C" fn(Ptr, *const u32, usize, *const f64) -> c_int;
-type SetInteger = unsafe extern "C" fn(Ptr, *const u32, usize, *const c_int) -> c_int;
-type NewDiscreteStates = unsafe extern "C" fn(Ptr, *mut EventInfo) -> c_int;
-type DirectionalDerivative =
-    unsafe extern "C" fn(Ptr, *const u32, usize, *const u32, usize, *const f64, *mut f64) -> c_int;
 
 /// The FMI 2 functions this task calls, from the loaded library.
 struct Fmi2 {

@@ -19,6 +19,7 @@ const CO_SIMULATION: c_int = 1;
 
 /// fmi2EventInfo.
 #[repr(C)]
+#[derive(Default)]
 pub struct EventInfo {
     pub new_discrete_states_needed: c_int,
     pub terminate_simulation: c_int,

@@ -8,7 +8,8 @@
 //! - [`instance`]: the life cycle shared by both APIs;
 //! - `ffi`: the panic boundary and the pointer checks of every exported function;
 //! - `glue`: the bodies shared by the FMI 2 and FMI 3 functions;
-//! - [`fmi2`], [`fmi3`]: the C ABI of each standard, as macros a model instantiates.
+//! - [`fmi2`], [`fmi3`]: the C ABI of each standard, as macros a model instantiates;
+//! - [`host`]: the FMI 2 C API as the project's Rust hosts load and call it.
 
 #[doc(hidden)]
 pub mod ffi;
@@ -16,6 +17,7 @@ pub mod fmi2;
 pub mod fmi3;
 #[doc(hidden)]
 pub mod glue;
+pub mod host;
 pub mod instance;
 pub mod model;
 pub mod phase;
