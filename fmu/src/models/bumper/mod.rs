@@ -258,11 +258,12 @@ impl BumperFmu {
 
     /// The plant state restored from an FMU state: its components as
     /// [`PlantState::as_slice`] gave them, none for the paper's linear model without stops,
-    /// whose state is the table's `state` (as main has always written it).
-    fn restore_plant_state(&mut self, values: &[f64]) -> Result<(), String> {
+    /// whose state is the table's pose and velocity, `table_state` (the format has always been
+    /// so).
+    fn restore_plant_state(&mut self, values: &[f64], table_state: &State) -> Result<(), String> {
         let plant = self.plant.as_ref().ok_or("the model is not initialized")?;
         let x = match (plant, values.is_empty()) {
-            (Plant::Linear(_), true) => PlantState::Linear(self.state),
+            (Plant::Linear(_), true) => PlantState::Linear(*table_state),
             (Plant::Linear(_), false) => {
                 return Err(format!(
                     "the state holds {} large-motion components, but this instance runs the \
@@ -503,10 +504,9 @@ impl FmuModel for BumperFmu {
             // quaternion may differ in its last bit), and in co-simulation they mirror it.
             let y = self.exchange_state();
             self.initialize(time).map_err(|e| e.to_string())?;
-            // The linear model's plant state is the table's (restore_plant_state reads it).
-            self.state.copy_from_slice(&y[..12]);
-            self.restore_plant_state(&large)?;
-            self.state.copy_from_slice(&y[..12]);
+            let table_state = State::from_column_slice(&y[..12]);
+            self.restore_plant_state(&large, &table_state)?;
+            self.state = table_state;
             self.base_omega.copy_from_slice(&y[12..]);
             self.mode = mode;
             if let Some(solver) = self.solver.as_mut() {
