@@ -105,46 +105,24 @@ pub fn library_path() -> PathBuf {
 // C types
 // ---------------------------------------------------------------------------------------
 
-/// fmi2CallbackLogger as this host implements it. The C type is variadic (the message is a
-/// printf format); the FMU never passes variadic arguments (it removes `%` from messages),
-/// and on the x86-64 System V ABI a non-variadic callee reads the fixed arguments of a
-/// variadic call exactly as passed, which is how fmpy's ctypes logger works too.
-pub type Fmi2Logger =
-    unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
-
-/// fmi2CallbackFunctions.
-#[repr(C)]
-pub struct Fmi2Callbacks {
-    pub logger: Option<Fmi2Logger>,
-    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    pub step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
-    pub component_environment: *mut c_void,
-}
+// The FMI 2 types the project's hosts share (fmi2CallbackFunctions with the non-variadic
+// logger, the function signatures), under the names these tests use (not every file that
+// includes this module uses every one).
+#[allow(unused_imports)]
+pub use stewart_bumper::fmi::host::{
+    Callbacks as Fmi2Callbacks, DoStep as Fmi2DoStep, FreeInstance, GetReal as Fmi2GetReal,
+    Instantiate as Fmi2Instantiate, Logger as Fmi2Logger, SetReal as Fmi2SetReal,
+    SetupExperiment as Fmi2SetupExperiment, Simple as Fmi2Simple,
+};
 
 /// fmi3LogMessageCallback.
 pub type Fmi3Logger = unsafe extern "C" fn(*mut c_void, i32, *const c_char, *const c_char);
 
 type Ptr = *mut c_void;
-pub type Fmi2Instantiate = unsafe extern "C" fn(
-    *const c_char,
-    c_int,
-    *const c_char,
-    *const c_char,
-    *const Fmi2Callbacks,
-    c_int,
-    c_int,
-) -> Ptr;
-pub type Fmi2SetupExperiment = unsafe extern "C" fn(Ptr, c_int, f64, f64, c_int, f64) -> c_int;
-pub type Fmi2Simple = unsafe extern "C" fn(Ptr) -> c_int;
-pub type FreeInstance = unsafe extern "C" fn(Ptr);
-pub type Fmi2GetReal = unsafe extern "C" fn(Ptr, *const u32, usize, *mut f64) -> c_int;
-pub type Fmi2SetReal = unsafe extern "C" fn(Ptr, *const u32, usize, *const f64) -> c_int;
 pub type Fmi2GetInt = unsafe extern "C" fn(Ptr, *const u32, usize, *mut c_int) -> c_int;
 pub type Fmi2SetInt = unsafe extern "C" fn(Ptr, *const u32, usize, *const c_int) -> c_int;
 pub type Fmi2SetRealInputDerivatives =
     unsafe extern "C" fn(Ptr, *const u32, usize, *const c_int, *const f64) -> c_int;
-pub type Fmi2DoStep = unsafe extern "C" fn(Ptr, f64, f64, c_int) -> c_int;
 pub type Fmi2GetRealStatus = unsafe extern "C" fn(Ptr, c_int, *mut f64) -> c_int;
 pub type SetDebugLogging = unsafe extern "C" fn(Ptr, c_int, usize, *const *const c_char) -> c_int;
 pub type Fmi3SetDebugLogging = unsafe extern "C" fn(Ptr, u8, usize, *const *const c_char) -> i32;
