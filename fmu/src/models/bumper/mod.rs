@@ -47,8 +47,9 @@ pub const INFO: ModelInfo = ModelInfo {
     model_name: "StewartBumper",
     model_identifier: "StewartBumper",
     description: "Shipborne Stewart-platform shock isolator (bumper) carrying a strap-down \
-                  inertial navigation unit: six spring-damper struts, linear 6-DOF model of \
-                  Tu et al., J. Mar. Sci. Eng. 2025, 13, 1007",
+                  inertial navigation unit: six spring-damper struts, the 6-DOF model of Tu et \
+                  al., J. Mar. Sci. Eng. 2025, 13, 1007 (linear, as the paper; or nonlinear \
+                  kinematics, end stops and gravity)",
     version: env!("CARGO_PKG_VERSION"),
     default_start_time: 0.0,
     default_stop_time: 0.3,

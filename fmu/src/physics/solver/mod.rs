@@ -178,8 +178,10 @@ pub struct SolverStats {
     pub events: u64,
 }
 
-/// An integrator with its caches (the exact method's matrices per step size, the adaptive
-/// method's next step). Cloning copies the caches; results do not depend on them.
+/// An integrator with its state: the exact method's matrices per step size (a cache: results
+/// do not depend on it, it is recomputed identically on demand) and the adaptive method's
+/// controller (its next step, which does affect future results: [`encode`](Self::encode)
+/// carries it). Cloning copies both.
 #[derive(Clone, Debug)]
 pub struct Solver {
     settings: SolverSettings,
