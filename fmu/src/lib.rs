@@ -1,8 +1,8 @@
 //! # stewart-bumper
 //!
 //! The shock-isolation model of a shipborne Stewart-platform bumper (Tu et al., J. Mar. Sci.
-//! Eng. 2025, 13, 1007) as a plain Rust library: a hexapod of six spring-damper struts carrying
-//! a rigid load, driven by the motion of its base.
+//! Eng. 2025, 13, 1007), a hexapod of six spring-damper struts carrying a rigid load, driven by
+//! the motion of its base: a Rust library, and the FMUs its cdylib exports.
 //!
 //! The tree reads as the design, in layers that import only downwards:
 //! - [`units`]: the standard gravity, the one constant both layers below need;
