@@ -1,8 +1,6 @@
 //! FMI 2.0 glue (co-simulation and model exchange): translates the C calls of
-//! fmi2Functions.h into [`Instance`] calls and [`Status`] into fmi2Status. Generic over the model; [`export_fmi2!`] emits the
+//! fmi2Functions.h into [`Instance`] calls and [`Status`] into fmi2Status. Generic over the model; `export_fmi2!` emits the
 //! `#[no_mangle]` symbols for one model type.
-//!
-//! [`export_fmi2!`]: crate::export_fmi2
 
 use crate::fmi::ffi::{self, array, array_mut, string, HostPtr};
 use crate::fmi::glue::{call, code};

@@ -1,17 +1,17 @@
 //! The bumper as an FMU model (co-simulation and model exchange): the state an instance holds,
 //! its life cycle (initialization, FMU states) and its binding to the FMI framework.
 //!
-//! - [`table`]: the variable table, the one source of every name, value reference, unit and
+//! - `table`: the variable table, the one source of every name, value reference, unit and
 //!   start value, built group by group;
-//! - [`cosim`]: the co-simulation step, one loop for every plant (the paper's linear model,
+//! - `cosim`: the co-simulation step, one loop for every plant (the paper's linear model,
 //!   with or without end stops, and nonlinear kinematics);
-//! - [`exchange`]: model exchange: the 15 states of
+//! - `exchange`: model exchange: the 15 states of
 //!   [`exchange`](crate::physics::large_motion::exchange) (the load's pose and rate, the base's
 //!   angular velocity) for every plant, their derivatives and the end stops' event indicators
 //!   from the plant's generic evaluation, and the directional derivatives from that evaluation
 //!   on dual numbers;
-//! - [`linearization`]: which unknown a value reference names, for the directional derivatives;
-//! - [`srs`]: the optional running shock response spectrum (`srs.*`), advanced by the
+//! - `linearization`: which unknown a value reference names, for the directional derivatives;
+//! - `srs`: the optional running shock response spectrum (`srs.*`), advanced by the
 //!   co-simulation step.
 //!
 //! In co-simulation the base acceleration is an input that the master sets before each
