@@ -1,6 +1,7 @@
 //! The FMI framework, shared by every model: the C ABI edge and the instance life cycle.
 //!
 //! - [`variables`]: the vocabulary of a variable table (causality, units, the token);
+//! - [`table`]: a model's variable table, built row by row;
 //! - [`reader`]: reading a serialized state (a leaf);
 //! - [`phase`]: the interface and the phase of its state machine;
 //! - [`model`]: what a model provides to the framework ([`model::FmuModel`]);
@@ -23,4 +24,5 @@ pub mod model;
 pub mod phase;
 pub mod reader;
 pub mod state;
+pub mod table;
 pub mod variables;

@@ -4,7 +4,8 @@
 
 use super::phase::Interface;
 use super::reader::Reader;
-use super::variables::{ModelInfo, Table, Variable};
+use super::table::Table;
+use super::variables::{ModelInfo, Variable};
 
 /// An FMU model: its variable table, how to initialize and advance it (co-simulation) and,
 /// if it offers model exchange, its continuous states, derivatives and events.

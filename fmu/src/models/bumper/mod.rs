@@ -30,7 +30,8 @@ pub use table::variables;
 use crate::fmi::model::{DiscreteUpdate, FmuModel, IntegratorStep, ModelFailure, StepOutcome};
 use crate::fmi::phase::Interface;
 use crate::fmi::reader::Reader;
-use crate::fmi::variables::{Causality, Kind, ModelInfo, Table, Value};
+use crate::fmi::table::Table;
+use crate::fmi::variables::{Causality, Kind, ModelInfo, Value};
 use crate::physics::large_motion::{
     LargeMotion, Plant, PlantState, EVENT_INDICATOR_DIM, EXCHANGE_STATE_DIM,
 };

@@ -6,8 +6,10 @@
 use super::srs::srs_frequencies;
 use super::{derivative_name, BumperFmu, INPUT_NAMES, MIN_SOLVER_STEP, STATE_NAMES};
 use crate::fmi::model::FmuModel;
-use crate::fmi::variables::{enumeration, field};
-use crate::fmi::variables::{Causality, DependencyKind, Field, Table, TableBuilder, Variable};
+use crate::fmi::table::field;
+use crate::fmi::table::{Field, Table, TableBuilder};
+use crate::fmi::variables::enumeration;
+use crate::fmi::variables::{Causality, DependencyKind, Variable};
 use crate::physics::large_motion::{stops, Kinematics};
 use crate::physics::params::MassModel;
 use crate::physics::solver::Method;

@@ -10,8 +10,10 @@
 
 use crate::fmi::model::{FmuModel, ModelFailure, StepOutcome};
 use crate::fmi::reader::Reader;
-use crate::fmi::variables::{enumeration, field};
-use crate::fmi::variables::{Causality, ModelInfo, Table, TableBuilder, Variable};
+use crate::fmi::table::field;
+use crate::fmi::table::{Table, TableBuilder};
+use crate::fmi::variables::enumeration;
+use crate::fmi::variables::{Causality, ModelInfo, Variable};
 use crate::physics::excitation::{Excitation, HalfSinePulse, Interpolation, SampledRecord};
 use nalgebra::{Vector3, Vector6};
 use std::path::{Path, PathBuf};

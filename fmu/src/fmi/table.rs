@@ -1,0 +1,378 @@
+//! A model's variable table: one row per variable, in value-reference order, each with the
+//! place its value lives in the model ([`Field`]) or the function that derives it; from it
+//! follow the getters, the setters with their checks, the FMU-state encoding, both
+//! modelDescription.xml files and the documentation. The vocabulary it is written in is
+//! [`super::variables`].
+
+use super::reader::Reader;
+use super::variables::{
+    Causality, DependencyKind, Initial, Kind, Scalar, Value, Variability, Variable,
+};
+
+type Getter<M> = Box<dyn Fn(&M) -> Value + Send + Sync>;
+type Putter<M> = Box<dyn Fn(&mut M, &Value) + Send + Sync>;
+
+/// Where a variable's value lives in model `M`: read and written through one place.
+pub struct Field<M> {
+    kind: Kind,
+    range: (Option<f64>, Option<f64>),
+    get: Getter<M>,
+    check: fn(&Value) -> Result<(), String>,
+    put: Putter<M>,
+}
+
+impl<M> Field<M> {
+    /// A field read by `get` and written by `put` (which cannot fail: every value that
+    /// [`Scalar::from_value`] accepts is stored).
+    pub fn new<T: Scalar>(
+        get: impl Fn(&M) -> T + Send + Sync + 'static,
+        put: impl Fn(&mut M, T) + Send + Sync + 'static,
+    ) -> Self {
+        Field {
+            kind: T::KIND,
+            range: T::range(),
+            get: Box::new(move |m| get(m).to_value()),
+            check: |v| T::from_value(v).map(drop),
+            put: Box::new(move |m, v| {
+                if let Ok(x) = T::from_value(v) {
+                    put(m, x)
+                }
+            }),
+        }
+    }
+}
+
+/// A field of the model (`self.<path>`) as a [`Field`], written once for reading and writing.
+/// Used where `Self` is the model.
+///
+/// ```ignore
+/// field!(parameters.strut.k)   // reads and writes self.parameters.strut.k
+/// ```
+macro_rules! field {
+    ($($path:tt)+) => {
+        $crate::fmi::table::Field::new(
+            move |m: &Self| m.$($path)+.clone(),
+            move |m: &mut Self, v| m.$($path)+ = v,
+        )
+    };
+}
+pub(crate) use field;
+
+/// How a row reaches its value.
+enum Access<M> {
+    /// Stored in the model: read, written by setters where the causality allows, and saved in
+    /// FMU states (outputs that are state, such as the pose and the running peaks, too).
+    Stored(Field<M>),
+    /// Computed from what is stored: read only, not saved.
+    Derived(Getter<M>),
+}
+
+/// One row of a model's table: the variable (name, value reference, FMI attributes, start
+/// value) and where its value lives.
+pub struct Row<M> {
+    pub variable: Variable,
+    access: Access<M>,
+    /// Names of the variables in [`Row::derivative_of`] / [`Row::depends_on`], resolved to
+    /// value references when the table is built.
+    derivative_of: Option<String>,
+    depends_on: Option<Vec<(String, DependencyKind)>>,
+}
+
+/// The variable table of a model: the one description from which the getters, the setters
+/// with their checks, the FMU-state encoding, both modelDescription.xml files and the
+/// documentation follow. A variable's value reference is its position.
+pub struct Table<M> {
+    rows: Vec<Row<M>>,
+    variables: Vec<Variable>,
+}
+
+/// Builds a [`Table`]: one call per variable, in value-reference order.
+pub struct TableBuilder<M> {
+    rows: Vec<Row<M>>,
+    defaults: M,
+}
+
+/// The FMI attributes that follow from the causality (FMI 2 §2.2.7, FMI 3 §2.4.7): parameters
+/// fixed and exact, calculated parameters fixed and calculated, inputs with a start, outputs
+/// calculated; non-real outputs discrete.
+fn attributes(causality: Causality, kind: Kind) -> (Variability, Option<Initial>, bool) {
+    let (variability, initial, has_start) = match causality {
+        Causality::Independent => (Variability::Continuous, None, false),
+        Causality::Parameter => (Variability::Fixed, Some(Initial::Exact), true),
+        Causality::CalculatedParameter => (Variability::Fixed, Some(Initial::Calculated), false),
+        Causality::Input => (Variability::Continuous, None, true),
+        Causality::Output | Causality::Local => {
+            (Variability::Continuous, Some(Initial::Calculated), false)
+        }
+    };
+    let variability = match (kind, variability) {
+        (Kind::Real, v) => v,
+        (_, Variability::Continuous) => Variability::Discrete,
+        (_, v) => v,
+    };
+    (variability, initial, has_start)
+}
+
+impl<M> TableBuilder<M> {
+    /// A builder whose start values are those of `defaults` (the model as `new` makes it),
+    /// with the independent variable `time` [s], stored at `time`, as value reference 0 (every
+    /// model has it, first).
+    pub fn new(defaults: M, time: Field<M>) -> Self {
+        let mut builder = TableBuilder {
+            rows: Vec::new(),
+            defaults,
+        };
+        builder
+            .stored("time", Causality::Independent, "Simulation time", time)
+            .unit("s", None);
+        builder
+    }
+
+    fn push(
+        &mut self,
+        name: String,
+        causality: Causality,
+        description: &str,
+        kind: Kind,
+        access: Access<M>,
+    ) -> &mut Row<M> {
+        let start = match &access {
+            Access::Stored(f) => (f.get)(&self.defaults),
+            Access::Derived(get) => get(&self.defaults),
+        };
+        let range = match &access {
+            Access::Stored(f) => f.range,
+            Access::Derived(_) => (None, None),
+        };
+        let (variability, initial, has_start) = attributes(causality, kind);
+        self.rows.push(Row {
+            variable: Variable {
+                name,
+                value_reference: self.rows.len() as u32,
+                description: description.split_whitespace().collect::<Vec<_>>().join(" "),
+                causality,
+                variability,
+                initial,
+                start,
+                has_start,
+                unit: None,
+                display_unit: None,
+                min: range.0,
+                max: range.1,
+                derivative: None,
+                event_indicator: false,
+                dependencies: None,
+            },
+            access,
+            derivative_of: None,
+            depends_on: None,
+        });
+        self.rows.last_mut().expect("just pushed")
+    }
+
+    /// A variable stored in the model at `field`. Descriptions may be wrapped in the source:
+    /// runs of white space become one space.
+    pub fn stored(
+        &mut self,
+        name: impl Into<String>,
+        causality: Causality,
+        description: &str,
+        field: Field<M>,
+    ) -> &mut Row<M> {
+        let kind = field.kind;
+        self.push(
+            name.into(),
+            causality,
+            description,
+            kind,
+            Access::Stored(field),
+        )
+    }
+
+    /// A variable computed from the model by `get`: never set, not saved in FMU states.
+    pub fn derived<T: Scalar>(
+        &mut self,
+        name: impl Into<String>,
+        causality: Causality,
+        description: &str,
+        get: impl Fn(&M) -> T + Send + Sync + 'static,
+    ) -> &mut Row<M> {
+        let get: Getter<M> = Box::new(move |m| get(m).to_value());
+        self.push(
+            name.into(),
+            causality,
+            description,
+            T::KIND,
+            Access::Derived(get),
+        )
+    }
+
+    /// The table, with the names given to [`Row::derivative_of`] and [`Row::depends_on`]
+    /// resolved. Panics on a name no row has: a table is a constant of the program, checked
+    /// by its tests.
+    pub fn build(mut self) -> Table<M> {
+        let names: Vec<String> = self.rows.iter().map(|r| r.variable.name.clone()).collect();
+        let resolve = |name: &str| -> u32 {
+            names
+                .iter()
+                .position(|n| n == name)
+                .unwrap_or_else(|| panic!("the variable table has no variable named {name:?}"))
+                as u32
+        };
+        for row in &mut self.rows {
+            if let Some(state) = &row.derivative_of {
+                row.variable.derivative = Some(resolve(state));
+            }
+            if let Some(knowns) = &row.depends_on {
+                row.variable.dependencies =
+                    Some(knowns.iter().map(|(n, k)| (resolve(n), *k)).collect());
+            }
+        }
+        let variables = self.rows.iter().map(|r| r.variable.clone()).collect();
+        Table {
+            rows: self.rows,
+            variables,
+        }
+    }
+}
+
+impl<M> Row<M> {
+    /// The unit (one of [`UNITS`](super::variables::UNITS)) and its preferred display unit.
+    pub fn unit(&mut self, unit: &'static str, display: Option<&'static str>) -> &mut Self {
+        self.variable.unit = Some(unit);
+        self.variable.display_unit = display;
+        self
+    }
+
+    /// Declares this variable the time derivative of the continuous state named `state`.
+    pub fn derivative_of(&mut self, state: &str) -> &mut Self {
+        self.derivative_of = Some(state.to_owned());
+        self
+    }
+
+    /// Marks this variable an event indicator (model exchange): its value is the one
+    /// fmi*GetEventIndicators returns at its position among the indicators.
+    pub fn event_indicator(&mut self) -> &mut Self {
+        self.variable.event_indicator = true;
+        self
+    }
+
+    /// Declares the knowns (inputs, continuous states) this output or derivative depends on
+    /// at the current instant; an empty list: on none of them.
+    pub fn depends_on<S: AsRef<str>>(
+        &mut self,
+        knowns: impl IntoIterator<Item = (S, DependencyKind)>,
+    ) -> &mut Self {
+        self.depends_on = Some(
+            knowns
+                .into_iter()
+                .map(|(n, k)| (n.as_ref().to_owned(), k))
+                .collect(),
+        );
+        self
+    }
+
+    /// The declared range (written to the XML; the model checks it at initialization).
+    pub fn range(&mut self, min: Option<f64>, max: Option<f64>) -> &mut Self {
+        self.variable.min = min;
+        self.variable.max = max;
+        self
+    }
+}
+
+impl<M> Table<M> {
+    /// The variables, in value-reference order.
+    pub fn variables(&self) -> &[Variable] {
+        &self.variables
+    }
+
+    /// The value reference of the variable named `name`.
+    pub fn find(&self, name: &str) -> Option<usize> {
+        self.variables.iter().position(|v| v.name == name)
+    }
+
+    /// The current value of variable `index`.
+    pub fn get(&self, model: &M, index: usize) -> Value {
+        match &self.rows[index].access {
+            Access::Stored(f) => (f.get)(model),
+            Access::Derived(get) => get(model),
+        }
+    }
+
+    /// Whether `value` can be stored in variable `index` (its kind and, for enumerations, its
+    /// codes); nothing is stored. Derived variables cannot be set.
+    pub fn check(&self, index: usize, value: &Value) -> Result<(), String> {
+        let row = &self.rows[index];
+        match &row.access {
+            Access::Stored(f) => (f.check)(value),
+            Access::Derived(_) => Err(format!(
+                "{} is computed and cannot be set",
+                row.variable.name
+            )),
+        }
+    }
+
+    /// Stores a value that [`check`](Self::check) accepted.
+    pub fn put(&self, model: &mut M, index: usize, value: &Value) {
+        if let Access::Stored(f) = &self.rows[index].access {
+            (f.put)(model, value)
+        }
+    }
+
+    /// Checks and stores one value (for tools that configure the model by name).
+    pub fn set(&self, model: &mut M, index: usize, value: &Value) -> Result<(), String> {
+        self.check(index, value)?;
+        self.put(model, index, value);
+        Ok(())
+    }
+
+    fn stored(&self) -> impl Iterator<Item = (&Variable, &Field<M>)> {
+        self.rows.iter().filter_map(|r| match &r.access {
+            Access::Stored(f) => Some((&r.variable, f)),
+            Access::Derived(_) => None,
+        })
+    }
+
+    /// Appends every stored variable's value, in value-reference order (the FMU state's
+    /// variable part: one list for writing and reading).
+    pub fn encode(&self, model: &M, out: &mut Vec<u8>) {
+        for (_, f) in self.stored() {
+            match (f.get)(model) {
+                Value::Real(v) => out.extend_from_slice(&v.to_le_bytes()),
+                Value::Integer(v) => out.extend_from_slice(&v.to_le_bytes()),
+                Value::Boolean(v) => out.push(v as u8),
+                Value::String(v) => {
+                    out.extend_from_slice(&(v.len() as u32).to_le_bytes());
+                    out.extend_from_slice(v.as_bytes());
+                }
+            }
+        }
+    }
+
+    /// Reads what [`encode`](Self::encode) wrote into `model`, checking every value as a setter
+    /// would; an error names the variable.
+    pub fn decode(&self, model: &mut M, r: &mut Reader) -> Result<(), String> {
+        for (variable, f) in self.stored() {
+            let value = match f.kind {
+                Kind::Real => Value::Real(r.f64()?),
+                Kind::Integer => Value::Integer(r.i32()?),
+                Kind::Boolean => match r.u8()? {
+                    0 => Value::Boolean(false),
+                    1 => Value::Boolean(true),
+                    other => return Err(format!("{}: {other} is not a Boolean", variable.name)),
+                },
+                Kind::String => {
+                    let n = r.u32()? as usize;
+                    let bytes = r.take(n)?.to_vec();
+                    Value::String(
+                        String::from_utf8(bytes)
+                            .map_err(|_| format!("{}: the text is not UTF-8", variable.name))?,
+                    )
+                }
+            };
+            (f.check)(&value).map_err(|e| format!("{}: {e}", variable.name))?;
+            (f.put)(model, &value);
+        }
+        Ok(())
+    }
+}
