@@ -110,7 +110,9 @@ impl BumperFmu {
         Self::load_rows(&mut t);
         Self::strut_rows(&mut t);
         Self::peak_rows(&mut t);
-        Self::plant_parameter_rows(&mut t);
+        Self::geometry_rows(&mut t);
+        Self::strut_parameter_rows(&mut t);
+        Self::load_parameter_rows(&mut t);
         Self::solver_rows(&mut t);
         Self::mode_rows(&mut t);
         Self::load_derivative_rows(&mut t);
@@ -304,8 +306,8 @@ impl BumperFmu {
         .depends_on(history());
     }
 
-    /// The parameters of the paper (Tables 1 and 2) and its mass model.
-    fn plant_parameter_rows(t: &mut TableBuilder<BumperFmu>) {
+    /// The hinge geometry (Table 1).
+    fn geometry_rows(t: &mut TableBuilder<BumperFmu>) {
         use Causality::*;
         t.stored(
             "geometry.h",
@@ -345,6 +347,11 @@ impl BumperFmu {
             field!(parameters.geometry.beta_s),
         )
         .unit("rad", Some("deg"));
+    }
+
+    /// The buffer bars' stiffness and damping (Table 2).
+    fn strut_parameter_rows(t: &mut TableBuilder<BumperFmu>) {
+        use Causality::*;
         t.stored(
             "strut.k",
             Parameter,
@@ -361,6 +368,11 @@ impl BumperFmu {
         )
         .unit("N.s/m", None)
         .range(Some(0.0), None);
+    }
+
+    /// The load (Table 2) and the mass model.
+    fn load_parameter_rows(t: &mut TableBuilder<BumperFmu>) {
+        use Causality::*;
         t.stored(
             "load.m",
             Parameter,
