@@ -1,10 +1,16 @@
 //! The FMI framework, shared by every model: the C ABI edge and the instance life cycle.
 //!
 //! - [`variables`]: the vocabulary of a variable table (causality, units, the token);
+//! - [`table`]: a model's variable table, built row by row;
+//! - [`reader`]: reading a serialized state (a leaf);
+//! - [`phase`]: the interface and the phase of its state machine;
+//! - [`model`]: what a model provides to the framework ([`model::FmuModel`]);
+//! - [`state`]: FMU states and their serialized form;
 //! - [`instance`]: the life cycle shared by both APIs;
 //! - `ffi`: the panic boundary and the pointer checks of every exported function;
 //! - `glue`: the bodies shared by the FMI 2 and FMI 3 functions;
-//! - [`fmi2`], [`fmi3`]: the C ABI of each standard, as macros a model instantiates.
+//! - [`fmi2`], [`fmi3`]: the C ABI of each standard, as macros a model instantiates;
+//! - [`host`]: the FMI 2 C API as the project's Rust hosts load and call it.
 
 #[doc(hidden)]
 pub mod ffi;
@@ -12,5 +18,11 @@ pub mod fmi2;
 pub mod fmi3;
 #[doc(hidden)]
 pub mod glue;
+pub mod host;
 pub mod instance;
+pub mod model;
+pub mod phase;
+pub mod reader;
+pub mod state;
+pub mod table;
 pub mod variables;

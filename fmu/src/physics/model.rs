@@ -1,11 +1,15 @@
 //! The bumper model assembled from its parameters: the equations of motion in one place
 //! (paper 3.3, eq. 28–32; SPEC §4).
 
-use crate::geometry::{self, Hexapod};
-use crate::matrices;
-use crate::modes::{self, Modes};
-use crate::params::{ModelError, Parameters};
-use nalgebra::{Matrix6, SMatrix, SVector, Vector3, Vector6};
+use crate::physics::geometry::{self, Hexapod};
+use crate::physics::matrices;
+use crate::physics::modes::{self, Modes};
+use crate::physics::params::{ModelError, Parameters};
+use crate::physics::solver::{
+    exact_step, ExactCache, FirstOrderSystem, Input, InputInterpolation, LinearSystem, Mode,
+    SolverError,
+};
+use nalgebra::{Complex, Matrix6, SMatrix, SVector, Vector3, Vector6};
 
 /// State of the 12-state linear system: (q, q̇), q = (x, y, z, α, β, γ) of C.
 pub type State = SVector<f64, 12>;
@@ -34,6 +38,16 @@ pub struct BumperModel {
     identity: u64,
 }
 
+/// Carries a base quantity (linear; angular) from O to C at p (SPEC §4): ü = [a_O + ε × p ; ε].
+/// The same linear map carries base velocity and displacement (small rotations).
+pub fn carry(p: &Vector3<f64>, at_o: &Vector6<f64>) -> Vector6<f64> {
+    let angular: Vector3<f64> = at_o.fixed_rows::<3>(3).into();
+    let linear = at_o.fixed_rows::<3>(0) + angular.cross(p);
+    Vector6::new(
+        linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
+    )
+}
+
 /// The source of [`BumperModel::identity`].
 static NEXT_IDENTITY: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
@@ -42,7 +56,7 @@ fn extreme_dynamics(parameters: &Parameters, what: &'static str) -> ModelError {
     let moments = nalgebra::SymmetricEigen::try_new(
         parameters.load.inertia,
         f64::EPSILON,
-        geometry::MAX_ITERATIONS,
+        crate::physics::numerics::MAX_ITERATIONS,
     )
     .map_or((f64::NAN, f64::NAN), |e| {
         (e.eigenvalues.min(), e.eigenvalues.max())
@@ -101,20 +115,14 @@ impl BumperModel {
         })
     }
 
-    /// Carries a base quantity (linear; angular) from O to C (SPEC §4): ü = [a_O + ε × p ; ε].
-    /// The same linear map carries base velocity and displacement (small rotations).
     /// Equal for a model and its clones, different for every model built by [`new`](Self::new).
     pub fn identity(&self) -> u64 {
         self.identity
     }
 
+    /// [`carry`] to this model's C.
     pub fn carry_to_com(&self, at_o: &Vector6<f64>) -> Vector6<f64> {
-        let p = self.parameters.load.com;
-        let angular: Vector3<f64> = at_o.fixed_rows::<3>(3).into();
-        let linear = at_o.fixed_rows::<3>(0) + angular.cross(&p);
-        Vector6::new(
-            linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
-        )
+        carry(&self.parameters.load.com, at_o)
     }
 
     /// Time derivative of the relative state (eq. 31): M q̈_u + C q̇_u + K q_u = −M ü,
@@ -135,11 +143,13 @@ impl BumperModel {
     }
 
     /// Strut elongations Δl = J_q q_u [m] (positive = extension).
+    #[inline]
     pub fn strut_elongation(&self, x: &State) -> Vector6<f64> {
         self.jacobian * x.fixed_rows::<6>(0)
     }
 
     /// Strut forces f = k Δl + c Δl̇ [N] (positive = tension).
+    #[inline]
     pub fn strut_force(&self, x: &State) -> Vector6<f64> {
         let s = &self.parameters.strut;
         self.jacobian * (x.fixed_rows::<6>(0) * s.k + x.fixed_rows::<6>(6) * s.c)
@@ -150,5 +160,59 @@ impl BumperModel {
         let q = x.fixed_rows::<6>(0);
         let v = x.fixed_rows::<6>(6);
         0.5 * (v.transpose() * self.mass * v)[0] + 0.5 * (q.transpose() * self.stiffness * q)[0]
+    }
+}
+
+/// The linear model of eq. 31 as a first-order system: ẋ = A x + B u, the one system with an
+/// exact discretization.
+impl FirstOrderSystem<12> for BumperModel {
+    /// Pose and velocity (as before the generic solver: one scale for each).
+    const ERROR_GROUPS: &'static [(usize, usize)] = &[(0, 6), (6, 12)];
+
+    #[inline(always)]
+    fn derivative(&self, _mode: Mode, x: &State, u: &Vector6<f64>) -> State {
+        BumperModel::derivative(self, x, u)
+    }
+
+    #[inline]
+    fn exact_step(
+        &self,
+        cache: &mut ExactCache,
+        x: &State,
+        t: f64,
+        h: f64,
+        input: &dyn Input,
+        interpolation: InputInterpolation,
+    ) -> Result<State, SolverError> {
+        exact_step(self, cache, x, t, h, input, interpolation)
+    }
+
+    fn has_exact(&self) -> bool {
+        true
+    }
+}
+
+impl LinearSystem for BumperModel {
+    fn acceleration_map(&self) -> &AccelerationMap {
+        &self.acceleration_map
+    }
+
+    /// From the modes: with C = (c/k) K (eq. 17) A decouples mode by mode into
+    /// ẍ + 2ζω ẋ + ω² x = 0, so λ = ω(−ζ ± i√(1 − ζ²)) exactly (real for ζ > 1). Taken from
+    /// the symmetric eigenproblem K φ = ω² M φ rather than from A itself, whose non-symmetric
+    /// eigenvalue solver loses them when the stiffness is extreme (|λ| larger than ‖A‖).
+    fn eigenvalues(&self) -> Vec<Complex<f64>> {
+        let modes = &self.modes;
+        let mut out = Vec::with_capacity(12);
+        for (w, z) in modes.omega.iter().zip(modes.damping_ratio.iter()) {
+            let root = Complex::new(1.0 - z * z, 0.0).sqrt();
+            out.push(Complex::new(-z * w, 0.0) + root * Complex::new(0.0, *w));
+            out.push(Complex::new(-z * w, 0.0) - root * Complex::new(0.0, *w));
+        }
+        out
+    }
+
+    fn identity(&self) -> u64 {
+        self.identity
     }
 }

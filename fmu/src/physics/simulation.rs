@@ -1,10 +1,10 @@
 //! The paper's three-stage solution (4.2; SPEC §6) and the peaks it is judged by (eq. 33).
 
-use crate::excitation::Excitation;
-use crate::large_motion::{stops, LinearWithStops, NonlinearModel, Outputs, Plant};
-use crate::model::{BumperModel, State};
-use crate::params::ModelError;
-use crate::solver::{
+use crate::physics::excitation::Excitation;
+use crate::physics::large_motion::{stops, LinearWithStops, NonlinearModel, Outputs, Plant};
+use crate::physics::model::{carry, BumperModel, State};
+use crate::physics::params::ModelError;
+use crate::physics::solver::{
     FirstOrderSystem, Input, Mode, Solver, SolverError, SolverSettings, SolverStats,
 };
 use nalgebra::{SVector, Vector3, Vector6};
@@ -75,6 +75,24 @@ pub struct Sample {
     pub in_stop: Mode,
 }
 
+impl Sample {
+    /// The sample at time t of outputs `o` under base acceleration `base` (at O).
+    #[inline]
+    pub fn new(t: f64, o: &Outputs, base: Vector6<f64>) -> Sample {
+        Sample {
+            t,
+            base_acceleration: base,
+            load_acceleration: o.load_acceleration,
+            pose: o.pose,
+            velocity: o.velocity,
+            strut_elongation: o.strut_elongation,
+            strut_force: o.strut_force,
+            stop_force: o.stop_force,
+            in_stop: o.mode,
+        }
+    }
+}
+
 /// Peaks over the whole run (all stages), each the largest absolute value.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Peaks {
@@ -115,20 +133,21 @@ impl Peaks {
         }
     }
 
-    /// Takes the applied base acceleration and a sample into the running peaks.
-    pub fn update(&mut self, base: &Vector6<f64>, sample: &Sample) {
+    /// Takes the applied base acceleration and the outputs at that instant into the running
+    /// peaks.
+    #[inline]
+    pub fn update(&mut self, base: &Vector6<f64>, o: &Outputs) {
         self.update_base(base);
         for i in 0..6 {
-            self.load_acceleration[i] =
-                self.load_acceleration[i].max(sample.load_acceleration[i].abs());
+            self.load_acceleration[i] = self.load_acceleration[i].max(o.load_acceleration[i].abs());
         }
-        self.stroke = self.stroke.max(sample.strut_elongation.amax());
-        self.strut_force = self.strut_force.max(sample.strut_force.amax());
+        self.stroke = self.stroke.max(o.strut_elongation.amax());
+        self.strut_force = self.strut_force.max(o.strut_force.amax());
         // Out of contact the stop force is zero: nothing to do on the linear model's path.
-        if sample.in_stop != 0 || self.in_stop != 0 {
-            self.stop_force = self.stop_force.max(sample.stop_force.amax());
-            self.stop_contacts += u64::from(stops::entries(self.in_stop, sample.in_stop));
-            self.in_stop = sample.in_stop;
+        if o.mode != 0 || self.in_stop != 0 {
+            self.stop_force = self.stop_force.max(o.stop_force.amax());
+            self.stop_contacts += u64::from(stops::entries(self.in_stop, o.mode));
+            self.in_stop = o.mode;
         }
     }
 }
@@ -139,15 +158,6 @@ pub struct RunResult {
     pub samples: Vec<Sample>,
     pub peaks: Peaks,
     pub stats: SolverStats,
-}
-
-/// Carries a base quantity (linear; angular) from O to C (SPEC §4): [a_O + ε × p ; ε].
-pub fn carry(p: &Vector3<f64>, at_o: &Vector6<f64>) -> Vector6<f64> {
-    let angular: Vector3<f64> = at_o.fixed_rows::<3>(3).into();
-    let linear = at_o.fixed_rows::<3>(0) + angular.cross(p);
-    Vector6::new(
-        linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
-    )
 }
 
 /// The excitation carried to C as the solver's input.
@@ -189,7 +199,7 @@ pub trait Simulated<const N: usize>: FirstOrderSystem<N> {
     /// ([`SolverSettings::check_stability`]); `None` for the nonlinear model (its small-motion
     /// limit is the rigid-body linear model, not checked here).
     fn linear_model(&self) -> Option<&BumperModel>;
-    /// The linear model with every strut on its end stop ([`crate::large_motion::EndStops::contact_model`]), whose
+    /// The linear model with every strut on its end stop ([`crate::physics::large_motion::EndStops::contact_model`]), whose
     /// stability limit the explicit methods must respect too; `None` without stops.
     fn contact_model(&self) -> Result<Option<BumperModel>, ModelError> {
         Ok(None)
@@ -298,40 +308,6 @@ impl Simulated<16> for NonlinearModel {
     }
 }
 
-/// The sample of outputs `o` at time t under base acceleration `base` (at O).
-pub fn sample_of(t: f64, o: &Outputs, base: Vector6<f64>) -> Sample {
-    Sample {
-        t,
-        base_acceleration: base,
-        load_acceleration: o.load_acceleration,
-        pose: o.pose,
-        velocity: o.velocity,
-        strut_elongation: o.strut_elongation,
-        strut_force: o.strut_force,
-        stop_force: o.stop_force,
-        in_stop: o.mode,
-    }
-}
-
-impl BumperModel {
-    /// The sample of state x at time t under base acceleration `base` (at O).
-    /// Built in place (not through [`BumperModel::outputs`]): the FMU's hot path.
-    #[inline]
-    pub fn sample(&self, t: f64, x: &State, base: Vector6<f64>) -> Sample {
-        Sample {
-            t,
-            base_acceleration: base,
-            load_acceleration: self.load_acceleration(x),
-            pose: x.fixed_rows::<6>(0).into(),
-            velocity: x.fixed_rows::<6>(6).into(),
-            strut_elongation: self.strut_elongation(x),
-            strut_force: self.strut_force(x),
-            stop_force: Vector6::zeros(),
-            in_stop: 0,
-        }
-    }
-}
-
 /// Runs the three stages from rest: stages I and II (t < t₂, the impact) with the relative
 /// equation (eq. 31), stage III as `settings.stage_three` says (only if the run lasts until
 /// t₂). Refuses solver settings beyond the stability limit of the method for the model.
@@ -389,13 +365,13 @@ pub fn simulate_system<S: Simulated<N>, const N: usize>(
     let mut next_record: u64 = 0;
     let mut observe = |t: f64, x: &SVector<f64, N>| {
         let base = excitation.acceleration(t);
-        let sample = sample_of(t, &system.outputs_of(x), base);
-        peaks.update(&base, &sample);
+        let outputs = system.outputs_of(x);
+        peaks.update(&base, &outputs);
         // Sample k is due at k · interval (a product, not a running sum, so that rounding
         // cannot drift past a step and drop a row).
         let interval = settings.record_interval;
         if t >= next_record as f64 * interval * (1.0 - 1e-9) {
-            samples.push(sample);
+            samples.push(Sample::new(t, &outputs, base));
             next_record = (t / interval * (1.0 + 1e-9)).floor() as u64 + 1;
         }
     };

@@ -4,9 +4,9 @@
 //! linear model keeps its fast path.
 
 use super::{Kinematics, LargeMotion, LinearWithStops, NonlinearModel, NonlinearState, Outputs};
-use crate::model::{BumperModel, State};
-use crate::params::{ModelError, Parameters};
-use crate::solver::{FirstOrderSystem, Input, Solver, SolverError};
+use crate::physics::model::{BumperModel, State};
+use crate::physics::params::{ModelError, Parameters};
+use crate::physics::solver::{FirstOrderSystem, Input, Solver, SolverError};
 use nalgebra::{SVector, Vector6};
 
 /// The model a [`LargeMotion`] setting asks for.
@@ -55,7 +55,9 @@ impl Plant {
 }
 
 impl BumperModel {
-    /// Outputs of the linear model without stops.
+    /// Outputs of the linear model without stops (inlined: the FMU's observation of every
+    /// internal step).
+    #[inline]
     pub fn outputs(&self, x: &State) -> Outputs {
         Outputs {
             load_acceleration: self.load_acceleration(x),
@@ -72,7 +74,7 @@ impl BumperModel {
 impl LinearWithStops {
     /// Outputs of the linear model with stops.
     pub fn outputs(&self, x: &State) -> Outputs {
-        use crate::solver::FirstOrderSystem;
+        use crate::physics::solver::FirstOrderSystem;
         let mode = self.mode(x);
         let stop_force = self.stop_force(mode, x);
         Outputs {
@@ -163,15 +165,18 @@ impl Plant {
     /// Advances x from t to t_end with `solver` (RK4 or dopri45 for every plant, exact for the
     /// linear one without stops; a refused method is an error and changes nothing), and calls
     /// `observe(t, outputs)` after every internal step.
-    pub fn advance(
+    pub fn advance<F>(
         &self,
         solver: &mut Solver,
         x: &mut PlantState,
         t: f64,
         t_end: f64,
         input: &dyn Input,
-        observe: &mut dyn FnMut(f64, &Outputs),
-    ) -> Result<(), SolverError> {
+        observe: &mut F,
+    ) -> Result<(), SolverError>
+    where
+        F: FnMut(f64, &Outputs) + ?Sized,
+    {
         match (self, x) {
             (Plant::Linear(m), PlantState::Linear(x)) => {
                 advance_one(m, solver, x, t, t_end, input, observe, BumperModel::outputs)
@@ -204,7 +209,7 @@ impl Plant {
 
     /// The base acceleration at O carried to C, the solver's input (SPEC §4).
     pub fn carry_to_com(&self, at_o: &Vector6<f64>) -> Vector6<f64> {
-        crate::simulation::carry(&self.parameters().load.com, at_o)
+        crate::physics::model::carry(&self.parameters().load.com, at_o)
     }
 }
 
@@ -212,16 +217,22 @@ const MISMATCH: &str = "the state does not belong to this model (linear and nonl
                         kinematics have states of 12 and 16 components)";
 
 #[allow(clippy::too_many_arguments)]
-fn advance_one<S: FirstOrderSystem<N>, const N: usize>(
+fn advance_one<S, F, O, const N: usize>(
     system: &S,
     solver: &mut Solver,
     x: &mut SVector<f64, N>,
     t: f64,
     t_end: f64,
     input: &dyn Input,
-    observe: &mut dyn FnMut(f64, &Outputs),
-    outputs: fn(&S, &SVector<f64, N>) -> Outputs,
-) -> Result<(), SolverError> {
+    observe: &mut F,
+    outputs: O,
+) -> Result<(), SolverError>
+where
+    S: FirstOrderSystem<N>,
+    F: FnMut(f64, &Outputs) + ?Sized,
+    // A function item, not a pointer: each plant's outputs are inlined into its observer.
+    O: Fn(&S, &SVector<f64, N>) -> Outputs,
+{
     solver.advance(system, x, t, t_end, input, &mut |t, x| {
         observe(t, &outputs(system, x))
     })
