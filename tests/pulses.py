@@ -68,7 +68,8 @@ TABLE4_SAR_BOUND = 0.0128
 
 #: sample spacing of the records [s] = the communication step of the simulations
 DT = 1e-5
-#: end of the simulations [s] (the FMUs' DefaultExperiment stopTime)
+#: end of the simulations [s] (the paper's runs; the FMUs' own DefaultExperiment stops at 0.2 s, a
+#: whole number of 1e-5 s steps in floating point, which 0.3 s is not)
 STOP_TIME = 0.3
 
 

@@ -216,3 +216,19 @@ def test_interface_matches_the_contract(fmu):
     assert variables["stop.contacts"].type == integer
     assert float(variables["solver.step"].start) == 1e-5
     assert float(variables["validity.strokeLimit"].start) == 0.1
+
+
+@pytest.mark.parametrize("name", ["StewartBumper-fmi2.fmu", "StewartBumper-fmi3.fmu",
+                                  "ShockPulse-fmi2.fmu", "ShockPulse-fmi3.fmu"])
+def test_default_experiment_has_a_whole_number_of_steps(name):
+    """Every FMU's DefaultExperiment runs a whole number of steps in floating point: the FMI
+    project's fmusim refuses an output interval that does not divide the duration (with 0.3 s at
+    1e-5 s the quotient is 29999.999999999996, and it ran none of our FMUs by default)."""
+    path = fmu_dir() / name
+    if not path.is_file():
+        pytest.fail(f"{path} is missing: run `cargo xtask fmu` first")
+    experiment = fmpy.read_model_description(str(path), validate=False).defaultExperiment
+    start = float(experiment.startTime or 0.0)
+    stop, step = float(experiment.stopTime), float(experiment.stepSize)
+    steps = (stop - start) / step
+    assert steps == round(steps) and steps >= 1000, (name, start, stop, step, steps)

@@ -33,7 +33,7 @@ pub const INFO: ModelInfo = ModelInfo {
                   D-V-A shock response spectrum",
     version: env!("CARGO_PKG_VERSION"),
     default_start_time: 0.0,
-    default_stop_time: 0.3,
+    default_stop_time: 0.2,
     default_step: 1e-5,
     default_tolerance: 1e-6,
 };
