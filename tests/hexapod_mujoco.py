@@ -1,9 +1,9 @@
-"""The bumper as an independent MuJoCo model (issue 11): a free rigid body (mass m, inertia I_C
+"""The bumper as an independent MuJoCo model (docs/large-motion.md): a free rigid body (mass m, inertia I_C
 about C) hung on six spatial tendons between sites B_i on the fixed world (the base) and A_i on
 the body, tendon stiffness k and damping c, rest length the nominal strut length l_s.
 
 The base's translation a_O(t) is applied as the uniform body force -m a_O at C (exact for a
-translating base: the world of MuJoCo is then the base frame). The hinge layout is SPEC §2,
+translating base: the world of MuJoCo is then the base frame). The hinge layout is docs/model.md §2,
 written out here from the paper's Table 1 values, not read from the Rust core.
 
 Used by tests/test_large_motion.py and bench/mujoco_step.py.
@@ -16,7 +16,7 @@ import numpy as np
 
 G = 9.80665
 
-#: Paper Tables 1-2 as SPEC §1 decodes them.
+#: Paper Tables 1-2 as docs/model.md §1 decodes them.
 PAPER = {
     "h": 0.17402,
     "ra": 0.250,
@@ -32,7 +32,7 @@ PAPER = {
 
 
 def hinges(par: dict = PAPER) -> tuple[np.ndarray, np.ndarray]:
-    """(B, A): base and top hinge centres, shape (6, 3), SPEC §2: strut 2k+1 joins the base hinge
+    """(B, A): base and top hinge centres, shape (6, 3), docs/model.md §2: strut 2k+1 joins the base hinge
     at 120°k + β_s to the top hinge at 120°k + 60° − α_m, strut 2k+2 joins 120°(k+1) − β_s to
     120°k + 60° + α_m."""
     third, sixth = 2 * math.pi / 3, math.pi / 3

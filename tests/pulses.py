@@ -1,6 +1,6 @@
 """The paper's impacts as base-acceleration records, written once for every simulation test.
 
-Tu et al. 2025 (J. Mar. Sci. Eng. 13(6), 1007), §3.2.1, eq. 21-22, restated in SPEC §5: each
+Tu et al. 2025 (J. Mar. Sci. Eng. 13(6), 1007), §3.2.1, eq. 21-22, restated in docs/model.md §5: each
 measured triangle-shaped impact curve of Table 3 is replaced by a double half-sine
 
     a(t) = 0                                   t < t0
@@ -11,13 +11,13 @@ measured triangle-shaped impact curve of Table 3 is replaced by a double half-si
 with kappa = pi/4 (the paper's equivalence: same velocity change as the triangle) by default and
 kappa = 1 (half-sine peak = triangle peak) selectable.
 
-Table 3 of the paper (decoded in SPEC §1; accelerations in g, times in ms):
+Table 3 of the paper (decoded in docs/model.md §1; accelerations in g, times in ms):
 
     direction           p1      p2      t0   t1   t2
     vertical (z)        2015    -1119   1    5    13
     horizontal (x, y)   1573    -344    1    5    16
 
-Table 4 (SPEC §1): theory peak load acceleration 30.85 g (x), 30.90 g (y), 191.7 g (z); experiment
+Table 4 (docs/model.md §1): theory peak load acceleration 30.85 g (x), 30.90 g (y), 191.7 g (z); experiment
 SAR 2.21 % (x), 2.21 % (y), 8.23 % (z), SAR = peak |load acceleration| / p1 (the triangle peak).
 """
 
@@ -29,10 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
-#: standard gravity [m/s2] (SPEC §1)
+#: standard gravity [m/s2] (docs/model.md §1)
 G_N = 9.80665
 
-#: the paper's equivalence of a half-sine with the measured triangle (SPEC §5)
+#: the paper's equivalence of a half-sine with the measured triangle (docs/model.md §5)
 KAPPA_PAPER = math.pi / 4
 
 AXES = ("x", "y", "z")
@@ -74,7 +74,7 @@ STOP_TIME = 0.3
 
 
 def double_half_sine(t: np.ndarray, impact: Impact, kappa: float = KAPPA_PAPER) -> np.ndarray:
-    """a(t) [m/s2] of SPEC §5 (eq. 21-22) for one Table 3 impact."""
+    """a(t) [m/s2] of docs/model.md §5 (eq. 21-22) for one Table 3 impact."""
     t = np.asarray(t, dtype=float)
     a1 = kappa * impact.p1 * G_N
     a2 = kappa * impact.p2 * G_N

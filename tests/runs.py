@@ -8,10 +8,10 @@ Three ways to get the answer for a Table 3 record held between its samples:
   and output_interval = the record's spacing, so that each sample is set before the doStep that
   starts at its time and held over it (fmpy sets no input derivatives unless asked);
 * `exact_held(...)`: an independent reference in numpy, the exact zero-order-hold discretisation
-  (matrix exponential) of the linear 6-DOF model of SPEC §2-4, built here from the paper's data.
+  (matrix exponential) of the linear 6-DOF model of docs/model.md §2–§4, built here from the paper's data.
 
 Every run integrates the relative equation throughout: the FMU cannot know when an impact ends,
-so its answer is the core's stage III `continuous` reading (SPEC §6), which is what
+so its answer is the core's stage III `continuous` reading (docs/model.md §6), which is what
 `xtask simulate` runs too.
 """
 
@@ -201,7 +201,7 @@ def libcosim_run(axis: str, kappa: float = pulses.KAPPA_PAPER) -> FmuRun:
 
 
 def model_matrices(k: float = 44000.0, c: float = 200.0, m: float = 30.78, mass_model: int = 1):
-    """K, C, M of SPEC §2-3 from the paper's data (Table 1-2 as decoded in SPEC §1)."""
+    """K, C, M of docs/model.md §2–§3 from the paper's data (Table 1-2 as decoded in docs/model.md §1)."""
     h, ra, rb = 0.17402, 0.25, 0.25
     alpha_m = beta_s = math.radians(14.58)
     p = np.array([0.308e-3, 0.794e-3, 299.404e-3])

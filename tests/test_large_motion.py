@@ -1,4 +1,4 @@
-"""Large-motion dynamics (issue 11) against an independent multibody engine: the core's
+"""Large-motion dynamics (docs/large-motion.md) against an independent multibody engine: the core's
 nonlinear kinematics (`cargo xtask simulate --set kinematics=2`) and MuJoCo's hexapod of six
 spatial tendons (tests/hexapod_mujoco.py) on the same held input, at amplitudes where the
 paper's linear model is off by more than 2 %: the z and x impacts of Table 3 scaled to a 300 g
@@ -144,12 +144,12 @@ def test_core_refuses_bad_large_motion_settings(tmp_path):
 
 
 def test_readme_quotes_the_generated_large_motion_table():
-    """README's large-motion table is the one `cargo xtask paper` writes (run before pytest in
+    """docs/large-motion.md's table is the one `cargo xtask paper` writes (run before pytest in
     scripts/test.sh), so that the figures it quotes are the code's."""
     table = target_dir() / "paper" / "large_motion.md"
     assert table.is_file(), f"{table} missing: run `cargo xtask paper` first"
-    readme = (runs.ROOT / "README.md").read_text()
-    assert table.read_text() in readme, "README's large-motion table differs from large_motion.md"
+    readme = (runs.ROOT / "docs" / "large-motion.md").read_text()
+    assert table.read_text() in readme, "docs/large-motion.md's table differs from large_motion.md"
 
 
 #: The FMU run below: nonlinear kinematics with stops half the default travel, so that the z

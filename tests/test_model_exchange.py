@@ -1,11 +1,11 @@
-"""Issue 13: the bumper as a model-exchange FMU, its linearization, and the complete C API.
+"""The bumper as a model-exchange FMU, its linearization, and the complete C API.
 
 * fmpy 0.3.32 simulates both FMUs as model exchange with CVode (relative tolerance 1e-10) on
   the three Table 3 impacts. fmpy sets an ME model's inputs at output points and input events
   only, never inside CVode's right-hand side, so the record is given as a staircase (every
   sample an input event: two rows at each sample time) and the answer is compared with the
   exact solution for the input held between samples: an independent numpy reference, the exact
-  zero-order-hold discretisation of the linear model of SPEC §2-4 built here from the paper's
+  zero-order-hold discretisation of the linear model of docs/model.md §2–§4 built here from the paper's
   data (runs.model_matrices). Load acceleration and pose must agree within 1e-6 of their peaks.
 * `cargo xtask linearize` writes A, B, C, D from the FMU's directional derivatives; A equals the
   numpy model's [0 I; -M^-1 K, -M^-1 C] and B its [0; -I] columns for the linear base inputs;
@@ -33,7 +33,7 @@ from conftest import FMUS, ROOT, fmu_dir
 
 #: the pose variables and their positions in the state vector
 POSE = [f"load.pose.{a}" for a in pulses.AXES] + [f"load.pose.r{a}" for a in pulses.AXES]
-#: the tolerance of issue 13, relative to the peak of each quantity
+#: the tolerance, relative to the peak of each quantity
 RELATIVE = 1e-6
 #: the output spacing of the ME runs (the exact reference is on the record's 1e-5 s grid)
 OUTPUT_INTERVAL = 1e-4

@@ -7,7 +7,7 @@ to the core as `cargo xtask simulate --hold` (the reference) and to an independe
 reference, the exact zero-order-hold solution of the linear model (tests/runs.py: exact_held).
 
 The FMU integrates the relative equation throughout (it cannot know when an impact ends): its
-answer is the core's stage III `continuous` reading (SPEC §6), which xtask simulate also runs.
+answer is the core's stage III `continuous` reading (docs/model.md §6), which xtask simulate also runs.
 
 Tolerance of every time-history comparison: max over the run of |load.a - reference| on each
 axis within 1e-6 of the reference's peak |load.a| (over the three axes).
@@ -95,7 +95,7 @@ def test_core_reads_held_record_as_held(method):
 @pytest.mark.parametrize("tag", TAGS)
 def test_outputs_are_consistent(tag):
     """peak.*, sar.* and peak.base.a.* at the end of the z run agree with the history and the
-    input; the z impact drives the strokes past validity.strokeLimit (SPEC §7 item 7)."""
+    input; the z impact drives the strokes past validity.strokeLimit (docs/model.md §7 item 7)."""
     run = runs.fmpy_run(tag, "z")
     rows = pulses.record("z")
     for i, a in enumerate(pulses.AXES):
@@ -115,7 +115,7 @@ def test_outputs_are_consistent(tag):
 @pytest.mark.parametrize("tag", TAGS)
 def test_table4_theory_z_kappa_one(tag):
     """Table 4, theory, z: with kappa = 1 the peak |load.a.z| is within 1 % of 191.7 g
-    (SPEC §7 item 1). Paper mass model (the default), stage III continuous (see module doc)."""
+    (docs/model.md §7 item 1). Paper mass model (the default), stage III continuous (see module doc)."""
     run = runs.fmpy_run(tag, "z", 1.0)
     peak_g = run.final["peak.load.a.z"] / pulses.G_N
     deviation = peak_g / pulses.TABLE4_THEORY_PEAK_G["z"] - 1.0
@@ -128,7 +128,7 @@ def test_table4_theory_z_kappa_one(tag):
 def test_table4_experiment_sar(tag, axis):
     """Table 4, experiment: with the defaults (kappa = pi/4, paper mass model) SAR = peak
     |load.a| on the impact axis / (p1 g_n) is within 1.28 percentage points of 2.21 % (x, y) and
-    8.23 % (z) (SPEC §7 item 2). Stage III continuous (see module doc)."""
+    8.23 % (z) (docs/model.md §7 item 2). Stage III continuous (see module doc)."""
     run = runs.fmpy_run(tag, axis)
     sar = runs.table4_sar(run.final[f"peak.load.a.{axis}"], axis)
     gap = sar - pulses.TABLE4_EXPERIMENT_SAR[axis]

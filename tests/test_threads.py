@@ -1,4 +1,4 @@
-"""Issue 10, hardening: concurrency the way users do it, in fmpy.
+"""Hardening: concurrency the way users do it, in fmpy.
 
 1. Eight Python threads, each with its own instance of each of the four FMUs (the bumper and the
    ShockPulse source, FMI 2 and FMI 3), 1,000 steps each with inputs and parameters that differ

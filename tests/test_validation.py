@@ -58,7 +58,7 @@ def test_model_description_basics(fmu):
     tag, path = fmu
     md = fmpy.read_model_description(str(path), validate=False)
     assert md.fmiVersion == ("2.0" if tag == "fmi2" else "3.0")
-    # Both interfaces in one FMU, one binary (issue 13).
+    # Both interfaces in one FMU, one binary.
     assert md.coSimulation is not None and md.modelExchange is not None
     assert md.coSimulation.modelIdentifier == MODEL_IDENTIFIER
     assert md.modelExchange.modelIdentifier == MODEL_IDENTIFIER
@@ -116,7 +116,7 @@ def test_documentation_lists_every_variable(fmu):
 
 AXES = ["x", "y", "z"]
 
-#: The interface of issue 3, item 2: name -> (causality, unit, display unit or None if any).
+#: The interface: name -> (causality, unit, display unit or None if any).
 CONTRACT = {}
 for a in AXES:
     CONTRACT[f"base.a.{a}"] = ("input", "m/s2", "g")
@@ -131,7 +131,7 @@ for a in AXES:
     CONTRACT[f"peak.load.a.{a}"] = ("output", "m/s2", "g")
     CONTRACT[f"peak.base.a.{a}"] = ("output", "m/s2", "g")
     CONTRACT[f"load.p.{a}"] = ("parameter", "m", None)
-# Model exchange (issue 13): the derivatives of the twelve continuous states, locals.
+# Model exchange: the derivatives of the twelve continuous states, locals.
 for state, unit in [("load.pose.{}", "m/s"), ("load.pose.r{}", "rad/s"), ("load.v.{}", "m/s2"),
                     ("load.omega.{}", "rad/s2")]:
     for a in AXES:
@@ -161,7 +161,7 @@ CONTRACT.update({
     "solver.tolerance": ("parameter", "1", None),
     "validity.strokeLimit": ("parameter", "1", None),
 })
-# Large motion (issue 11, item 4).
+# Large motion (docs/large-motion.md).
 for i in range(1, 7):
     CONTRACT[f"strut[{i}].inStop"] = ("output", None, None)
 CONTRACT.update({
@@ -175,7 +175,7 @@ CONTRACT.update({
     "stop.contacts": ("output", None, None),
     "peak.stopForce": ("output", "N", None),
 })
-# Model exchange for large motion (issue 13): the base's angular velocity, a continuous
+# Model exchange for large motion: the base's angular velocity, a continuous
 # state, and the end stops' event indicators.
 for a in AXES:
     CONTRACT[f"base.omega.{a}"] = ("local", "rad/s", None)
@@ -183,7 +183,7 @@ for a in AXES:
 for i in range(1, 7):
     for stop in ("compression", "extension"):
         CONTRACT[f"strut[{i}].stopGap.{stop}"] = ("local", "m", "mm")
-#: Issue 12 item 3: the running SRS, on the 1/6-octave grid 2 Hz-1 kHz (2 * 2^(k/6) <= 1000: 54 points).
+#: The running SRS, on the 1/6-octave grid 2 Hz-1 kHz (2 * 2^(k/6) <= 1000: 54 points).
 N_SRS = math.floor(6 * math.log2(1000 / 2) + 1e-9) + 1
 CONTRACT["srs.enable"] = ("parameter", None, None)
 CONTRACT["srs.damping"] = ("parameter", "1", None)

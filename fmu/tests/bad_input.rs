@@ -1,4 +1,4 @@
-//! Issue 2, "Bad input": every bad parameter, pulse, record or solver setting returns its typed
+//! Bad input: every bad parameter, pulse, record or solver setting returns its typed
 //! error naming what is wrong; nothing panics, nothing goes silently NaN.
 
 mod common;
@@ -397,7 +397,7 @@ fn rk4_blow_up_is_an_error() {
         },
         ..RunSettings::default()
     };
-    // The run refuses the step up front (issue 10 item 1) ...
+    // The run refuses the step up front (beyond the stability limit) ...
     let err = simulate(&model, &pulse, &settings).expect_err("step beyond the limit accepted");
     assert!(
         matches!(err, SolverError::BeyondStabilityLimit { step, .. } if step == 0.1),

@@ -1,4 +1,4 @@
-//! Issue 10 items 5–7 in the core: the exact solver's matrices belong to their model, a run
+//! Edge cases in the core: the exact solver's matrices belong to their model, a run
 //! that ends inside the impact has no stage III, and parameters whose dynamics overflow are
 //! named as such.
 
@@ -182,7 +182,7 @@ fn a_decoded_solver_state_with_an_impossible_controller_is_refused() {
     assert!(Solver::new(settings).unwrap().decode(&good[..20]).is_err());
 }
 
-/// Found by fuzzing the FMU states (fuzz/open until issue 13's round, docs/robustness.md): a
+/// Found by fuzzing the FMU states (an open finding of fuzz/ for a while, docs/robustness.md): a
 /// step the time cannot resolve repeated for ever. A fixed RK4 step of 1e-5 s at t = 1e12 s (whose
 /// resolution is 1.2e-4 s) and a dopri45 proposal that settled far below its cap (there
 /// 5e-252 s at t = 5e-71 s) both made no progress in time; now the first is refused as such, and

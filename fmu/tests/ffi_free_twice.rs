@@ -1,9 +1,9 @@
-//! Issue 4 item 1, the row "freeInstance twice": a test binary of its own with one test, so
+//! The misuse table's row "freeInstance twice" (docs/robustness.md): a test binary of its own with one test, so
 //! that no other thread creates an instance between the two frees (the allocator could hand
 //! the freed address to it, and the second free would then free that instance: FMI calls
 //! through a freed pointer are undefined; the FMU makes the common case, a plain double free,
 //! harmless).
-// Drives the bumper's exports: the ShockPulse build (`--features shock-pulse`) has its own tests.
+// Drives the bumper's exports: the ShockPulse build (`--no-default-features --features shock-pulse`) has its own tests.
 #![cfg(feature = "bumper")]
 
 mod ffi_common;

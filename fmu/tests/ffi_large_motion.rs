@@ -1,4 +1,4 @@
-//! Issue 11 item 4: the large-motion settings in the bumper FMU, through the C ABI of both
+//! The large-motion settings in the bumper FMU, through the C ABI of both
 //! APIs. A nonlinear run with end stops equals the core's `simulate_plant` on the same held
 //! input (stop contacts counted the same way); bad settings are refused at initialization
 //! naming the parameter; FMU states round-trip bit for bit with nonlinear kinematics in

@@ -1,7 +1,7 @@
-//! Issue 3, Tests: the real shared library driven through a full life cycle through both APIs
+//! The real shared library driven through a full life cycle through both APIs
 //! (instantiate, set parameters, initialize, step, read outputs, terminate, reset, reuse,
 //! free), and the z impact through the FMU against the core's result for the same held input.
-// Drives the bumper's exports: the ShockPulse build (`--features shock-pulse`) has its own tests.
+// Drives the bumper's exports: the ShockPulse build (`--no-default-features --features shock-pulse`) has its own tests.
 #![cfg(feature = "bumper")]
 
 mod ffi_common;

@@ -1,11 +1,11 @@
-//! Issue 4 item 1: the misuse table (docs/robustness.md). Each test is one row, run through
+//! The misuse table (docs/robustness.md). Each test is one row, run through
 //! FMI 2 and FMI 3 on the real shared library: the status code, the message the host's logger
 //! received, the process living on, and a good instance beside the bad one that keeps working
 //! and gives, bit for bit, what an untouched instance gives.
 //!
 //! (freeInstance twice is in `ffi_free_twice.rs`, a test binary of its own: a freed address may
 //! be reused by the next instance another test thread creates.)
-// Drives the bumper's exports: the ShockPulse build (`--features shock-pulse`) has its own tests.
+// Drives the bumper's exports: the ShockPulse build (`--no-default-features --features shock-pulse`) has its own tests.
 #![cfg(feature = "bumper")]
 
 mod ffi_common;
@@ -532,7 +532,7 @@ fn misuse_invalid_parameters() {
     });
 }
 
-/// Issue 10 item 1: RK4 beyond its stability limit used to run with every step OK while the
+/// RK4 beyond its stability limit used to run with every step OK while the
 /// answer grew without bound (0.02 s: 1.6e10 m/s² at the load by 2.4 s for a 1 g input). A
 /// solver.step beyond the limit of the chosen explicit method for this model is refused at
 /// initialization, naming the parameter and the limit; just below it, a held 1 g input gives at

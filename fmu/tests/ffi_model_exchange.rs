@@ -1,7 +1,7 @@
-//! Issue 13: model exchange and exact directional derivatives, through the C ABI of the built
+//! Model exchange and exact directional derivatives, through the C ABI of the built
 //! library, each scenario through FMI 2 and FMI 3.
 //!
-//! The reference matrices are built here from the model's K, C, M, J_q and p (SPEC §2-4): the
+//! The reference matrices are built here from the model's K, C, M, J_q and p (docs/model.md §2–§4): the
 //! linear system ẋ = A x + B u, y = C x + D u with A = [0 I; −M⁻¹K −M⁻¹C] (M⁻¹ applied by an
 //! LU solve, not the inverse the model stores), B = [0; −T] with T the carry of the base
 //! acceleration from O to C (ü = [a_O + ε × p; ε], written out component by component), and

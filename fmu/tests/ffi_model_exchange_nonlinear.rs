@@ -1,4 +1,4 @@
-//! Issue 13 for large motion: model exchange with nonlinear kinematics and end stops, through
+//! Model exchange for large motion: with nonlinear kinematics and end stops, through
 //! the C ABI of the built library, FMI 2 and FMI 3.
 //!
 //! - The directional derivatives (forward-mode AD in the FMU) equal central finite differences

@@ -1,4 +1,4 @@
-//! Issue 4 item 5: a randomized API-sequence test. A seeded PRNG drives at least 100,000 calls
+//! Robustness against demanding masters: a randomized API-sequence test. A seeded PRNG drives at least 100,000 calls
 //! per run through both APIs of the real shared library: random call order, values (NaN, ±inf,
 //! huge, negative, tiny), value references (invalid ones included), states (FMU states taken,
 //! restored, serialized, corrupted) and instances (created, reset, freed). Checked on every
@@ -23,7 +23,7 @@
 //!
 //! One test in its own binary: instances are freed and created all the time, and no other
 //! test thread must create instances at freed addresses.
-// Drives the bumper's exports: the ShockPulse build (`--features shock-pulse`) has its own tests.
+// Drives the bumper's exports: the ShockPulse build (`--no-default-features --features shock-pulse`) has its own tests.
 #![cfg(feature = "bumper")]
 
 mod ffi_common;

@@ -1,4 +1,4 @@
-//! Issue 10 items 2 and 3 through the C ABI: a refused setter call changes nothing (every value
+//! Through the C ABI: a refused setter call changes nothing (every value
 //! of a call is checked before any is stored), and an FMI 2 input derivative applies to the one
 //! communication step that follows it, never to a later value set without a new derivative.
 #![cfg(feature = "bumper")]
@@ -93,7 +93,7 @@ fn an_input_derivative_expires_with_its_step() {
     assert_eq!(f.real("base.a.x"), 1.0);
 }
 
-/// Issue 10 item 5 at the FMU: after a reset, a new `strut.k` and the exact method, the run is
+/// Exact-solver matrices belong to their model, at the FMU: after a reset, a new `strut.k` and the exact method, the run is
 /// bit-identical to a fresh instance's (no matrices of the old model are reused).
 #[test]
 fn reset_with_a_new_stiffness_repeats_a_fresh_exact_run() {

@@ -1,4 +1,4 @@
-//! Issue 10 item 4: the ShockPulse source through its C ABI, both APIs, as the bumper's
+//! The ShockPulse source through its C ABI, both APIs, as the bumper's
 //! ffi_* tests do it: life cycle (pulse and table sources, against eq. 21–22 and the table's
 //! linear interpolation computed here), misuse (refused calls change nothing), FMU state
 //! (get/set and serialize/deserialize bit-identical, resources kept with the instance), threads.
@@ -314,7 +314,7 @@ fn state_get_set_and_serialize_are_bit_identical() {
     }
 }
 
-/// Issue 10 item 4: a state taken before initialization, with a relative table.file, restored
+/// Resources belong to the instance: a state taken before initialization, with a relative table.file, restored
 /// into an instance that has a resources directory, must initialize from that directory.
 #[test]
 fn a_state_from_before_initialization_keeps_the_resources_of_the_instance() {
@@ -339,7 +339,7 @@ fn a_state_from_before_initialization_keeps_the_resources_of_the_instance() {
     }
 }
 
-/// Issue 10 item 4: a restored state must not re-read the table from disk: the record the
+/// Resources belong to the instance: a restored state must not re-read the table from disk: the record the
 /// instance was initialized with is part of what it restores (here the file is changed in
 /// between, which must not change the restored run).
 #[test]

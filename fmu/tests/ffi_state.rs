@@ -1,8 +1,8 @@
-//! Issue 4 item 2: FMU state through the C ABI, for both APIs and each solver.method.
+//! FMU state through the C ABI, for both APIs and each solver.method.
 //! get, step N, set, step N again: bit-identical; serialize, free the instance, deserialize into
 //! a new one and continue: bit-identical; a blob that is not ours, truncated, corrupted or from
 //! another version: refused with Error, and the instance goes on.
-// Drives the bumper's exports: the ShockPulse build (`--features shock-pulse`) has its own tests.
+// Drives the bumper's exports: the ShockPulse build (`--no-default-features --features shock-pulse`) has its own tests.
 #![cfg(feature = "bumper")]
 
 mod ffi_common;

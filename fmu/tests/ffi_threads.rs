@@ -1,7 +1,7 @@
-//! Issue 4 item 3: 16 instances with different parameters (strut.k, and both APIs and all three
+//! Threads: 16 instances with different parameters (strut.k, and both APIs and all three
 //! solvers among them) on 8 threads give bit-identical results to the same runs one after
 //! another: all state lives in the instance.
-// Drives the bumper's exports: the ShockPulse build (`--features shock-pulse`) has its own tests.
+// Drives the bumper's exports: the ShockPulse build (`--no-default-features --features shock-pulse`) has its own tests.
 #![cfg(feature = "bumper")]
 
 mod ffi_common;

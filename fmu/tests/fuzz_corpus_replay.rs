@@ -1,4 +1,4 @@
-//! Issue 10, hardening: every input of the committed fuzz corpora (`fuzz/corpus/<target>/`)
+//! Hardening: every input of the committed fuzz corpora (`fuzz/corpus/<target>/`)
 //! and every input that once crashed a target (`fuzz/regressions/<target>/`) is run again
 //! through the very entry points the fuzzer drove (`fuzz/harness.rs`, included here), so that a
 //! change that breaks what fuzzing established fails on stable, in CI, without libFuzzer.
@@ -73,7 +73,7 @@ fn resource_uri_corpus() {
     replay("resource_uri", harness::resource_uri, 10);
 }
 
-/// Inputs that took minutes before issue 10 item 1's FMU side (`fuzz/pending/<target>/`):
+/// Inputs that took minutes before the FMU refused a step beyond the stability limit (`fuzz/pending/<target>/`):
 /// states of a stiff model (strut.k of 1e14 to 8e29 N/m) with dopri45 and a solver.step far
 /// beyond its stability limit, which a doStep then integrated in millions of steps. The FMU now
 /// checks the limit at initialization, and so when a state is restored: they are refused at

@@ -1,4 +1,4 @@
-//! Large-motion dynamics (issue 11): nonlinear kinematics against the linear model at small
+//! Large-motion dynamics (docs/large-motion.md): nonlinear kinematics against the linear model at small
 //! amplitude, energy conservation, the end stops against the closed form of the bilinear
 //! oscillator and their convergence order, gravity preload, forward-mode AD of the very
 //! right-hand side, and the refusals of bad settings.
@@ -165,7 +165,7 @@ fn axial_parameters() -> Parameters {
     p
 }
 
-/// s_z = h / l of every strut, from the SPEC §2 hinge angles written out here.
+/// s_z = h / l of every strut, from the docs/model.md §2 hinge angles written out here.
 fn strut_sz(p: &Parameters) -> f64 {
     let g = &p.geometry;
     let base = g.beta_s;

@@ -1,4 +1,4 @@
-//! Property tests on random valid geometries and parameters (issue 2, "Tests").
+//! Property tests on random valid geometries and parameters.
 //!
 //! Ranges avoid the singular hexapods: α_m + β_s = 60° has no stiffness against a rotation about
 //! Z (struts in planes through the axis), so α_m, β_s ∈ [3°, 25°]; h, R_a, R_b are kept to
@@ -64,7 +64,7 @@ proptest! {
     #![proptest_config(ProptestConfig::default())]
 
     /// K and C symmetric positive definite, C = (c/k) K, positive ascending ω, mass-normalised
-    /// modes; and the symmetric-hexapod invariants of SPEC §7.4 on any such geometry.
+    /// modes; and the symmetric-hexapod invariants of docs/model.md §7 item 4 on any such geometry.
     #[test]
     fn matrices_and_modes_are_well_formed(p in parameters()) {
         let model = BumperModel::new(p);

@@ -1,4 +1,4 @@
-//! SPEC §7.6: the integrators converge at their order and agree with the exact solution.
+//! docs/model.md §7 item 6: the integrators converge at their order and agree with the exact solution.
 
 mod common;
 

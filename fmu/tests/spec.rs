@@ -1,4 +1,4 @@
-//! SPEC §7, items 1–5: the paper's figures (Table 4) and the model's invariants, each computed.
+//! docs/model.md §7, items 1–5: the paper's figures (Table 4) and the model's invariants, each computed.
 
 mod common;
 
@@ -17,7 +17,7 @@ fn run(params: Parameters, axis: Axis, kappa: f64, stage: StageThree) -> RunResu
     simulate(&model, &pulse, &settings).expect("the paper's run succeeds")
 }
 
-/// SPEC §7.1. Table 4, theory, z: ü_max = 191.7 g with κ = 1, the paper's mass model and
+/// docs/model.md §7 item 1. Table 4, theory, z: ü_max = 191.7 g with κ = 1, the paper's mass model and
 /// stage III as the paper does it (eq. 32, 37).
 #[test]
 fn table4_theory_z_peak_with_kappa_one() {
@@ -42,8 +42,8 @@ fn table4_theory_z_peak_with_kappa_one() {
     );
 }
 
-/// SPEC §7.2. Table 4, experiment: SAR within 1.28 percentage points of 2.21 % (x, y) and
-/// 8.23 % (z) with the defaults (κ = π/4, paper mass model, stage III paper). SPEC §7.3: the
+/// docs/model.md §7 item 2. Table 4, experiment: SAR within 1.28 percentage points of 2.21 % (x, y) and
+/// 8.23 % (z) with the defaults (κ = π/4, paper mass model, stage III paper). docs/model.md §7 item 3: the
 /// theory figures of x and y (30.85 g, 30.90 g, SAR 1.96 %) are not reproduced; the computed
 /// figures are printed beside them, never asserted.
 #[test]
@@ -97,7 +97,7 @@ fn rel_close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * a.abs().max(b.abs())
 }
 
-/// SPEC §7.4, on the paper's model: K and C SPD, C = (c/k) K, tr of the translational block of
+/// docs/model.md §7 item 4, on the paper's model: K and C SPD, C = (c/k) K, tr of the translational block of
 /// JᵀJ = 6, K_xx = K_yy = 3k sin²θ, K_zz = 6k cos²θ with θ taken from the strut directions.
 #[test]
 fn invariants_of_the_paper_model() {
@@ -161,7 +161,7 @@ fn on_axis(mass_model: MassModel) -> Parameters {
     p
 }
 
-/// SPEC §7.4: with C on the axis, z decouples (K and M have no z coupling) and the z mode found by
+/// docs/model.md §7 item 4: with C on the axis, z decouples (K and M have no z coupling) and the z mode found by
 /// the eigen-solver has f_z = √(6k cos²θ / m) / 2π. With the paper's slightly off-axis C the
 /// coupling is small and the frequency changes little.
 #[test]
@@ -244,7 +244,7 @@ fn modes_are_mass_normalised_eigenvectors() {
     }
 }
 
-/// SPEC §4: the base acceleration carried to C is ü = [a_O + ε × p ; ε].
+/// docs/model.md §4: the base acceleration carried to C is ü = [a_O + ε × p ; ε].
 #[test]
 fn carry_to_com_is_rigid_body_transport() {
     let model = BumperModel::new(Parameters::paper()).unwrap();
@@ -269,7 +269,7 @@ fn carry_to_com_is_rigid_body_transport() {
     assert!((got - want).amax() < 1e-15, "{got} vs {want}");
 }
 
-/// SPEC §7.5: with C on the axis and a z impact, the load's z response is that of a 1-DOF
+/// docs/model.md §7 item 5: with C on the axis and a z impact, the load's z response is that of a 1-DOF
 /// oscillator with ω_z = √(6k cos²θ/m), ζ_z = (c/k) ω_z / 2, driven by the same pulse; closed form
 /// in `common::one_dof`. Both stage-III modes; agreement within 1e-6 of the peak.
 #[test]

@@ -64,7 +64,7 @@ fn far_above_the_content_the_spectrum_is_the_peak() {
     assert!((negative[2] / peak - 1.0).abs() < 1e-3);
 }
 
-/// The bumper's vertical mode is decoupled (threefold-symmetric hexapod, SPEC §7.4, with the
+/// The bumper's vertical mode is decoupled (threefold-symmetric hexapod, docs/model.md §7 item 4, with the
 /// load's centre of mass put on the axis as in `spec.rs`; the paper's is 0.8 mm off it): for
 /// the z impact its load acceleration is that of one oscillator of the mode's f and ζ, so the
 /// run's peak |load.a.z| equals the maximax SRS of the base record at (f_z, ζ_z). The base

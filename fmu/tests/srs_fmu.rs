@@ -1,4 +1,4 @@
-//! Issue 12 item 3: the FMUs' shock-spectrum features.
+//! The FMUs' shock-spectrum features.
 //!
 //! - ShockPulse `source` = 3: a shock synthesized at initialization from `dva.*` plays along
 //!   the normalised `direction`, its spectrum (computed here by the core's batch SRS of the

@@ -1,4 +1,4 @@
-//! Issue 10 item 1: the explicit methods refuse a `solver.step` beyond their linear stability
+//! The explicit methods refuse a `solver.step` beyond their linear stability
 //! limit for the model, and the limit they compute is the true one: checked against the
 //! spectral radius of the amplification matrix R(Ah) built from the definition, against closed
 //! forms of the stability boundary, and by what a run does just below and just above it.

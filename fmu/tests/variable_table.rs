@@ -1,4 +1,4 @@
-//! Issue 9 item 1: every variable of both models follows from its one row of the table. Each
+//! One declarative row per variable: every variable of both models follows from its one row of the table. Each
 //! parameter and input round-trips through set and get; every variable round-trips through a
 //! serialized FMU state, bit for bit; a refused call stores nothing; declared ranges of
 //! enumerations come from their codes.
@@ -165,7 +165,7 @@ fn every_bumper_variable_round_trips_through_a_serialized_state() {
     );
 }
 
-/// Issue 10 item 4: the resources belong to the instance. A state of a table source carries its
+/// The resources belong to the instance. A state of a table source carries its
 /// record (a restored state reads no file), and a state saved before initialization, restored
 /// into an instance with resources, resolves a relative `table.file` there.
 #[test]

@@ -5,7 +5,7 @@ and their slopes over each step (for input = "linear", set with fmi2SetRealInput
 so the FMU sees straight lines between the points; zero for "hold"). From t_m on every input is
 zero for good (the pulse or record has ended). t_i is the product i h, not a running sum.
 
-* table3: the double half-sine of Tu et al. 2025, eq. 21-22 (SPEC section 5), for the measured
+* table3: the double half-sine of Tu et al. 2025, eq. 21-22 (docs/model.md §5), for the measured
   impact of Table 3 on one axis: amplitudes A_j = kappa p_j g_n (kappa = pi/4 by default);
 * half_sine: peak sin(pi (t - start) / duration) on [start, start + duration), m/s2;
 * record: the CSV's columns, linearly interpolated at the points, times scale; zero outside.
@@ -23,7 +23,7 @@ from .spec import Scenario
 #: standard gravity [m/s2]
 G_N = 9.80665
 
-#: Table 3 of Tu et al. 2025 (SPEC section 1): triangle peaks p1, p2 [g], times t0, t1, t2 [s]
+#: Table 3 of Tu et al. 2025 (docs/model.md §1): triangle peaks p1, p2 [g], times t0, t1, t2 [s]
 TABLE3 = {
     "z": (2015.0, -1119.0, 1e-3, 5e-3, 13e-3),  # vertical
     "x": (1573.0, -344.0, 1e-3, 5e-3, 16e-3),   # horizontal

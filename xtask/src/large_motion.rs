@@ -1,5 +1,5 @@
-//! The large-motion section of `cargo xtask paper` (issue 11): the three impacts of Table 3,
-//! read in g (as printed) and read in m/s² (SPEC §7 item 7), each with the paper's linear
+//! The large-motion section of `cargo xtask paper` (docs/large-motion.md): the three impacts of Table 3,
+//! read in g (as printed) and read in m/s² (docs/model.md §7 item 7), each with the paper's linear
 //! kinematics, with nonlinear kinematics, and with nonlinear kinematics and the default end
 //! stops (30 mm each way, 2e6 N/m). All runs use the rigid-body mass model (the one the
 //! nonlinear model needs, so that the three differ only in what is compared), κ = π/4, RK4 at
@@ -7,7 +7,7 @@
 //! stage III puts the base back at its start at once, which in the in-g reading moves it by
 //! metres).
 //!
-//! Writes `large_motion.json`, `large_motion.md` (the table the README quotes) and
+//! Writes `large_motion.json`, `large_motion.md` (the table docs/large-motion.md quotes) and
 //! `large_motion_z.png` (load acceleration and largest strut elongation over time, z impact
 //! read in g) under `target/paper/`.
 

@@ -6,7 +6,7 @@
 //! the paper's Table 4 and writes, under `target/paper/`:
 //!
 //! - `table4.json`: every figure of the printed table, the paper's reference figures, the
-//!   natural frequencies and damping ratios of both mass models, and the SPEC §7 checks;
+//!   natural frequencies and damping ratios of both mass models, and the docs/model.md §7 checks;
 //! - `<case>.csv`: one time history per case (time, base acceleration at O, absolute load
 //!   acceleration at C, relative pose, strut forces);
 //! - `figure9_x.png`, `figure10_y.png`, `figure11_z.png`: input pulse and load acceleration in g
@@ -130,7 +130,7 @@ pub fn run(args: &[String]) -> Result<()> {
     let mut written = write_outputs(&dir, &table, &runs)?;
 
     print!("{}", table4::console::render(&table));
-    // Issue 11: the same impacts with large-motion kinematics and end stops.
+    // Large motion: the same impacts with large-motion kinematics and end stops.
     let (large_table, large_files) = crate::large_motion::write(&dir)?;
     println!("\nlarge motion (rigid-body mass, stage III continuous):\n{large_table}");
     written.extend(large_files);
@@ -247,14 +247,14 @@ fn warn_late_peaks(cases: &[Case]) {
     }
 }
 
-/// An error naming every failed SPEC §7 check, if any failed.
+/// An error naming every failed docs/model.md §7 check, if any failed.
 fn failed_checks(checks: &[Check]) -> Result<()> {
     let failed: Vec<&Check> = checks.iter().filter(|c| !c.passed).collect();
     if failed.is_empty() {
         return Ok(());
     }
     Err(format!(
-        "{} of {} SPEC §7 checks failed: {}",
+        "{} of {} docs/model.md §7 checks failed: {}",
         failed.len(),
         checks.len(),
         failed
@@ -367,7 +367,7 @@ fn assemble(models: &[BumperModel], runs: &[Run], hinge_distance: f64) -> Table4
     }
 }
 
-/// The checks of SPEC §7 items 1 and 2 on the cases.
+/// The checks of docs/model.md §7 items 1 and 2 on the cases.
 fn spec_checks(cases: &[Case]) -> Vec<Check> {
     let mut checks = Vec::new();
     let find = |axis: Axis, v: Variant| {

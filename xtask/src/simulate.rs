@@ -23,7 +23,7 @@ usage: cargo xtask simulate --input RECORD.csv [--hold | --linear] [--set NAME=V
   --hold       each sample held until the next (what a master without input derivatives feeds
                the FMU; default); --linear: straight lines between samples
   --set        a parameter by its FMU name, e.g. --set strut.k=50000 --set solver.method=3;
-               also the large-motion settings (issue 11, the FMU's parameters): kinematics
+               also the large-motion settings (docs/large-motion.md, the FMU's parameters): kinematics
                (1 linear, 2 nonlinear), stop.enable (0/1), stop.compression, stop.extension
                [m], stop.k [N/m], stop.c [N.s/m], gravity [m/s2]
   --duration   end time (default: the record's last time)

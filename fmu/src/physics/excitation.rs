@@ -1,4 +1,4 @@
-//! Base excitation: the paper's double half-sine impact (3.2.1, eq. 21–22; SPEC §5) and a
+//! Base excitation: the paper's double half-sine impact (3.2.1, eq. 21–22; docs/model.md §5) and a
 //! sampled record, so that a measured shock can be replayed.
 //!
 //! All quantities are six-vectors at O in the base frame: (linear x, y, z; angular x, y, z),

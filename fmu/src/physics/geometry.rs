@@ -1,4 +1,4 @@
-//! Hinge geometry and the strut Jacobian (paper 3.1.1–3.1.2, eq. 8–10; SPEC §2).
+//! Hinge geometry and the strut Jacobian (paper 3.1.1–3.1.2, eq. 8–10; docs/model.md §2).
 
 use crate::physics::numerics::MAX_ITERATIONS;
 use crate::physics::params::{Geometry, ModelError};
@@ -25,7 +25,7 @@ pub struct Hexapod {
 }
 
 impl Hexapod {
-    /// Places the hinges by the SPEC §2 convention: strut 2k+1 joins the base hinge at
+    /// Places the hinges by the docs/model.md §2 convention: strut 2k+1 joins the base hinge at
     /// 120°k + β_s to the top hinge at 120°k + 60° − α_m, strut 2k+2 joins 120°(k+1) − β_s to
     /// 120°k + 60° + α_m (angles from +X towards +Y).
     pub fn new(g: &Geometry) -> Self {
@@ -81,7 +81,7 @@ pub fn jacobian_condition(j: &Matrix6<f64>, length: f64) -> f64 {
     }
     // Extreme (finite) hinge parameters can give non-finite entries, on which the SVD never
     // converges; and the SVD is bounded in iterations, so that no input can hang it (found by
-    // fuzzing the FMU states, issue 10). Either counts as singular.
+    // fuzzing the FMU states). Either counts as singular.
     if !scaled.iter().all(|v| v.is_finite()) {
         return f64::INFINITY;
     }

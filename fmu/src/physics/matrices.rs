@@ -1,4 +1,4 @@
-//! Stiffness, damping and mass matrices (paper 3.1.3–3.1.4, eq. 16–20; SPEC §3).
+//! Stiffness, damping and mass matrices (paper 3.1.3–3.1.4, eq. 16–20; docs/model.md §3).
 
 use crate::physics::params::{Load, MassModel, Strut};
 use nalgebra::{Matrix3, Matrix6};

@@ -8,7 +8,7 @@
 //! - [`model`]: the assembled equations of motion (eq. 31);
 //! - [`excitation`]: the double half-sine impact (eq. 21–22) and sampled records;
 //! - [`solver`]: RK4, Dormand–Prince 5(4) and the exact discretization;
-//! - [`large_motion`]: nonlinear kinematics, end stops and gravity preload (issue 11);
+//! - [`large_motion`]: nonlinear kinematics, end stops and gravity preload (docs/model.md §8);
 //! - [`simulation`]: the three-stage solution (4.2) and the peaks behind the SAR (eq. 33);
 //! - [`srs`]: shock response spectra (ISO 18431-4 ramp-invariant filter), also stepped along
 //!   a simulation;

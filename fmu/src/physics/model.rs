@@ -1,5 +1,5 @@
 //! The bumper model assembled from its parameters: the equations of motion in one place
-//! (paper 3.3, eq. 28–32; SPEC §4).
+//! (paper 3.3, eq. 28–32; docs/model.md §4).
 
 use crate::physics::geometry::{self, Hexapod};
 use crate::physics::matrices;
@@ -38,7 +38,7 @@ pub struct BumperModel {
     identity: u64,
 }
 
-/// Carries a base quantity (linear; angular) from O to C at p (SPEC §4): ü = [a_O + ε × p ; ε].
+/// Carries a base quantity (linear; angular) from O to C at p (docs/model.md §4): ü = [a_O + ε × p ; ε].
 /// The same linear map carries base velocity and displacement (small rotations).
 pub fn carry(p: &Vector3<f64>, at_o: &Vector6<f64>) -> Vector6<f64> {
     let angular: Vector3<f64> = at_o.fixed_rows::<3>(3).into();

@@ -1,4 +1,4 @@
-//! Natural frequencies, mode shapes and modal damping (paper 3.1.4; SPEC §3).
+//! Natural frequencies, mode shapes and modal damping (paper 3.1.4; docs/model.md §3).
 
 use nalgebra::{Matrix6, Vector6};
 

@@ -1,4 +1,4 @@
-//! The model's parameters (paper Tables 1–2, SPEC §1) and their validation.
+//! The model's parameters (paper Tables 1–2, docs/model.md §1) and their validation.
 //!
 //! Everything a user can set is checked here, once, before any matrix is built, so that the
 //! rest of the core can assume finite, physically meaningful values.
@@ -6,10 +6,10 @@
 use nalgebra::{Matrix3, Vector3};
 use std::fmt;
 
-/// Standard gravity, used to convert the paper's g to SI (SPEC §1).
+/// Standard gravity, used to convert the paper's g to SI (docs/model.md §1).
 pub use crate::units::STANDARD_GRAVITY;
 
-/// Which mass matrix to use (SPEC §3): the paper's eq. 18–20 or the rigid-body form.
+/// Which mass matrix to use (docs/model.md §3): the paper's eq. 18–20 or the rigid-body form.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum MassModel {
     /// M = diag(m I₃, I_O), I_O = I_C + m(|p|² I₃ − p pᵀ): what the paper writes (eq. 18–20).
@@ -29,7 +29,7 @@ impl MassModel {
     }
 }
 
-/// Hinge layout of the hexapod (paper Table 1, SPEC §2). Lengths in m, angles in rad.
+/// Hinge layout of the hexapod (paper Table 1, docs/model.md §2). Lengths in m, angles in rad.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Geometry {
     /// Height between the lower and upper hinge planes.
@@ -58,7 +58,7 @@ pub struct Strut {
 pub struct Load {
     /// Mass m [kg].
     pub mass: f64,
-    /// Inertia tensor about C in Cxyz [kg·m²], used exactly as printed (SPEC §1).
+    /// Inertia tensor about C in Cxyz [kg·m²], used exactly as printed (docs/model.md §1).
     pub inertia: Matrix3<f64>,
     /// Centre of mass C in the base frame OXYZ [m].
     pub com: Vector3<f64>,
@@ -74,7 +74,7 @@ pub struct Parameters {
 }
 
 impl Parameters {
-    /// The paper's bumper (Tables 1–2 as decoded in SPEC §1), with the paper's mass model.
+    /// The paper's bumper (Tables 1–2 as decoded in docs/model.md §1), with the paper's mass model.
     pub fn paper() -> Self {
         Parameters {
             geometry: Geometry {

@@ -1,4 +1,4 @@
-//! The paper's three-stage solution (4.2; SPEC §6) and the peaks it is judged by (eq. 33).
+//! The paper's three-stage solution (4.2; docs/model.md §6) and the peaks it is judged by (eq. 33).
 
 use crate::physics::excitation::Excitation;
 use crate::physics::large_motion::{stops, LinearWithStops, NonlinearModel, Outputs, Plant};

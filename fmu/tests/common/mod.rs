@@ -11,7 +11,7 @@ use stewart_bumper::model::{BumperModel, State};
 use stewart_bumper::solver::Input;
 use stewart_bumper::{HalfSinePulse, STANDARD_GRAVITY};
 
-/// Standard gravity (SPEC §1), restated so that tests convert g independently of the crate.
+/// Standard gravity (docs/model.md §1), restated so that tests convert g independently of the crate.
 pub const G: f64 = 9.80665;
 
 /// The solver's input: a base excitation at O carried to C (the same map as `simulate` uses;
@@ -51,7 +51,7 @@ pub struct Segment {
     pub amplitude: f64,
 }
 
-/// The scalar double half-sine of SPEC §5 (eq. 21–22) in m/s², written out here from the pulse's
+/// The scalar double half-sine of docs/model.md §5 (eq. 21–22) in m/s², written out here from the pulse's
 /// raw fields (p₁, p₂, t₀, t₁, t₂, κ) so that the crate's own pulse evaluation is not reused.
 pub fn segments(pulse: &HalfSinePulse) -> [Segment; 2] {
     let a1 = pulse.kappa * pulse.p1 * G;
@@ -192,7 +192,7 @@ pub fn propagate(
 /// Closed-form response of x'' + 2ζω x' + ω² x = −a(t) from rest at t = 0. Returns (x, x') at t.
 ///
 /// `stage_three_paper`: at t₂ the state is made absolute (x + u, x' + u̇) and the free vibration
-/// goes on (SPEC §6, eq. 37); otherwise the relative equation goes on with a = 0.
+/// goes on (docs/model.md §6, eq. 37); otherwise the relative equation goes on with a = 0.
 pub fn one_dof(
     omega: f64,
     zeta: f64,
@@ -216,7 +216,7 @@ pub fn one_dof_acceleration(omega: f64, zeta: f64, x: f64, v: f64) -> f64 {
 }
 
 /// Exact response of the full linear model to a double half-sine, by modal superposition of
-/// closed-form 1-DOF responses (SPEC §3: C = (c/k) K, so the modes decouple exactly):
+/// closed-form 1-DOF responses (docs/model.md §3: C = (c/k) K, so the modes decouple exactly):
 /// with q_u = Φ η, η_i'' + 2ζ_i ω_i η_i' + ω_i² η_i = −φ_iᵀ M ü(t), ü = a(t) · d̃ where
 /// d̃ = carry_to_com of the pulse direction. Relative equation throughout (stage III continuous),
 /// from the state x_a at t_a to t_b.
@@ -274,7 +274,7 @@ pub fn strut_angles(model: &BumperModel) -> [f64; 6] {
         .map(|s| s.dot(&Vector3::z()).clamp(-1.0, 1.0).acos())
 }
 
-/// Sanity: the crate's g equals SPEC §1's.
+/// Sanity: the crate's g equals docs/model.md §1's.
 pub fn gravity_matches() -> bool {
     STANDARD_GRAVITY == G
 }

@@ -79,7 +79,7 @@ pub fn render(t: &Table4Json) -> String {
     let _ = writeln!(
         s,
         "strokes read the Table 3 impacts literally in g; l = {:.2} mm is the static hinge-centre \
-         distance (SPEC §7 item 7).",
+         distance (docs/model.md §7 item 7).",
         t.hinge_distance_mm
     );
     let _ = writeln!(s, "\nmodes (K φ = ω² M φ; ζ = (c/k) ω / 2):");
@@ -107,7 +107,7 @@ pub fn render(t: &Table4Json) -> String {
     for c in &t.checks {
         let _ = writeln!(
             s,
-            "  [{}] SPEC {}: {}: {:.3} (deviation {:+.2} {}, limit {} {})",
+            "  [{}] docs/model.md {}: {}: {:.3} (deviation {:+.2} {}, limit {} {})",
             if c.passed { "pass" } else { "FAIL" },
             c.spec,
             c.description,

@@ -69,7 +69,7 @@ fn cases(html: &mut String, t: &Table4Json) {
     html.push_str(
         "<p>The peak strokes are those of the Table 3 accelerations read literally in g; at such \
          strokes the constant-Jacobian (small-motion) assumption does not hold, which the FMU \
-         reports through <code>validity.exceeded</code> and a logStatusWarning (SPEC §7 item 7). \
+         reports through <code>validity.exceeded</code> and a logStatusWarning (docs/model.md §7 item 7). \
          Being linear, the model gives the same SAR for any scale of the impact.</p>\n",
     );
 }
@@ -105,7 +105,7 @@ fn checks(html: &mut String, t: &Table4Json) {
         return;
     }
     html.push_str(
-        "<h3>Checks of the specification (SPEC §7)</h3>\n<table>\n<thead><tr><th>item</th>\
+        "<h3>Checks of the specification (docs/model.md §7)</h3>\n<table>\n<thead><tr><th>item</th>\
          <th>check</th><th>value</th><th>target</th><th>deviation</th><th>tolerance</th>\
          <th>result</th></tr></thead>\n<tbody>\n",
     );

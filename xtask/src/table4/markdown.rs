@@ -104,11 +104,11 @@ pub fn section(t: &Table4Json) -> String {
         );
     }
 
-    let _ = writeln!(s, "\nChecks (SPEC §7):\n");
+    let _ = writeln!(s, "\nChecks (docs/model.md §7):\n");
     for c in &t.checks {
         let _ = writeln!(
             s,
-            "- {} SPEC {}: {}: {:.3} ({:+.2} {}, limit ±{} {}).",
+            "- {} docs/model.md {}: {}: {:.3} ({:+.2} {}, limit ±{} {}).",
             if c.passed { "✅ pass" } else { "❌ FAIL" },
             c.spec,
             c.description,
@@ -147,7 +147,7 @@ pub fn section(t: &Table4Json) -> String {
          triangle's peak); stage III as the paper writes it (eq. 32, 37: the base stops when \
          the impact ends) and continuous (the base coasts); and the Table 3 amplitudes read as \
          g or as m/s² (the SAR is the same under either, the model being linear). The inertia \
-         tensor is used as printed (SPEC §1)."
+         tensor is used as printed (docs/model.md §1)."
     );
     let z_peak = t
         .checks_of(SpecItem::ZTheoryPeak)
@@ -250,7 +250,7 @@ pub fn section(t: &Table4Json) -> String {
     let _ = writeln!(
         s,
         "\nThe x/y gap to the paper's theory is not explained by any reading of the paper known \
-         so far (SPEC §7 item 3). It is reported, not tuned: no parameter has been fitted to it. \
+         so far (docs/model.md §7 item 3). It is reported, not tuned: no parameter has been fitted to it. \
          {experiment}"
     );
 
@@ -264,14 +264,14 @@ pub fn section(t: &Table4Json) -> String {
     let l = t.hinge_distance_mm;
     let _ = writeln!(
         s,
-        "\n**Strokes: the small-motion assumption** (SPEC §7 item 7). Read literally in g, the \
+        "\n**Strokes: the small-motion assumption** (docs/model.md §7 item 7). Read literally in g, the \
          Table 3 impacts drive the linear model to peak strut strokes of {dlo:.0}–{dhi:.0} mm \
          with the defaults, {:.0}–{:.0} % of the {l:.2} mm hinge-centre distance ({lo:.0}–{hi:.0} \
          mm, up to {:.0} %, over all readings): far outside the constant-Jacobian (small-motion) \
          assumption on which the paper's model and this one rest, so the absolute figures in g, \
          the strokes and the forces above describe the linear model, not the hardware. Read as \
          m/s², every figure scales by 1/g_n: peak strokes of {:.1}–{:.1} mm with the defaults \
-         ({:.1}–{:.1} % of l; at most {:.1} mm over all readings), where SPEC §7 item 7 puts the \
+         ({:.1}–{:.1} % of l; at most {:.1} mm over all readings), where docs/model.md §7 item 7 puts the \
          linear model within about 6 % of a nonlinear multibody model. The SAR is the same \
          under either reading.",
         100.0 * dlo / l,

@@ -37,7 +37,7 @@ pub struct PaperRow {
 }
 
 /// The paper's Table 4 ("Theoretical and experimental SARs of the bumper", Tu et al. 2025,
-/// decoded in SPEC §1), exactly as printed. The y-direction experimental SAR is printed as
+/// decoded in docs/model.md §1), exactly as printed. The y-direction experimental SAR is printed as
 /// 2.21 %, but 31.84 g / 1573 g = 2.02 %: a slip in the paper. We keep the printed 2.21 % (it is
 /// what the paper compares against) and report the recomputed ratio beside it.
 pub const TABLE4: [PaperRow; 3] = [
@@ -74,12 +74,12 @@ pub const TABLE4: [PaperRow; 3] = [
 ];
 
 /// The paper's stated bound on |theory − experiment| of SAR [percentage points] (section 5),
-/// used by SPEC §7 item 2 for the model's defaults.
+/// used by docs/model.md §7 item 2 for the model's defaults.
 pub const EXPERIMENT_TOLERANCE_PP: f64 = 1.28;
-/// SPEC §7 item 1: the z theory peak with κ = 1 and the paper mass model, relative tolerance.
+/// docs/model.md §7 item 1: the z theory peak with κ = 1 and the paper mass model, relative tolerance.
 pub const Z_THEORY_TOLERANCE: f64 = 0.01;
 
-/// The item of SPEC §7 a [`Check`] verifies. Written to the JSON as its [`label`](Self::label).
+/// The item of docs/model.md §7 a [`Check`] verifies. Written to the JSON as its [`label`](Self::label).
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
 #[serde(into = "&'static str", try_from = "String")]
 pub enum SpecItem {
@@ -118,7 +118,7 @@ impl TryFrom<String> for SpecItem {
         SpecItem::ALL
             .into_iter()
             .find(|item| item.label() == label)
-            .ok_or_else(|| format!("unknown SPEC item {label:?}"))
+            .ok_or_else(|| format!("unknown check item {label:?}"))
     }
 }
 
@@ -212,7 +212,7 @@ pub struct Case {
 
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct Check {
-    /// Which item of SPEC §7.
+    /// Which item of docs/model.md §7.
     pub spec: SpecItem,
     pub description: String,
     pub value: f64,
@@ -252,7 +252,7 @@ impl Table4Json {
         self.cases_of(direction).find(|c| c.is_default)
     }
 
-    /// The checks of one SPEC item.
+    /// The checks of one item of docs/model.md §7.
     pub fn checks_of(&self, item: SpecItem) -> impl Iterator<Item = &Check> {
         self.checks.iter().filter(move |c| c.spec == item)
     }

@@ -2,7 +2,7 @@
 //! an [`Evaluation`] over any scalar: the bumper evaluates its derivatives and outputs with
 //! dual numbers seeded by the importer's direction, and reads the unknowns' derivative parts
 //! here. For the linear model the result is its matrices ẋ = A x + B u, y = C x + D u (eq. 31,
-//! SPEC §4) exactly; for nonlinear kinematics and end stops the exact partial derivatives.
+//! docs/model.md §4) exactly; for nonlinear kinematics and end stops the exact partial derivatives.
 
 use super::{derivative_name, variables, INPUT_NAMES, STATE_NAMES};
 use crate::physics::large_motion::{Evaluation, EXCHANGE_STATE_DIM};

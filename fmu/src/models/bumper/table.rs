@@ -51,7 +51,7 @@ fn history() -> Vec<(&'static str, DependencyKind)> {
 }
 
 /// The inputs the relative acceleration's component `i` depends on: a_i itself (coefficient
-/// −1) and, on a linear component, the angular components through ε × p (SPEC §4,
+/// −1) and, on a linear component, the angular components through ε × p (docs/model.md §4,
 /// ü = [a_O + ε × p ; ε]); p is the pose-dependent r = p + d with nonlinear kinematics, so
 /// those are `dependent`.
 fn carried_inputs(i: usize) -> Vec<(&'static str, DependencyKind)> {
@@ -460,7 +460,7 @@ impl BumperFmu {
             "validity.strokeLimit",
             Parameter,
             "Fraction of a strut's static length beyond which the small-motion assumption is \
-             taken as violated (SPEC 7.7): logStatusWarning once and validity.exceeded",
+             taken as violated (docs/model.md §7 item 7): logStatusWarning once and validity.exceeded",
             field!(stroke_limit),
         )
         .unit("1", Some("%"))

@@ -1,4 +1,4 @@
-//! The continuous states that a model-exchange importer integrates (issue 13), the same 15
+//! The continuous states that a model-exchange importer integrates (docs/model-exchange.md), the same 15
 //! for every plant, and everything the importer reads at a point of them (derivatives,
 //! outputs, event indicators), generic over the scalar so that forward-mode AD of this very
 //! code gives the directional derivatives.
@@ -66,7 +66,7 @@ fn split<T: Scalar>(y: &[T; EXCHANGE_STATE_DIM]) -> [V3<T>; 5] {
 }
 
 /// The linear model's evaluation, with the stops held in `mode` when it has them:
-/// q̈_u = −M⁻¹(K q_u + C q̇_u + J_qᵀ f_stop) − ü, ü = [a_O + ε × p ; ε] (eq. 31, SPEC §4).
+/// q̈_u = −M⁻¹(K q_u + C q̇_u + J_qᵀ f_stop) − ü, ü = [a_O + ε × p ; ε] (eq. 31, docs/model.md §4).
 fn evaluate_linear<T: Scalar>(
     model: &BumperModel,
     stops: Option<&LinearWithStops>,

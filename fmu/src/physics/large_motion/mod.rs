@@ -1,4 +1,4 @@
-//! Large-motion dynamics (issue 11): nonlinear kinematics, strut end stops and gravity
+//! Large-motion dynamics (docs/model.md §8): nonlinear kinematics, strut end stops and gravity
 //! preload, beside the paper's linear model and with the same parameters.
 //!
 //! - [`settings`]: `kinematics`, the end stops (`stop.*`) and `gravity`, and their validation;

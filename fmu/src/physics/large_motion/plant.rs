@@ -207,7 +207,7 @@ impl Plant {
         }
     }
 
-    /// The base acceleration at O carried to C, the solver's input (SPEC §4).
+    /// The base acceleration at O carried to C, the solver's input (docs/model.md §4).
     pub fn carry_to_com(&self, at_o: &Vector6<f64>) -> Vector6<f64> {
         crate::physics::model::carry(&self.parameters().load.com, at_o)
     }

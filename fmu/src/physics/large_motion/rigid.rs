@@ -1,5 +1,5 @@
-//! Nonlinear kinematics: the load a rigid body on six two-force struts (issue 11, item 1;
-//! README "Large motion").
+//! Nonlinear kinematics: the load a rigid body on six two-force struts (docs/model.md §8;
+//! docs/large-motion.md).
 //!
 //! Formulation (base frame): the equations are written in the base frame OXYZ, which moves
 //! with the base (linear acceleration a_O, angular velocity Ω and acceleration ε = Ω̇, all in

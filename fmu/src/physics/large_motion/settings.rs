@@ -1,5 +1,5 @@
 //! The settings of large-motion runs beside the paper's parameters: which kinematics, the end
-//! stops of the struts and gravity (issue 11; README "Large motion"). Validated here, once,
+//! stops of the struts and gravity (docs/model.md §8, docs/large-motion.md). Validated here, once,
 //! with errors that name the FMU parameter.
 
 use crate::physics::model::BumperModel;

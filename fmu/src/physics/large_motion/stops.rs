@@ -1,4 +1,4 @@
-//! The end-stop force law (issue 11, item 2), shared by both kinematics.
+//! The end-stop force law (docs/model.md §8), shared by both kinematics.
 //!
 //! With Δl = l − l_s, strut i is on its compression stop when Δl < −s_c and on its extension
 //! stop when Δl > s_e; the stop then adds f_stop = k_s (Δl + s_c) + c_s l̇, resp.

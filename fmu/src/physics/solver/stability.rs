@@ -1,4 +1,4 @@
-//! Linear stability of the explicit methods for the model (issue 10 item 1).
+//! Linear stability of the explicit methods for the model.
 //!
 //! An explicit Runge–Kutta step applied to ẋ = A x multiplies the state by R(A h), R the
 //! method's stability polynomial. The step is stable when the spectral radius of R(A h) is at
