@@ -4,7 +4,7 @@ Every problem is found before anything runs and reported with the file and line 
 (`StudyError`, all problems at once). The variable names are never listed here: they are read
 from the FMU's modelDescription.xml each time a study is loaded.
 
-Layout (see study/examples/ and the README section "Design and Monte Carlo studies"):
+Layout (see study/examples/ and docs/studies.md):
 
     [study]        name, fmu, stop_time, step, input ("linear" | "hold"), batch
     [parameters]   fixed parameter values, by FMU variable name
