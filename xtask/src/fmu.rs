@@ -433,7 +433,7 @@ fn write_zip(path: &Path, entries: &[(&str, &[u8], bool)]) -> Result<()> {
 fn draw_icon(path: &Path) -> Result<()> {
     const SIZE: u32 = 256;
     let g = Parameters::paper().geometry;
-    // The hinges as the model places them (SPEC §2).
+    // The hinges as the model places them (docs/model.md §2).
     let hexapod = Hexapod::new(&g);
     // Oblique projection: x to the right, y foreshortened upwards, z up.
     let scale = 0.36 * SIZE as f64 / g.rb.max(g.ra);
@@ -616,7 +616,7 @@ th{background:#eef2f6}tr.default td{font-weight:bold}tr.input td:nth-child(4){co
 .eq{font-family:serif;font-size:110%;margin:.6em 0 .6em 2em}.eqn{float:right;color:#666}.du{color:#666}\
 td.pass{color:#080}td.fail{color:#b00;font-weight:bold}code{background:#f4f4f4;padding:0 .2em}";
 
-/// The equations of the model, with the paper's equation numbers (SPEC §2–§6).
+/// The equations of the model, with the paper's equation numbers (docs/model.md §2–§6).
 const EQUATIONS: &str = r#"<h2>Equations</h2>
 <p>Equation numbers are those of Tu et al., "Dynamic Modeling and Experimental Validation of Shock
 Isolation Performance for Shipborne Stewart-Platform-Based Bumper", J. Mar. Sci. Eng. 2025, 13(6), 1007.</p>
