@@ -194,6 +194,26 @@ impl Drop for Claim {
 enum Refusal {
     NotLive,
     Busy,
+    OtherModel,
+}
+
+/// Says on stderr why a call's handle was refused (there is no instance whose logger could).
+/// Out of line and cold, so that the message's formatting stays off the path of every
+/// accepted call.
+#[cold]
+#[inline(never)]
+fn refuse_handle(call: &str, ptr: *mut c_void, refusal: Refusal) {
+    match refusal {
+        Refusal::NotLive => eprintln!(
+            "{call}: {ptr:?} is not a live instance of this FMU (NULL, freed or foreign); call refused"
+        ),
+        Refusal::Busy => {
+            eprintln!("{call}: another thread is inside a call on this instance; call refused")
+        }
+        Refusal::OtherModel => {
+            eprintln!("{call}: {ptr:?} is an instance of another model; call refused")
+        }
+    }
 }
 
 /// Claims the live entry a handle names, for one call.
@@ -313,34 +333,61 @@ pub fn with_slot<M: FmuModel, R>(
 ) -> R {
     let mut claim = match claim(ptr) {
         Ok(claim) => claim,
-        Err(Refusal::NotLive) => {
-            eprintln!("{call}: {ptr:?} is not a live instance of this FMU (NULL, freed or foreign); call refused");
-            return refused;
-        }
-        Err(Refusal::Busy) => {
-            eprintln!("{call}: another thread is inside a call on this instance; call refused");
+        Err(refusal) => {
+            refuse_handle(call, ptr, refusal);
             return refused;
         }
     };
     let Some(handle) = handle_mut::<M>(&mut claim) else {
-        eprintln!("{call}: {ptr:?} is an instance of another model; call refused");
+        refuse_handle(call, ptr, Refusal::OtherModel);
         return refused;
     };
     let slot = &mut handle.slot;
     match catch_unwind(AssertUnwindSafe(|| f(slot))) {
         Ok(value) => value,
         Err(payload) => {
-            let what = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            slot.instance.mark_failed(&format!(
-                "{call}: internal error ({what}); the instance must be reset"
-            ));
+            report_panic(&mut slot.instance, call, payload.as_ref());
             panicked
         }
     }
+}
+
+/// Logs a panic caught inside a call and puts the instance in the error state (cold, as
+/// [`refuse_handle`]).
+#[cold]
+#[inline(never)]
+fn report_panic<M: FmuModel>(
+    instance: &mut Instance<M>,
+    call: &str,
+    payload: &(dyn std::any::Any + Send),
+) {
+    let what = payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into());
+    instance.mark_failed(&format!(
+        "{call}: internal error ({what}); the instance must be reset"
+    ));
+}
+
+/// Logs why an array argument was refused (NULL with `n` > 0 announced, or misaligned).
+/// Out of line and cold, as [`refuse_handle`].
+#[cold]
+#[inline(never)]
+fn refuse_array<M: FmuModel>(
+    instance: &Instance<M>,
+    call: &str,
+    what: &str,
+    null: bool,
+    n: usize,
+) -> Status {
+    let why = if null {
+        format!("{call}: {what} is NULL but {n} elements were announced")
+    } else {
+        format!("{call}: {what} is not aligned")
+    };
+    instance.fail(Status::Error, &why)
 }
 
 /// Views a C array of `n` elements; `n = 0` needs no pointer. A NULL pointer with n > 0 is
@@ -348,6 +395,7 @@ pub fn with_slot<M: FmuModel, R>(
 ///
 /// # Safety
 /// If non-NULL, `ptr` must point to `n` valid, initialised elements that outlive the call.
+#[inline]
 pub unsafe fn array<'a, T, M: FmuModel>(
     instance: &Instance<M>,
     call: &str,
@@ -358,14 +406,8 @@ pub unsafe fn array<'a, T, M: FmuModel>(
     if n == 0 {
         return Ok(&[]);
     }
-    if ptr.is_null() {
-        return Err(instance.fail(
-            Status::Error,
-            &format!("{call}: {what} is NULL but {n} elements were announced"),
-        ));
-    }
-    if !ptr.is_aligned() {
-        return Err(instance.fail(Status::Error, &format!("{call}: {what} is not aligned")));
+    if ptr.is_null() || !ptr.is_aligned() {
+        return Err(refuse_array(instance, call, what, ptr.is_null(), n));
     }
     // SAFETY: non-NULL and aligned (checked above); the caller guarantees n valid elements.
     Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
@@ -375,6 +417,7 @@ pub unsafe fn array<'a, T, M: FmuModel>(
 ///
 /// # Safety
 /// If non-NULL, `ptr` must point to `n` writable elements that outlive the call.
+#[inline]
 pub unsafe fn array_mut<'a, T, M: FmuModel>(
     instance: &Instance<M>,
     call: &str,
@@ -385,14 +428,8 @@ pub unsafe fn array_mut<'a, T, M: FmuModel>(
     if n == 0 {
         return Ok(&mut []);
     }
-    if ptr.is_null() {
-        return Err(instance.fail(
-            Status::Error,
-            &format!("{call}: {what} is NULL but {n} elements were announced"),
-        ));
-    }
-    if !ptr.is_aligned() {
-        return Err(instance.fail(Status::Error, &format!("{call}: {what} is not aligned")));
+    if ptr.is_null() || !ptr.is_aligned() {
+        return Err(refuse_array(instance, call, what, ptr.is_null(), n));
     }
     // SAFETY: non-NULL and aligned (checked above); the caller guarantees n writable elements.
     Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })

@@ -269,11 +269,11 @@ macro_rules! export_fmi2 {
             $crate::fmi::ffi::ffi_fn! { fn fmi2ExitInitializationMode(c: *mut c_void) -> c_int { glue::exit_initialization_mode::<M>(c, "fmi2ExitInitializationMode") } ?= FATAL }
             $crate::fmi::ffi::ffi_fn! { fn fmi2Terminate(c: *mut c_void) -> c_int { glue::terminate::<M>(c, "fmi2Terminate") } ?= FATAL }
             $crate::fmi::ffi::ffi_fn! { fn fmi2Reset(c: *mut c_void) -> c_int { glue::reset::<M>(c, "fmi2Reset") } ?= FATAL }
-            $crate::fmi::ffi::ffi_fn! { fn fmi2GetReal(c: *mut c_void, vr: *const u32, n: usize, v: *mut f64) -> c_int { glue::get::<M, f64>(c, "fmi2GetReal", Kind::Real, vr, n, v, glue::real) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2GetReal(c: *mut c_void, vr: *const u32, n: usize, v: *mut f64) -> c_int { glue::get_reals::<M>(c, "fmi2GetReal", vr, n, v) } ?= FATAL }
             $crate::fmi::ffi::ffi_fn! { fn fmi2GetInteger(c: *mut c_void, vr: *const u32, n: usize, v: *mut c_int) -> c_int { glue::get::<M, c_int>(c, "fmi2GetInteger", Kind::Integer, vr, n, v, glue::integer) } ?= FATAL }
             $crate::fmi::ffi::ffi_fn! { fn fmi2GetBoolean(c: *mut c_void, vr: *const u32, n: usize, v: *mut c_int) -> c_int { glue::get::<M, c_int>(c, "fmi2GetBoolean", Kind::Boolean, vr, n, v, fmi2::boolean) } ?= FATAL }
             $crate::fmi::ffi::ffi_fn! { fn fmi2GetString(c: *mut c_void, vr: *const u32, n: usize, v: *mut *const c_char) -> c_int { glue::get_strings::<M>(c, "fmi2GetString", vr, n, v) } ?= FATAL }
-            $crate::fmi::ffi::ffi_fn! { fn fmi2SetReal(c: *mut c_void, vr: *const u32, n: usize, v: *const f64) -> c_int { glue::set::<M, f64>(c, "fmi2SetReal", Kind::Real, vr, n, v, Value::Real) } ?= FATAL }
+            $crate::fmi::ffi::ffi_fn! { fn fmi2SetReal(c: *mut c_void, vr: *const u32, n: usize, v: *const f64) -> c_int { glue::set_reals::<M>(c, "fmi2SetReal", vr, n, v) } ?= FATAL }
             $crate::fmi::ffi::ffi_fn! { fn fmi2SetInteger(c: *mut c_void, vr: *const u32, n: usize, v: *const c_int) -> c_int { glue::set::<M, c_int>(c, "fmi2SetInteger", Kind::Integer, vr, n, v, Value::Integer) } ?= FATAL }
             $crate::fmi::ffi::ffi_fn! { fn fmi2SetBoolean(c: *mut c_void, vr: *const u32, n: usize, v: *const c_int) -> c_int { glue::set::<M, c_int>(c, "fmi2SetBoolean", Kind::Boolean, vr, n, v, |b| Value::Boolean(b != 0)) } ?= FATAL }
             $crate::fmi::ffi::ffi_fn! { fn fmi2SetString(c: *mut c_void, vr: *const u32, n: usize, v: *const *const c_char) -> c_int { glue::set_strings::<M>(c, "fmi2SetString", vr, n, v) } ?= FATAL }

@@ -175,11 +175,51 @@ pub unsafe fn set<M: FmuModel, T: Copy>(
     })
 }
 
-pub fn real(v: Value) -> f64 {
-    match v {
-        Value::Real(x) => x,
-        _ => f64::NAN,
-    }
+/// GetReal / GetFloat64: [`get`] on the typed path of [`Instance::get_reals`].
+///
+/// # Safety
+/// `vr` and `out` must hold `n` elements each.
+pub unsafe fn get_reals<M: FmuModel>(
+    c: *mut c_void,
+    name: &str,
+    vr: *const u32,
+    n: usize,
+    out: *mut f64,
+) -> c_int {
+    call::<M>(c, name, |slot| {
+        let instance = &slot.instance;
+        // SAFETY: the host passes `n` value references and room for `n` values.
+        let (vrs, out) = unsafe {
+            (
+                array(instance, name, "vr", vr, n)?,
+                array_mut(instance, name, "value", out, n)?,
+            )
+        };
+        Ok(instance.get_reals(name, vrs, out))
+    })
+}
+
+/// SetReal / SetFloat64: [`set`] on the typed path of [`Instance::set_reals`].
+///
+/// # Safety
+/// `vr` and `values` must hold `n` elements each.
+pub unsafe fn set_reals<M: FmuModel>(
+    c: *mut c_void,
+    name: &str,
+    vr: *const u32,
+    n: usize,
+    values: *const f64,
+) -> c_int {
+    call::<M>(c, name, |slot| {
+        // SAFETY: the host passes `n` value references and `n` values.
+        let (vrs, values) = unsafe {
+            (
+                array(&slot.instance, name, "vr", vr, n)?,
+                array(&slot.instance, name, "value", values, n)?,
+            )
+        };
+        Ok(slot.instance.set_reals(name, vrs, values))
+    })
 }
 
 pub fn integer(v: Value) -> c_int {

@@ -5,6 +5,7 @@
 //! everything that decides lives here or in the model.
 
 use super::state;
+use super::table::real_of;
 use crate::fmi::variables::{
     instantiation_token, Causality, Kind, Value, Variable, LOG_CATEGORIES,
 };
@@ -55,6 +56,34 @@ fn status_category(status: Status) -> &'static str {
         Status::Error => "logStatusError",
         Status::Fatal => "logStatusFatal",
     }
+}
+
+/// Whether a variable of `causality` may be set in `phase` (FMI 2 §4.2.4, FMI 3 §4.2):
+/// parameters before initialization ends, inputs in every phase but Terminated and Error.
+fn may_set(causality: Causality, phase: Phase) -> bool {
+    use Phase::*;
+    match causality {
+        Causality::Parameter => matches!(phase, Instantiated | InitializationMode),
+        Causality::Input => matches!(
+            phase,
+            Instantiated | InitializationMode | StepMode | EventMode | ContinuousTimeMode
+        ),
+        _ => false,
+    }
+}
+
+/// The phases in which a variable of `causality` may be set, in their order (for messages).
+fn settable_phases(causality: Causality) -> Vec<Phase> {
+    Phase::ALL
+        .into_iter()
+        .filter(|&phase| may_set(causality, phase))
+        .collect()
+}
+
+/// Whether a variable of `causality` has a value in `phase`: before initialization mode only
+/// parameters and inputs have one.
+fn readable(causality: Causality, phase: Phase) -> bool {
+    phase != Phase::Instantiated || matches!(causality, Causality::Parameter | Causality::Input)
 }
 
 impl<M: FmuModel> Instance<M> {
@@ -255,13 +284,7 @@ impl<M: FmuModel> Instance<M> {
                 Ok(found) => found,
                 Err(status) => return status,
             };
-            let available = match self.phase {
-                Phase::Instantiated => {
-                    matches!(var.causality, Causality::Parameter | Causality::Input)
-                }
-                _ => true,
-            };
-            if !available {
+            if !readable(var.causality, self.phase) {
                 return self.fail(
                     Status::Error,
                     &format!(
@@ -273,6 +296,61 @@ impl<M: FmuModel> Instance<M> {
             write(i, M::table().get(&self.model, index));
         }
         Status::Ok
+    }
+
+    /// fmi*GetReal: the typed path of [`get`](Self::get) (no [`Value`] per variable). Any
+    /// value reference it cannot serve (unknown, not real, no value yet) sends the whole call
+    /// through `get`, so that a refusal is logged with the same message and the values before
+    /// it are written as they were.
+    pub fn get_reals(&self, call: &str, vrs: &[u32], out: &mut [f64]) -> Status {
+        let table = M::table();
+        for (target, &vr) in out.iter_mut().zip(vrs) {
+            match table.real(vr) {
+                Some(slot) if readable(slot.causality(), self.phase) => {
+                    *target = slot.read(&self.model)
+                }
+                _ => return self.get_reals_generic(call, vrs, out),
+            }
+        }
+        Status::Ok
+    }
+
+    /// fmi*SetReal: the typed path of [`set`](Self::set). Every variable is checked before
+    /// any is stored; a call with anything to refuse goes through `set`, which refuses it with
+    /// its message and changes nothing.
+    pub fn set_reals(&mut self, call: &str, vrs: &[u32], values: &[f64]) -> Status {
+        let table = M::table();
+        let phase = self.phase;
+        let accepted = |(&vr, &x): (&u32, &f64)| {
+            x.is_finite()
+                && table
+                    .real(vr)
+                    .is_some_and(|slot| may_set(slot.causality(), phase) && slot.accepts(x))
+        };
+        if !vrs.iter().zip(values).all(accepted) {
+            return self.set_reals_generic(call, vrs, values);
+        }
+        for (&vr, &x) in vrs.iter().zip(values) {
+            if let Some(slot) = table.real(vr) {
+                slot.write(&mut self.model, x);
+            }
+        }
+        Status::Ok
+    }
+
+    /// [`get_reals`](Self::get_reals) through [`get`](Self::get). Out of line and cold, so
+    /// that the typed path keeps a small frame.
+    #[cold]
+    #[inline(never)]
+    fn get_reals_generic(&self, call: &str, vrs: &[u32], out: &mut [f64]) -> Status {
+        self.get(call, vrs, Kind::Real, |i, v| out[i] = real_of(v))
+    }
+
+    /// [`set_reals`](Self::set_reals) through [`set`](Self::set) (cold, as above).
+    #[cold]
+    #[inline(never)]
+    fn set_reals_generic(&mut self, call: &str, vrs: &[u32], values: &[f64]) -> Status {
+        self.set(call, vrs, Kind::Real, |i| Value::Real(values[i]))
     }
 
     /// Sets variables. Every reference, type, causality and value of the call is checked
@@ -289,18 +367,8 @@ impl<M: FmuModel> Instance<M> {
                 Ok((_, var)) => var,
                 Err(status) => return status,
             };
-            let allowed: &[Phase] = match var.causality {
-                Causality::Parameter => &[Phase::Instantiated, Phase::InitializationMode],
-                Causality::Input => &[
-                    Phase::Instantiated,
-                    Phase::InitializationMode,
-                    Phase::StepMode,
-                    Phase::EventMode,
-                    Phase::ContinuousTimeMode,
-                ],
-                _ => &[],
-            };
-            if !allowed.contains(&self.phase) {
+            if !may_set(var.causality, self.phase) {
+                let allowed = settable_phases(var.causality);
                 let why = if allowed.is_empty() {
                     format!("it is {:?} and can never be set", var.causality)
                 } else {

@@ -38,6 +38,17 @@ pub enum Phase {
 }
 
 impl Phase {
+    /// Every phase, in the order of their numbers.
+    pub const ALL: [Phase; 7] = [
+        Phase::Instantiated,
+        Phase::InitializationMode,
+        Phase::StepMode,
+        Phase::Terminated,
+        Phase::EventMode,
+        Phase::ContinuousTimeMode,
+        Phase::Error,
+    ];
+
     /// Whether an instance of `interface` can be in this phase.
     pub fn belongs_to(self, interface: Interface) -> bool {
         match self {

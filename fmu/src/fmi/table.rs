@@ -11,6 +11,72 @@ use super::variables::{
 
 type Getter<M> = Box<dyn Fn(&M) -> Value + Send + Sync>;
 type Putter<M> = Box<dyn Fn(&mut M, &Value) + Send + Sync>;
+type RealGetter<M> = Box<dyn Fn(&M) -> f64 + Send + Sync>;
+type RealPutter<M> = Box<dyn Fn(&mut M, f64) + Send + Sync>;
+
+/// The typed path of a real variable, derived from the same closures as its [`Value`] path:
+/// fmi*GetReal / SetReal read and write an `f64` without building a [`Value`] (most of their
+/// cost before), one indirect call per variable.
+struct RealAccess<M> {
+    get: RealGetter<M>,
+    /// For stored variables: the store.
+    put: Option<RealStore<M>>,
+}
+
+/// How a stored real variable takes an `f64`: whether a value is accepted, and the store.
+struct RealStore<M> {
+    accepts: fn(f64) -> bool,
+    put: RealPutter<M>,
+}
+
+/// A real variable on the typed path, indexed by value reference in [`Table::real`]: what
+/// GetReal and SetReal need of its row, in one place.
+pub struct RealSlot<M> {
+    causality: Causality,
+    access: RealAccess<M>,
+}
+
+impl<M> RealSlot<M> {
+    pub fn causality(&self) -> Causality {
+        self.causality
+    }
+
+    /// The current value.
+    pub fn read(&self, model: &M) -> f64 {
+        (self.access.get)(model)
+    }
+
+    /// Whether `value` can be stored here (a stored variable that accepts it; the causality
+    /// and phase are the instance's to check).
+    pub fn accepts(&self, value: f64) -> bool {
+        self.access
+            .put
+            .as_ref()
+            .is_some_and(|store| (store.accepts)(value))
+    }
+
+    /// Stores a value that [`accepts`](Self::accepts) accepted.
+    pub fn write(&self, model: &mut M, value: f64) {
+        if let Some(store) = &self.access.put {
+            (store.put)(model, value)
+        }
+    }
+}
+
+/// The `f64` of a real value (NaN for another kind, which a real row never holds).
+pub(crate) fn real_of(value: Value) -> f64 {
+    match value {
+        Value::Real(x) => x,
+        _ => f64::NAN,
+    }
+}
+
+/// The typed real path of a getter of `T`, when `T` is exchanged as a real.
+fn real_getter<M, T: Scalar>(
+    get: impl Fn(&M) -> T + Send + Sync + 'static,
+) -> Option<RealGetter<M>> {
+    (T::KIND == Kind::Real).then(|| Box::new(move |m: &M| real_of(get(m).to_value())) as _)
+}
 
 /// Where a variable's value lives in model `M`: read and written through one place.
 pub struct Field<M> {
@@ -19,15 +85,29 @@ pub struct Field<M> {
     get: Getter<M>,
     check: fn(&Value) -> Result<(), String>,
     put: Putter<M>,
+    real: Option<RealAccess<M>>,
 }
 
 impl<M> Field<M> {
     /// A field read by `get` and written by `put` (which cannot fail: every value that
     /// [`Scalar::from_value`] accepts is stored).
     pub fn new<T: Scalar>(
-        get: impl Fn(&M) -> T + Send + Sync + 'static,
-        put: impl Fn(&mut M, T) + Send + Sync + 'static,
+        get: impl Fn(&M) -> T + Clone + Send + Sync + 'static,
+        put: impl Fn(&mut M, T) + Clone + Send + Sync + 'static,
     ) -> Self {
+        let real = real_getter(get.clone()).map(|get| {
+            let store = put.clone();
+            let accepts: fn(f64) -> bool = |x| T::from_value(&Value::Real(x)).is_ok();
+            let put: RealPutter<M> = Box::new(move |m, x| {
+                if let Ok(v) = T::from_value(&Value::Real(x)) {
+                    store(m, v)
+                }
+            });
+            RealAccess {
+                get,
+                put: Some(RealStore { accepts, put }),
+            }
+        });
         Field {
             kind: T::KIND,
             range: T::range(),
@@ -38,6 +118,7 @@ impl<M> Field<M> {
                     put(m, x)
                 }
             }),
+            real,
         }
     }
 }
@@ -72,6 +153,8 @@ enum Access<M> {
 pub struct Row<M> {
     pub variable: Variable,
     access: Access<M>,
+    /// The typed real path, moved into [`Table::real`] when the table is built.
+    real: Option<RealAccess<M>>,
     /// Names of the variables in [`Row::derivative_of`] / [`Row::depends_on`], resolved to
     /// value references when the table is built.
     derivative_of: Option<String>,
@@ -84,6 +167,8 @@ pub struct Row<M> {
 pub struct Table<M> {
     rows: Vec<Row<M>>,
     variables: Vec<Variable>,
+    /// Per value reference, the typed path of a real variable (`None` for the others).
+    reals: Vec<Option<RealSlot<M>>>,
 }
 
 /// Builds a [`Table`]: one call per variable, in value-reference order.
@@ -135,6 +220,7 @@ impl<M> TableBuilder<M> {
         description: &str,
         kind: Kind,
         access: Access<M>,
+        real: Option<RealAccess<M>>,
     ) -> &mut Row<M> {
         let start = match &access {
             Access::Stored(f) => (f.get)(&self.defaults),
@@ -142,7 +228,7 @@ impl<M> TableBuilder<M> {
         };
         let range = match &access {
             Access::Stored(f) => f.range,
-            Access::Derived(_) => (None, None),
+            Access::Derived(..) => (None, None),
         };
         let (variability, initial, has_start) = attributes(causality, kind);
         self.rows.push(Row {
@@ -164,6 +250,7 @@ impl<M> TableBuilder<M> {
                 dependencies: None,
             },
             access,
+            real,
             derivative_of: None,
             depends_on: None,
         });
@@ -177,15 +264,17 @@ impl<M> TableBuilder<M> {
         name: impl Into<String>,
         causality: Causality,
         description: &str,
-        field: Field<M>,
+        mut field: Field<M>,
     ) -> &mut Row<M> {
         let kind = field.kind;
+        let real = field.real.take();
         self.push(
             name.into(),
             causality,
             description,
             kind,
             Access::Stored(field),
+            real,
         )
     }
 
@@ -195,8 +284,9 @@ impl<M> TableBuilder<M> {
         name: impl Into<String>,
         causality: Causality,
         description: &str,
-        get: impl Fn(&M) -> T + Send + Sync + 'static,
+        get: impl Fn(&M) -> T + Clone + Send + Sync + 'static,
     ) -> &mut Row<M> {
+        let real = real_getter(get.clone()).map(|get| RealAccess { get, put: None });
         let get: Getter<M> = Box::new(move |m| get(m).to_value());
         self.push(
             name.into(),
@@ -204,6 +294,7 @@ impl<M> TableBuilder<M> {
             description,
             T::KIND,
             Access::Derived(get),
+            real,
         )
     }
 
@@ -229,9 +320,20 @@ impl<M> TableBuilder<M> {
             }
         }
         let variables = self.rows.iter().map(|r| r.variable.clone()).collect();
+        let reals = self
+            .rows
+            .iter_mut()
+            .map(|r| {
+                r.real.take().map(|access| RealSlot {
+                    causality: r.variable.causality,
+                    access,
+                })
+            })
+            .collect();
         Table {
             rows: self.rows,
             variables,
+            reals,
         }
     }
 }
@@ -299,13 +401,20 @@ impl<M> Table<M> {
         }
     }
 
+    /// The typed path of real variable `vr`; `None` for an unknown value reference or a
+    /// variable of another type (whose calls take the generic path and its messages).
+    #[inline]
+    pub fn real(&self, vr: u32) -> Option<&RealSlot<M>> {
+        self.reals.get(vr as usize)?.as_ref()
+    }
+
     /// Whether `value` can be stored in variable `index` (its kind and, for enumerations, its
     /// codes); nothing is stored. Derived variables cannot be set.
     pub fn check(&self, index: usize, value: &Value) -> Result<(), String> {
         let row = &self.rows[index];
         match &row.access {
             Access::Stored(f) => (f.check)(value),
-            Access::Derived(_) => Err(format!(
+            Access::Derived(..) => Err(format!(
                 "{} is computed and cannot be set",
                 row.variable.name
             )),
@@ -329,7 +438,7 @@ impl<M> Table<M> {
     fn stored(&self) -> impl Iterator<Item = (&Variable, &Field<M>)> {
         self.rows.iter().filter_map(|r| match &r.access {
             Access::Stored(f) => Some((&r.variable, f)),
-            Access::Derived(_) => None,
+            Access::Derived(..) => None,
         })
     }
 
@@ -374,5 +483,64 @@ impl<M> Table<M> {
             (f.put)(model, &value);
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Clone, Default)]
+    struct Toy {
+        t: f64,
+        x: f64,
+        n: i32,
+    }
+
+    /// time (0), a real input (1), an integer parameter (2), a derived real output (3).
+    fn toy() -> Table<Toy> {
+        let time = Field::new(|m: &Toy| m.t, |m: &mut Toy, v| m.t = v);
+        let mut builder = TableBuilder::new(Toy::default(), time);
+        let x = Field::new(|m: &Toy| m.x, |m: &mut Toy, v| m.x = v);
+        builder.stored("x", Causality::Input, "an input", x);
+        let n = Field::new(|m: &Toy| m.n, |m: &mut Toy, v| m.n = v);
+        builder.stored("n", Causality::Parameter, "a count", n);
+        builder.derived("twice", Causality::Output, "2 x", |m: &Toy| 2.0 * m.x);
+        builder.build()
+    }
+
+    #[test]
+    fn the_typed_real_path_reads_what_the_value_path_reads() {
+        let table = toy();
+        let model = Toy {
+            t: 1.5,
+            x: -2.0,
+            n: 3,
+        };
+        for vr in [0, 1, 3] {
+            let slot = table.real(vr).expect("a real variable");
+            assert_eq!(
+                Value::Real(slot.read(&model)),
+                table.get(&model, vr as usize)
+            );
+            assert_eq!(slot.causality(), table.variables()[vr as usize].causality);
+        }
+        assert!(
+            table.real(2).is_none(),
+            "an integer is not on the real path"
+        );
+        assert!(table.real(4).is_none(), "an unknown value reference");
+    }
+
+    #[test]
+    fn the_typed_real_path_writes_stored_variables_only() {
+        let table = toy();
+        let mut model = Toy::default();
+        let input = table.real(1).expect("x");
+        assert!(input.accepts(4.0));
+        input.write(&mut model, 4.0);
+        assert_eq!(model.x, 4.0);
+        assert_eq!(table.get(&model, 3), Value::Real(8.0));
+        assert!(!table.real(3).expect("twice").accepts(1.0), "derived");
     }
 }

@@ -761,3 +761,37 @@ impl BumperFmu {
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmi::table::real_of;
+    use crate::fmi::variables::Kind;
+
+    /// GetReal's typed path serves exactly the real variables, each with the value and the
+    /// causality of its row.
+    #[test]
+    fn every_real_variable_and_only_those_is_on_the_typed_path() {
+        let table = table();
+        let model = BumperFmu::new();
+        for (vr, variable) in table.variables().iter().enumerate() {
+            let slot = table.real(vr as u32);
+            assert_eq!(
+                slot.is_some(),
+                variable.kind() == Kind::Real,
+                "{}",
+                variable.name
+            );
+            if let Some(slot) = slot {
+                let generic = real_of(table.get(&model, vr));
+                assert_eq!(
+                    slot.read(&model).to_bits(),
+                    generic.to_bits(),
+                    "{}",
+                    variable.name
+                );
+                assert_eq!(slot.causality(), variable.causality, "{}", variable.name);
+            }
+        }
+    }
+}
