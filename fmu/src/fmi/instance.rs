@@ -214,32 +214,48 @@ impl<M: FmuModel> Instance<M> {
 
     /// Refuses a call of the other interface (a model-exchange call in a co-simulation
     /// instance or the reverse), naming both.
+    #[inline]
     fn require_interface(&self, call: &str, interface: Interface) -> Result<(), Status> {
         if self.interface == interface {
             return Ok(());
         }
-        Err(self.fail(
+        Err(self.refuse_interface(call, interface))
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refuse_interface(&self, call: &str, interface: Interface) -> Status {
+        self.fail(
             Status::Error,
             &format!(
                 "{call} is a {} function, but this instance was instantiated for {}",
                 interface.name(),
                 self.interface.name()
             ),
-        ))
+        )
     }
 
+    /// Refuses a call that the state machine does not allow in the current phase. Inlined,
+    /// with the refusal's message out of line, because every call of the API starts here.
+    #[inline]
     fn require(&self, call: &str, allowed: &[Phase]) -> Result<(), Status> {
         if allowed.contains(&self.phase) {
             Ok(())
         } else {
-            Err(self.fail(
-                Status::Error,
-                &format!(
-                    "{call} is not allowed in state {:?} (allowed in {allowed:?})",
-                    self.phase
-                ),
-            ))
+            Err(self.refuse_phase(call, allowed))
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refuse_phase(&self, call: &str, allowed: &[Phase]) -> Status {
+        self.fail(
+            Status::Error,
+            &format!(
+                "{call} is not allowed in state {:?} (allowed in {allowed:?})",
+                self.phase
+            ),
+        )
     }
 
     fn lookup(
