@@ -17,7 +17,7 @@ const H: f64 = 1e-5;
 /// iteration continues from the state the previous one left (a repeated impact).
 const STEPS: usize = 2000;
 /// The FMU's methods benchmarked: solver.method, name, goal of the interleaved ratio to the
-/// fair C loop (issue 9; none for dopri45).
+/// fair C loop (none for dopri45).
 const METHODS: [(i32, &str, f64); 3] = [
     (1, "rk4", 1.0),
     (2, "dopri45", f64::INFINITY),
@@ -94,7 +94,7 @@ fn main() {
         });
     }
     group.finish();
-    // One fmi2SetReal or fmi2GetReal of one variable (issue 9's goal: <= 20 ns each).
+    // One fmi2SetReal or fmi2GetReal of one variable (the goal set when the FMI edge was rewritten: <= 20 ns each).
     let mut group = c.benchmark_group("call");
     group
         .sample_size(200)

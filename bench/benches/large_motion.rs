@@ -1,4 +1,4 @@
-//! Large-motion step (issue 11): one RK4 step of the nonlinear model, of the linear model on
+//! Large-motion step: one RK4 step of the nonlinear model, of the linear model on
 //! the same hexapod (rigid-body mass, the nonlinear model's small-motion limit) and of the
 //! nonlinear model with its end stops on (away from contact), against MuJoCo's mj_step on the
 //! same hexapod (`bench/python/mujoco_step.py`: six spatial tendons, RK4, the same step and

@@ -154,7 +154,7 @@ impl<'a> Slave<'a> {
             assert_eq!((lib.enter_initialization_mode)(c), 0);
             assert_eq!((lib.set_integer)(c, &vr("solver.method"), 1, &method), 0);
             assert_eq!((lib.set_real)(c, &vr("solver.step"), 1, &step), 0);
-            // The Table 3 impacts read in g exceed the default 10 % stroke limit (SPEC §7.7), and
+            // The Table 3 impacts read in g exceed the default 10 % stroke limit (docs/model.md §7 item 7), and
             // the warning would make one doStep return fmi2Warning: lifted for the benchmark.
             assert_eq!((lib.set_real)(c, &vr("validity.strokeLimit"), 1, &10.0), 0);
             assert_eq!((lib.exit_initialization_mode)(c), 0);
