@@ -48,7 +48,7 @@ use stewart_bumper::bumper_fmu::{self, BumperFmu};
 use stewart_bumper::geometry::Hexapod;
 use stewart_bumper::instance::Instance;
 use stewart_bumper::shock_pulse_fmu::{self, ShockPulseFmu};
-use stewart_bumper::variables::{unit, Causality, Value, Variability, Variable, LOG_CATEGORIES};
+use stewart_bumper::variables::{unit, Value, Variable, LOG_CATEGORIES};
 use stewart_bumper::Parameters;
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, ZipWriter};
@@ -504,25 +504,6 @@ fn esc(text: &str) -> String {
     escape(text).into_owned()
 }
 
-fn causality_name(c: Causality) -> &'static str {
-    match c {
-        Causality::Independent => "independent",
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-    }
-}
-
-fn variability_name(v: Variability) -> &'static str {
-    match v {
-        Variability::Fixed => "fixed",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
-    }
-}
-
 /// A value for people: up to 6 significant digits.
 fn human(x: f64) -> String {
     if x == 0.0 || !x.is_finite() {
@@ -597,10 +578,10 @@ fn variable_table(html: &mut String, variables: &[Variable]) {
             html,
             "<tr class=\"{c}\"><td>{vr}</td><td><code>{name}</code></td><td>{kind}</td><td>{c}</td>\
              <td>{var}</td><td>{unit}</td><td>{start}</td><td>{range}</td><td>{desc}</td></tr>",
-            c = causality_name(v.causality),
+            c = v.causality.fmi_name(),
             vr = v.value_reference,
             name = esc(&v.name),
-            var = variability_name(v.variability),
+            var = v.variability.fmi_name(),
             unit = unit_cell(v),
             start = start_cell(v),
             range = range_cell(v),
