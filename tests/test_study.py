@@ -632,7 +632,8 @@ def test_monte_carlo_example_reports_exceedance_probabilities(tmp_path, fmu2_pat
         values = np.array(table.column(column).to_pylist())
         k = int(np.sum(values > limit))
         lo, hi = wilson(k, values.size)
-        row = (f"| z | `{column}` | {limit:g} | {values.size} | {k} | {k / values.size:.4g} | "
+        unit = {"peak.stroke": "m", "peak.load.a.z": "m/s2"}[column]  # the modelDescription's units
+        row = (f"| z | `{column} [{unit}]` | {limit:g} | {values.size} | {k} | {k / values.size:.4g} | "
                f"[{float(lo):.4g}, {float(hi):.4g}] |")
         assert row in report, f"{row} not in the report:\n{report}"
     assert (out / "distribution-peak.stroke.png").is_file()

@@ -6,11 +6,13 @@
     table = read_results("kc-grid-results")                  # pyarrow.Table, one row per case
 
 The command line does the same: `bumper-study run STUDY.toml [--scheduler ADDRESS]
-[--workers N] [--out DIR]`, `bumper-study check STUDY.toml`.
+[--workers N] [--out DIR]`, `bumper-study optimize STUDY.toml [...]` (a file with an [optimize]
+table: `optimize_study`), `bumper-study check STUDY.toml`.
 """
 
 from .cases import Cases, make_cases
 from .cluster import run_study
+from .optimize import optimize_study
 from .report import write_report
 from .results import read_results
 from .runner import CaseRunner, make_plan, run_serial
@@ -19,4 +21,4 @@ from .spec import Study, StudyError, load_study
 __version__ = "0.1.0"
 
 __all__ = ["Cases", "CaseRunner", "Study", "StudyError", "load_study", "make_cases", "make_plan",
-           "read_results", "run_serial", "run_study", "write_report", "__version__"]
+           "optimize_study", "read_results", "run_serial", "run_study", "write_report", "__version__"]

@@ -23,6 +23,16 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", type=Path, metavar="DIR",
                      help="results folder (default: ./<study file name>-results)")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    opt = sub.add_parser("optimize", help="optimize the design variables of a study file's [optimize] "
+                         "table (continues from the cases already in OUT)")
+    opt.add_argument("study", type=Path, help="the study file (TOML) with an [optimize] table")
+    opt.add_argument("--scheduler", metavar="ADDRESS",
+                     help="a running Dask scheduler (tcp://host:8786); default: a LocalCluster here")
+    opt.add_argument("--workers", type=int, metavar="N",
+                     help="LocalCluster worker processes (default: the CPU count)")
+    opt.add_argument("--out", type=Path, metavar="DIR",
+                     help="results folder (default: ./<study file name>-results)")
+    opt.add_argument("--no-progress", action="store_true", help="no progress bar")
     check = sub.add_parser("check", help="check a study file and count its cases; runs nothing")
     check.add_argument("study", type=Path)
     return p
@@ -35,6 +45,12 @@ def main(argv=None) -> int:
     except StudyError as e:
         print(f"bumper-study: the study cannot run:\n{e}", file=sys.stderr)
         return 2
+    if args.command == "check" and study.design == "optimize":
+        o = study.optimize
+        print(f"{args.study}: OK: optimize ({o.algorithm}), {o.evaluations} designs x "
+              f"{len(study.scenarios)} scenarios = {o.evaluations * len(study.scenarios)} cases, "
+              f"variables {', '.join(o.variables)}; FMU {study.fmu}")
+        return 0
     if args.command == "check":
         cases = make_cases(study)
         print(f"{args.study}: OK: {study.design}, {cases.points.shape[0]} points x "
@@ -47,12 +63,21 @@ def main(argv=None) -> int:
         print("bumper-study: --workers is for the LocalCluster; a --scheduler has its own workers",
               file=sys.stderr)
         return 2
+    if args.command == "run" and study.design == "optimize":
+        print(f"bumper-study: {args.study} has an [optimize] table: run it with `bumper-study optimize`",
+              file=sys.stderr)
+        return 2
+    if args.command == "optimize" and study.design != "optimize":
+        print(f"bumper-study: {args.study} has no [optimize] table (docs/studies.md: Optimization)",
+              file=sys.stderr)
+        return 2
     from .cluster import run_study
+    from .optimize import optimize_study
 
     out = args.out or Path.cwd() / f"{args.study.stem}-results"
     try:
-        run_study(study, out, scheduler=args.scheduler, workers=args.workers,
-                  progress=not args.no_progress)
+        go = optimize_study if args.command == "optimize" else run_study
+        go(study, out, scheduler=args.scheduler, workers=args.workers, progress=not args.no_progress)
     except KeyboardInterrupt:
         return 130
     except RuntimeError as e:

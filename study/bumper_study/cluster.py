@@ -100,6 +100,9 @@ def run_study(study: Study, out: str | os.PathLike, scheduler: str | None = None
 
     Returns {"total", "before", "ran", "interrupted", "out"}. Raises KeyboardInterrupt after
     keeping every finished row when interrupted (Ctrl-C)."""
+    if study.design == "optimize":
+        raise ValueError(f"{study.path} has an [optimize] table: run it with optimize_study "
+                         "(bumper-study optimize)")
     log = log or (lambda text: print(text, file=sys.stderr, flush=True))
     cases = make_cases(study)
     total = cases.total

@@ -8,7 +8,10 @@ zero for good (the pulse or record has ended). t_i is the product i h, not a run
 * table3: the double half-sine of Tu et al. 2025, eq. 21-22 (docs/model.md §5), for the measured
   impact of Table 3 on one axis: amplitudes A_j = kappa p_j g_n (kappa = pi/4 by default);
 * half_sine: peak sin(pi (t - start) / duration) on [start, start + duration), m/s2;
-* record: the CSV's columns, linearly interpolated at the points, times scale; zero outside.
+* record: the CSV's columns, linearly interpolated at the points, times scale; zero outside;
+* dva: the ShockPulse FMU's shock (source = 3), sampled at the points when the file is loaded;
+* table3 and half_sine with `direction = [x, y, z]`: the pulse times the unit vector, one input
+  per non-zero component.
 """
 
 from __future__ import annotations
@@ -59,13 +62,18 @@ def scenario_inputs(scenario: Scenario, stop_time: float, step: float, interpola
     n = int(round(stop_time / step))
     t = np.arange(n + 1, dtype=float) * step
     s = scenario.settings
-    if scenario.kind == "table3":
-        names = (f"base.a.{s['axis']}",)
-        values = table3_pulse(t, s["axis"], s["kappa"])[:, None]
-    elif scenario.kind == "half_sine":
-        names = (f"base.a.{s['axis']}",)
-        values = half_sine(t, s["peak"], s["duration"], s["start"])[:, None]
-    else:
+    if scenario.kind in ("table3", "half_sine"):
+        pulse = (table3_pulse(t, s["axis"], s["kappa"]) if scenario.kind == "table3"
+                 else half_sine(t, s["peak"], s["duration"], s["start"]))
+        direction = s.get("direction")
+        if direction is None:
+            names = (f"base.a.{s['axis']}",)
+            values = pulse[:, None]
+        else:  # along a unit vector of the base axes: one input per non-zero component
+            axes = [(a, c) for a, c in zip("xyz", direction) if c != 0.0]
+            names = tuple(f"base.a.{a}" for a, _ in axes)
+            values = np.stack([c * pulse for _, c in axes], axis=1)
+    else:  # record, dva (sampled by the ShockPulse FMU at load time)
         names, data = scenario.record
         values = np.stack([np.interp(t, data[:, 0], data[:, 1 + j], left=0.0, right=0.0)
                            for j in range(len(names))], axis=1) * s["scale"]

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .results import STATUSES, read_results
-from .spec import Study
+from .spec import Study, with_unit
 
 Z95 = 1.959963984540054
 
@@ -67,6 +67,37 @@ def _geometric(values: np.ndarray) -> bool:
                                                                   np.log(values[1] / values[0]))
 
 
+#: the FMU's message when a strut's stroke first exceeds validity.strokeLimit (linear kinematics)
+VALIDITY_MESSAGE = "exceeded validity.strokeLimit"
+
+
+def left_validity(col: dict) -> np.ndarray:
+    """Per row: the case left the small-motion model's validity (a strut's stroke beyond
+    validity.strokeLimit): `final.validity.exceeded` when kept, else the FMU's warning."""
+    messages = np.array([VALIDITY_MESSAGE in str(m) for m in col["message"]], dtype=bool)
+    if "final.validity.exceeded" in col:
+        flag = np.array([bool(v) if v is not None else False for v in col["final.validity.exceeded"]])
+        return flag | messages
+    return messages
+
+
+def validity_lines(study: Study, col: dict) -> list[str]:
+    """The report's line on how many cases left the model's validity."""
+    ran = np.isin(col["status"], ["OK", "Warning"])
+    left = left_validity(col) & ran
+    n, k = int(np.sum(ran)), int(np.sum(left))
+    kinematics = study.fixed.get("kinematics", 1)
+    text = (f"- **validity**: {k} of the {n} cases that ran left the small-motion model's validity "
+            "(a strut's stroke beyond `validity.strokeLimit` of its length: the FMU's warning, "
+            "`validity.exceeded`)")
+    if kinematics == 2:
+        text += "; nonlinear kinematics (`kinematics` = 2) holds in large motion and never sets the flag"
+    elif k:
+        text += ("; their results describe a linear model outside the range where it holds: use large "
+                 "motion (`kinematics` = 2, with end stops) or smaller loads (docs/large-motion.md)")
+    return [text, ""]
+
+
 def write_report(out: str | os.PathLike, study: Study) -> Path:
     import matplotlib
 
@@ -85,6 +116,7 @@ def write_report(out: str | os.PathLike, study: Study) -> Path:
              f"- cases: {table.num_rows} (" + ", ".join(f"{s} {int(np.sum(status == s))}" for s in STATUSES) + ")",
              f"- the cases' own wall time: {np.sum(col['wall_s']):.2f} s in all, "
              f"{1e3 * np.mean(col['wall_s']):.2f} ms per case", ""]
+    lines += validity_lines(study, col)
     failed = np.nonzero(~ran)[0]
     if failed.size:
         lines += ["Cases that did not run to the end (first 10):", "", "| case_id | scenario | status | message |",
@@ -99,7 +131,7 @@ def write_report(out: str | os.PathLike, study: Study) -> Path:
         for s in scenarios:
             v = _floats(col[o.column][ran & (col["scenario"] == s)])
             stats = (np.min(v), np.median(v), np.max(v)) if v.size else (None,) * 3
-            lines.append(f"| {s} | `{o.column}` | " + " | ".join(_fmt(x) for x in stats) + " |")
+            lines.append(f"| {s} | `{with_unit(study, o.column)}` | " + " | ".join(_fmt(x) for x in stats) + " |")
     lines.append("")
     real_outputs = [o for o in study.outputs if study.variables[o.source].type == "Real"]
     if study.design == "grid":
@@ -130,8 +162,8 @@ def _grid_plots(plt, out, study, col, ran, scenarios, outputs) -> list[str]:
                     if np.any(sel):
                         v[i] = np.nanmax(value[sel])
                 ax.plot(x, v, "o-")
-                ax.set_xlabel(names[0])
-                ax.set_ylabel(o.column)
+                ax.set_xlabel(with_unit(study, names[0]))
+                ax.set_ylabel(with_unit(study, o.column))
                 if _geometric(x):
                     ax.set_xscale("log")
             else:
@@ -147,9 +179,9 @@ def _grid_plots(plt, out, study, col, ran, scenarios, outputs) -> list[str]:
                     if not np.isnan(val):
                         grid[a, b] = val if np.isnan(grid[a, b]) else max(grid[a, b], val)
                 mesh = ax.pcolormesh(_edges(x), _edges(y), grid, shading="flat", cmap="viridis")
-                fig.colorbar(mesh, ax=ax, label=o.column)
-                ax.set_xlabel(names[0])
-                ax.set_ylabel(names[1])
+                fig.colorbar(mesh, ax=ax, label=with_unit(study, o.column))
+                ax.set_xlabel(with_unit(study, names[0]))
+                ax.set_ylabel(with_unit(study, names[1]))
                 if _geometric(x):
                     ax.set_xscale("log")
                     _log_axis(ax.xaxis)
@@ -191,7 +223,7 @@ def _monte_carlo_plots(plt, out, study, col, ran, scenarios, outputs) -> list[st
                     continue
                 k = int(np.sum(v > limit))
                 lo, hi = wilson(k, v.size)
-                lines.append(f"| {s} | `{column}` | {limit:g} | {v.size} | {k} | {k / v.size:.4g} | "
+                lines.append(f"| {s} | `{with_unit(study, column)}` | {limit:g} | {v.size} | {k} | {k / v.size:.4g} | "
                              f"[{float(lo):.4g}, {float(hi):.4g}] |")
         lines.append("")
     lines += ["## Distributions", ""]
@@ -216,10 +248,10 @@ def _monte_carlo_plots(plt, out, study, col, ran, scenarios, outputs) -> list[st
         if o.column in study.limits:
             for ax in (ax_h, ax_e):
                 ax.axvline(study.limits[o.column], color="k", ls="--", lw=1, label="limit")
-        ax_h.set_xlabel(o.column)
+        ax_h.set_xlabel(with_unit(study, o.column))
         ax_h.set_ylabel("cases")
         ax_h.legend()
-        ax_e.set_xlabel(o.column)
+        ax_e.set_xlabel(with_unit(study, o.column))
         ax_e.set_ylabel("P(X > x), 95 % band")
         ax_e.set_yscale("log")
         ax_e.set_ylim(smallest, 1.05)

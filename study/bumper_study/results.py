@@ -29,6 +29,8 @@ _ARROW = {"Real": pa.float64(), "Integer": pa.int64(), "Enumeration": pa.int64()
 
 def schema(study: Study) -> pa.Schema:
     fields = [pa.field("case_id", pa.int64(), nullable=False), pa.field("scenario", pa.string())]
+    if study.design == "optimize":  # the design the case belongs to: case_id // scenarios
+        fields.insert(1, pa.field("design", pa.int64()))
     for name in study.parameters:
         fields.append(pa.field(name, pa.float64() if name == SCALE else _ARROW[study.variables[name].type]))
     for o in study.outputs:

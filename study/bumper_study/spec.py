@@ -14,6 +14,8 @@ Layout (see study/examples/ and docs/studies.md):
     [[scenario]]   name and one of table3 = "x|y|z" (with kappa), half_sine = {...}, record = "f.csv"
     [outputs]      keep = ["peak.load.a.z", "final.sar.z", ...]
     [report]       limits = { "peak.stroke" = 0.15, ... } (exceedance probabilities)
+    [optimize]     algorithm, evaluations, seed, objective, constraints, batch, population and
+                   [optimize.variables]: { low, high, scale = "linear" | "log" } per FMU parameter
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -39,6 +42,23 @@ SCALE = "scenario.scale"
 
 #: What a kept output may say it keeps (see `Output`).
 KINDS = ("final", "peak")
+
+
+def unit_of(study: "Study", column: str) -> str:
+    """The unit of a parameter or kept-output column, from the modelDescription ("" if none;
+    "1" for a dimensionless one)."""
+    if column in study.variables:
+        return study.variables[column].unit or ""
+    for o in study.outputs:
+        if o.column == column:
+            return study.variables[o.source].unit or ""
+    return ""
+
+
+def with_unit(study: "Study", column: str) -> str:
+    """`column [unit]`, or the column alone when it has no unit or a dimensionless one."""
+    unit = unit_of(study, column)
+    return f"{column} [{unit}]" if unit and unit != "1" else column
 
 
 class StudyError(ValueError):
@@ -61,6 +81,7 @@ class Variable:
     start: object
     min: float | None
     max: float | None
+    unit: str | None = None
 
 
 @dataclass(frozen=True)
@@ -126,7 +147,7 @@ class Study:
     input: str
     batch: int | None
     fixed: dict
-    design: str  # grid | monte_carlo | single
+    design: str  # grid | monte_carlo | optimize | single
     grid: dict = field(default_factory=dict)
     n: int = 1
     seed: int | None = None
@@ -134,6 +155,8 @@ class Study:
     scenarios: list = field(default_factory=list)
     outputs: list = field(default_factory=list)
     limits: dict = field(default_factory=dict)
+    #: the [optimize] table (an optimization study), else None
+    optimize: "Optimization | None" = None
     variables: dict = field(default_factory=dict)
     guid: str = ""
     model_identifier: str = ""
@@ -141,6 +164,8 @@ class Study:
 
     @property
     def varied(self) -> list[str]:
+        if self.design == "optimize":
+            return list(self.optimize.variables)
         return list(self.grid) if self.design == "grid" else list(self.vary)
 
     @property
@@ -175,7 +200,8 @@ def read_variables(fmu: Path):
     variables = {
         v.name: Variable(v.name, v.valueReference, v.type, v.causality, v.variability, v.start,
                          None if v.min is None else float(v.min),
-                         None if v.max is None else float(v.max))
+                         None if v.max is None else float(v.max),
+                         v.unit or (v.declaredType.unit if v.declaredType is not None else None))
         for v in md.modelVariables
     }
     return variables, md.guid, md.coSimulation.modelIdentifier, bool(md.coSimulation.canInterpolateInputs)
@@ -192,8 +218,24 @@ class _Checker:
         self.path, self.index, self.problems = path, index, []
 
     def error(self, where: tuple, message: str) -> None:
-        line = self.index.line_of(where)
+        """`where` is a key path, or a 1-tuple holding a line number (from `item_line`)."""
+        if len(where) == 1 and isinstance(where[0], int):
+            line = where[0]
+        else:
+            line = self.index.line_of(where)
         self.problems.append(f"{self.path}:{line if line else '?'}: {message}")
+
+    def item_line(self, where: tuple, item: str) -> int | None:
+        """The line of a string item of the list at `where` (a list may span lines): the first
+        line from the key's own that holds the item quoted, else the key's line."""
+        start = self.index.line_of(where)
+        if start is None:
+            return None
+        for number in range(start, min(start + 200, len(self.index.text_lines)) + 1):
+            text = self.index.text_lines[number - 1]
+            if f'"{item}"' in text or f"'{item}'" in text:
+                return number
+        return start
 
     def keys(self, where: tuple, table: dict, allowed: set, required: tuple = ()) -> None:
         label = ".".join(str(p) for p in where) or "top level"
@@ -365,18 +407,20 @@ def _distribution(check, where, v: Variable | None, spec) -> Distribution | None
 AXES = ("x", "y", "z")
 
 
-def _scenario(check, where, spec, study_dir: Path, variables: dict, fmu: Path) -> Scenario | None:
+def _scenario(check, where, spec, study_dir: Path, variables: dict, fmu: Path,
+              step_and_stop: tuple | None = None) -> Scenario | None:
     if not isinstance(spec, dict):
         check.error(where, "a [[scenario]] must be a table")
         return None
-    kinds = [k for k in ("table3", "half_sine", "record") if k in spec]
-    check.keys(where, spec, {"name", "table3", "kappa", "half_sine", "record", "scale"}, ("name",))
+    kinds = [k for k in ("table3", "half_sine", "record", "dva") if k in spec]
+    check.keys(where, spec, {"name", "table3", "kappa", "half_sine", "record", "scale", "dva",
+                             "direction"}, ("name",))
     name = spec.get("name")
     if "name" in spec and (not isinstance(name, str) or not name):
         check.error(where + ("name",), f"a scenario's name must be a non-empty string, got {name!r}")
         return None
     if len(kinds) != 1:
-        check.error(where, f"scenario {name!r} needs exactly one of table3, half_sine, record "
+        check.error(where, f"scenario {name!r} needs exactly one of table3, half_sine, record, dva "
                     f"(has {', '.join(kinds) or 'none'})")
         return None
     kind = kinds[0]
@@ -389,6 +433,24 @@ def _scenario(check, where, spec, study_dir: Path, variables: dict, fmu: Path) -
     def needs_input(axis: str, at: tuple) -> None:
         _variable(check, at, f"base.a.{axis}", variables, fmu, ("input",))
 
+    direction = None
+    if "direction" in spec:
+        raw = spec["direction"]
+        if kind == "record":
+            check.error(where + ("direction",), f"scenario {name!r}: a record's columns give its "
+                        "directions; direction belongs to table3, half_sine and dva scenarios")
+            return None
+        if not (isinstance(raw, list) and len(raw) == 3 and all(_number(x) for x in raw)) \
+                or math.hypot(*raw) == 0.0:
+            check.error(where + ("direction",), f"scenario {name!r}: direction = [x, y, z] (base "
+                        f"axes), three numbers not all zero, got {raw!r}")
+            return None
+        norm = math.hypot(*raw)
+        direction = tuple(float(x) / norm for x in raw)
+        for axis, component in zip(AXES, direction):
+            if component != 0.0:
+                needs_input(axis, where + ("direction",))
+
     if kind == "table3":
         axis = spec["table3"]
         if axis not in AXES:
@@ -398,15 +460,17 @@ def _scenario(check, where, spec, study_dir: Path, variables: dict, fmu: Path) -
         kappa = spec.get("kappa", math.pi / 4)
         if not check.positive(where + ("kappa",), kappa, f"scenario {name!r}: kappa"):
             return None
-        needs_input(axis, where + ("table3",))
-        settings = {"axis": axis, "kappa": float(kappa)}
+        if direction is None:
+            needs_input(axis, where + ("table3",))
+        settings = {"axis": axis, "kappa": float(kappa), "direction": direction}
     elif kind == "half_sine":
         hs = spec["half_sine"]
         at = where + ("half_sine",)
         if not isinstance(hs, dict):
             check.error(at, f"scenario {name!r}: half_sine = {{ peak, duration, axis, start }}")
             return None
-        check.keys(at, hs, {"peak", "duration", "start", "axis"}, ("peak", "duration", "axis"))
+        check.keys(at, hs, {"peak", "duration", "start", "axis"},
+                   ("peak", "duration") + (() if direction else ("axis",)))
         if "peak" in hs and not _number(hs["peak"]):
             check.error(at, f"scenario {name!r}: half_sine peak [m/s2] must be a number, got {hs['peak']!r}")
             return None
@@ -416,14 +480,21 @@ def _scenario(check, where, spec, study_dir: Path, variables: dict, fmu: Path) -
         if not _number(start) or start < 0:
             check.error(at, f"scenario {name!r}: half_sine start must be >= 0 s, got {start!r}")
             return None
-        if hs.get("axis") not in AXES:
+        if direction is not None and "axis" in hs:
+            check.error(at, f"scenario {name!r}: half_sine has an axis and the scenario a direction: "
+                        "give one")
+            return None
+        if direction is None and hs.get("axis") not in AXES:
             check.error(at, f"scenario {name!r}: half_sine axis must be \"x\", \"y\" or \"z\", got {hs.get('axis')!r}")
             return None
         if not {"peak", "duration"} <= set(hs):
             return None
-        needs_input(hs["axis"], at)
-        settings = {"axis": hs["axis"], "peak": float(hs["peak"]), "duration": float(hs["duration"]),
-                    "start": float(start)}
+        if direction is None:
+            needs_input(hs["axis"], at)
+        settings = {"axis": hs.get("axis"), "peak": float(hs["peak"]), "duration": float(hs["duration"]),
+                    "start": float(start), "direction": direction}
+    elif kind == "dva":
+        return _dva_scenario(check, where, name, spec["dva"], direction, fmu, step_and_stop)
     else:
         at = where + ("record",)
         file = spec["record"]
@@ -441,6 +512,57 @@ def _scenario(check, where, spec, study_dir: Path, variables: dict, fmu: Path) -
         settings = {"file": str(path), "scale": float(scale)}
         return Scenario(name, kind, settings, record)
     return Scenario(name, kind, settings)
+
+
+#: the keys of a dva scenario: ShockPulse's dva.* parameters (docs/spectra.md)
+_DVA = {"D": "m", "V": "m/s", "A": "m/s2", "fmin": "Hz", "fmax": "Hz", "duration": "s", "seed": ""}
+
+
+def shock_pulse_fmu(fmu: Path) -> Path:
+    """The ShockPulse source FMU beside the bumper's (`cargo xtask fmu` writes both)."""
+    return fmu.parent / "ShockPulse-fmi2.fmu"
+
+
+def _dva_scenario(check, where, name, dva, direction, fmu: Path, step_and_stop) -> Scenario | None:
+    """A shock synthesized to a D-V-A spectrum by the ShockPulse FMU (source = 3), run once here,
+    on the client, and sampled at the communication points: then fed as a record is."""
+    at = where + ("dva",)
+    if not isinstance(dva, dict):
+        check.error(at, f"scenario {name!r}: dva = {{ D, V, A, fmin, fmax, duration, seed }}")
+        return None
+    check.keys(at, dva, set(_DVA), ("D", "V", "A", "fmin", "fmax"))
+    for key, value in dva.items():
+        if key in _DVA and (not _number(value) or (key == "seed" and (not isinstance(value, int) or value < 0))):
+            check.error(at, f"scenario {name!r}: dva {key} must be a "
+                        + ("non-negative integer" if key == "seed" else "number") + f", got {value!r}")
+            return None
+    if not {"D", "V", "A", "fmin", "fmax"} <= set(dva) or step_and_stop is None:
+        return None
+    source = shock_pulse_fmu(fmu)
+    if not source.is_file():
+        check.error(at, f"scenario {name!r}: a dva scenario needs the ShockPulse FMU {str(source)!r} "
+                    "beside the bumper's (cargo xtask fmu writes it)")
+        return None
+    step, stop_time = step_and_stop
+    direction = direction or (0.0, 0.0, 1.0)
+    start = {f"dva.{k}": v for k, v in dva.items()}
+    start.update({"source": 3, "direction.x": direction[0], "direction.y": direction[1],
+                  "direction.z": direction[2]})
+    messages = []
+    try:
+        from fmpy import simulate_fmu
+
+        result = simulate_fmu(str(source), stop_time=stop_time, output_interval=step, start_values=start,
+                              output=["a.x", "a.y", "a.z"], fmi_type="CoSimulation",
+                              logger=lambda *args: messages.append(args[-1].decode(errors="replace")
+                                                                   if isinstance(args[-1], bytes) else str(args[-1])))
+    except Exception as e:
+        detail = " | ".join(m for m in messages if m) or str(e)
+        check.error(at, f"scenario {name!r}: the ShockPulse FMU refused the D-V-A shock: {detail}")
+        return None
+    data = np.stack([result["time"], result["a.x"], result["a.y"], result["a.z"]], axis=1)
+    settings = {"dva": {k: float(v) for k, v in dva.items()}, "direction": direction, "scale": 1.0}
+    return Scenario(name, "dva", settings, (("base.a.x", "base.a.y", "base.a.z"), data))
 
 
 def _read_record(check, at, path: Path, name, variables, fmu):
@@ -483,25 +605,327 @@ def _outputs(check, where, keep, variables, fmu) -> list[Output]:
         return []
     outputs = []
     for column in keep:
-        kind, _, variable = column.partition(".")
-        if kind not in KINDS or not variable:
-            check.error(where, f"kept output {column!r} must be final.<FMU output> or peak.<FMU output>")
-            continue
         if column in [o.column for o in outputs]:
             check.error(where, f"kept output {column!r} is listed twice")
             continue
-        if kind == "peak" and f"peak.{variable}" in variables \
-                and variables[f"peak.{variable}"].causality == "output":
-            outputs.append(Output(column, kind, variable, f"peak.{variable}", False))
-            continue
-        v = _variable(check, where, variable, variables, fmu, ("output",))
-        if v is None:
-            continue
-        if kind == "peak" and v.type != "Real":
-            check.error(where, f"kept output {column!r}: {variable} is {v.type}; a peak needs a Real output")
-            continue
-        outputs.append(Output(column, kind, variable, variable, kind == "peak"))
+        o = _output(check, where, column, variables, fmu)
+        if o is not None:
+            outputs.append(o)
     return outputs
+
+
+def _output(check, where, column: str, variables, fmu, what: str = "kept output") -> Output | None:
+    """One kept output `final.V` | `peak.V` (V an output, or for final a calculated parameter)."""
+    kind, _, variable = column.partition(".")
+    if kind not in KINDS or not variable:
+        check.error(where, f"{what} {column!r} must be final.<FMU output> or peak.<FMU output>")
+        return None
+    if kind == "peak" and f"peak.{variable}" in variables \
+            and variables[f"peak.{variable}"].causality == "output":
+        return Output(column, kind, variable, f"peak.{variable}", False)
+    v = _variable(check, where, variable, variables, fmu,
+                  ("output", "calculatedParameter") if kind == "final" else ("output",))
+    if v is None:
+        return None
+    if kind == "peak" and v.type != "Real":
+        check.error(where, f"{what} {column!r}: {variable} is {v.type}; a peak needs a Real output")
+        return None
+    if v.type not in ("Real", "Integer", "Enumeration", "Boolean"):
+        check.error(where, f"{what} {column!r}: {variable} is {v.type}; bumper-study keeps numbers")
+        return None
+    return Output(column, kind, variable, variable, kind == "peak")
+
+
+# --- [optimize] ---------------------------------------------------------------------------
+
+#: How an objective or a constraint reduces an output over the scenarios of one design.
+AGGREGATES = ("max", "mean", "min")
+#: algorithm -> (library, number of objectives it takes)
+ALGORITHMS = {"tpe": ("optuna", 1), "nsga2": ("pymoo", 2)}
+
+
+@dataclass(frozen=True)
+class DesignVariable:
+    """An FMU parameter the optimizer chooses, in [low, high], sampled on a linear or a log
+    scale; integer for an Integer (or Enumeration) parameter."""
+
+    name: str
+    low: float
+    high: float
+    log: bool
+    integer: bool
+
+
+@dataclass(frozen=True)
+class Aggregate:
+    """`how:column`: the max, mean or min over the design's scenarios of a kept output."""
+
+    text: str
+    how: str
+    column: str
+
+    def of(self, values) -> float:
+        v = np.asarray(values, dtype=float)
+        return float({"max": np.max, "mean": np.mean, "min": np.min}[self.how](v))
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """`how:column <= bound` or `>= bound`; `violation` <= 0 when it holds."""
+
+    text: str
+    aggregate: Aggregate
+    op: str
+    bound: float
+    line: int | None = None
+
+    def violation(self, value: float) -> float:
+        return value - self.bound if self.op == "<=" else self.bound - value
+
+
+@dataclass(frozen=True)
+class Optimization:
+    algorithm: str
+    evaluations: int
+    seed: int
+    objectives: tuple
+    constraints: tuple
+    variables: dict
+    #: designs asked at once (each its scenarios, all in parallel), told together
+    batch: int
+    #: NSGA-II's population
+    population: int
+
+
+def _aggregate(check, where, text, outputs: dict, variables, fmu, what: str) -> Aggregate | None:
+    how, sep, column = text.partition(":")
+    if not sep or how not in AGGREGATES:
+        check.error(where, f"{what} {text!r} must be aggregate:output with aggregate one of "
+                    f"{', '.join(AGGREGATES)} (over the scenarios), e.g. \"max:peak.stroke\"")
+        return None
+    column = column.strip()
+    kind = column.partition(".")[0]
+    if kind not in KINDS and column in variables:
+        column = f"final.{column}"  # an FMU output or calculated parameter by its own name: its final value
+    if column not in outputs:
+        o = _output(check, where, column, variables, fmu, what=f"{what} {text!r}:")
+        if o is None:
+            return None
+        outputs[column] = o
+    return Aggregate(f"{how}:{column}", how, column)
+
+
+#: a constraint: aggregate:output <= number | >= number
+_CONSTRAINT = re.compile(r"^\s*([^<>=\s]+)\s*(<=|>=)\s*(\S+)\s*$")
+
+
+def _output_range(o: Output, variables) -> tuple[float, float]:
+    """The values an output can take by construction: its variable's declared min / max;
+    a peak (a largest |V|) is >= 0; a Boolean is 0 or 1."""
+    v = variables[o.source]
+    if v.type == "Boolean":
+        return 0.0, 1.0
+    low = -math.inf if v.min is None else v.min
+    high = math.inf if v.max is None else v.max
+    if o.kind == "peak" and o.tracked:  # the tool's own max |V|
+        high = max(abs(low), abs(high))
+        low = 0.0
+    if o.kind == "peak" and not o.tracked:
+        low = max(low, 0.0)
+    return low, high
+
+
+def _infeasible(check, where, constraints: list[Constraint], outputs: dict, variables) -> None:
+    """Constraints that no design can meet, whatever the FMU computes: outside what the output
+    can take, or contradicting each other (min <= mean <= max over the scenarios)."""
+    order = {"min": 0, "mean": 1, "max": 2}
+    by_column: dict = {}
+    for c in constraints:
+        by_column.setdefault(c.aggregate.column, []).append(c)
+    for column, group in by_column.items():
+        low, high = _output_range(outputs[column], variables)
+        bounds = {how: [low, high, [], []] for how in AGGREGATES}  # low, high, their constraints
+        for c in group:
+            b = bounds[c.aggregate.how]
+            if c.op == "<=" and c.bound < b[1]:
+                b[1] = c.bound
+                b[3] = [c]
+            elif c.op == ">=" and c.bound > b[0]:
+                b[0] = c.bound
+                b[2] = [c]
+        # min <= mean <= max: a lower bound holds for every larger aggregate, an upper bound for
+        # every smaller one.
+        for how in AGGREGATES:
+            lo = max((bounds[a][0], bounds[a][2]) for a in AGGREGATES if order[a] <= order[how])
+            hi = min((bounds[a][1], bounds[a][3]) for a in AGGREGATES if order[a] >= order[how])
+            if lo[0] > hi[0]:
+                culprits = lo[1] + hi[1]
+                lines = ", ".join(f"line {c.line}" for c in culprits if c.line)
+                text = " and ".join(repr(c.text) for c in culprits)
+                if len(culprits) > 1:
+                    reason = f"{text} cannot both hold ({how}:{column} >= {lo[0]:g} and <= {hi[0]:g})"
+                else:
+                    reason = (f"{text} cannot hold: {column} lies in [{low:g}, {high:g}] by construction "
+                              "(its declared range; a peak is a largest |value|, >= 0)")
+                line = culprits[-1].line if culprits else None
+                prefix = f"{check.path}:{line}" if line else f"{check.path}:?"
+                check.problems.append(f"{prefix}: infeasible by construction: {reason}"
+                                      + (f" ({lines})" if len(culprits) > 1 and lines else ""))
+                break
+
+
+def _optimize(check, opt, variables, fmu, fixed: dict, outputs: dict) -> Optimization | None:
+    at = ("optimize",)
+    if not isinstance(opt, dict):
+        check.error(at, "[optimize] must be a table")
+        return None
+    check.keys(at, opt, {"algorithm", "evaluations", "seed", "objective", "constraints", "variables",
+                         "batch", "population"}, ("algorithm", "evaluations", "objective", "variables"))
+    ok = True
+    algorithm = opt.get("algorithm", "tpe")
+    if algorithm not in ALGORITHMS:
+        check.error(at + ("algorithm",), f"algorithm must be one of "
+                    + ", ".join(f"{a!r} ({lib}, {n} objective{'s' if n > 1 else ''})"
+                                for a, (lib, n) in ALGORITHMS.items()) + f", got {algorithm!r}")
+        ok = False
+    evaluations = opt.get("evaluations", 1)
+    if isinstance(evaluations, bool) or not isinstance(evaluations, int) or evaluations < 1:
+        check.error(at + ("evaluations",), f"evaluations (designs to run) must be a positive integer, "
+                    f"got {evaluations!r}")
+        ok = False
+    seed = opt.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        check.error(at + ("seed",), f"seed must be a non-negative integer, got {seed!r}")
+        ok = False
+    batch = opt.get("batch", 4)
+    if isinstance(batch, bool) or not isinstance(batch, int) or batch < 1:
+        check.error(at + ("batch",), f"batch (designs asked at once) must be a positive integer, got {batch!r}")
+        ok = False
+    population = opt.get("population", 20)
+    if isinstance(population, bool) or not isinstance(population, int) or population < 4:
+        check.error(at + ("population",), f"population (NSGA-II) must be an integer >= 4, got {population!r}")
+        ok = False
+
+    objectives = []
+    raw = opt.get("objective", [])
+    if isinstance(raw, str):
+        raw = [raw]
+    if not isinstance(raw, list) or not raw or not all(isinstance(x, str) for x in raw) or len(raw) > 2:
+        check.error(at + ("objective",), "objective must be one or two \"aggregate:output\" strings "
+                    f"(minimized), e.g. [\"max:peak.load.a.z\"], got {raw!r}")
+        ok = False
+        raw = []
+    for text in raw:
+        a = _aggregate(check, (check.item_line(at + ("objective",), text),), text, outputs, variables,
+                       fmu, "objective")
+        if a is None:
+            ok = False
+        elif a.text in [o.text for o in objectives]:
+            check.error((check.item_line(at + ("objective",), text),), f"objective {text!r} is given twice")
+            ok = False
+        else:
+            objectives.append(a)
+    if algorithm in ALGORITHMS and raw and len(raw) != ALGORITHMS[algorithm][1]:
+        lib, n = ALGORITHMS[algorithm]
+        check.error(at + ("objective",), f"algorithm {algorithm!r} ({lib}) takes {n} objective"
+                    f"{'s' if n > 1 else ''}, got {len(raw)}: use "
+                    + ("\"nsga2\" for two (a Pareto front)" if n == 1 else "\"tpe\" for one"))
+        ok = False
+
+    constraints = []
+    raw = opt.get("constraints", [])
+    if not isinstance(raw, list) or not all(isinstance(x, str) for x in raw):
+        check.error(at + ("constraints",), "constraints must be a list of \"aggregate:output <= number\" "
+                    f"or \">= number\" strings, got {raw!r}")
+        ok = False
+        raw = []
+    for text in raw:
+        line = check.item_line(at + ("constraints",), text)
+        m = _CONSTRAINT.match(text)
+        bound = None
+        if m:
+            try:
+                bound = float(m.group(3))
+            except ValueError:
+                bound = None
+        if not m or bound is None or not math.isfinite(bound):
+            check.error((line,), f"constraint {text!r} must be \"aggregate:output <= number\" or "
+                        "\"aggregate:output >= number\", e.g. \"max:peak.stroke <= 0.02\"")
+            ok = False
+            continue
+        a = _aggregate(check, (line,), m.group(1), outputs, variables, fmu, "constraint")
+        if a is None:
+            ok = False
+            continue
+        constraints.append(Constraint(f"{a.text} {m.group(2)} {m.group(3)}", a, m.group(2), bound, line))
+    if ok:
+        _infeasible(check, at, constraints, outputs, variables)
+
+    design = {}
+    table = opt.get("variables", {})
+    if not isinstance(table, dict) or ("variables" in opt and not table):
+        check.error(at + ("variables",), "[optimize.variables] needs at least one design variable: "
+                    "\"strut.k\" = { low = 1e4, high = 3e5, scale = \"log\" }")
+        table = {}
+        ok = False
+    for name, spec in table.items():
+        where = at + ("variables", name)
+        if name in fixed:
+            check.error(where, f"{name} is both fixed in [parameters] and a design variable")
+            ok = False
+            continue
+        v = _variable(check, where, name, variables, fmu, ("parameter",))
+        if v is None:
+            ok = False
+            continue
+        d = _design_variable(check, where, v, spec)
+        if d is None:
+            ok = False
+            continue
+        design[name] = d
+    if not ok:
+        return None
+    return Optimization(algorithm, evaluations, seed, tuple(objectives), tuple(constraints), design,
+                        batch, population)
+
+
+def _design_variable(check, where, v: Variable, spec) -> DesignVariable | None:
+    name = v.name
+    if not isinstance(spec, dict):
+        check.error(where, f"{name}: expected {{ low = ..., high = ..., scale = \"linear\" | \"log\" }}, "
+                    f"got {spec!r}")
+        return None
+    check.keys(where, spec, {"low", "high", "scale"}, ("low", "high"))
+    if not {"low", "high"} <= set(spec):
+        return None
+    low, high, scale = spec["low"], spec["high"], spec.get("scale", "linear")
+    integer = v.type in ("Integer", "Enumeration")
+    if v.type not in ("Real", "Integer", "Enumeration"):
+        check.error(where, f"{name} is {v.type}: a design variable is a Real or an Integer parameter")
+        return None
+    if not (_number(low) and _number(high)):
+        check.error(where, f"{name}: low and high must be numbers, got {low!r}, {high!r}")
+        return None
+    if integer and not (isinstance(low, int) and isinstance(high, int)):
+        check.error(where, f"{name} is {v.type}: low and high must be integers, got {low!r}, {high!r}")
+        return None
+    if scale not in ("linear", "log"):
+        check.error(where, f"{name}: scale must be \"linear\" or \"log\", got {scale!r}")
+        return None
+    if not low < high:
+        check.error(where, f"{name}: empty bounds: low = {low!r} must be below high = {high!r}")
+        return None
+    if scale == "log" and low <= 0:
+        check.error(where, f"{name}: a log scale needs low > 0, got {low!r}")
+        return None
+    before = len(check.problems)
+    _in_range(check, where, v, float(low), " (low)")
+    _in_range(check, where, v, float(high), " (high)")
+    if len(check.problems) > before:
+        return None
+    return DesignVariable(name, float(low), float(high), scale == "log", integer)
+
+
 
 
 def load_study(path: str | os.PathLike) -> Study:
@@ -516,7 +940,8 @@ def load_study(path: str | os.PathLike) -> Study:
     except tomllib.TOMLDecodeError as e:
         raise StudyError([f"{path}: not valid TOML: {e}"]) from None
     check = _Checker(path, LineIndex(text))
-    check.keys((), data, {"study", "parameters", "grid", "monte_carlo", "scenario", "outputs", "report"},
+    check.keys((), data, {"study", "parameters", "grid", "monte_carlo", "scenario", "outputs", "report",
+                          "optimize"},
                ("study", "scenario", "outputs"))
     study_dir = path.resolve().parent
     head = data.get("study", {})
@@ -634,7 +1059,8 @@ def load_study(path: str | os.PathLike) -> Study:
         check.error(("scenario",), "the study needs at least one [[scenario]]")
         raw = []
     for i, spec in enumerate(raw):
-        s = _scenario(check, ("scenario", i), spec, study_dir, variables, fmu)
+        s = _scenario(check, ("scenario", i), spec, study_dir, variables, fmu,
+                      (float(step), float(stop_time)) if times_ok else None)
         if s is None:
             continue
         if s.name in [t.name for t in scenarios]:
@@ -649,6 +1075,18 @@ def load_study(path: str | os.PathLike) -> Study:
             outputs = _outputs(check, ("outputs", "keep"), out["keep"], variables, fmu)
     else:
         check.error(("outputs",), "[outputs] must be a table with keep = [...]")
+
+    optimize = None
+    if "optimize" in data:
+        if design != "single":
+            check.error(("optimize",), f"[optimize] chooses its own designs: a study with it has no "
+                        f"[{'grid' if design == 'grid' else 'monte_carlo'}]")
+        else:
+            kept = {o.column: o for o in outputs}
+            optimize = _optimize(check, data["optimize"], variables, fmu, fixed, kept)
+            if optimize is not None:
+                design = "optimize"
+                outputs = list(kept.values())  # the kept ones, then those the objectives name
 
     limits = {}
     rep = data.get("report", {})
@@ -667,7 +1105,7 @@ def load_study(path: str | os.PathLike) -> Study:
     study = Study(path=path, name=name, fmu=fmu, stop_time=float(stop_time), step=float(step),
                   input=interpolation, batch=batch, fixed=fixed, design=design, grid=grid, n=n,
                   seed=seed, vary=vary, scenarios=scenarios, outputs=outputs, limits=limits,
-                  variables=variables, guid=guid, model_identifier=identifier)
+                  optimize=optimize, variables=variables, guid=guid, model_identifier=identifier)
     study.fingerprint = fingerprint(study)
     return study
 
@@ -687,6 +1125,14 @@ def fingerprint(study: Study) -> str:
                       for s in study.scenarios],
         "outputs": [o.column for o in study.outputs],
     }
+    if study.optimize is not None:
+        # Not the evaluations: a finished optimization continues on the same rows when given more.
+        o = study.optimize
+        content["optimize"] = {
+            "algorithm": o.algorithm, "seed": o.seed, "batch": o.batch, "population": o.population,
+            "objectives": [a.text for a in o.objectives], "constraints": [c.text for c in o.constraints],
+            "variables": {k: [d.low, d.high, d.log, d.integer] for k, d in o.variables.items()},
+        }
     h.update(json.dumps(content, sort_keys=True, default=float).encode())
     for s in study.scenarios:
         if s.record is not None:

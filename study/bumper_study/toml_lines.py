@@ -32,6 +32,7 @@ class LineIndex:
 
     def __init__(self, text: str):
         self.lines: dict[tuple, int] = {}
+        self.text_lines = text.splitlines()
         table: tuple = ()
         arrays: dict[tuple, int] = {}
         multiline = False

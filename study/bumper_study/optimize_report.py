@@ -1,0 +1,169 @@
+"""report.md of an optimization, with its plots: convergence, the designs over the first two
+variables, the Pareto front (two objectives), the best design beside the paper's struts."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .optimize import Design, best_design, pareto_front
+from .report import _fmt, _log_axis, validity_lines
+from .results import STATUSES, read_results
+from .spec import Study, unit_of, with_unit
+
+
+def _unit(study: Study, column: str) -> str:
+    unit = unit_of(study, column)
+    return f" [{unit}]" if unit and unit != "1" else ""
+
+
+def _design_table(study: Study, named: list[tuple[str, Design]]) -> list[str]:
+    opt = study.optimize
+    head = (["design"] + [f"`{with_unit(study, k)}`" for k in opt.variables]
+            + [f"`{a.text}`" + _unit(study, a.column) for a in opt.objectives]
+            + [f"`{c.text}`: value" + _unit(study, c.aggregate.column) for c in opt.constraints]
+            + ["feasible"])
+    lines = ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
+    for label, d in named:
+        cells = [label] + [_fmt(d.values[k]) for k in opt.variables]
+        if d.failed:
+            cells += ["failed"] * (len(opt.objectives) + len(opt.constraints))
+        else:
+            cells += [_fmt(v) for v in d.objectives]
+            cells += [_fmt(c.bound + v if c.op == "<=" else c.bound - v)
+                      for c, v in zip(opt.constraints, d.violations)]
+        cells.append("yes" if d.feasible else "no")
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def write_optimize_report(out: str | os.PathLike, study: Study, designs: list[Design],
+                          reference: Design) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out)
+    opt = study.optimize
+    table = read_results(out)
+    col = {name: table.column(name).to_numpy(zero_copy_only=False) for name in table.column_names}
+    status = col["status"]
+    feasible = [d for d in designs if d.feasible]
+    failed = [d for d in designs if d.failed]
+    library = {"tpe": "optuna TPE (multivariate, constant liar)", "nsga2": "pymoo NSGA-II"}[opt.algorithm]
+    lines = [f"# Optimization {study.name}", "",
+             f"- study file: `{study.path}`", f"- FMU: `{study.fmu.name}` (GUID {study.guid})",
+             f"- algorithm: {library}, seed {opt.seed}, "
+             + (f"{opt.batch} designs per round" if opt.algorithm == "tpe" else f"population {opt.population}"),
+             f"- objective{'s' if len(opt.objectives) > 1 else ''} (minimized): "
+             + ", ".join(f"`{a.text}`" for a in opt.objectives),
+             "- constraints: " + (", ".join(f"`{c.text}`" for c in opt.constraints) or "none"),
+             "- design variables: " + ", ".join(
+                 f"`{d.name}` in [{d.low:g}, {d.high:g}]{' log' if d.log else ''}"
+                 f"{' integer' if d.integer else ''}" for d in opt.variables.values()),
+             f"- scenarios: {', '.join(s.name for s in study.scenarios)}; stop time {study.stop_time} s, "
+             f"communication step {study.step} s",
+             f"- designs: {len(designs)} ({len(feasible)} feasible, {len(failed)} failed), each over "
+             f"{len(study.scenarios)} scenarios, and the paper's design",
+             f"- cases: {table.num_rows} (" + ", ".join(f"{s} {int(np.sum(status == s))}" for s in STATUSES) + ")",
+             ""]
+    lines += validity_lines(study, col)
+    lines += ["## Best design beside the paper's struts", "",
+              "The paper's struts: the FMU's start values of the design variables.", ""]
+    if len(opt.objectives) == 1:
+        best = best_design(designs)
+        named = [("paper", reference)] + ([(f"best (design {best.number})", best)] if best else [])
+        lines += _design_table(study, named) + [""]
+    else:
+        front = pareto_front(designs)
+        lines += [f"The Pareto front: {len(front)} feasible designs no other feasible design dominates.", ""]
+        lines += _design_table(study, [("paper", reference)] + [(f"{d.number}", d) for d in front]) + [""]
+    lines += _plots(plt, out, study, designs, reference)
+    path = out / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def _plots(plt, out: Path, study: Study, designs: list[Design], reference: Design) -> list[str]:
+    opt = study.optimize
+    lines = []
+    ran = [d for d in designs if not d.failed]
+    if len(opt.objectives) == 1:
+        fig, ax = plt.subplots(figsize=(7.5, 4.2))
+        n = np.array([d.number for d in ran])
+        f = np.array([d.objectives[0] for d in ran])
+        ok = np.array([d.feasible for d in ran], dtype=bool)
+        if ran:
+            ax.plot(n[ok], f[ok], "o", ms=4, label="feasible")
+            ax.plot(n[~ok], f[~ok], "x", ms=4, color="0.6", label="infeasible")
+        best, running = np.inf, []
+        for d in designs:
+            if d.feasible:
+                best = min(best, d.objectives[0])
+            running.append(best)
+        ax.step(np.arange(len(designs)), running, where="post", color="C3", label="best feasible so far")
+        if not reference.failed:
+            ax.axhline(reference.objectives[0], color="k", ls="--", lw=1,
+                       label="paper's design" + ("" if reference.feasible else " (infeasible)"))
+        ax.set_xlabel("design (evaluation order)")
+        ax.set_ylabel(with_unit(study, opt.objectives[0].column) + f" ({opt.objectives[0].how})")
+        ax.set_title(f"Convergence: {study.name}")
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(out / "convergence.png", dpi=90)
+        plt.close(fig)
+        lines += ["## Convergence", "", "![convergence](convergence.png)", ""]
+    else:
+        fig, ax = plt.subplots(figsize=(7.0, 5.0))
+        f = np.array([d.objectives for d in ran]) if ran else np.zeros((0, 2))
+        ok = np.array([d.feasible for d in ran], dtype=bool)
+        ax.plot(f[~ok, 0], f[~ok, 1], "x", ms=4, color="0.6", label="infeasible")
+        ax.plot(f[ok, 0], f[ok, 1], "o", ms=4, alpha=0.6, label="feasible")
+        front = np.array([d.objectives for d in pareto_front(designs)])
+        if front.size:
+            ax.plot(front[:, 0], front[:, 1], "s-", color="C3", ms=5, label="Pareto front")
+        if not reference.failed:
+            ax.plot(*reference.objectives, "k*", ms=12, label="paper's design")
+        a, b = opt.objectives
+        ax.set_xlabel(with_unit(study, a.column) + f" ({a.how})")
+        ax.set_ylabel(with_unit(study, b.column) + f" ({b.how})")
+        ax.set_title(f"Pareto front: {study.name}")
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(out / "pareto.png", dpi=90)
+        plt.close(fig)
+        lines += ["## Pareto front", "", "![Pareto front](pareto.png)", ""]
+    names = list(opt.variables)
+    if len(names) >= 2 and ran:
+        x_name, y_name = names[:2]
+        fig, ax = plt.subplots(figsize=(7.0, 5.0))
+        x = np.array([d.values[x_name] for d in ran], dtype=float)
+        y = np.array([d.values[y_name] for d in ran], dtype=float)
+        f = np.array([d.objectives[0] for d in ran])
+        ok = np.array([d.feasible for d in ran], dtype=bool)
+        ax.plot(x[~ok], y[~ok], "x", color="0.6", ms=5, label="infeasible")
+        sc = ax.scatter(x[ok], y[ok], c=f[ok], s=22, cmap="viridis", label="feasible")
+        if ok.any():
+            fig.colorbar(sc, ax=ax, label=with_unit(study, opt.objectives[0].column)
+                         + f" ({opt.objectives[0].how})")
+        if len(opt.objectives) == 1:
+            best = best_design(designs)
+            if best is not None:
+                ax.plot(best.values[x_name], best.values[y_name], "r*", ms=14, label="best")
+        ax.plot(reference.values[x_name], reference.values[y_name], "k+", ms=14, mew=2, label="paper's design")
+        for name, axis, setter in ((x_name, ax.xaxis, ax.set_xscale), (y_name, ax.yaxis, ax.set_yscale)):
+            if opt.variables[name].log:
+                setter("log")
+                _log_axis(axis)
+        ax.set_xlabel(with_unit(study, x_name))
+        ax.set_ylabel(with_unit(study, y_name))
+        ax.set_title(f"Designs asked: {study.name}")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(out / "designs.png", dpi=90)
+        plt.close(fig)
+        lines += ["## Designs", "", "![designs](designs.png)", ""]
+    return lines
