@@ -640,11 +640,28 @@ def test_monte_carlo_example_reports_exceedance_probabilities(tmp_path, fmu2_pat
 
 
 def test_examples_are_valid_and_explicit(fmu2_path, monkeypatch):
-    """Every example loads against the built FMU and gives its stop time and step itself."""
+    """Every example loads against the built FMU and gives its stop time and step itself; one
+    whose `# needs:` line names variables this FMU lacks must be refused for exactly those, and is
+    reported as not run."""
+    from bumper_study.spec import read_variables
+
     examples = sorted((ROOT / "study" / "examples").glob("*.toml"))
     assert examples
+    variables = read_variables(fmu2_path)[0]
     for path in examples:
         text = path.read_text()
         assert "\nstop_time = " in text and "\nstep = " in text, path
         monkeypatch.setenv("CARGO_TARGET_DIR", str(fmu2_path.parent.parent))
+        needs = [line.split(":", 1)[1].split("(")[0].split() for line in text.splitlines()
+                 if line.startswith("# needs:")]
+        missing = [name for names in needs for name in names if name not in variables]
+        if missing:
+            with pytest.raises(StudyError) as error:
+                load_study(path)
+            # refused only for variables of the kinds it declares it needs (strut[i].kScale: any i)
+            kinds = {m.rsplit(".", 1)[-1] for m in missing}
+            assert all("is not a variable" in p and any(f".{k}'" in p for k in kinds)
+                       for p in error.value.problems), error.value.problems
+            print(f"\n{path.name}: not loaded: this FMU lacks {', '.join(missing)}")
+            continue
         assert load_study(path).fmu.name == fmu2_path.name
