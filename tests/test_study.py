@@ -665,3 +665,54 @@ def test_examples_are_valid_and_explicit(fmu2_path, monkeypatch):
             print(f"\n{path.name}: not loaded: this FMU lacks {', '.join(missing)}")
             continue
         assert load_study(path).fmu.name == fmu2_path.name
+
+
+def test_fmi3_fmu_gives_the_rows_of_the_fmi2_fmu(tmp_path, fmu2_path, fmu3_path):
+    """The FMI 3 FMU runs the same study (inputs held: FMI 3 co-simulation has no input
+    derivatives, so input = "linear" is refused naming the reason): every row equal bit for bit
+    to the FMI 2 FMU's, Real, Integer and Boolean variables set and kept, and a case the FMU
+    refuses an Error row naming the FMI 3 function, the next case run on a new instance."""
+    body = """\
+stop_time = 0.1
+step = 1e-4
+input = "hold"
+
+[parameters]
+"solver.method" = 1
+"stop.enable" = false
+
+[grid]
+"strut.k" = [0.0, 30000.0, 60000.0]
+"massModel" = [1, 2]
+
+[[scenario]]
+name = "z"
+table3 = "z"
+
+[outputs]
+keep = ["peak.load.a.z", "peak.stroke", "final.validity.exceeded", "final.stop.contacts",
+        "final.mode[1].frequency", "peak.load.pose.z"]
+"""
+    rows = {}
+    for path in (fmu2_path, fmu3_path):
+        study = load_study(write_study(tmp_path / path.stem, path, body))
+        assert study.fmi_version == path.stem[-1] + ".0"
+        rows[path.stem[-1]] = run_serial(study)
+    for two, three in zip(rows["2"], rows["3"]):
+        if two["status"] == "Error":
+            assert three["status"] == "Error" and "fmi3ExitInitializationMode" in three["message"]
+            assert "strut.k = 0" in three["message"]
+            continue
+        assert three["status"] == two["status"] == "Warning"  # Table 3 read in g: beyond validity
+        for column, value in two.items():
+            if column in ("wall_s", "message"):
+                continue
+            if isinstance(value, float):
+                assert np.float64(three[column]).tobytes() == np.float64(value).tobytes(), (column, three, two)
+            else:
+                assert three[column] == value and type(three[column]) is type(value), (column, three, two)
+    assert [r["status"] for r in rows["3"]].count("Error") == 2
+    linear = write_study(tmp_path / "linear", fmu3_path, body.replace('input = "hold"\n', ""))
+    with pytest.raises(StudyError) as error:
+        load_study(linear)
+    assert "is FMI 3.0, whose co-simulation has no input derivatives" in str(error.value)

@@ -1,6 +1,7 @@
 """Runs cases on one FMU instance through fmpy: the same code on a Dask worker and in-process.
 
-One `CaseRunner` holds one instantiated FMI 2 co-simulation FMU (fmpy's `FMU2Slave`) and runs
+One `CaseRunner` holds one instantiated FMI 2 co-simulation FMU (fmpy's `FMU2Slave`; an FMI 3
+one through `FMU3Slave`, its functions behind the same calls) and runs
 case after case on it, calling fmi2Reset between them, so a case costs its parameters, its
 steps and its outputs, not an instantiation. The FMI functions are called through the ctypes
 functions fmpy loaded (`slave.dll.fmi2...`, argument types set by fmpy) with value-reference
@@ -43,6 +44,7 @@ class Plan:
     varied: tuple  # ((name, vr | None, type), ...) in Cases.names order; vr None: scenario.scale
     scenarios: tuple  # ((name, input vrs, values (m, k), slopes (m, k)), ...)
     outputs: tuple  # ((column, vr, type, tracked), ...)
+    fmi_version: str = "2.0"  # "3.0": the FMI 3 functions (inputs held: no input derivatives)
 
 
 def make_plan(study: Study) -> Plan:
@@ -61,6 +63,7 @@ def make_plan(study: Study) -> Plan:
         scenarios=tuple(scenarios),
         outputs=tuple((o.column, var[o.source].value_reference, var[o.source].type, o.tracked)
                       for o in study.outputs),
+        fmi_version=study.fmi_version,
     )
 
 
@@ -72,17 +75,64 @@ class CaseRunner:
     """One FMU instance running case after case (not thread-safe: one per thread)."""
 
     def __init__(self, unzip_dir: str, plan: Plan, instance_name: str = "bumper-study"):
-        from fmpy.fmi2 import FMU2Slave
-
         self.plan = plan
         self.messages: list[str] = []
-        self.slave = FMU2Slave(guid=plan.guid, unzipDirectory=unzip_dir,
-                               modelIdentifier=plan.model_identifier, instanceName=instance_name)
-        self._callbacks = self._make_callbacks()
+        self.fmi3 = plan.fmi_version == "3.0"
+        self._types = dict(_TYPES, Boolean=ctypes.c_bool) if self.fmi3 else _TYPES
+        if self.fmi3:
+            from fmpy.fmi3 import FMU3Slave
+
+            self.slave = FMU3Slave(guid=plan.guid, unzipDirectory=unzip_dir,
+                                   modelIdentifier=plan.model_identifier, instanceName=instance_name)
+        else:
+            from fmpy.fmi2 import FMU2Slave
+
+            self.slave = FMU2Slave(guid=plan.guid, unzipDirectory=unzip_dir,
+                                   modelIdentifier=plan.model_identifier, instanceName=instance_name)
+        self._callbacks = None if self.fmi3 else self._make_callbacks()
         self._instantiate()
         self._prepare_arrays()
 
     # --- FMU plumbing --------------------------------------------------------------------
+
+    def _log3(self, env, status, category, message):
+        text = message.decode(errors="replace") if message else ""
+        self.messages.append(f"[{_STATUS.get(status, status)}] {text}")
+
+    def _fmi3_functions(self) -> dict:
+        """The FMI 3 functions behind the FMI 2 names the runner calls (same arguments as
+        FMI 2's; the FMI 3 value counts, flags and out-arguments added here)."""
+        dll = self.slave.dll
+        flags = (ctypes.c_bool(), ctypes.c_bool(), ctypes.c_bool(), ctypes.c_double())
+        refs = tuple(ctypes.byref(x) for x in flags)
+        times = {}
+
+        def setup(c, tolerance_defined, tolerance, start, stop_defined, stop):
+            times["start"], times["stop"] = start, stop
+            return 0
+
+        return {
+            "fmi2Reset": dll.fmi3Reset,
+            "fmi2SetReal": lambda c, vrs, n, values: dll.fmi3SetFloat64(c, vrs, n, values, n),
+            "fmi2SetInteger": lambda c, vrs, n, values: dll.fmi3SetInt32(c, vrs, n, values, n),
+            "fmi2SetBoolean": lambda c, vrs, n, values: dll.fmi3SetBoolean(c, vrs, n, values, n),
+            "fmi2GetReal": lambda c, vrs, n, out: dll.fmi3GetFloat64(c, vrs, n, out, n),
+            "fmi2GetInteger": lambda c, vrs, n, out: dll.fmi3GetInt32(c, vrs, n, out, n),
+            "fmi2GetBoolean": lambda c, vrs, n, out: dll.fmi3GetBoolean(c, vrs, n, out, n),
+            "fmi2SetupExperiment": setup,
+            "fmi2EnterInitializationMode": lambda c: dll.fmi3EnterInitializationMode(
+                c, False, 0.0, times["start"], True, times["stop"]),
+            "fmi2ExitInitializationMode": dll.fmi3ExitInitializationMode,
+            "fmi2DoStep": lambda c, t, h, no_prior: dll.fmi3DoStep(c, t, h, bool(no_prior), *refs),
+        }
+
+    def _label(self, name: str) -> str:
+        """The FMI function a message names: FMI 3's for an FMI 3 FMU."""
+        if not self.fmi3:
+            return name
+        return {"fmi2SetReal": "fmi3SetFloat64", "fmi2SetInteger": "fmi3SetInt32",
+                "fmi2GetReal": "fmi3GetFloat64", "fmi2GetInteger": "fmi3GetInt32",
+                "fmi2SetupExperiment": "fmi3EnterInitializationMode"}.get(name, name.replace("fmi2", "fmi3"))
 
     def _make_callbacks(self):
         from fmpy import calloc, free
@@ -106,14 +156,17 @@ class CaseRunner:
         return callbacks
 
     def _instantiate(self):
-        self.slave.instantiate(callbacks=self._callbacks)
+        if self.fmi3:
+            self.slave.instantiate(logMessage=self._log3)
+        else:
+            self.slave.instantiate(callbacks=self._callbacks)
         self.component = self.slave.component
         self.fresh = True
 
     def _prepare_arrays(self):
         p = self.plan
         dll = self.slave.dll
-        self._f = {name: getattr(dll, name) for name in (
+        self._f = self._fmi3_functions() if self.fmi3 else {name: getattr(dll, name) for name in (
             "fmi2Reset", "fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean", "fmi2GetReal",
             "fmi2GetInteger", "fmi2GetBoolean", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
             "fmi2ExitInitializationMode", "fmi2DoStep", "fmi2SetRealInputDerivatives")}
@@ -134,7 +187,7 @@ class CaseRunner:
         status = self._f[name](self.component, *args)
         self.worst = max(self.worst, status)
         if status >= 2:
-            raise _Stop(name)
+            raise _Stop(self._label(name))
         return status
 
     def _set(self, vr: int, type_: str, value) -> None:
@@ -142,12 +195,13 @@ class CaseRunner:
         if type_ == "Real":
             self._call("fmi2SetReal", array, 1, (ctypes.c_double * 1)(float(value)))
         elif type_ == "Boolean":
-            self._call("fmi2SetBoolean", array, 1, (ctypes.c_int * 1)(int(bool(value))))
+            flag = self._types["Boolean"]
+            self._call("fmi2SetBoolean", array, 1, (flag * 1)(flag(bool(value))))
         else:
             self._call("fmi2SetInteger", array, 1, (ctypes.c_int * 1)(int(value)))
 
     def _get(self, vr_array, type_: str):
-        out = _TYPES[type_]()
+        out = self._types[type_]()
         name = {"Real": "fmi2GetReal", "Boolean": "fmi2GetBoolean"}.get(type_, "fmi2GetInteger")
         self._call(name, vr_array, 1, ctypes.byref(out))
         if type_ == "Real":
@@ -259,13 +313,13 @@ class CaseRunner:
     def _status(self, status: int, call: str, t: float) -> None:
         self.worst = max(self.worst, status)
         if status >= 2:
-            raise _Stop(f"{call} at t = {t:.9g} s")
+            raise _Stop(f"{self._label(call)} at t = {t:.9g} s")
 
     def _renew(self) -> None:
         """After an Error the instance is freed and a new one made for the next case (the
         library stays loaded: fmpy's freeInstance would unload it under our function handles)."""
         try:
-            self.slave.fmi2FreeInstance(self.component)
+            (self.slave.fmi3FreeInstance if self.fmi3 else self.slave.fmi2FreeInstance)(self.component)
         except Exception:
             pass
         self._instantiate()

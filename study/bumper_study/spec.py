@@ -160,6 +160,7 @@ class Study:
     variables: dict = field(default_factory=dict)
     guid: str = ""
     model_identifier: str = ""
+    fmi_version: str = "2.0"
     fingerprint: str = ""
 
     @property
@@ -189,22 +190,43 @@ def find_default_fmu(study_dir: Path) -> Path | None:
     return None
 
 
-def read_variables(fmu: Path):
-    """(variables by name, guid, modelIdentifier, canInterpolateInputs) of an FMI 2 FMU."""
+#: FMI 3 variable types as the study sees them (FMI 2's names): Float64 is Real, Int32 Integer
+_FMI3_TYPES = {"Float64": "Real", "Int32": "Integer", "Boolean": "Boolean", "String": "String"}
+
+
+def read_variables(fmu: Path, with_version: bool = False):
+    """(variables by name, guid, modelIdentifier, canInterpolateInputs[, fmiVersion]) of an FMI 2.0
+    or FMI 3.0 co-simulation FMU. FMI 3 types are named as in FMI 2 (Float64 Real, Int32
+    Integer); an FMI 3 variable of another type (Float32, Int64, enumerations, ...) is kept with
+    its own type name, which the study refuses to set or keep."""
     from fmpy import read_model_description
 
     md = read_model_description(str(fmu))
-    if md.fmiVersion != "2.0" or md.coSimulation is None:
-        raise ValueError(f"{fmu}: bumper-study runs FMI 2.0 co-simulation FMUs "
-                         f"(this one is FMI {md.fmiVersion})")
+    if md.fmiVersion not in ("2.0", "3.0") or md.coSimulation is None:
+        raise ValueError(f"{fmu}: bumper-study runs FMI 2.0 and FMI 3.0 co-simulation FMUs "
+                         f"(this one is FMI {md.fmiVersion}"
+                         + ("" if md.coSimulation is not None else ", without co-simulation") + ")")
+    fmi3 = md.fmiVersion == "3.0"
+
+    def kind(v) -> str:
+        return _FMI3_TYPES.get(v.type, v.type) if fmi3 else v.type
+
+    def start(v):
+        if fmi3 and v.type == "Boolean" and isinstance(v.start, str):
+            return v.start == "true"
+        return v.start
+
     variables = {
-        v.name: Variable(v.name, v.valueReference, v.type, v.causality, v.variability, v.start,
+        v.name: Variable(v.name, v.valueReference, kind(v), v.causality, v.variability, start(v),
                          None if v.min is None else float(v.min),
                          None if v.max is None else float(v.max),
                          v.unit or (v.declaredType.unit if v.declaredType is not None else None))
         for v in md.modelVariables
     }
-    return variables, md.guid, md.coSimulation.modelIdentifier, bool(md.coSimulation.canInterpolateInputs)
+    # FMI 3 co-simulation has no input derivatives: its inputs are held over a step.
+    interpolates = False if fmi3 else bool(md.coSimulation.canInterpolateInputs)
+    out = (variables, md.guid, md.coSimulation.modelIdentifier, interpolates)
+    return out + (md.fmiVersion,) if with_version else out
 
 
 def _number(value) -> bool:
@@ -966,7 +988,7 @@ def load_study(path: str | os.PathLike) -> Study:
                         "folder upwards (build it with `cargo xtask fmu`, or set [study] fmu)")
             raise StudyError(check.problems)
     try:
-        variables, guid, identifier, interpolates = read_variables(fmu)
+        variables, guid, identifier, interpolates, fmi_version = read_variables(fmu, with_version=True)
     except Exception as e:  # a broken FMU is a study problem, reported as such
         check.error(("study",), f"cannot read {fmu}: {e}")
         raise StudyError(check.problems)
@@ -987,8 +1009,11 @@ def load_study(path: str | os.PathLike) -> Study:
         check.error(("study", "input"), f"input must be \"linear\" (straight lines between the "
                     f"communication points, as input derivatives) or \"hold\", got {interpolation!r}")
     elif interpolation == "linear" and not interpolates:
-        check.error(("study", "input"), f"input = \"linear\" needs an FMU that can interpolate inputs; "
-                    f"{fmu.name} cannot (canInterpolateInputs=false): use \"hold\"")
+        check.error(("study", "input") if "input" in head else ("study",),
+                    f"input = \"linear\" (the default) needs an FMU that can interpolate inputs; "
+                    + (f"{fmu.name} is FMI 3.0, whose co-simulation has no input derivatives"
+                       if fmi_version == "3.0" else f"{fmu.name} cannot (canInterpolateInputs=false)")
+                    + ": set [study] input = \"hold\"")
     batch = head.get("batch")
     if batch is not None and (isinstance(batch, bool) or not isinstance(batch, int) or batch < 1):
         check.error(("study", "batch"), f"batch (cases per Dask task) must be a positive integer, got {batch!r}")
@@ -1105,7 +1130,8 @@ def load_study(path: str | os.PathLike) -> Study:
     study = Study(path=path, name=name, fmu=fmu, stop_time=float(stop_time), step=float(step),
                   input=interpolation, batch=batch, fixed=fixed, design=design, grid=grid, n=n,
                   seed=seed, vary=vary, scenarios=scenarios, outputs=outputs, limits=limits,
-                  optimize=optimize, variables=variables, guid=guid, model_identifier=identifier)
+                  optimize=optimize, variables=variables, guid=guid, model_identifier=identifier,
+                  fmi_version=fmi_version)
     study.fingerprint = fingerprint(study)
     return study
 
