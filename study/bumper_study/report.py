@@ -86,13 +86,18 @@ def validity_lines(study: Study, col: dict) -> list[str]:
     ran = np.isin(col["status"], ["OK", "Warning"])
     left = left_validity(col) & ran
     n, k = int(np.sum(ran)), int(np.sum(left))
-    kinematics = study.fixed.get("kinematics", 1)
+    if study.fixed.get("kinematics", 1) == 2:
+        text = (f"- **validity**: none of the {n} cases that ran leaves the model's validity: large "
+                "motion (nonlinear kinematics, `kinematics` = 2) holds at any stroke (the small-motion "
+                "limit `validity.strokeLimit` and its flag `validity.exceeded` are the linear model's)")
+        if "final.stop.contacts" in col:
+            contacts = np.array([bool(v) for v in col["final.stop.contacts"]]) & ran
+            text += f"; {int(np.sum(contacts))} of them reached an end stop (`stop.contacts` > 0)"
+        return [text, ""]
     text = (f"- **validity**: {k} of the {n} cases that ran left the small-motion model's validity "
             "(a strut's stroke beyond `validity.strokeLimit` of its length: the FMU's warning, "
             "`validity.exceeded`)")
-    if kinematics == 2:
-        text += "; nonlinear kinematics (`kinematics` = 2) holds in large motion and never sets the flag"
-    elif k:
+    if k:
         text += ("; their results describe a linear model outside the range where it holds: use large "
                  "motion (`kinematics` = 2, with end stops) or smaller loads (docs/large-motion.md)")
     return [text, ""]
