@@ -79,8 +79,13 @@ def write_optimize_report(out: str | os.PathLike, study: Study, designs: list[De
         lines += _design_table(study, named) + [""]
     else:
         front = pareto_front(designs)
-        lines += [f"The Pareto front: {len(front)} feasible designs no other feasible design dominates.", ""]
-        lines += _design_table(study, [("paper", reference)] + [(f"{d.number}", d) for d in front]) + [""]
+        shown = front
+        if len(front) > 20:  # the table shows 20 spread along the front; pareto.json holds all
+            shown = [front[i] for i in np.unique(np.round(np.linspace(0, len(front) - 1, 20)).astype(int))]
+        lines += [f"The Pareto front: {len(front)} feasible designs no other feasible design dominates"
+                  + (f" ({len(shown)} of them below, spread along it; `pareto.json` holds all)"
+                     if len(shown) < len(front) else "") + ", by the first objective.", ""]
+        lines += _design_table(study, [("paper", reference)] + [(f"{d.number}", d) for d in shown]) + [""]
     lines += _plots(plt, out, study, designs, reference)
     path = out / "report.md"
     path.write_text("\n".join(lines) + "\n")
