@@ -309,21 +309,35 @@ fn rows_json(matrix: &DMatrix<f64>) -> Vec<Vec<f64>> {
         .collect()
 }
 
-pub fn run(args: &[String]) -> Result<()> {
-    let mut out = paths::target_dir().join("linearize");
-    let mut sets: Vec<(String, f64)> = Vec::new();
-    let mut library: Option<PathBuf> = None;
-    let mut it = args.iter();
-    while let Some(arg) = it.next() {
-        match arg.as_str() {
+/// What `linearize` and `transmissibility` share on their command lines: the parameters, the
+/// library to load and the output directory.
+pub struct Setup {
+    pub sets: Vec<(String, f64)>,
+    pub library: Option<PathBuf>,
+    pub out: PathBuf,
+}
+
+impl Setup {
+    pub fn new(out: PathBuf) -> Setup {
+        Setup {
+            sets: Vec::new(),
+            library: None,
+            out,
+        }
+    }
+
+    /// Takes `arg` (and its value from `it`) if it is `--set`, `--library` or `--out`; false
+    /// for any other argument, which the caller handles.
+    pub fn accept(&mut self, arg: &str, it: &mut std::slice::Iter<'_, String>) -> Result<bool> {
+        match arg {
             "--out" => {
-                out = PathBuf::from(
+                self.out = PathBuf::from(
                     it.next()
                         .ok_or_else(|| UsageError("--out needs a directory".into()))?,
                 )
             }
             "--library" => {
-                library = Some(PathBuf::from(it.next().ok_or_else(|| {
+                self.library = Some(PathBuf::from(it.next().ok_or_else(|| {
                     UsageError("--library needs the path of a shared library".into())
                 })?))
             }
@@ -341,21 +355,49 @@ pub fn run(args: &[String]) -> Result<()> {
                 BumperFmu::new()
                     .set_by_name(name, value)
                     .map_err(|e| UsageError(format!("--set {spec}: {e}")))?;
-                sets.push((name.to_string(), value));
+                self.sets.push((name.to_string(), value));
             }
-            "-h" | "--help" => {
-                println!("{HELP}");
-                return Ok(());
-            }
-            other => return Err(UsageError(format!("unknown option {other:?}\n{HELP}")).into()),
+            _ => return Ok(false),
         }
+        Ok(true)
     }
-    let library = match library {
-        Some(path) => path,
+}
+
+/// The linear system at the static pose, with its signals and the FMU's own modes.
+pub struct Linearization {
+    pub a: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+    pub c: DMatrix<f64>,
+    pub d: DMatrix<f64>,
+    pub states: Vec<&'static Variable>,
+    pub derivatives: Vec<&'static Variable>,
+    pub inputs: Vec<&'static Variable>,
+    pub outputs: Vec<&'static Variable>,
+    /// `mode[i].frequency` [Hz] and `mode[i].damping` as the FMU reports them, for the
+    /// oscillating modes of A.
+    pub fmu_modes: Vec<(f64, f64)>,
+}
+
+impl Linearization {
+    /// The index of the input or output named `name`.
+    pub fn input(&self, name: &str) -> Option<usize> {
+        self.inputs.iter().position(|v| v.name == name)
+    }
+
+    pub fn output(&self, name: &str) -> Option<usize> {
+        self.outputs.iter().position(|v| v.name == name)
+    }
+}
+
+/// Loads the library (built if none is given), instantiates it for model exchange with the
+/// parameters set, and reads A, B, C, D column by column from its directional derivatives.
+pub fn linearize(setup: &Setup) -> Result<Linearization> {
+    let library = match &setup.library {
+        Some(path) => path.clone(),
         None => crate::fmu::build_library_path(&[], &paths::target_dir())?,
     };
     let fmi = Fmi2::load(&library)?;
-    let me = Me::new(&fmi, &sets)?;
+    let me = Me::new(&fmi, &setup.sets)?;
     let s = signals();
     let vrs = |vs: &[&Variable]| -> Vec<u32> { vs.iter().map(|v| v.value_reference).collect() };
     let (nx, nu, ny) = (s.states.len(), s.inputs.len(), s.outputs.len());
@@ -367,15 +409,49 @@ pub fn run(args: &[String]) -> Result<()> {
         jacobian.set_column(j, &nalgebra::DVector::from_vec(column));
     }
     let a = jacobian.view((0, 0), (nx, nx)).into_owned();
-    let b = jacobian.view((0, nx), (nx, nu)).into_owned();
-    let c = jacobian.view((nx, 0), (ny, nx)).into_owned();
-    let d = jacobian.view((nx, nx), (ny, nu)).into_owned();
-    let eigen = modes(&a);
+    let oscillating = modes(&a).len();
+    let mut fmu_modes = Vec::with_capacity(oscillating);
+    for i in 1..=oscillating {
+        fmu_modes.push((
+            me.real(find(&format!("mode[{i}].frequency"))?.value_reference)?,
+            me.real(find(&format!("mode[{i}].damping"))?.value_reference)?,
+        ));
+    }
+    Ok(Linearization {
+        a,
+        b: jacobian.view((0, nx), (nx, nu)).into_owned(),
+        c: jacobian.view((nx, 0), (ny, nx)).into_owned(),
+        d: jacobian.view((nx, nx), (ny, nu)).into_owned(),
+        states: s.states,
+        derivatives: s.derivatives,
+        inputs: s.inputs,
+        outputs: s.outputs,
+        fmu_modes,
+    })
+}
+
+pub fn run(args: &[String]) -> Result<()> {
+    let mut setup = Setup::new(paths::target_dir().join("linearize"));
+    let mut it = args.iter();
+    while let Some(arg) = it.next() {
+        if setup.accept(arg, &mut it)? {
+            continue;
+        }
+        match arg.as_str() {
+            "-h" | "--help" => {
+                println!("{HELP}");
+                return Ok(());
+            }
+            other => return Err(UsageError(format!("unknown option {other:?}\n{HELP}")).into()),
+        }
+    }
+    let l = linearize(&setup)?;
+    let (nx, nu, ny) = (l.states.len(), l.inputs.len(), l.outputs.len());
+    let eigen = modes(&l.a);
     let mut mode_rows = Vec::new();
     let mut worst: f64 = 0.0;
-    for (i, &(frequency, damping)) in eigen.iter().enumerate() {
-        let f_fmu = me.real(find(&format!("mode[{}].frequency", i + 1))?.value_reference)?;
-        let z_fmu = me.real(find(&format!("mode[{}].damping", i + 1))?.value_reference)?;
+    for (i, (&(frequency, damping), &(f_fmu, z_fmu))) in eigen.iter().zip(&l.fmu_modes).enumerate()
+    {
         worst = worst
             .max((frequency - f_fmu).abs() / f_fmu)
             .max((damping - z_fmu).abs() / z_fmu);
@@ -387,26 +463,27 @@ pub fn run(args: &[String]) -> Result<()> {
             "fmu_damping": z_fmu,
         }));
     }
-    std::fs::create_dir_all(&out)?;
+    let out = &setup.out;
+    std::fs::create_dir_all(out)?;
     let names = |vs: &[&Variable]| -> Vec<String> { vs.iter().map(|v| v.name.clone()).collect() };
     for (file, matrix, rows, columns) in [
-        ("A.csv", &a, &s.derivatives, &s.states),
-        ("B.csv", &b, &s.derivatives, &s.inputs),
-        ("C.csv", &c, &s.outputs, &s.states),
-        ("D.csv", &d, &s.outputs, &s.inputs),
+        ("A.csv", &l.a, &l.derivatives, &l.states),
+        ("B.csv", &l.b, &l.derivatives, &l.inputs),
+        ("C.csv", &l.c, &l.outputs, &l.states),
+        ("D.csv", &l.d, &l.outputs, &l.inputs),
     ] {
         std::fs::write(out.join(file), csv(matrix, rows, columns))?;
     }
     let document = json!({
-        "parameters": sets.iter().map(|(n, v)| json!({"name": n, "value": v})).collect::<Vec<_>>(),
-        "states": names(&s.states),
-        "derivatives": names(&s.derivatives),
-        "inputs": names(&s.inputs),
-        "outputs": names(&s.outputs),
-        "A": rows_json(&a),
-        "B": rows_json(&b),
-        "C": rows_json(&c),
-        "D": rows_json(&d),
+        "parameters": setup.sets.iter().map(|(n, v)| json!({"name": n, "value": v})).collect::<Vec<_>>(),
+        "states": names(&l.states),
+        "derivatives": names(&l.derivatives),
+        "inputs": names(&l.inputs),
+        "outputs": names(&l.outputs),
+        "A": rows_json(&l.a),
+        "B": rows_json(&l.b),
+        "C": rows_json(&l.c),
+        "D": rows_json(&l.d),
         "modes": mode_rows,
         "largest_relative_mode_deviation": worst,
     });
@@ -421,10 +498,10 @@ pub fn run(args: &[String]) -> Result<()> {
     println!(
         "largest relative deviation from mode[i].frequency / mode[i].damping: {worst:.2e}; \
          wrote A, B, C, D ({nx}x{nx}, {nx}x{nu}, {ny}x{nx}, {ny}x{nu}) to {}",
-        paths::display(&out)
+        paths::display(out)
     );
     // The load's pose and rate make the modes; Ω (base.omega.*) adds zero eigenvalues.
-    let load_states = s
+    let load_states = l
         .states
         .iter()
         .filter(|v| !v.name.starts_with("base."))

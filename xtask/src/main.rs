@@ -15,6 +15,7 @@ mod spectra;
 mod ssp;
 mod sweep;
 mod table4;
+mod transmissibility;
 
 use std::process::ExitCode;
 
@@ -47,6 +48,9 @@ subcommands:
   ssp               write target/fmu/BumperShockTest.ssp: ShockPulse driving StewartBumper (SSP 1.0,
                     both FMI 2 FMUs, one .ssv per Table 3 impact; builds the FMUs if missing)
   sweep             strut stiffness x damping x the Table 3 impacts: target/sweep/ (--help)
+  transmissibility  |T(f)| of steady base vibration to the load (per axis, and to the imu point),
+                    from the linearization: CSV, JSON (modes, peaks, isolation onset), PNG under
+                    target/transmissibility/ (--help)
   help              print this message
 ";
 
@@ -69,6 +73,7 @@ fn main() -> ExitCode {
         "shock" => spectra::run_shock(rest),
         "ssp" => ssp::run(rest),
         "sweep" => sweep::run(rest),
+        "transmissibility" => transmissibility::run(rest),
         "help" | "-h" | "--help" => {
             print!("{USAGE}");
             Ok(())

@@ -334,6 +334,7 @@ pub fn run_shock(args: &[String]) -> Result<()> {
                 shock.max_error_db
             ),
             y_label: "SRS [m/s²]".into(),
+            x_label: NATURAL_FREQUENCY.into(),
             series: vec![
                 LogSeries::solid("SRS of the record", 0, pairs(&shock.spectrum)),
                 LogSeries::dashed("target", plot::GREY, pairs(&shock.target)),
@@ -467,11 +468,13 @@ pub fn write_paper_spectra(dir: &Path) -> Result<Vec<PathBuf>> {
             LogPanel {
                 title: "base (dashed) and load (solid) SRS".into(),
                 y_label: "SRS [m/s²]".into(),
+                x_label: NATURAL_FREQUENCY.into(),
                 series: srs_series,
             },
             LogPanel {
                 title: "isolation ratio: load SRS / base SRS".into(),
                 y_label: "ratio [-]".into(),
+                x_label: NATURAL_FREQUENCY.into(),
                 series: ratio_series,
             },
         ],
@@ -512,9 +515,14 @@ impl LogSeries {
     }
 }
 
+/// The x axis of a shock response spectrum: the oscillators' natural frequency.
+const NATURAL_FREQUENCY: &str = "natural frequency [Hz]";
+
 pub struct LogPanel {
     pub title: String,
     pub y_label: String,
+    /// The x axis's description, with its unit.
+    pub x_label: String,
     pub series: Vec<LogSeries>,
 }
 
@@ -568,7 +576,7 @@ where
         .build_cartesian_2d((x0..x1).log_scale(), (y0 / 1.5..y1 * 1.5).log_scale())?;
     chart
         .configure_mesh()
-        .x_desc("natural frequency [Hz]")
+        .x_desc(panel.x_label.as_str())
         .y_desc(panel.y_label.as_str())
         .x_label_formatter(&|x| format!("{x}"))
         .y_label_formatter(&|y| {
