@@ -142,3 +142,40 @@ def test_steady_sine_runs_of_the_fmu_give_the_same_transmissibility(result, axis
         print(f"{axis} at {f} Hz: sine run {measured:.6f}, transmissibility {predicted:.6f}, "
               f"deviation {abs(measured - predicted) / predicted:.2e}")
         assert abs(measured - predicted) <= 2e-3 * predicted
+
+
+def test_the_studys_transmissibility_outputs_agree(result):
+    """bumper-study's `transmissibility.<axis>@<f>` (its own FMI 2 model-exchange linearization
+    through fmpy) against the closed form, and against the task's value, at a changed strut."""
+    from fmpy import extract, read_model_description
+
+    from bumper_study import vibration
+
+    doc, _ = result
+    path = str(fmu_dir() / FMUS["fmi2"][0])
+    requests = [vibration.parse(f"transmissibility.{a}@{f}") for a in ("x", "z", "rx")
+                for f in SINE_FREQUENCIES]
+    with tempfile.TemporaryDirectory() as tmp:
+        unzipped = extract(path, unzipdir=tmp)
+        md = read_model_description(path)
+        values = vibration.transmissibility(unzipped, md, {}, requests)
+        stiffer = vibration.transmissibility(unzipped, md, {"strut.k": 60000.0}, requests[3:6])
+    at = {row["frequency"]: row for row in doc["at"]}
+    for r in requests:
+        assert abs(values[r.name] - at[r.frequency][r.axis]) <= 1e-12 * at[r.frequency][r.axis]
+    expected = closed_form(np.array(SINE_FREQUENCIES))[:, 2]
+    assert np.allclose([values[r.name] for r in requests[3:6]], expected, rtol=1e-9, atol=0)
+    stiffness, damping, mass = runs.model_matrices(k=60000.0)
+    mi = np.linalg.inv(mass)
+    for r in requests[3:6]:
+        w = 2 * np.pi * r.frequency
+        dynamic = mi @ stiffness - w * w * np.eye(6) + 1j * w * (mi @ damping)
+        t = (mi @ (stiffness + 1j * w * damping) @ np.linalg.solve(dynamic, np.eye(6)[:, :3]))[2, 2]
+        assert abs(stiffer[r.name] - abs(t)) <= 1e-9 * abs(t)
+    for bad, what in [("transmissibility.q@25", "unknown axis"),
+                      ("transmissibility.z@-1", "positive"), ("transmissibility.z@x", None)]:
+        if what is None:
+            assert vibration.parse(bad) is None
+        else:
+            with pytest.raises(ValueError, match=what):
+                vibration.parse(bad)
