@@ -34,6 +34,7 @@ import numpy as np
 import pytest
 
 import pulses
+import runs
 from conftest import ROOT, fmu_dir
 
 sys.path.insert(0, str(ROOT / "study"))
@@ -345,6 +346,10 @@ BAD = [
     ("unknown key", optimize_table(evaluations="evaluations = 10\nseeds = 3\n"), "seeds = 3",
      ["unknown key 'seeds'", "did you mean 'seed'"]),
     ("with a grid", optimize_table() + GRID_TABLE, "[optimize]", ["has no [grid]"]),
+    ("unknown transmissibility axis", optimize_table(constraints='constraints = ["transmissibility.w@25 <= 0.3"]\n'),
+     "constraints", ["unknown axis 'w'"]),
+    ("transmissibility below zero", optimize_table(constraints='constraints = ["transmissibility.z@25 <= -0.1"]\n'),
+     "constraints", ["infeasible by construction"]),
 ]
 
 
@@ -370,3 +375,53 @@ def test_bad_optimize_file_runs_nothing(tmp_path, fmu2_path):
     assert proc.returncode == 2 and "strut.kk" in proc.stderr
     assert not out.exists()
     shutil.rmtree(tmp_path, ignore_errors=True)
+
+
+# --- shock and vibration in one study -----------------------------------------------------------
+
+
+def _closed_form_t(k: float, c: float, f: float, axis: int = 2) -> float:
+    """|T| of base.a → load.a along an axis of the paper's linear model (docs/vibration.md)."""
+    stiffness, damping, mass = runs.model_matrices(k=k, c=c)
+    mi = np.linalg.inv(mass)
+    w = 2 * np.pi * f
+    dynamic = mi @ stiffness - w * w * np.eye(6) + 1j * w * (mi @ damping)
+    t = mi @ (stiffness + 1j * w * damping) @ np.linalg.solve(dynamic, np.eye(6)[:, :3])
+    return float(abs(t[axis, axis]))
+
+
+def test_transmissibility_as_a_constraint_trades_shock_against_vibration(tmp_path, fmu2_path, local):
+    """`transmissibility.z@25 <= 0.3` (no aggregate: it is one value per design) beside the shock
+    objective: every row's value is the closed form at its struts, best.json's design meets it,
+    and the paper's struts (design -1) do not."""
+    limit = 0.3
+    body = BASE + f"""
+[optimize]
+algorithm = "tpe"
+evaluations = 24
+seed = 2
+objective = ["max:peak.load.a.z"]
+constraints = ["max:peak.stroke <= {STROKE_LIMIT}", "transmissibility.z@25 <= {limit}"]
+[optimize.variables]
+"strut.k" = {{ low = {K_RANGE[0]}, high = {K_RANGE[1]}, scale = "log" }}
+"strut.c" = {{ low = {C_RANGE[0]}, high = {C_RANGE[1]}, scale = "log" }}
+"""
+    study = load_study(write_study(tmp_path, fmu2_path, body))
+    out = tmp_path / "out"
+    optimize_study(study, out, scheduler=local, progress=False, log=lambda s: None)
+    rows = read_results(out).to_pylist()
+    assert len(rows) == 25 and all(r["status"] == "OK" for r in rows)
+    worst = max(abs(r["transmissibility.z@25"] - _closed_form_t(r["strut.k"], r["strut.c"], 25.0))
+                / _closed_form_t(r["strut.k"], r["strut.c"], 25.0) for r in rows)
+    assert worst <= 1e-9, worst
+    best = json.loads((out / "best.json").read_text())
+    row = next(r for r in rows if r["design"] == best["design"])
+    assert best["feasible"] and row["transmissibility.z@25"] <= limit and row["peak.stroke"] <= STROKE_LIMIT
+    rejected = [r for r in rows if r["transmissibility.z@25"] > limit]
+    print(f"\nshock and vibration: best {best['objective'][0]:.3f} m/s2 at k = {row['strut.k']:.0f} N/m, "
+          f"c = {row['strut.c']:.1f} N.s/m, |T_z(25 Hz)| = {row['transmissibility.z@25']:.4f}; "
+          f"{len(rejected)} of {len(rows)} designs above {limit}; closed form to {worst:.1e}")
+    assert rejected, "the constraint never bound: the test shows nothing"
+    paper = next(r for r in rows if r["design"] == -1)
+    assert paper["transmissibility.z@25"] > limit
+    assert "transmissibility.z@25" in (out / "report.md").read_text()

@@ -45,6 +45,8 @@ class Plan:
     scenarios: tuple  # ((name, input vrs, values (m, k), slopes (m, k)), ...)
     outputs: tuple  # ((column, vr, type, tracked), ...)
     fmi_version: str = "2.0"  # "3.0": the FMI 3 functions (inputs held: no input derivatives)
+    #: the transmissibility outputs, computed by model exchange after the case: (column, ...)
+    vibration: tuple = ()  # "3.0": the FMI 3 functions (inputs held: no input derivatives)
 
 
 def make_plan(study: Study) -> Plan:
@@ -62,9 +64,15 @@ def make_plan(study: Study) -> Plan:
                      for k in study.varied),
         scenarios=tuple(scenarios),
         outputs=tuple((o.column, var[o.source].value_reference, var[o.source].type, o.tracked)
-                      for o in study.outputs),
+                      for o in study.outputs if o.kind != "transmissibility"),
         fmi_version=study.fmi_version,
+        vibration=tuple(o.column for o in study.outputs if o.kind == "transmissibility"),
     )
+
+
+def output_columns(plan: Plan) -> list[str]:
+    """Every output column of a row: the FMU's outputs, then the transmissibilities."""
+    return [column for column, *_ in plan.outputs] + list(plan.vibration)
 
 
 class _Stop(Exception):
@@ -76,7 +84,9 @@ class CaseRunner:
 
     def __init__(self, unzip_dir: str, plan: Plan, instance_name: str = "bumper-study"):
         self.plan = plan
+        self.unzip_dir = unzip_dir
         self.messages: list[str] = []
+        self._vibration_cache: dict = {}
         self.fmi3 = plan.fmi_version == "3.0"
         self._types = dict(_TYPES, Boolean=ctypes.c_bool) if self.fmi3 else _TYPES
         if self.fmi3:
@@ -235,14 +245,16 @@ class CaseRunner:
             peaks = self._steps(scenario, scale)
             for column, vr_array, type_, tracked in self._outputs:
                 row[column] = peaks[column] if tracked else self._get(vr_array, type_)
+            if p.vibration:
+                row.update(self._transmissibility(varied))
         except _Stop as stop:
             failed_call = str(stop)
-            for column, *_ in p.outputs:
+            for column in output_columns(p):
                 row[column] = None
         except Exception as e:  # an fmpy/ctypes failure is this case's error, not the study's
             failed_call = f"{type(e).__name__}: {e}"
             self.worst = max(self.worst, 3)
-            for column, *_ in p.outputs:
+            for column in output_columns(p):
                 row[column] = None
         status = _STATUS.get(self.worst, "Error")
         message = " | ".join(self.messages)
@@ -254,6 +266,27 @@ class CaseRunner:
         if self.worst >= 3:
             self._renew()
         return row
+
+    def _transmissibility(self, varied: tuple) -> dict:
+        """The case's `transmissibility.<axis>@<f>` columns, from a model-exchange instance of
+        the same binary at the case's parameters (docs/vibration.md); once per parameter set,
+        as every scenario of a design shares it."""
+        from fmpy import read_model_description
+
+        from . import vibration
+
+        p = self.plan
+        settings = {name: value for name, _, _, value in p.fixed}
+        settings.update((name, value) for (name, vr, _), value in zip(p.varied, varied) if vr is not None)
+        key = tuple(sorted(settings.items()))
+        if key not in self._vibration_cache:
+            if not hasattr(self, "_model_description"):
+                self._model_description = read_model_description(self.unzip_dir)
+            requests = [vibration.parse(column) for column in p.vibration]
+            self._vibration_cache.clear()  # one design at a time: its scenarios follow each other
+            self._vibration_cache[key] = vibration.transmissibility(
+                self.unzip_dir, self._model_description, settings, requests)
+        return self._vibration_cache[key]
 
     def _steps(self, scenario: int, scale: float) -> dict:
         """The communication steps of one case: inputs set at each point while the scenario
@@ -367,7 +400,7 @@ def _base_row(plan: Plan, case: tuple) -> dict:
     for (name, _, type_), value in zip(plan.varied, varied):
         row[name] = int(value) if type_ in ("Integer", "Enumeration") else (
             bool(value) if type_ == "Boolean" else float(value))
-    for column, *_ in plan.outputs:
+    for column in output_columns(plan):
         row[column] = None
     return row
 

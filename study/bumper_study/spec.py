@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import vibration
 from .toml_lines import LineIndex
 
 #: The FMU used when the study file names none (written by `cargo xtask fmu`).
@@ -41,7 +42,7 @@ DEFAULT_FMU = Path("target") / "fmu" / "StewartBumper-fmi2.fmu"
 SCALE = "scenario.scale"
 
 #: What a kept output may say it keeps (see `Output`).
-KINDS = ("final", "peak")
+KINDS = ("final", "peak", "transmissibility")
 
 
 def unit_of(study: "Study", column: str) -> str:
@@ -51,7 +52,7 @@ def unit_of(study: "Study", column: str) -> str:
         return study.variables[column].unit or ""
     for o in study.outputs:
         if o.column == column:
-            return study.variables[o.source].unit or ""
+            return "1" if o.kind == "transmissibility" else (study.variables[o.source].unit or "")
     return ""
 
 
@@ -127,7 +128,11 @@ class Output:
     * `peak.V`: the largest |V| over the run. When the FMU has an output named `peak.V` (its
       own running peak, taken at every internal solver step), that output's value at the stop
       time is kept (`source` = that name, `tracked` False); otherwise the tool takes max |V|
-      over the communication points itself (`tracked` True).
+      over the communication points itself (`tracked` True);
+    * `transmissibility.<axis>@<f>`: |T| of steady vibration at f Hz from the base to the load
+      along the axis (x, y, z, rx, ry, rz, imu.x, imu.y, imu.z), from the FMU's linearization at
+      the case's parameters (`vibration.py`, docs/vibration.md); `variable` is `<axis>@<f>`,
+      `source` the output it ends at. The same in every scenario of a design.
     """
 
     column: str
@@ -637,11 +642,15 @@ def _outputs(check, where, keep, variables, fmu) -> list[Output]:
 
 
 def _output(check, where, column: str, variables, fmu, what: str = "kept output") -> Output | None:
-    """One kept output `final.V` | `peak.V` (V an output, or for final a calculated parameter)."""
+    """One kept output `final.V` | `peak.V` (V an output, or for final a calculated parameter) |
+    `transmissibility.<axis>@<f>`."""
     kind, _, variable = column.partition(".")
     if kind not in KINDS or not variable:
-        check.error(where, f"{what} {column!r} must be final.<FMU output> or peak.<FMU output>")
+        check.error(where, f"{what} {column!r} must be final.<FMU output>, peak.<FMU output> or "
+                    "transmissibility.<axis>@<frequency in Hz>")
         return None
+    if kind == "transmissibility":
+        return _transmissibility(check, where, column, variables, what)
     if kind == "peak" and f"peak.{variable}" in variables \
             and variables[f"peak.{variable}"].causality == "output":
         return Output(column, kind, variable, f"peak.{variable}", False)
@@ -656,6 +665,24 @@ def _output(check, where, column: str, variables, fmu, what: str = "kept output"
         check.error(where, f"{what} {column!r}: {variable} is {v.type}; bumper-study keeps numbers")
         return None
     return Output(column, kind, variable, variable, kind == "peak")
+
+
+def _transmissibility(check, where, column: str, variables, what: str) -> Output | None:
+    try:
+        request = vibration.parse(column)
+    except ValueError as e:
+        check.error(where, f"{what} {e}")
+        return None
+    if request is None:
+        check.error(where, f"{what} {column!r} must be transmissibility.<axis>@<frequency in Hz>, "
+                    f"axis one of {', '.join(vibration.PATHS)}, e.g. \"transmissibility.z@25\"")
+        return None
+    missing = [n for n in vibration.PATHS[request.axis] if n not in variables]
+    if missing:
+        check.error(where, f"{what} {column!r}: the FMU has no {' or '.join(missing)}")
+        return None
+    source = vibration.PATHS[request.axis][1]
+    return Output(column, "transmissibility", column.partition(".")[2], source, False)
 
 
 # --- [optimize] ---------------------------------------------------------------------------
@@ -721,6 +748,8 @@ class Optimization:
 
 def _aggregate(check, where, text, outputs: dict, variables, fmu, what: str) -> Aggregate | None:
     how, sep, column = text.partition(":")
+    if not sep and text.strip().startswith("transmissibility."):
+        how, sep, column = "max", ":", text  # the same in every scenario: any aggregate is it
     if not sep or how not in AGGREGATES:
         check.error(where, f"{what} {text!r} must be aggregate:output with aggregate one of "
                     f"{', '.join(AGGREGATES)} (over the scenarios), e.g. \"max:peak.stroke\"")
@@ -744,6 +773,8 @@ _CONSTRAINT = re.compile(r"^\s*([^<>=\s]+)\s*(<=|>=)\s*(\S+)\s*$")
 def _output_range(o: Output, variables) -> tuple[float, float]:
     """The values an output can take by construction: its variable's declared min / max;
     a peak (a largest |V|) is >= 0; a Boolean is 0 or 1."""
+    if o.kind == "transmissibility":
+        return 0.0, math.inf
     v = variables[o.source]
     if v.type == "Boolean":
         return 0.0, 1.0
@@ -1125,6 +1156,11 @@ def load_study(path: str | os.PathLike) -> Study:
             else:
                 limits[column] = float(limit)
 
+    if fmi_version == "3.0":
+        for o in outputs:
+            if o.kind == "transmissibility":
+                check.error(("outputs",), f"{o.column}: the transmissibility is read from an FMI 2 "
+                            "FMU's model exchange; give the FMI 2 FMU")
     if check.problems:
         raise StudyError(check.problems)
     study = Study(path=path, name=name, fmu=fmu, stop_time=float(stop_time), step=float(step),
