@@ -585,7 +585,7 @@ BAD = [
     ("unknown output", compose(outputs='\n[outputs]\nkeep = ["peak.load.a.w"]\n'), "keep",
      ["'load.a.w' is not a variable"]),
     ("output without final/peak", compose(outputs='\n[outputs]\nkeep = ["load.a.z"]\n'), "keep",
-     ["must be final.<FMU output> or peak.<FMU output>"]),
+     ["must be final.<FMU output>, peak.<FMU output> or transmissibility.<axis>@"]),
     ("limit on an output not kept", compose(extra='\n[report]\nlimits = { "peak.stroke" = 0.1 }\n'), "limits",
      ["limit on 'peak.stroke', which is not a kept output"]),
     ("fixed and varied", compose(extra='\n[parameters]\n"strut.k" = 44000.0\n'), '"strut.k" = [',
