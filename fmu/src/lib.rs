@@ -13,12 +13,13 @@
 //!   [`LinearSystem`](physics::solver::LinearSystem);
 //! - [`fmi`]: the FMI framework (the C ABI edge, the instance life cycle, variable tables),
 //!   which knows no bumper physics;
-//! - [`models`]: the two FMUs built on both, the bumper and the ShockPulse source.
+//! - [`models`]: the three FMUs built on both, the bumper, the ShockPulse source and the
+//!   Foundation deck.
 //!
 //! Code inside the crate names the real homes (`crate::physics::model`, `crate::fmi::instance`,
 //! ...). The root's public face, below, is for the tools, benches, fuzzers and tests: the
 //! physics modules under short paths (`stewart_bumper::params`, ...), the framework's modules
-//! and the two FMUs under the names they have always had, and the types a run needs.
+//! and the FMUs under the names they have always had, and the types a run needs.
 
 pub mod fmi;
 pub mod models;
@@ -35,8 +36,8 @@ pub use physics::{
 #[doc(hidden)]
 pub use fmi::{ffi, glue};
 pub use fmi::{fmi2, fmi3, instance, variables};
-// The two FMUs.
-pub use models::{bumper as bumper_fmu, shock_pulse as shock_pulse_fmu};
+// The three FMUs.
+pub use models::{bumper as bumper_fmu, foundation as foundation_fmu, shock_pulse as shock_pulse_fmu};
 
 // The types of a run, at the root.
 pub use excitation::{Axis, Excitation, HalfSinePulse, Interpolation, SampledRecord};
@@ -47,9 +48,16 @@ pub use simulation::{simulate, Peaks, RunResult, RunSettings, Sample, StageThree
 pub use solver::{InputInterpolation, Method, Solver, SolverError, SolverSettings};
 
 // One binary exports one model: the bumper by default, the ShockPulse source with
-// `--no-default-features --features shock-pulse` (what `cargo xtask fmu` builds for it).
-#[cfg(all(feature = "bumper", feature = "shock-pulse"))]
-compile_error!("features `bumper` and `shock-pulse` select the FMU a binary exports: enable one");
+// `--no-default-features --features shock-pulse` and the Foundation deck with
+// `--no-default-features --features foundation` (what `cargo xtask fmu` builds for them).
+#[cfg(any(
+    all(feature = "bumper", feature = "shock-pulse"),
+    all(feature = "bumper", feature = "foundation"),
+    all(feature = "shock-pulse", feature = "foundation")
+))]
+compile_error!(
+    "features `bumper`, `shock-pulse` and `foundation` select the FMU a binary exports: enable one"
+);
 #[cfg(feature = "bumper")]
 fmi::fmi2::export_fmi2!(models::bumper::BumperFmu);
 #[cfg(feature = "bumper")]
@@ -58,3 +66,7 @@ fmi::fmi3::export_fmi3!(models::bumper::BumperFmu);
 fmi::fmi2::export_fmi2!(models::shock_pulse::ShockPulseFmu);
 #[cfg(feature = "shock-pulse")]
 fmi::fmi3::export_fmi3!(models::shock_pulse::ShockPulseFmu);
+#[cfg(feature = "foundation")]
+fmi::fmi2::export_fmi2!(models::foundation::FoundationFmu);
+#[cfg(feature = "foundation")]
+fmi::fmi3::export_fmi3!(models::foundation::FoundationFmu);

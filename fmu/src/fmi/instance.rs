@@ -411,6 +411,12 @@ impl<M: FmuModel> Instance<M> {
                 }
             }
             if let Err(message) = M::table().check(vr as usize, &value) {
+                // The message names the variable (a check that does not know it is prefixed).
+                let message = if message.contains(var.name.as_str()) {
+                    message
+                } else {
+                    format!("{} {message}", var.name)
+                };
                 return self.fail(
                     Status::Error,
                     &format!("{call}: {message}; nothing was set"),
