@@ -37,7 +37,9 @@ pub use physics::{
 pub use fmi::{ffi, glue};
 pub use fmi::{fmi2, fmi3, instance, variables};
 // The three FMUs.
-pub use models::{bumper as bumper_fmu, foundation as foundation_fmu, shock_pulse as shock_pulse_fmu};
+pub use models::{
+    bumper as bumper_fmu, foundation as foundation_fmu, shock_pulse as shock_pulse_fmu,
+};
 
 // The types of a run, at the root.
 pub use excitation::{Axis, Excitation, HalfSinePulse, Interpolation, SampledRecord};

@@ -1,6 +1,7 @@
 //! `cargo xtask fmu [--platforms LIST]`: builds the cdylib in release, once per model and
-//! platform, and packages the four FMUs: the bumper (co-simulation and model exchange in each)
-//! and the ShockPulse source (co-simulation), each for FMI 2.0 and FMI 3.0.
+//! platform, and packages the six FMUs: the bumper (co-simulation and model exchange in each),
+//! the ShockPulse source (co-simulation) and the Foundation deck (co-simulation and model
+//! exchange), each for FMI 2.0 and FMI 3.0, and their OSP-IS descriptions.
 //!
 //! Every FMU carries a binary for each platform built (see [`crate::platforms`]: x86_64 and
 //! aarch64 Linux at glibc 2.17, x86_64 Windows, x86_64 and arm64 macOS); `--platforms` names
@@ -23,6 +24,11 @@
 //!   (the library built with `--no-default-features --features shock-pulse`, in
 //!   `target/shock-pulse/`), and `resources/record.csv`, the default `table.file` (a copy of
 //!   `examples/data/synthetic_vertical_shock.csv`);
+//! - `Foundation-fmi2.fmu` and `Foundation-fmi3.fmu`: the same layout with `Foundation.*` (the
+//!   library built with `--no-default-features --features foundation`, in `target/foundation/`);
+//! - `StewartBumper_OspModelDescription.xml`, `ShockPulse_OspModelDescription.xml`,
+//!   `Foundation_OspModelDescription.xml`: the OSP Interface Specification's variable groups of
+//!   each model (FMI 2 names), from the variable tables (`xtask/src/osp.rs`);
 //! - `modelDescription-fmi2.xml`, `modelDescription-fmi3.xml`, `index-fmi2.html`,
 //!   `index-fmi3.html` (and the same prefixed `ShockPulse-`) and `icon.png`: copies for
 //!   inspection.
@@ -33,6 +39,7 @@
 //! `target/paper/table4.json` (written by `cargo xtask paper`, which is run first when the file
 //! is missing).
 
+use crate::osp;
 use crate::platforms::{self, Platform, Tools, DARWIN64};
 use crate::table4::{self, Table4Json};
 use crate::{paths, Result, UsageError};
@@ -45,6 +52,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 use stewart_bumper::bumper_fmu::{self, BumperFmu};
+use stewart_bumper::foundation_fmu::{self, FoundationFmu};
 use stewart_bumper::geometry::Hexapod;
 use stewart_bumper::instance::Instance;
 use stewart_bumper::shock_pulse_fmu::{self, ShockPulseFmu};
@@ -197,21 +205,32 @@ pub fn run(args: &[String]) -> Result<()> {
     let build = |identifier: &str, features: &[&str], dir: PathBuf| {
         Binaries::build(&tools, &platforms, identifier, features, &dir).map_err(|e| e.to_string())
     };
-    let (bumper_binaries, pulse_binaries) = std::thread::scope(|scope| {
-        let pulse = scope.spawn(|| {
-            build(
+    // The Foundation deck follows the ShockPulse on the second process (both are small).
+    let (bumper_binaries, (pulse_binaries, foundation_binaries)) = std::thread::scope(|scope| {
+        let others = scope.spawn(|| {
+            let pulse = build(
                 shock_pulse_fmu::INFO.model_identifier,
                 &["--no-default-features", "--features", "shock-pulse"],
                 paths::target_dir().join("shock-pulse"),
-            )
+            );
+            let foundation = build(
+                foundation_fmu::INFO.model_identifier,
+                &["--no-default-features", "--features", "foundation"],
+                paths::target_dir().join("foundation"),
+            );
+            (pulse, foundation)
         });
         let bumper = build(bumper_fmu::INFO.model_identifier, &[], paths::target_dir());
-        let pulse = pulse
-            .join()
-            .unwrap_or_else(|_| Err("the ShockPulse build panicked".into()));
-        (bumper, pulse)
+        let others = others.join().unwrap_or_else(|_| {
+            (
+                Err("the ShockPulse build panicked".into()),
+                Err("the Foundation build panicked".into()),
+            )
+        });
+        (bumper, others)
     });
-    let (bumper_binaries, pulse_binaries) = (bumper_binaries?, pulse_binaries?);
+    let (bumper_binaries, pulse_binaries, foundation_binaries) =
+        (bumper_binaries?, pulse_binaries?, foundation_binaries?);
     let token = Instance::<BumperFmu>::token();
     let description = Description {
         capabilities: Capabilities::of::<BumperFmu>(),
@@ -250,6 +269,42 @@ pub fn run(args: &[String]) -> Result<()> {
         "ShockPulse-",
         |package| shock_pulse_documentation(&pulse_description, package),
     )?;
+
+    // The Foundation deck.
+    let foundation_token = Instance::<FoundationFmu>::token();
+    let foundation_description = Description {
+        capabilities: Capabilities {
+            // The deck holds its inputs over a step (its step is exact for held inputs).
+            can_interpolate_inputs: false,
+            ..Capabilities::of::<FoundationFmu>()
+        },
+        ..Description::new(
+            &foundation_fmu::INFO,
+            foundation_fmu::variables(),
+            &foundation_token,
+        )
+    };
+    package_model(
+        &out,
+        &foundation_description,
+        &foundation_binaries,
+        &icon,
+        &[],
+        "Foundation-",
+        |package| foundation_documentation(&foundation_description, package),
+    )?;
+
+    // The OSP-IS descriptions beside the FMUs (libcosim reads <modelName>_OspModelDescription.xml
+    // from the FMU's folder), from the same variable tables.
+    for (info, variables) in [
+        (&bumper_fmu::INFO, bumper_fmu::variables()),
+        (&shock_pulse_fmu::INFO, shock_pulse_fmu::variables()),
+        (&foundation_fmu::INFO, foundation_fmu::variables()),
+    ] {
+        let path = out.join(osp::file_name(info.model_name));
+        fs::write(&path, osp::model_description(info.model_name, variables)?)?;
+        println!("wrote {}", paths::display(&path));
+    }
     println!("fmu: done in {:.1} s", started.elapsed().as_secs_f64());
     Ok(())
 }
@@ -377,6 +432,40 @@ fn shock_pulse_documentation(d: &Description, package: &Package) -> String {
         mv = esc(info.version),
         desc = esc(info.description),
         table = esc(shock_pulse_fmu::DEFAULT_TABLE),
+        binaries = package.binary_list(),
+        token = esc(d.token),
+    );
+    html.push_str("<h2>Variables</h2>\n");
+    variable_table(&mut html, d.variables);
+    html.push_str("</body>\n</html>\n");
+    html
+}
+
+/// The Foundation FMU's documentation: its equation, how to connect it, its variables.
+fn foundation_documentation(d: &Description, package: &Package) -> String {
+    let info = d.info;
+    let mut html = String::new();
+    let _ = write!(
+        html,
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{name} — FMI {version} FMU</title>\n\
+         <style>{STYLE}</style>\n</head>\n<body>\n<h1>{name} <small>FMI {version} co-simulation and model exchange, version {mv}</small></h1>\n\
+         <p>{desc}.</p>\n\
+         <p>Per axis, with r = x<sub>deck</sub> − x<sub>hull</sub> and v = ṙ (<code>deck.pose.*</code>, <code>deck.v.*</code>), \
+         starting at rest:</p>\n\
+         <div class=\"eq\">m a<sub>deck</sub> = −k r − c v + F<sub>equipment</sub>, &nbsp; a<sub>deck</sub> = a<sub>hull</sub> + r̈</div>\n\
+         <p>Connect the hull's acceleration (e.g. ShockPulse <code>a.*</code>) to <code>hull.a.*</code>, \
+         <code>deck.a.*</code> to the StewartBumper's <code>base.a.*</code> and the bumper's <code>base.F.*</code> \
+         (the force of the bumper on its foundation) to <code>equipment.F.*</code>. The inputs are held over a \
+         communication step and the step is the exact solution of the linear equation for held inputs (a matrix \
+         exponential per axis), so a co-simulation's error is the coupling's alone. <code>deck.a.*</code> is \
+         (F − k r − c v)/m at the current inputs. Model exchange offers the six states with their derivatives. \
+         <code>deck.m</code> must be positive, the stiffnesses and dampings zero or positive: the setters refuse \
+         anything else and store nothing.</p>\n\
+         <p>Binaries: {binaries}; instantiation token / GUID <code>{token}</code>.</p>\n",
+        name = esc(info.model_name),
+        version = package.version,
+        mv = esc(info.version),
+        desc = esc(info.description),
         binaries = package.binary_list(),
         token = esc(d.token),
     );

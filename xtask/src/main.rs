@@ -5,6 +5,7 @@
 mod fmu;
 mod large_motion;
 mod linearize;
+mod osp;
 mod paper;
 mod paths;
 mod platforms;

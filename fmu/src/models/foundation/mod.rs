@@ -193,7 +193,9 @@ impl FoundationFmu {
             t.stored(
                 name.clone(),
                 Output,
-                &format!("Displacement of the deck relative to the hull along {a} (x_deck - x_hull)"),
+                &format!(
+                    "Displacement of the deck relative to the hull along {a} (x_deck - x_hull)"
+                ),
                 field!(pose[i]),
             )
             .unit("m", Some("mm"))
@@ -253,7 +255,9 @@ impl FoundationFmu {
 
     /// The deck's absolute acceleration on axis `i` at the current state and inputs.
     fn acceleration(&self, i: usize) -> f64 {
-        (self.equipment_f[i] - self.stiffness[i].0 * self.pose[i] - self.damping[i].0 * self.velocity[i])
+        (self.equipment_f[i]
+            - self.stiffness[i].0 * self.pose[i]
+            - self.damping[i].0 * self.velocity[i])
             / self.mass.0
     }
 
@@ -430,8 +434,16 @@ mod tests {
                         * ((wd * t).cos() + zeta / (1.0 - zeta * zeta).sqrt() * (wd * t).sin()))
         };
         let (rx, rz) = (r(-5.0), r(1000.0 / mass));
-        assert!((m.pose[0] - rx).abs() <= 1e-12 * rx.abs().max(1e-9), "{} {rx}", m.pose[0]);
-        assert!((m.pose[2] - rz).abs() <= 1e-12 * rz.abs().max(1e-9), "{} {rz}", m.pose[2]);
+        assert!(
+            (m.pose[0] - rx).abs() <= 1e-12 * rx.abs().max(1e-9),
+            "{} {rx}",
+            m.pose[0]
+        );
+        assert!(
+            (m.pose[2] - rz).abs() <= 1e-12 * rz.abs().max(1e-9),
+            "{} {rz}",
+            m.pose[2]
+        );
         assert_eq!(m.pose[1], 0.0);
     }
 }
