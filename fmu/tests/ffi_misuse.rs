@@ -55,7 +55,16 @@ fn misuse_do_step_before_initialization() {
 fn misuse_set_output_or_calculated_parameter() {
     each_api(|api| {
         let mut f = Fmu::initialized(api, |_| {});
-        for name in ["load.a.z", "peak.stroke", "mode[1].frequency", "time"] {
+        for name in [
+            "load.a.z",
+            "peak.stroke",
+            "mode[1].frequency",
+            "time",
+            "base.F.z",
+            "base.M.x",
+            "peak.base.F",
+            "peak.base.M",
+        ] {
             let before = f.real(name);
             assert_eq!(f.set_real(&[vr(name)], &[1.0]), ERROR, "{name}");
             f.log

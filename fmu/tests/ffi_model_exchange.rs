@@ -6,7 +6,8 @@
 //! LU solve, not the inverse the model stores), B = [0; −T] with T the carry of the base
 //! acceleration from O to C (ü = [a_O + ε × p; ε], written out component by component), and
 //! the outputs' rows (load acceleration −M⁻¹[K C], strut elongation J_q, strut force
-//! [k J_q, c J_q], the states themselves, the running peaks 0), D = 0.
+//! [k J_q, c J_q], the foundation loads Σ [s_i; B_i × s_i] f_i, the states themselves, the
+//! running peaks 0), D = 0.
 #![cfg(feature = "bumper")]
 
 mod ffi_common;
@@ -112,12 +113,42 @@ fn reference(model: &BumperModel) -> Reference {
         f.extend(j.iter().map(|v| v * c));
         rows.push((vr(&format!("strut[{}].force", i + 1)), row(&f, &[])));
     }
+    // The foundation loads: strut i pulls its base hinge B_i with f_i s_i, so the force is
+    // Σ s_i f_i and the moment about O Σ (B_i × s_i) f_i, with f = k J_q q + c J_q q̇.
+    let hexapod = &model.hexapod;
+    for component in 0..6 {
+        let per_strut: Vec<f64> = (0..6)
+            .map(|i| {
+                let s = hexapod.directions[i];
+                if component < 3 {
+                    s[component]
+                } else {
+                    hexapod.base_hinges[i].cross(&s)[component - 3]
+                }
+            })
+            .collect();
+        let mut x = vec![0.0; 12];
+        for (i, w) in per_strut.iter().enumerate() {
+            for j in 0..6 {
+                x[j] += w * k * model.jacobian[(i, j)];
+                x[6 + j] += w * c * model.jacobian[(i, j)];
+            }
+        }
+        let name = format!(
+            "base.{}.{}",
+            ["F", "M"][component / 3],
+            ["x", "y", "z"][component % 3]
+        );
+        rows.push((vr(&name), row(&x, &[])));
+    }
     for name in [
         "peak.load.a.x",
         "peak.base.a.z",
         "peak.stroke",
         "sar.x",
         "sar.z",
+        "peak.base.F",
+        "peak.base.M",
     ] {
         rows.push((vr(name), DVector::zeros(NK)));
     }
@@ -190,11 +221,14 @@ fn check_jacobian(f: &Fmu, reference: &Reference, label: &str) {
     assert_eq!(s, OK);
     for ((vr, row), value) in reference.rows.iter().zip(&sensitivity) {
         let exact: f64 = subset.iter().zip(&sub_seed).map(|(&j, s)| row[j] * s).sum();
+        // Entries that vanish by cancellation (the foundation moment's, for the symmetric
+        // layout) are rounding on both sides: their scale is at least 1e-3 of the row's.
         let scale: f64 = subset
             .iter()
             .zip(&sub_seed)
             .map(|(&j, s)| (row[j] * s).abs())
-            .sum();
+            .sum::<f64>()
+            .max(1e-3 * row.amax());
         assert_close(*value, exact, scale, &format!("{label}: subset {vr}"));
     }
     eprintln!("{label}: largest relative deviation of a Jacobian entry {worst:e}");

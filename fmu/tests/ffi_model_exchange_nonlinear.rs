@@ -83,6 +83,10 @@ fn unknowns() -> Vec<u32> {
         names.push(format!("strut[{i}].elongation"));
         names.push(format!("strut[{i}].force"));
     }
+    for a in ["x", "y", "z"] {
+        names.push(format!("base.F.{a}"));
+        names.push(format!("base.M.{a}"));
+    }
     names.extend(STATE_NAMES[..12].iter().map(|s| s.to_string()));
     names.iter().map(|n| vr(n)).collect()
 }

@@ -276,6 +276,8 @@ impl Refs {
         for a in ["x", "y", "z"] {
             unknowns.push(vr(&format!("load.a.{a}")));
             unknowns.push(vr(&format!("load.alpha.{a}")));
+            unknowns.push(vr(&format!("base.F.{a}")));
+            unknowns.push(vr(&format!("base.M.{a}")));
         }
         for i in 1..=6 {
             unknowns.push(vr(&format!("strut[{i}].elongation")));

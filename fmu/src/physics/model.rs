@@ -32,6 +32,14 @@ pub struct BumperModel {
     pub modes: Modes,
     /// [−M⁻¹K, −M⁻¹C], the whole of the dynamics apart from the input.
     pub acceleration_map: AccelerationMap,
+    /// The foundation map: column i is [s_i; B_i × s_i], so that the force and moment about O
+    /// that struts of axial forces f (tension positive) exert on the base, in base axes, are
+    /// this matrix times f (docs/model.md §12).
+    pub foundation: Matrix6<f64>,
+    /// The struts' gravity preload f0 [N] (J_qᵀ f0 = (0, 0, −m g, 0, 0, 0)): zero unless
+    /// [`with_gravity`](Self::with_gravity); it enters only the foundation loads, the linear
+    /// model's dynamics being those about the preloaded equilibrium.
+    pub preload: Vector6<f64>,
     /// Unique to each call of [`BumperModel::new`] (clones share it): what caches of matrices
     /// derived from the model are keyed by, one integer compare instead of 72. (Change a model
     /// by building a new one: editing its public matrices in place keeps the identity.)
@@ -102,8 +110,18 @@ impl BumperModel {
         if !acceleration_map.iter().all(|v| v.is_finite()) || !c_over_k.is_finite() {
             return Err(extreme("M⁻¹K or M⁻¹C is not finite"));
         }
+        let foundation = Matrix6::from_fn(|r, i| {
+            let s = hexapod.directions[i];
+            if r < 3 {
+                s[r]
+            } else {
+                hexapod.base_hinges[i].cross(&s)[r - 3]
+            }
+        });
         Ok(BumperModel {
             identity: NEXT_IDENTITY.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
+            foundation,
+            preload: Vector6::zeros(),
             parameters,
             hexapod,
             jacobian,
@@ -113,6 +131,39 @@ impl BumperModel {
             modes,
             acceleration_map,
         })
+    }
+
+    /// The model with its struts preloaded to carry the load's weight under `gravity` [m/s²]
+    /// along −z at the nominal pose: −J_qᵀ f0 + (0, 0, −m g, 0, 0, 0) = 0; refused (naming
+    /// `gravity`) if that preload is not finite.
+    pub fn with_gravity(mut self, gravity: f64) -> Result<Self, ModelError> {
+        let weight = Vector6::new(
+            0.0,
+            0.0,
+            -self.parameters.load.mass * gravity,
+            0.0,
+            0.0,
+            0.0,
+        );
+        self.preload = self
+            .jacobian
+            .transpose()
+            .lu()
+            .solve(&weight)
+            .filter(|f| f.iter().all(|v| v.is_finite()))
+            .ok_or(ModelError::OutOfRange {
+                parameter: "gravity".into(),
+                value: gravity,
+                reason: "the strut preload that carries the weight is not finite",
+            })?;
+        Ok(self)
+    }
+
+    /// The force (rows 0..3) and moment about O (rows 3..6) the struts exert on the base, base
+    /// axes, for axial strut forces `force` (without the preload, which this adds).
+    #[inline]
+    pub fn foundation_wrench(&self, force: &Vector6<f64>) -> Vector6<f64> {
+        self.foundation * (force + self.preload)
     }
 
     /// Equal for a model and its clones, different for every model built by [`new`](Self::new).

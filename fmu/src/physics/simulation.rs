@@ -71,6 +71,8 @@ pub struct Sample {
     pub strut_force: Vector6<f64>,
     /// The end stops' part of the strut force [N].
     pub stop_force: Vector6<f64>,
+    /// Force and moment about O of the struts on the base, base axes ([`Outputs::base_wrench`]).
+    pub base_wrench: Vector6<f64>,
     /// The stops in contact (bit i: strut i + 1 in compression, bit 6 + i in extension).
     pub in_stop: Mode,
 }
@@ -88,6 +90,7 @@ impl Sample {
             strut_elongation: o.strut_elongation,
             strut_force: o.strut_force,
             stop_force: o.stop_force,
+            base_wrench: o.base_wrench,
             in_stop: o.mode,
         }
     }
@@ -111,6 +114,10 @@ pub struct Peaks {
     pub stop_force: f64,
     /// The stops in contact at the last update (to count the entries).
     pub in_stop: Mode,
+    /// Largest |force| of the struts on the base [N].
+    pub base_force: f64,
+    /// Largest |moment about O| of the struts on the base [N·m].
+    pub base_moment: f64,
 }
 
 impl Peaks {
@@ -143,6 +150,9 @@ impl Peaks {
         }
         self.stroke = self.stroke.max(o.strut_elongation.amax());
         self.strut_force = self.strut_force.max(o.strut_force.amax());
+        let w = &o.base_wrench;
+        self.base_force = self.base_force.max(w.fixed_rows::<3>(0).norm());
+        self.base_moment = self.base_moment.max(w.fixed_rows::<3>(3).norm());
         // Out of contact the stop force is zero: nothing to do on the linear model's path.
         if o.mode != 0 || self.in_stop != 0 {
             self.stop_force = self.stop_force.max(o.stop_force.amax());

@@ -19,6 +19,8 @@ pub enum Unknown {
     State(usize),
     Elongation(usize),
     Force(usize),
+    /// The force (0..3) and moment about O (3..6) on the foundation.
+    BaseWrench(usize),
     /// Running peaks and ratios: functions of the run's history, not of the current knowns.
     History,
 }
@@ -38,6 +40,12 @@ fn classify(name: &str) -> Option<Unknown> {
         }
         if name == format!("load.alpha.{a}") {
             return Some(Unknown::Acceleration(3 + i));
+        }
+        if name == format!("base.F.{a}") {
+            return Some(Unknown::BaseWrench(i));
+        }
+        if name == format!("base.M.{a}") {
+            return Some(Unknown::BaseWrench(3 + i));
         }
     }
     for i in 0..6 {
@@ -116,6 +124,7 @@ pub fn value<T: Copy + From<f64>>(
         Unknown::State(i) => y[i],
         Unknown::Elongation(i) => e.strut_elongation[i],
         Unknown::Force(i) => e.strut_force[i],
+        Unknown::BaseWrench(i) => e.base_wrench[i],
         Unknown::History => T::from(0.0),
     }
 }

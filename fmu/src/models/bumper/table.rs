@@ -120,6 +120,7 @@ impl BumperFmu {
         Self::srs_rows(&mut t);
         Self::base_rotation_rows(&mut t);
         Self::stop_gap_rows(&mut t);
+        Self::foundation_rows(&mut t);
         t.build()
     }
 
@@ -747,6 +748,52 @@ impl BumperFmu {
             .derivative_of(state)
             .depends_on([(INPUT_NAMES[3 + i], DependencyKind::Constant)]);
         }
+    }
+
+    /// The foundation loads: the force and moment the bumper exerts on its foundation (on the
+    /// deck), about O, base axes (docs/model.md §12); after every other row.
+    fn foundation_rows(t: &mut TableBuilder<BumperFmu>) {
+        use Causality::*;
+        for (i, a) in AXES.iter().enumerate() {
+            t.derived(
+                format!("base.F.{a}"),
+                Output,
+                &format!(
+                    "Force of the bumper on its foundation (on the deck) along {a}, base axes:                      the sum of the struts' pulls f_i n_i on their base hinges, end stops and                      gravity preload included (-m g along z at rest under gravity)"
+                ),
+                move |m: &Self| m.outputs.as_ref().map_or(0.0, |o| o.base_wrench[i]),
+            )
+            .unit("N", None)
+            .depends_on(load_states(DependencyKind::Dependent));
+        }
+        for (i, a) in AXES.iter().enumerate() {
+            t.derived(
+                format!("base.M.{a}"),
+                Output,
+                &format!(
+                    "Moment about O of the bumper's force on its foundation (on the deck) about                      {a}, base axes: the sum of B_i x f_i n_i over the struts' base hinges"
+                ),
+                move |m: &Self| m.outputs.as_ref().map_or(0.0, |o| o.base_wrench[3 + i]),
+            )
+            .unit("N.m", None)
+            .depends_on(load_states(DependencyKind::Dependent));
+        }
+        t.stored(
+            "peak.base.F",
+            Output,
+            "Running peak of |base.F| (the magnitude of the force on the foundation)",
+            field!(peaks.base_force),
+        )
+        .unit("N", None)
+        .depends_on(history());
+        t.stored(
+            "peak.base.M",
+            Output,
+            "Running peak of |base.M| (the magnitude of the moment about O on the foundation)",
+            field!(peaks.base_moment),
+        )
+        .unit("N.m", None)
+        .depends_on(history());
     }
 
     /// Base input component `i`: setting its value ends any derivative given for it before

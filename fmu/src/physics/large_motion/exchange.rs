@@ -54,6 +54,9 @@ pub struct Evaluation<T> {
     pub strut_force: [T; 6],
     /// The stop's part of it [N].
     pub stop_force: [T; 6],
+    /// The force and moment about O of the struts on the base, base axes
+    /// ([`Outputs::base_wrench`]).
+    pub base_wrench: [T; 6],
 }
 
 /// m v for a constant matrix m and a vector of scalars.
@@ -107,15 +110,17 @@ fn evaluate_linear<T: Scalar>(
         out[6 + i] = acceleration[i] - carried[i];
     }
     out[12..15].copy_from_slice(&epsilon);
+    let strut_force: [T; 6] =
+        std::array::from_fn(|i| elongation[i] * strut.k + rate[i] * strut.c + stop_force[i]);
+    let preloaded: [T; 6] = std::array::from_fn(|i| strut_force[i] + model.preload[i]);
     Evaluation {
         rate: out,
         load_acceleration: acceleration,
         strut_elongation: elongation,
         strut_rate: rate,
-        strut_force: std::array::from_fn(|i| {
-            elongation[i] * strut.k + rate[i] * strut.c + stop_force[i]
-        }),
+        strut_force,
         stop_force,
+        base_wrench: apply(&model.foundation, &preloaded),
     }
 }
 
@@ -197,6 +202,7 @@ impl NonlinearModel {
             strut_rate: struts.map(|s| s.rate),
             strut_force: wrench.strut_force,
             stop_force: wrench.stop_force,
+            base_wrench: wrench.base_wrench,
         }
     }
 }
@@ -304,6 +310,7 @@ impl Evaluation<f64> {
             strut_elongation: Vector6::from(self.strut_elongation),
             strut_force: Vector6::from(self.strut_force),
             stop_force: Vector6::from(self.stop_force),
+            base_wrench: Vector6::from(self.base_wrench),
             mode,
         }
     }

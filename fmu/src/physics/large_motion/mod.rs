@@ -49,6 +49,9 @@ pub struct Outputs {
     pub strut_force: Vector6<f64>,
     /// The stop's part of it [N].
     pub stop_force: Vector6<f64>,
+    /// The force (0..3) [N] and moment about O (3..6) [N·m] the struts exert on the base (on
+    /// the deck), base axes, gravity preload and stops included (docs/model.md §12).
+    pub base_wrench: Vector6<f64>,
     /// The stops in contact ([`stops::in_stop`] gives the per-strut flags).
     pub mode: Mode,
 }

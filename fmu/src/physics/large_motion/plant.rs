@@ -34,7 +34,7 @@ impl Plant {
                 Ok(Plant::Nonlinear(NonlinearModel::new(parameters, settings)?))
             }
             Kinematics::Linear => {
-                let model = BumperModel::new(parameters)?;
+                let model = BumperModel::new(parameters)?.with_gravity(settings.gravity)?;
                 Ok(if settings.stops.enable {
                     Plant::LinearWithStops(LinearWithStops::new(model, settings.stops))
                 } else {
@@ -59,13 +59,15 @@ impl BumperModel {
     /// internal step).
     #[inline]
     pub fn outputs(&self, x: &State) -> Outputs {
+        let force = self.strut_force(x);
         Outputs {
             load_acceleration: self.load_acceleration(x),
             pose: x.fixed_rows::<6>(0).into(),
             velocity: x.fixed_rows::<6>(6).into(),
             strut_elongation: self.strut_elongation(x),
-            strut_force: self.strut_force(x),
+            strut_force: force,
             stop_force: Vector6::zeros(),
+            base_wrench: self.foundation_wrench(&force),
             mode: 0,
         }
     }
@@ -77,13 +79,15 @@ impl LinearWithStops {
         use crate::physics::solver::FirstOrderSystem;
         let mode = self.mode(x);
         let stop_force = self.stop_force(mode, x);
+        let strut_force = self.model.strut_force(x) + stop_force;
         Outputs {
             load_acceleration: self.load_acceleration(mode, x),
             pose: x.fixed_rows::<6>(0).into(),
             velocity: x.fixed_rows::<6>(6).into(),
             strut_elongation: self.model.strut_elongation(x),
-            strut_force: self.model.strut_force(x) + stop_force,
+            strut_force,
             stop_force,
+            base_wrench: self.model.foundation_wrench(&strut_force),
             mode,
         }
     }

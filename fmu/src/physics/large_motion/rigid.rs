@@ -66,6 +66,9 @@ pub struct Wrench<T> {
     pub strut_force: [T; 6],
     /// f_stop,i [N].
     pub stop_force: [T; 6],
+    /// Σ f_i n_i, the force of the struts on the base (on the deck) at the base hinges, base
+    /// axes [N]; rows 3..6 Σ B_i × f_i n_i, its moment about O [N·m] (docs/model.md §12).
+    pub base_wrench: [T; 6],
 }
 
 /// The large-motion model: rigid load (mass m, I_C) on six two-force struts.
@@ -100,29 +103,10 @@ impl NonlinearModel {
         // The linear model of the same parameters: every check of the paper's model (values,
         // the Jacobian's conditioning, dynamics within double precision) holds here too, and
         // its J_q gives the preload.
-        let linear = BumperModel::new(parameters)?;
+        let linear = BumperModel::new(parameters)?.with_gravity(settings.gravity)?;
         let hexapod = linear.hexapod.clone();
         let p = parameters.load.com;
-        // Equilibrium of the nominal pose: −J_qᵀ f0 + (m g⃗; 0) = 0.
-        let weight = Vector6::new(
-            0.0,
-            0.0,
-            -parameters.load.mass * settings.gravity,
-            0.0,
-            0.0,
-            0.0,
-        );
-        let preload = linear
-            .jacobian
-            .transpose()
-            .lu()
-            .solve(&weight)
-            .filter(|f| f.iter().all(|v| v.is_finite()))
-            .ok_or(ModelError::OutOfRange {
-                parameter: "gravity".into(),
-                value: settings.gravity,
-                reason: "the strut preload that carries the weight is not finite",
-            })?;
+        let preload = linear.preload;
         let k = parameters.strut.k;
         let inertia = parameters.load.inertia;
         let inertia_inv = linear
@@ -227,6 +211,8 @@ impl NonlinearModel {
         let mut torque = [zero; 3];
         let mut strut_force = [zero; 6];
         let mut stop_force = [zero; 6];
+        let mut base_force = [zero; 3];
+        let mut base_moment = [zero; 3];
         for (i, s) in self.struts_rotated(x, rot).iter().enumerate() {
             let stop = if mode == 0 {
                 zero
@@ -237,6 +223,13 @@ impl NonlinearModel {
             let on_load = algebra::scale(s.direction, -f);
             force = algebra::add(force, on_load);
             torque = algebra::add(torque, algebra::cross(s.arm, on_load));
+            // The strut, a two-force member, pulls its base hinge B_i with f n_i.
+            let on_base = algebra::scale(s.direction, f);
+            base_force = algebra::add(base_force, on_base);
+            base_moment = algebra::add(
+                base_moment,
+                algebra::cross(algebra::lift(&self.base_hinges[i]), on_base),
+            );
             strut_force[i] = f;
             stop_force[i] = stop;
         }
@@ -245,6 +238,14 @@ impl NonlinearModel {
             torque_body: algebra::apply_transposed(rot, torque),
             strut_force,
             stop_force,
+            base_wrench: [
+                base_force[0],
+                base_force[1],
+                base_force[2],
+                base_moment[0],
+                base_moment[1],
+                base_moment[2],
+            ],
         }
     }
 
@@ -339,6 +340,7 @@ impl NonlinearModel {
             strut_elongation: Vector6::from_fn(|i, _| struts[i].elongation),
             strut_force: Vector6::from(w.strut_force),
             stop_force: Vector6::from(w.stop_force),
+            base_wrench: Vector6::from(w.base_wrench),
             mode,
         }
     }
