@@ -18,9 +18,11 @@ use std::cell::Cell;
 use std::ffi::{c_char, c_int, c_void, CString};
 use std::sync::Once;
 
-#[cfg(not(feature = "shock-pulse"))]
+#[cfg(not(any(feature = "shock-pulse", feature = "foundation")))]
 use stewart_bumper::bumper_fmu::BumperFmu as Model;
 use stewart_bumper::fmi::host::Callbacks as Fmi2Callbacks;
+#[cfg(feature = "foundation")]
+use stewart_bumper::foundation_fmu::FoundationFmu as Model;
 use stewart_bumper::instance::{FmuModel, Instance};
 #[cfg(feature = "shock-pulse")]
 use stewart_bumper::shock_pulse_fmu::ShockPulseFmu as Model;

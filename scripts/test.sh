@@ -9,7 +9,7 @@
 # cargo-zigbuild), bumper-study (study/, editable into .venv), cargo fmt, clippy (both builds),
 # cargo xtask paper, cargo xtask readme --check, cargo xtask fmu (every platform's binary),
 # cargo test (release; the C-ABI tests load the x86_64 Linux binary of the packaged FMU), cargo
-# test of the ShockPulse build (likewise), the valgrind leak check of that binary, the C-ABI
+# test of the ShockPulse build and of the Foundation build (likewise), the valgrind leak checks of the bumper and Foundation binaries, the C-ABI
 # tests on the Windows binary under Wine and on the aarch64 Linux binary under qemu-user, cargo
 # xtask ssp, pytest tests/ (the binaries of every platform, the FMUs in fmpy and libcosim, the
 # SSP, the examples, bumper-study on a Dask cluster). Prints the time of each stage and a
@@ -175,6 +175,9 @@ stage "cargo clippy" cargo clippy --workspace --all-targets -- -D warnings
 # `cargo xtask fmu` builds it in, so that the bumper's target/release stays the bumper's.
 SHOCK_PULSE=(-p stewart-bumper --no-default-features --features shock-pulse --target-dir "${CARGO_TARGET_DIR:-target}/shock-pulse")
 stage "cargo clippy (shock-pulse)" cargo clippy "${SHOCK_PULSE[@]}" --all-targets -- -D warnings
+# The Foundation deck's build likewise.
+FOUNDATION=(-p stewart-bumper --no-default-features --features foundation --target-dir "${CARGO_TARGET_DIR:-target}/foundation")
+stage "cargo clippy (foundation)" cargo clippy "${FOUNDATION[@]}" --all-targets -- -D warnings
 stage "cargo xtask paper" cargo xtask paper
 stage "cargo xtask readme --check" cargo xtask readme --check
 stage "cargo xtask fmu (every platform)" cargo xtask fmu --platforms all
@@ -182,9 +185,12 @@ stage "cargo xtask fmu (every platform)" cargo xtask fmu --platforms all
 # 2.17), not the one cargo test builds beside it.
 BUMPER_SO=$(packaged_binary StewartBumper-fmi3.fmu x86_64-linux)
 PULSE_SO=$(packaged_binary ShockPulse-fmi3.fmu x86_64-linux)
+FOUNDATION_SO=$(packaged_binary Foundation-fmi3.fmu x86_64-linux)
 stage "cargo test --release" env STEWART_BUMPER_SO="${BUMPER_SO}" cargo test --workspace --release
 stage "cargo test --release (shock-pulse)" env STEWART_BUMPER_SO="${PULSE_SO}" cargo test "${SHOCK_PULSE[@]}" --release
+stage "cargo test --release (foundation)" env STEWART_BUMPER_SO="${FOUNDATION_SO}" cargo test "${FOUNDATION[@]}" --release
 stage "valgrind (C ABI, 40 cycles)" env STEWART_BUMPER_SO="${BUMPER_SO}" scripts/valgrind.sh 40
+stage "valgrind (foundation, 40 cycles)" env STEWART_BUMPER_SO="${FOUNDATION_SO}" scripts/valgrind.sh 40 foundation
 stage "C-ABI tests, Windows DLL (Wine)" scripts/cross_test.sh windows
 stage "C-ABI tests, aarch64 .so (qemu)" scripts/cross_test.sh aarch64
 stage "cargo xtask ssp" cargo xtask ssp

@@ -8,7 +8,11 @@
 # memory errors. Four cycles reach every path (fmu/examples/lifecycle_cycles.rs); the default
 # runs each ten times.
 #
-#   scripts/valgrind.sh [cycles]
+#   scripts/valgrind.sh [cycles] [foundation]
+#
+# With `foundation` the Foundation deck's build is checked instead, through its own driver
+# (fmu/examples/foundation_cycles.rs: co-simulation and model-exchange cycles, refused setters,
+# FMU states), built in target/foundation.
 #
 # The library checked is STEWART_BUMPER_SO if set (scripts/test.sh sets it to the x86_64 Linux
 # binary of the packaged FMU), else the cdylib just built.
@@ -21,9 +25,16 @@ if ! command -v valgrind >/dev/null 2>&1; then
     exit 2
 fi
 
-cargo build --release -p stewart-bumper --lib --example lifecycle_cycles
 target_dir="$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json,sys; print(json.load(sys.stdin)["target_directory"])')"
-driver="$target_dir/release/examples/lifecycle_cycles"
+if [[ "${2:-}" == "foundation" ]]; then
+    target_dir="$target_dir/foundation"
+    cargo build --release -p stewart-bumper --no-default-features --features foundation \
+        --target-dir "$target_dir" --lib --example foundation_cycles
+    driver="$target_dir/release/examples/foundation_cycles"
+else
+    cargo build --release -p stewart-bumper --lib --example lifecycle_cycles
+    driver="$target_dir/release/examples/lifecycle_cycles"
+fi
 lib="${STEWART_BUMPER_SO:-$target_dir/release/libstewart_bumper.so}"
 [[ -f "$lib" ]] || { echo "valgrind.sh: $lib was not built" >&2; exit 1; }
 

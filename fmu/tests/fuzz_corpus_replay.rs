@@ -4,7 +4,8 @@
 //! change that breaks what fuzzing established fails on stable, in CI, without libFuzzer.
 //!
 //! The state targets drive the FMU this build exports: the bumper by default, the ShockPulse
-//! source with `--no-default-features --features shock-pulse`; any bytes must be safe for both.
+//! source with `--no-default-features --features shock-pulse`, the Foundation deck with
+//! `--features foundation`; any bytes must be safe for all three.
 
 #[path = "../../fuzz/harness.rs"]
 mod harness;
@@ -107,6 +108,8 @@ fn seed_states_pass_the_harness() {
 fn write_seeds() {
     let model = if cfg!(feature = "shock-pulse") {
         "shock_pulse"
+    } else if cfg!(feature = "foundation") {
+        "foundation"
     } else {
         "bumper"
     };

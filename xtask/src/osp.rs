@@ -86,6 +86,8 @@ pub fn groups(model_name: &str) -> Result<Vec<Group>> {
             generic(
                 "base",
                 vec![
+                    xyz("Force", "base.F", "base.F"),
+                    xyz("Torque", "base.M", "base.M"),
                     xyz("LinearAcceleration", "base.a", "base.a"),
                     xyz("AngularAcceleration", "base.alpha", "base.alpha"),
                 ],

@@ -17,11 +17,14 @@ use stewart_bumper::variables::{Causality, Kind};
 pub mod me;
 
 /// The model the shared library of this build exports: the bumper by default, the ShockPulse
-/// source with `--no-default-features --features shock-pulse`.
-#[cfg(not(feature = "shock-pulse"))]
+/// source with `--no-default-features --features shock-pulse`, the Foundation deck with
+/// `--no-default-features --features foundation`.
+#[cfg(not(any(feature = "shock-pulse", feature = "foundation")))]
 pub type Model = stewart_bumper::bumper_fmu::BumperFmu;
 #[cfg(feature = "shock-pulse")]
 pub type Model = stewart_bumper::shock_pulse_fmu::ShockPulseFmu;
+#[cfg(feature = "foundation")]
+pub type Model = stewart_bumper::foundation_fmu::FoundationFmu;
 
 pub const OK: i32 = 0;
 pub const WARNING: i32 = 1;
