@@ -21,6 +21,7 @@ EXAMPLES = {
     "ssp_libcosim.py": "ssp_libcosim.png",
     "naval_shock_spectrum.py": "naval_shock_spectrum.png",
     "model_exchange_end_stops.py": "model_exchange_end_stops.png",
+    "two_way_deck.py": "two_way_deck.png",
 }
 
 

@@ -3,7 +3,8 @@ Mach-O parser independent of the tools that built them), and run where this mach
 them: x86_64 Linux natively, x86_64 Windows under Wine, aarch64 Linux under qemu-user. macOS
 binaries are built but cannot be run here: they are checked as files only.
 
-What is checked, for each of the four FMUs (StewartBumper and ShockPulse, FMI 2 and FMI 3):
+What is checked, for each of the six FMUs (StewartBumper, ShockPulse and Foundation, FMI 2 and
+FMI 3):
 
 - every platform folder is there (FMI 2: linux64, win64, darwin64; FMI 3: x86_64-linux,
   aarch64-linux, x86_64-windows, x86_64-darwin, aarch64-darwin), and the FMI 2 binaries are the
@@ -18,7 +19,9 @@ What is checked, for each of the four FMUs (StewartBumper and ShockPulse, FMI 2 
 - a C host (tests/platforms/impact_host.c, built here for each platform) runs the paper's
   vertical impact (Table 3) through fmi2DoStep or fmi3DoStep on every runnable binary: the peak
   load acceleration of each platform equals the x86_64 Linux binary's to 1e-12 relative (and
-  the ShockPulse's peak equals the closed form kappa p1 g_n of eq. 21-22).
+  the ShockPulse's peak equals the closed form kappa p1 g_n of eq. 21-22, and the Foundation's
+  peak deck acceleration under that hull acceleration the exact held solution of its equation,
+  computed here).
 """
 
 from __future__ import annotations
@@ -44,7 +47,10 @@ from conftest import ROOT, fmu_dir, target_dir
 
 lief.logging.disable()
 
-MODELS = ("StewartBumper", "ShockPulse")
+MODELS = ("StewartBumper", "ShockPulse", "Foundation")
+#: the input the C host drives with the impact and the output whose peak it prints, per model
+IMPACT_PORTS = {"StewartBumper": ("base.a.z", "load.a.z"), "ShockPulse": (None, "a.z"),
+                "Foundation": ("hull.a.z", "deck.a.z")}
 VERSIONS = ("fmi2", "fmi3")
 
 #: FMI 3 platform tuple -> (file extension, FMI 2 folder or None)
@@ -312,7 +318,8 @@ def run_impact(model: str, version: str, platform: str, tmp_path: Path) -> float
     md = fmpy.read_model_description(str(fmu))
     token = md.guid if version == "fmi2" else md.instantiationToken
     refs = {v.name: v.valueReference for v in md.modelVariables}
-    vr_in, vr_out = ("-", refs["a.z"]) if model == "ShockPulse" else (refs["base.a.z"], refs["load.a.z"])
+    port_in, port_out = IMPACT_PORTS[model]
+    vr_in, vr_out = ("-" if port_in is None else refs[port_in]), refs[port_out]
     unpacked = tmp_path / f"{model}-{version}-{platform}"
     with zipfile.ZipFile(fmu) as archive:
         archive.extractall(unpacked)
@@ -345,6 +352,20 @@ def test_impact_peak_equals_the_linux_binary(model, version, platform, tmp_path)
         # by a communication point at t0 + (t1 - t0) / 2 = 3 ms.
         impact = pulses.TABLE3_VERTICAL
         assert peak == pytest.approx(pulses.KAPPA_PAPER * impact.p1 * pulses.G_N, rel=1e-9)
+    elif model == "Foundation":
+        # The deck (start values: 500 kg, 7e7 N/m, 2e4 N s/m per axis, no equipment force) under
+        # the held impact: r'' + (c/m) r' + (k/m) r = -a_h, a_deck = -(k r + c r')/m, stepped
+        # exactly (matrix exponential of the augmented system) the 5000 steps of the C host.
+        import numpy as np
+        from scipy.linalg import expm
+        m, k, c, h = 500.0, 7.0e7, 2.0e4, 1e-5
+        phi = expm(h * np.array([[0.0, 1.0, 0.0], [-k / m, -c / m, -1.0], [0.0, 0.0, 0.0]]))
+        x, reference_peak = np.zeros(2), 0.0
+        for n in range(5000):
+            a_h = float(pulses.double_half_sine(np.array([n * h]), pulses.TABLE3_VERTICAL)[0])
+            x = phi[:2] @ np.array([x[0], x[1], a_h])
+            reference_peak = max(reference_peak, abs(-(k * x[0] + c * x[1]) / m))
+        assert peak == pytest.approx(reference_peak, rel=1e-9)
     else:
         # The bumper's peak is well below the input's (the isolator works) and far from zero.
         assert 0.01 < peak / (pulses.KAPPA_PAPER * pulses.TABLE3_VERTICAL.p1 * pulses.G_N) < 0.2

@@ -219,7 +219,7 @@ fn misuse_is_refused() {
         f.free();
     }
     // Input derivatives (FMI 2): refused, the deck holds its inputs.
-    let mut f = Fmu::initialized(Api::Fmi2, |_| {});
+    let f = Fmu::initialized(Api::Fmi2, |_| {});
     let vrs = [vr("hull.a.z")];
     // SAFETY: an FMI 2 call on a live instance with arrays of one element.
     let status = unsafe {

@@ -550,6 +550,11 @@ impl Xml {
             .write_event(Event::End(BytesEnd::new(name.to_string())))?)
     }
 
+    /// Text content of the element just started (escaped).
+    pub fn text(&mut self, text: &str) -> Result<(), Error> {
+        Ok(self.writer.write_event(Event::Text(BytesText::new(text)))?)
+    }
+
     /// An XML comment (its text must not contain "--").
     pub fn comment(&mut self, text: &str) -> Result<(), Error> {
         if text.contains("--") {

@@ -20,6 +20,12 @@
 //! the bindings; its users pass the parameter set explicitly). Parameter names in the .ssv
 //! files are the FMU variable names, relative to the component they are bound on.
 //!
+//! It also writes the two-way system ShockPulse → Foundation ⇄ StewartBumper (instances `shock`,
+//! `deck`, `bumper`): `target/fmu/OspSystemStructure.xml` for libcosim, beside the FMI 2 FMUs
+//! and their `<modelName>_OspModelDescription.xml`, connected by VariableGroupConnections of the
+//! OSP groups (`xtask/src/osp.rs`), and `target/fmu/BumperOnDeck.ssp`, the same system with
+//! plain connections for fmpy's SSP master.
+//!
 //! All XML is written with quick-xml as the modelDescription crate does; real numbers in
 //! Rust's shortest round-trip form, so that importers read back the very `f64` of the tables.
 
@@ -30,6 +36,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use stewart_bumper::bumper_fmu;
 use stewart_bumper::excitation::{Axis, HalfSinePulse, KAPPA_EQUAL_VELOCITY};
+use stewart_bumper::foundation_fmu;
 use stewart_bumper::shock_pulse_fmu;
 use stewart_bumper::variables::{unit, Causality, Value, Variable};
 use zip::write::SimpleFileOptions;
@@ -89,7 +96,8 @@ pub fn run(args: &[String]) -> Result<()> {
     let dir = paths::target_dir().join("fmu");
     let pulse_fmu = dir.join("ShockPulse-fmi2.fmu");
     let bumper_fmu = dir.join("StewartBumper-fmi2.fmu");
-    if !pulse_fmu.is_file() || !bumper_fmu.is_file() {
+    let foundation_fmu = dir.join("Foundation-fmi2.fmu");
+    if !pulse_fmu.is_file() || !bumper_fmu.is_file() || !foundation_fmu.is_file() {
         println!("ssp: the FMI 2 FMUs are missing, running `cargo xtask fmu` first");
         crate::fmu::run(&[])?;
     }
@@ -128,7 +136,7 @@ pub fn run(args: &[String]) -> Result<()> {
          SystemStructure-y.ssd; parameter sets resources/impact-{{x,y,z}}.ssv, resources/bumper.ssv)",
         paths::display(&path)
     );
-    Ok(())
+    write_coupled(&dir)
 }
 
 fn impact_ssv_name(axis: Axis) -> String {
@@ -512,4 +520,247 @@ mod tests {
         let x = impact_ssv(Axis::X).unwrap();
         assert!(x.contains("value=\"1573.0\" unit=\"g\"") && x.contains("value=\"0.016\""));
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The two-way system: ShockPulse → Foundation ⇄ StewartBumper.
+
+/// The OSP system structure written beside the FMUs (`target/fmu/`), where libcosim also finds
+/// each FMU's `<modelName>_OspModelDescription.xml`.
+pub const OSP_SYSTEM_FILE: &str = "OspSystemStructure.xml";
+/// The same system as an SSP package (for fmpy's SSP master), under `target/fmu/`.
+pub const COUPLED_SSP_FILE: &str = "BumperOnDeck.ssp";
+const OSP_SYSTEM_NAMESPACE: &str = "http://opensimulationplatform.com/MSMI/OSPSystemStructure";
+
+/// The instances and their FMI 2 FMUs.
+const COUPLED: [(&str, &str); 3] = [
+    ("shock", "ShockPulse-fmi2.fmu"),
+    ("deck", "Foundation-fmi2.fmu"),
+    ("bumper", "StewartBumper-fmi2.fmu"),
+];
+
+/// The group connections (instance, group) → (instance, group), the first the output: the
+/// hull's acceleration, the deck's acceleration to the bumper's base, the bumper's force on the
+/// deck back to it. The groups are those of `xtask/src/osp.rs`.
+const GROUP_CONNECTIONS: [((&str, &str), (&str, &str)); 3] = [
+    (("shock", "a"), ("deck", "hull.a")),
+    (("deck", "deck.a"), ("bumper", "base.a")),
+    (("bumper", "base.F"), ("deck", "equipment.F")),
+];
+
+/// The leaf group `name` of a model's OSP groups.
+fn leaf_group<'a>(groups: &'a [crate::osp::Group], name: &str) -> Option<&'a crate::osp::Group> {
+    groups.iter().find_map(|g| {
+        if g.name == name && g.groups.is_empty() {
+            Some(g)
+        } else {
+            leaf_group(&g.groups, name)
+        }
+    })
+}
+
+fn model_of(instance: &str) -> &'static str {
+    match instance {
+        "shock" => shock_pulse_fmu::INFO.model_name,
+        "deck" => foundation_fmu::INFO.model_name,
+        _ => bumper_fmu::INFO.model_name,
+    }
+}
+
+fn variables_of(instance: &str) -> &'static [Variable] {
+    match instance {
+        "shock" => shock_pulse_fmu::variables(),
+        "deck" => foundation_fmu::variables(),
+        _ => bumper_fmu::variables(),
+    }
+}
+
+/// The variable connections the group connections stand for, output first (checked: same
+/// size, output to input).
+fn variable_connections() -> Result<Vec<((&'static str, String), (&'static str, String))>> {
+    let mut out = Vec::new();
+    for ((ia, ga), (ib, gb)) in GROUP_CONNECTIONS {
+        let groups_a = crate::osp::groups(model_of(ia))?;
+        let groups_b = crate::osp::groups(model_of(ib))?;
+        let a = leaf_group(&groups_a, ga).ok_or_else(|| format!("{ia} has no group {ga}"))?;
+        let b = leaf_group(&groups_b, gb).ok_or_else(|| format!("{ib} has no group {gb}"))?;
+        if a.variables.len() != b.variables.len() {
+            return Err(format!("groups {ia}.{ga} and {ib}.{gb} differ in size").into());
+        }
+        for (va, vb) in a.variables.iter().zip(&b.variables) {
+            let (xa, xb) = (find(variables_of(ia), va)?, find(variables_of(ib), vb)?);
+            if xa.causality != Causality::Output || xb.causality != Causality::Input {
+                return Err(format!("{ia}.{va} -> {ib}.{vb} is not output to input").into());
+            }
+            out.push(((ia, va.clone()), (ib, vb.clone())));
+        }
+    }
+    Ok(out)
+}
+
+/// `OspSystemStructure.xml`: the three instances, connected by VariableGroupConnections.
+fn osp_system_structure() -> Result<String> {
+    let mut xml = Xml::new()?;
+    xml.comment(
+        " ShockPulse -> Foundation <-> StewartBumper: the hull's shock drives the deck, the deck's \
+         acceleration the bumper's base, the bumper's force loads the deck. Written by cargo xtask ssp. ",
+    )?;
+    xml.start(
+        "OspSystemStructure",
+        vec![
+            ("xmlns", OSP_SYSTEM_NAMESPACE.to_string()),
+            ("version", "0.1".to_string()),
+        ],
+    )?;
+    xml.start("StartTime", vec![])?;
+    xml.text(&real(START_TIME))?;
+    xml.end("StartTime")?;
+    xml.start("BaseStepSize", vec![])?;
+    xml.text(&real(STEP))?;
+    xml.end("BaseStepSize")?;
+    xml.start("Algorithm", vec![])?;
+    xml.text("fixedStep")?;
+    xml.end("Algorithm")?;
+    xml.start("Simulators", vec![])?;
+    for (name, source) in COUPLED {
+        xml.empty(
+            "Simulator",
+            vec![("name", name.to_string()), ("source", source.to_string())],
+        )?;
+    }
+    xml.end("Simulators")?;
+    xml.start("Connections", vec![])?;
+    // Each group connection, and its variables as a check (libcosim pairs them in order).
+    variable_connections()?;
+    for ((ia, ga), (ib, gb)) in GROUP_CONNECTIONS {
+        xml.start("VariableGroupConnection", vec![])?;
+        for (instance, group) in [(ia, ga), (ib, gb)] {
+            xml.empty(
+                "VariableGroup",
+                vec![
+                    ("simulator", instance.to_string()),
+                    ("name", group.to_string()),
+                ],
+            )?;
+        }
+        xml.end("VariableGroupConnection")?;
+    }
+    xml.end("Connections")?;
+    xml.end("OspSystemStructure")?;
+    Ok(xml.finish()?)
+}
+
+/// The bumper outputs of the coupled SSP besides the connected ones.
+const COUPLED_BUMPER_OUTPUTS: &[&str] = &[
+    "load.a.x",
+    "load.a.y",
+    "load.a.z",
+    "peak.load.a.x",
+    "peak.load.a.y",
+    "peak.load.a.z",
+    "peak.base.F",
+];
+
+/// `SystemStructure.ssd` of `BumperOnDeck.ssp`: the same system with plain connections.
+fn coupled_ssd() -> Result<String> {
+    let connections = variable_connections()?;
+    let mut xml = Xml::new()?;
+    xml.comment(
+        " ShockPulse -> Foundation <-> StewartBumper (the system of OspSystemStructure.xml). \
+         Written by cargo xtask ssp. ",
+    )?;
+    xml.start(
+        "ssd:SystemStructureDescription",
+        vec![
+            ("xmlns:ssc", SSC.to_string()),
+            ("xmlns:ssd", SSD.to_string()),
+            ("version", "1.0".to_string()),
+            ("name", "BumperOnDeck".to_string()),
+            ("generationTool", "cargo xtask ssp".to_string()),
+        ],
+    )?;
+    xml.start("ssd:System", vec![("name", "BumperOnDeck".to_string())])?;
+    xml.start("ssd:Elements", vec![])?;
+    let mut used: Vec<&str> = Vec::new();
+    for (instance, source) in COUPLED {
+        let variables = variables_of(instance);
+        let mut names: Vec<String> = Vec::new();
+        for ((ia, va), (ib, vb)) in &connections {
+            if *ia == instance && !names.contains(va) {
+                names.push(va.clone());
+            }
+            if *ib == instance && !names.contains(vb) {
+                names.push(vb.clone());
+            }
+        }
+        if instance == "bumper" {
+            names.extend(COUPLED_BUMPER_OUTPUTS.iter().map(|s| s.to_string()));
+        }
+        xml.start(
+            "ssd:Component",
+            component_attributes(instance, &format!("resources/{source}")),
+        )?;
+        xml.start("ssd:Connectors", vec![])?;
+        for name in &names {
+            let v = find(variables, name)?;
+            connector(&mut xml, v)?;
+            if let Some(u) = v.unit {
+                if !used.contains(&u) {
+                    used.push(u);
+                }
+            }
+        }
+        xml.end("ssd:Connectors")?;
+        xml.end("ssd:Component")?;
+    }
+    xml.end("ssd:Elements")?;
+    xml.start("ssd:Connections", vec![])?;
+    for ((ia, va), (ib, vb)) in &connections {
+        xml.empty(
+            "ssd:Connection",
+            vec![
+                ("startElement", ia.to_string()),
+                ("startConnector", va.clone()),
+                ("endElement", ib.to_string()),
+                ("endConnector", vb.clone()),
+            ],
+        )?;
+    }
+    xml.end("ssd:Connections")?;
+    xml.end("ssd:System")?;
+    units(&mut xml, "ssd:Units", &used)?;
+    xml.empty(
+        "ssd:DefaultExperiment",
+        vec![
+            ("startTime", real(START_TIME)),
+            ("stopTime", real(STOP_TIME)),
+        ],
+    )?;
+    xml.end("ssd:SystemStructureDescription")?;
+    Ok(xml.finish()?)
+}
+
+/// Writes `OspSystemStructure.xml` beside the FMUs and `BumperOnDeck.ssp`.
+fn write_coupled(dir: &Path) -> Result<()> {
+    let path = dir.join(OSP_SYSTEM_FILE);
+    fs::write(&path, osp_system_structure()?)?;
+    println!(
+        "wrote {} (shock -> deck <-> bumper, VariableGroupConnections; the FMUs and their \
+         OspModelDescriptions beside it)",
+        paths::display(&path)
+    );
+    let mut entries = vec![(
+        "SystemStructure.ssd".to_string(),
+        coupled_ssd()?.into_bytes(),
+    )];
+    for (_, source) in COUPLED {
+        let fmu = dir.join(source);
+        let bytes =
+            fs::read(&fmu).map_err(|e| format!("cannot read {}: {e}", paths::display(&fmu)))?;
+        entries.push((format!("resources/{source}"), bytes));
+    }
+    let path = dir.join(COUPLED_SSP_FILE);
+    write_zip(&path, &entries)?;
+    println!("wrote {}", paths::display(&path));
+    Ok(())
 }

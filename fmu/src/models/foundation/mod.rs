@@ -423,9 +423,9 @@ mod tests {
             m.do_step(k as f64 * h, h).unwrap();
         }
         let t = 200.0 * h;
-        let (k, c, mass) = (7.0e7, 2.0e4, 500.0);
-        let w = (k / mass as f64).sqrt();
-        let zeta = c / (2.0 * (k * mass as f64).sqrt());
+        let (k, c, mass): (f64, f64, f64) = (7.0e7, 2.0e4, 500.0);
+        let w = (k / mass).sqrt();
+        let zeta = c / (2.0 * (k * mass).sqrt());
         let wd = w * (1.0 - zeta * zeta).sqrt();
         let r = |f: f64| {
             f / (w * w)
