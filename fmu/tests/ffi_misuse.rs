@@ -64,6 +64,10 @@ fn misuse_set_output_or_calculated_parameter() {
             "base.M.x",
             "peak.base.F",
             "peak.base.M",
+            "imu.f.z",
+            "imu.omega.x",
+            "peak.imu.f",
+            "peak.imu.omega",
         ] {
             let before = f.real(name);
             assert_eq!(f.set_real(&[vr(name)], &[1.0]), ERROR, "{name}");
@@ -479,7 +483,7 @@ fn misuse_input_huge() {
 fn misuse_invalid_parameters() {
     let deg30 = 30.0 * PI / 180.0;
     type Case<'a> = (&'a str, &'a [(&'a str, f64)], &'a str);
-    let cases: [Case; 7] = [
+    let cases: [Case; 9] = [
         ("negative stiffness", &[("strut.k", -44_000.0)], "strut.k"),
         ("zero mass", &[("load.m", 0.0)], "load.m"),
         (
@@ -506,6 +510,16 @@ fn misuse_invalid_parameters() {
             "stroke limit",
             &[("validity.strokeLimit", -1.0)],
             "validity.strokeLimit",
+        ),
+        (
+            "negative accelerometer range",
+            &[("imu.range.f", -1.0)],
+            "imu.range.f = -1 must be zero",
+        ),
+        (
+            "negative gyro range",
+            &[("imu.range.omega", -0.5)],
+            "imu.range.omega = -0.5 must be zero",
         ),
     ];
     each_api(|api| {

@@ -35,6 +35,7 @@ fn nonlinear(contact: bool) -> impl FnOnce(&mut Fmu) {
     move |f: &mut Fmu| {
         assert_eq!(f.set_int(&[vr("massModel"), vr("kinematics")], &[2, 2]), OK);
         assert_eq!(f.set_real(&[vr("gravity")], &[9.81]), OK);
+        set_imu_offset(f);
         if contact {
             assert_eq!(f.set_bool(&[vr("stop.enable")], &[true]), OK);
             let (s_c, s_e) = (vr("stop.compression"), vr("stop.extension"));
@@ -44,8 +45,15 @@ fn nonlinear(contact: bool) -> impl FnOnce(&mut Fmu) {
     }
 }
 
+/// The inertial unit away from C, so that its reading has every term.
+fn set_imu_offset(f: &mut Fmu) {
+    let r = [vr("imu.r.x"), vr("imu.r.y"), vr("imu.r.z")];
+    assert_eq!(f.set_real(&r, &[0.1, -0.07, 0.12]), OK);
+}
+
 /// The linear kinematics with the same close stops.
 fn linear_with_stops(f: &mut Fmu) {
+    set_imu_offset(f);
     assert_eq!(f.set_bool(&[vr("stop.enable")], &[true]), OK);
     let (s_c, s_e) = (vr("stop.compression"), vr("stop.extension"));
     assert_eq!(f.set_real(&[s_c, s_e], &[0.012, 0.012]), OK);
@@ -86,6 +94,8 @@ fn unknowns() -> Vec<u32> {
     for a in ["x", "y", "z"] {
         names.push(format!("base.F.{a}"));
         names.push(format!("base.M.{a}"));
+        names.push(format!("imu.f.{a}"));
+        names.push(format!("imu.omega.{a}"));
     }
     names.extend(STATE_NAMES[..12].iter().map(|s| s.to_string()));
     names.iter().map(|n| vr(n)).collect()

@@ -278,6 +278,8 @@ impl Refs {
             unknowns.push(vr(&format!("load.alpha.{a}")));
             unknowns.push(vr(&format!("base.F.{a}")));
             unknowns.push(vr(&format!("base.M.{a}")));
+            unknowns.push(vr(&format!("imu.f.{a}")));
+            unknowns.push(vr(&format!("imu.omega.{a}")));
         }
         for i in 1..=6 {
             unknowns.push(vr(&format!("strut[{i}].elongation")));

@@ -9,6 +9,7 @@
 //! - [`excitation`]: the double half-sine impact (eq. 21–22) and sampled records;
 //! - [`solver`]: RK4, Dormand–Prince 5(4) and the exact discretization;
 //! - [`large_motion`]: nonlinear kinematics, end stops and gravity preload (docs/model.md §8);
+//! - [`instrument`]: what a strap-down inertial unit on the load reads (docs/model.md §13);
 //! - [`simulation`]: the three-stage solution (4.2) and the peaks behind the SAR (eq. 33);
 //! - [`srs`]: shock response spectra (ISO 18431-4 ramp-invariant filter), also stepped along
 //!   a simulation;
@@ -16,6 +17,7 @@
 
 pub mod excitation;
 pub mod geometry;
+pub mod instrument;
 pub mod large_motion;
 pub mod matrices;
 pub mod model;

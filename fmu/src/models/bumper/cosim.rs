@@ -4,8 +4,10 @@
 //! every internal step observed once: its [`Sample`] built from the plant's outputs feeds the
 //! running peaks, the stroke limit, the runaway guard and the running SRS.
 
+use super::imu::motion_of_outputs;
 use super::BumperFmu;
 use crate::fmi::model::{ModelFailure, StepOutcome};
+use crate::physics::instrument;
 use crate::physics::large_motion::{Kinematics, Outputs, Plant, PlantState};
 use crate::physics::model::carry;
 use crate::physics::simulation::Sample;
@@ -81,11 +83,33 @@ impl BumperFmu {
         peaks.update_base(&held.value);
         // With srs.enable, the internal steps also advance the running SRS (srs.rs).
         let mut recorder = self.srs.recorder(time);
+        // The inertial unit reads every internal step; the base's Ω there is exact for the
+        // angular input linear over the step (as integrate_base_omega and the nonlinear
+        // state have it).
+        let mut imu = self.imu;
+        let mut saturated_at = None;
+        let (r, gravity, omega0) = (self.imu.r, self.large.gravity, self.base_omega);
+        let base_omega_at = |t: f64| -> [f64; 3] {
+            let tau = t - time;
+            std::array::from_fn(|i| {
+                omega0[i] + tau * (held.value[3 + i] + 0.5 * held.slope[3 + i] * tau)
+            })
+        };
         let mut observe = |t: f64, o: &Outputs| {
             if guard && runaway.is_none() {
                 runaway = runaway_cause(o, &lengths).map(|cause| format!("t = {t} s: {cause}"));
             }
             peaks.update(&held.at_o(t), o);
+            let motion = motion_of_outputs(
+                &o.pose,
+                &o.velocity,
+                &o.load_acceleration,
+                &base_omega_at(t),
+            );
+            if imu.observe(&instrument::reading(&motion, &r, gravity)) && !imu.saturated {
+                imu.saturated = true;
+                saturated_at = Some(t);
+            }
             if linear && !exceeded {
                 exceeded = (0..6).any(|i| o.strut_elongation[i].abs() > limit * lengths[i]);
             }
@@ -113,6 +137,7 @@ impl BumperFmu {
         self.plant_state = x;
         self.peaks = peaks;
         self.exceeded = exceeded;
+        self.imu = imu;
         match &self.plant_state {
             PlantState::Nonlinear(x) => self.base_omega = [x[13], x[14], x[15]],
             PlantState::Linear(_) => self.integrate_base_omega(step),
@@ -121,8 +146,13 @@ impl BumperFmu {
         // An input derivative is for the communication step that follows it (FMI 2 §4.2.1):
         // the next step holds the value last set unless the master gives a new derivative.
         self.input_derivative = Vector6::zeros();
+        let warnings: Vec<String> = newly_exceeded
+            .then(|| self.exceedance_warning())
+            .into_iter()
+            .chain(saturated_at.map(|t| self.imu.warning(t)))
+            .collect();
         Ok(StepOutcome {
-            warning: newly_exceeded.then(|| self.exceedance_warning()),
+            warning: (!warnings.is_empty()).then(|| warnings.join("; ")),
         })
     }
 

@@ -4,6 +4,7 @@
 //! indicators come from the plant's generic evaluation, and the directional derivatives from
 //! that evaluation on dual numbers ([`super::linearization`] names the unknowns).
 
+use super::imu::{motion_of_evaluation, motion_of_outputs};
 use super::linearization;
 use super::srs::SRS_IN_MODEL_EXCHANGE;
 use super::{BumperFmu, STATE_NAMES};
@@ -117,39 +118,54 @@ impl BumperFmu {
         Some(o)
     }
 
-    /// Takes the current point into the running peaks (and the stop entries) and checks the
-    /// stroke limit of the linear kinematics; true when it is exceeded for the first time.
-    fn observe_point(&mut self) -> bool {
+    /// Takes the current point into the running peaks (and the stop entries) and the inertial
+    /// unit's, and checks the stroke limit of the linear kinematics and the unit's ranges; for
+    /// each, true when it is exceeded for the first time (the discrete flag then waits for an
+    /// event).
+    fn observe_point(&mut self) -> (bool, bool) {
         let (Some(o), Some(model), Some(plant)) =
             (self.refresh_outputs(), &self.model, &self.plant)
         else {
-            return false;
+            return (false, false);
         };
         self.peaks.update(&self.input, &o);
-        if plant.kinematics() != Kinematics::Linear {
-            return false;
-        }
+        let linear = plant.kinematics() == Kinematics::Linear;
         let lengths = model.hexapod.lengths;
+        let motion =
+            motion_of_outputs(&o.pose, &o.velocity, &o.load_acceleration, &self.base_omega);
+        let reading = self.imu_reading(&motion);
+        let over_range = self.imu.observe(&reading);
+        let saturated = over_range && !self.imu.saturated && !self.imu.pending;
+        self.imu.pending |= saturated;
+        if !linear {
+            return (false, saturated);
+        }
         let over = (0..6).any(|i| o.strut_elongation[i].abs() > self.stroke_limit * lengths[i]);
         let newly = over && !self.exceeded && !self.exceeded_pending;
         self.exceeded_pending |= newly;
-        newly
+        (newly, saturated)
     }
 
     /// The running peaks take the accepted point (so in model exchange they are peaks over
     /// the importer's accepted steps and events, not over every right-hand side evaluation);
-    /// a first exceedance of the stroke limit asks for an event, where validity.exceeded is
-    /// set.
+    /// a first exceedance of the stroke limit or of an inertial-unit range asks for an event,
+    /// where validity.exceeded or imu.saturated is set, and logs a warning.
     pub(super) fn accept_point(&mut self) -> IntegratorStep {
-        let newly = self.observe_point();
+        let (exceeded, saturated) = self.observe_point();
+        let warnings: Vec<String> = exceeded
+            .then(|| self.exceedance_warning())
+            .into_iter()
+            .chain(saturated.then(|| self.imu.warning(self.time)))
+            .collect();
         IntegratorStep {
-            enter_event_mode: newly,
-            warning: newly.then(|| self.exceedance_warning()),
+            enter_event_mode: exceeded || saturated,
+            warning: (!warnings.is_empty()).then(|| warnings.join("; ")),
         }
     }
 
     /// The stops in contact from here on (a strut on a stop's boundary counts as in contact
-    /// when it moves into the stop), a new entry counted in stop.contacts; validity.exceeded.
+    /// when it moves into the stop), a new entry counted in stop.contacts; validity.exceeded
+    /// and imu.saturated.
     pub(super) fn handle_event(&mut self) -> DiscreteUpdate {
         if let (Some(plant), Some(e)) = (&self.plant, self.evaluation()) {
             self.mode = plant.mode_after_event(&e);
@@ -158,6 +174,10 @@ impl BumperFmu {
         if self.exceeded_pending {
             self.exceeded = true;
             self.exceeded_pending = false;
+        }
+        if self.imu.pending {
+            self.imu.saturated = true;
+            self.imu.pending = false;
         }
         DiscreteUpdate::default()
     }
@@ -221,8 +241,9 @@ impl BumperFmu {
         let e = self
             .evaluate(&y, &base)
             .ok_or("the model is not initialized")?;
+        let imu = self.imu_reading(&motion_of_evaluation(&y, &e));
         for (out, unknown) in sensitivity.iter_mut().zip(&unknowns) {
-            *out = linearization::value(unknown, &e, &y).eps;
+            *out = linearization::value(unknown, &e, &y, &imu).eps;
         }
         Ok(())
     }

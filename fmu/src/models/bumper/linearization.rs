@@ -5,6 +5,7 @@
 //! docs/model.md §4) exactly; for nonlinear kinematics and end stops the exact partial derivatives.
 
 use super::{derivative_name, variables, INPUT_NAMES, STATE_NAMES};
+use crate::physics::instrument::Reading;
 use crate::physics::large_motion::{Evaluation, EXCHANGE_STATE_DIM};
 use std::sync::OnceLock;
 
@@ -21,6 +22,8 @@ pub enum Unknown {
     Force(usize),
     /// The force (0..3) and moment about O (3..6) on the foundation.
     BaseWrench(usize),
+    /// The inertial unit's specific force (0..3) and angular rate (3..6), load axes.
+    Imu(usize),
     /// Running peaks and ratios: functions of the run's history, not of the current knowns.
     History,
 }
@@ -46,6 +49,12 @@ fn classify(name: &str) -> Option<Unknown> {
         }
         if name == format!("base.M.{a}") {
             return Some(Unknown::BaseWrench(3 + i));
+        }
+        if name == format!("imu.f.{a}") {
+            return Some(Unknown::Imu(i));
+        }
+        if name == format!("imu.omega.{a}") {
+            return Some(Unknown::Imu(3 + i));
         }
     }
     for i in 0..6 {
@@ -111,12 +120,13 @@ pub fn unknown(vr: u32) -> Result<Unknown, String> {
         })
 }
 
-/// The value of `unknown` at evaluation e of exchange state y (a history quantity has no
-/// dependence on the knowns: zero).
+/// The value of `unknown` at evaluation e of exchange state y, where the inertial unit reads
+/// `imu` (a history quantity has no dependence on the knowns: zero).
 pub fn value<T: Copy + From<f64>>(
     unknown: &Unknown,
     e: &Evaluation<T>,
     y: &[T; EXCHANGE_STATE_DIM],
+    imu: &Reading<T>,
 ) -> T {
     match *unknown {
         Unknown::Derivative(i) => e.rate[i],
@@ -125,6 +135,8 @@ pub fn value<T: Copy + From<f64>>(
         Unknown::Elongation(i) => e.strut_elongation[i],
         Unknown::Force(i) => e.strut_force[i],
         Unknown::BaseWrench(i) => e.base_wrench[i],
+        Unknown::Imu(i) if i < 3 => imu.specific_force[i],
+        Unknown::Imu(i) => imu.angular_rate[i - 3],
         Unknown::History => T::from(0.0),
     }
 }

@@ -10,6 +10,8 @@
 //!   angular velocity) for every plant, their derivatives and the end stops' event indicators
 //!   from the plant's generic evaluation, and the directional derivatives from that evaluation
 //!   on dual numbers;
+//! - `imu`: the instrument's view (`imu.*`): the inertial unit's reading, its peaks and
+//!   ranges;
 //! - `linearization`: which unknown a value reference names, for the directional derivatives;
 //! - `srs`: the optional running shock response spectrum (`srs.*`), advanced by the
 //!   co-simulation step.
@@ -20,6 +22,7 @@
 
 mod cosim;
 mod exchange;
+mod imu;
 mod linearization;
 mod srs;
 mod table;
@@ -140,6 +143,8 @@ pub struct BumperFmu {
     srs: srs::BumperSrs,
     /// Co-simulation or model exchange (the running SRS serves only the first).
     interface: Interface,
+    /// The inertial unit on the load (`imu.*`).
+    imu: imu::Imu,
 }
 
 impl BumperFmu {
@@ -321,6 +326,7 @@ impl FmuModel for BumperFmu {
             mode: 0,
             srs: srs::BumperSrs::default(),
             interface: Interface::CoSimulation,
+            imu: imu::Imu::default(),
         }
     }
 
@@ -363,6 +369,7 @@ impl FmuModel for BumperFmu {
         }
         let solver = self.build_solver(&model)?;
         let plant = self.build_plant()?;
+        self.imu.validate()?;
         self.check_contact_stability()?;
         let rest = plant.rest();
         let o = plant.outputs(&rest).expect("the rest state fits its plant");
@@ -460,6 +467,9 @@ impl FmuModel for BumperFmu {
             out.extend_from_slice(&v.to_le_bytes());
         }
         out.push(self.model.is_some() as u8);
+        // The inertial unit's pending saturation (model exchange), before the solver: the
+        // solver's part has a length prefix, the SRS's runs to the end.
+        out.push(self.imu.pending as u8);
         if let Some(solver) = &self.solver {
             // Its length varies (the adaptive controller's groups): prefixed, so that what
             // follows can be read.
@@ -499,6 +509,11 @@ impl FmuModel for BumperFmu {
                 ))
             }
         };
+        let imu_pending = match r.u8()? {
+            0 => false,
+            1 => true,
+            other => return Err(format!("pending-saturation flag {other} is not 0 or 1")),
+        };
         if initialized {
             let time = self.time;
             // The continuous states as the table stored them: in model exchange they, not the
@@ -518,6 +533,7 @@ impl FmuModel for BumperFmu {
         } else if !large.is_empty() {
             return Err("the state holds a large-motion state but no initialized model".into());
         }
+        self.imu.pending = imu_pending;
         self.srs.decode(r)
     }
 }

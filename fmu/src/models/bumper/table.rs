@@ -121,6 +121,7 @@ impl BumperFmu {
         Self::base_rotation_rows(&mut t);
         Self::stop_gap_rows(&mut t);
         Self::foundation_rows(&mut t);
+        Self::imu_rows(&mut t);
         t.build()
     }
 
@@ -793,6 +794,93 @@ impl BumperFmu {
             field!(peaks.base_moment),
         )
         .unit("N.m", None)
+        .depends_on(history());
+    }
+
+    /// The instrument's view: the inertial unit at imu.r on the load, what its accelerometers
+    /// and gyros read (load axes), their peaks and ranges (docs/model.md §13); after every
+    /// other row.
+    fn imu_rows(t: &mut TableBuilder<BumperFmu>) {
+        use Causality::*;
+        for (i, a) in AXES.iter().enumerate() {
+            t.stored(
+                format!("imu.r.{a}"),
+                Parameter,
+                &format!(
+                    "Position of the inertial unit's sensing point relative to the load's centre                      of mass C, load axes, {a}"
+                ),
+                field!(imu.r[i]),
+            )
+            .unit("m", Some("mm"));
+        }
+        t.stored(
+            "imu.range.f",
+            Parameter,
+            "Measuring range of each accelerometer axis (|imu.f.*| beyond it saturates); 0 = no              range",
+            field!(imu.range_f),
+        )
+        .unit("m/s2", Some("g"))
+        .range(Some(0.0), None);
+        t.stored(
+            "imu.range.omega",
+            Parameter,
+            "Measuring range of each gyro axis (|imu.omega.*| beyond it saturates); 0 = no range",
+            field!(imu.range_omega),
+        )
+        .unit("rad/s", None)
+        .range(Some(0.0), None);
+        for (i, a) in AXES.iter().enumerate() {
+            t.derived(
+                format!("imu.f.{a}"),
+                Output,
+                &format!(
+                    "Specific force at the inertial unit along load axis {a}: what an                      accelerometer reads, a_C + alpha x r + omega x (omega x r) minus gravity                      (+gravity up at rest)"
+                ),
+                move |m: &Self| m.current_imu_reading().specific_force[i],
+            )
+            .unit("m/s2", Some("g"))
+            .depends_on(all_states(DependencyKind::Dependent));
+        }
+        for (i, a) in AXES.iter().enumerate() {
+            t.derived(
+                format!("imu.omega.{a}"),
+                Output,
+                &format!(
+                    "Absolute angular rate of the load about load axis {a}: what a gyro reads"
+                ),
+                move |m: &Self| m.current_imu_reading().angular_rate[i],
+            )
+            .unit("rad/s", None)
+            .depends_on(
+                STATE_NAMES[3..6]
+                    .iter()
+                    .chain(&STATE_NAMES[9..15])
+                    .map(|&n| (n, DependencyKind::Dependent))
+                    .collect::<Vec<_>>(),
+            );
+        }
+        t.stored(
+            "peak.imu.f",
+            Output,
+            "Running peak of |imu.f| (the magnitude of the specific force at the inertial unit)",
+            field!(imu.peak_f),
+        )
+        .unit("m/s2", Some("g"))
+        .depends_on(history());
+        t.stored(
+            "peak.imu.omega",
+            Output,
+            "Running peak of |imu.omega| (the magnitude of the angular rate)",
+            field!(imu.peak_omega),
+        )
+        .unit("rad/s", None)
+        .depends_on(history());
+        t.stored(
+            "imu.saturated",
+            Output,
+            "True once an axis of imu.f has exceeded imu.range.f or one of imu.omega              imu.range.omega (latched; a warning is logged once)",
+            field!(imu.saturated),
+        )
         .depends_on(history());
     }
 

@@ -9,7 +9,7 @@
 //! - [`plant`]: whichever of the three a set of settings asks for ([`Plant`]), its state
 //!   ([`PlantState`]) and one way to advance and read it.
 
-mod algebra;
+pub(crate) mod algebra;
 pub mod exchange;
 pub mod linear_stops;
 pub mod plant;
