@@ -95,9 +95,16 @@ def monolithic_peaks(**kw) -> Peaks:
     return Peaks(load_a=float(np.max(np.abs(load_a))), base_f=float(np.max(force)))
 
 
+#: the bumper's internal step in the coupled runs [s]: 1 µs, so that its running peaks sample the
+#: response as finely as the monolithic grid does (at its default 10 µs the sampling of the peak,
+#: about 1e-5 of it, would hide the coupling error at the smaller steps)
+BUMPER_SOLVER_STEP = 1e-6
+
+
 def _system_dir(step: float) -> Path:
-    """A copy of OspSystemStructure.xml with BaseStepSize = step, beside links to the FMUs and
-    their OspModelDescriptions (libcosim reads both from the folder of the FMU's source)."""
+    """A copy of OspSystemStructure.xml with BaseStepSize = step and the bumper's solver.step =
+    BUMPER_SOLVER_STEP as an InitialValue, beside links to the FMUs and their OspModelDescriptions
+    (libcosim reads both from the folder of the FMU's source)."""
     work = Path(tempfile.mkdtemp(prefix="stewart-bumper-coupled-"))
     for name in ("ShockPulse", "Foundation", "StewartBumper"):
         for file in (f"{name}-fmi2.fmu", f"{name}_OspModelDescription.xml"):
@@ -105,7 +112,14 @@ def _system_dir(step: float) -> Path:
     text = (fmu_dir() / "OspSystemStructure.xml").read_text()
     start = text.index("<BaseStepSize>") + len("<BaseStepSize>")
     end = text.index("</BaseStepSize>")
-    (work / "OspSystemStructure.xml").write_text(text[:start] + repr(step) + text[end:])
+    text = text[:start] + repr(step) + text[end:]
+    bumper = '<Simulator name="bumper" source="StewartBumper-fmi2.fmu"/>'
+    assert bumper in text
+    text = text.replace(bumper, (
+        '<Simulator name="bumper" source="StewartBumper-fmi2.fmu"><InitialValues>'
+        f'<InitialValue variable="solver.step"><Real value="{BUMPER_SOLVER_STEP!r}"/></InitialValue>'
+        '</InitialValues></Simulator>'))
+    (work / "OspSystemStructure.xml").write_text(text)
     return work
 
 
@@ -134,11 +148,14 @@ def libcosim_peaks(step: float, stop_time: float = STOP_TIME) -> Peaks:
 
 def fmpy_peaks(step: float, stop_time: float = STOP_TIME) -> Peaks:
     """The system in fmpy's SSP master (BumperOnDeck.ssp) at communication step `step`."""
+    from fmpy.ssp.ssd import Parameter, ParameterSet
     from fmpy.ssp.simulation import simulate_ssp
 
     n = int(round(stop_time / step))
+    parameters = ParameterSet(name="coupled", parameters=[
+        Parameter(name="bumper.solver.step", type="Real", value=BUMPER_SOLVER_STEP)])
     result = simulate_ssp(str(fmu_dir() / "BumperOnDeck.ssp"), start_time=0.0,
-                          stop_time=(n - 0.5) * step, step_size=step)
+                          stop_time=(n - 0.5) * step, step_size=step, parameter_set=parameters)
     return Peaks(load_a=float(result["bumper.peak.load.a.z"][-1]),
                  base_f=float(result["bumper.peak.base.F"][-1]))
 

@@ -82,6 +82,9 @@ fn generic_variables(name: &str, variables: Vec<String>) -> Group {
 /// The groups of model `model_name` (StewartBumper, ShockPulse or Foundation).
 pub fn groups(model_name: &str) -> Result<Vec<Group>> {
     Ok(match model_name {
+        // base: what the deck gives (accelerations in) and takes (force and moment on it, out);
+        // load: the load's motion; imu: what the inertial unit reads (specific force, rate);
+        // struts: the six strut forces and elongations.
         "StewartBumper" => vec![
             generic(
                 "base",
@@ -107,6 +110,13 @@ pub fn groups(model_name: &str) -> Result<Vec<Group>> {
                     },
                     xyz("LinearAcceleration", "load.a", "load.a"),
                     xyz("AngularAcceleration", "load.alpha", "load.alpha"),
+                ],
+            ),
+            generic(
+                "imu",
+                vec![
+                    xyz("AngularVelocity", "imu.omega", "imu.omega"),
+                    xyz("LinearAcceleration", "imu.f", "imu.f"),
                 ],
             ),
             generic(

@@ -1,5 +1,5 @@
 //! `Foundation`: a rigid deck mass on translational springs and dampers to the hull, the
-//! foundation a bumper stands on in a ship-level co-simulation (docs/model.md §13). Per axis,
+//! foundation a bumper stands on in a ship-level co-simulation (docs/model.md §14). Per axis,
 //! with r = x_deck − x_hull the deck's displacement relative to the hull and v = ṙ:
 //!
 //! ```text
