@@ -9,9 +9,10 @@ Writes target/examples/two_way_deck.png and prints the peaks.
 target/fmu/OspSystemStructure.xml (written by `cargo xtask ssp`) connects the instances `shock`,
 `deck` and `bumper` by the OSP variable groups of each FMU's <modelName>_OspModelDescription.xml:
 shock `a` -> deck `hull.a`, deck `deck.a` -> bumper `base.a`, bumper `base.F` -> deck `equipment.F`.
-This script copies it into a temporary folder beside links to the FMUs, once as it is (with the
-bumper's load.m as an InitialValue) and once with the deck left out (shock `a` -> bumper `base.a`:
-the rigid deck).
+This script copies it into a temporary folder beside links to the FMUs, with the bumper's load.m
+as an InitialValue: as it is (two-way), without the base.F -> equipment.F connection (one-way: the
+deck moves as if it carried nothing) and with the deck left out (shock `a` -> bumper `base.a`: the
+rigid deck).
 """
 
 import re
@@ -46,13 +47,17 @@ def system_file() -> Path:
     return path
 
 
-def variant(text: str, load_m: float, rigid: bool) -> str:
-    """The system with the bumper's load.m set, and without the deck when `rigid`."""
+def variant(text: str, load_m: float, deck: str) -> str:
+    """The system with the bumper's load.m set; `deck` = "two-way" (as written), "one-way" (the
+    bumper's force not fed back to the deck) or "rigid" (no deck: the bumper on the hull)."""
     initial = (f'<Simulator name="bumper" source="StewartBumper-fmi2.fmu">\n      <InitialValues>\n'
                f'        <InitialValue variable="load.m"><Real value="{load_m!r}"/></InitialValue>\n'
                f'      </InitialValues>\n    </Simulator>')
     text = text.replace('<Simulator name="bumper" source="StewartBumper-fmi2.fmu"/>', initial)
-    if rigid:
+    if deck == "one-way":
+        text = re.sub(r'\s*<VariableGroupConnection>\s*<VariableGroup simulator="bumper" name="base.F"/>'
+                      r'.*?</VariableGroupConnection>', "", text, flags=re.S)
+    if deck == "rigid":
         text = re.sub(r'\s*<Simulator name="deck"[^>]*/>', "", text)
         connection = ('<VariableGroupConnection>\n      <VariableGroup simulator="shock" name="a"/>\n'
                       '      <VariableGroup simulator="bumper" name="base.a"/>\n    </VariableGroupConnection>')
@@ -61,7 +66,7 @@ def variant(text: str, load_m: float, rigid: bool) -> str:
     return text
 
 
-def run(load_m: float, rigid: bool) -> tuple[np.ndarray, np.ndarray, float, float]:
+def run(load_m: float, deck: str) -> tuple[np.ndarray, np.ndarray, float, float]:
     """Time, load.a.z, and the bumper's peak.load.a.z and peak.base.F at the end."""
     source = system_file()
     work = Path(tempfile.mkdtemp(prefix="two-way-deck-"))
@@ -69,7 +74,7 @@ def run(load_m: float, rigid: bool) -> tuple[np.ndarray, np.ndarray, float, floa
         for name in ("ShockPulse", "Foundation", "StewartBumper"):
             for file in (f"{name}-fmi2.fmu", f"{name}_OspModelDescription.xml"):
                 (work / file).symlink_to(source.parent / file)
-        (work / "OspSystemStructure.xml").write_text(variant(source.read_text(), load_m, rigid))
+        (work / "OspSystemStructure.xml").write_text(variant(source.read_text(), load_m, deck))
         execution = CosimExecution.from_osp_config_file(str(work / "OspSystemStructure.xml"))
         bumper = execution.slave_index_from_instance_name("bumper")
         refs = {v.name.decode(): v.reference for v in execution.slave_variables(bumper)}
@@ -92,11 +97,12 @@ def main() -> None:
     log_output_level(CosimLogLevel.ERROR)
     fig, axes = plt.subplots(1, len(LOADS), figsize=(12, 4.5))
     for ax, (label, load_m) in zip(axes, LOADS.items()):
-        for rigid, style in ((True, "k--"), (False, "C3-")):
-            t, a, peak_a, peak_f = run(load_m, rigid)
-            deck = "rigid deck" if rigid else "compliant deck (Foundation FMU)"
-            print(f"{label}, {deck}: peak |load.a.z| {peak_a / G_N:.1f} g, peak |base.F| {peak_f / 1e3:.1f} kN")
-            ax.plot(t * 1e3, a / G_N, style, lw=1.2, label=f"{deck}: peak {peak_a / G_N:.0f} g, "
+        for deck, style, what in (("rigid", "k--", "rigid deck"),
+                                  ("one-way", "C0:", "compliant deck, no feedback of base.F"),
+                                  ("two-way", "C3-", "compliant deck, two-way")):
+            t, a, peak_a, peak_f = run(load_m, deck)
+            print(f"{label}, {what}: peak |load.a.z| {peak_a / G_N:.1f} g, peak |base.F| {peak_f / 1e3:.1f} kN")
+            ax.plot(t * 1e3, a / G_N, style, lw=1.2, label=f"{what}: peak {peak_a / G_N:.0f} g, "
                                                           f"|F| {peak_f / 1e3:.0f} kN")
         ax.set_title(f"load {label} on a 500 kg deck at 59.5 Hz")
         ax.set_xlabel("time [ms]")
