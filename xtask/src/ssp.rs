@@ -498,30 +498,6 @@ fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<()> {
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn default_variant_binds_the_z_impact_on_the_components() {
-        let xml = ssd(Axis::Z).unwrap();
-        assert!(xml.contains("source=\"resources/impact-z.ssv\""));
-        assert!(xml.contains("source=\"resources/bumper.ssv\""));
-        assert_eq!(xml.matches("<ssd:Connection ").count(), 3);
-        // No system-level connectors: the only Connectors are those of the two components.
-        assert_eq!(xml.matches("<ssd:Connectors>").count(), 2);
-    }
-
-    #[test]
-    fn impact_sets_carry_table3() {
-        let z = impact_ssv(Axis::Z).unwrap();
-        assert!(z.contains("name=\"p1\"") && z.contains("value=\"2015.0\" unit=\"g\""));
-        assert!(z.contains("value=\"0.013\" unit=\"s\""));
-        let x = impact_ssv(Axis::X).unwrap();
-        assert!(x.contains("value=\"1573.0\" unit=\"g\"") && x.contains("value=\"0.016\""));
-    }
-}
-
 // ---------------------------------------------------------------------------------------------
 // The two-way system: ShockPulse → Foundation ⇄ StewartBumper.
 
@@ -539,10 +515,15 @@ const COUPLED: [(&str, &str); 3] = [
     ("bumper", "StewartBumper-fmi2.fmu"),
 ];
 
+/// An instance and one of its groups (or variables).
+type Endpoint = (&'static str, &'static str);
+/// A variable connection: (instance, variable) of the output, then of the input.
+type VariableConnection = ((&'static str, String), (&'static str, String));
+
 /// The group connections (instance, group) → (instance, group), the first the output: the
 /// hull's acceleration, the deck's acceleration to the bumper's base, the bumper's force on the
 /// deck back to it. The groups are those of `xtask/src/osp.rs`.
-const GROUP_CONNECTIONS: [((&str, &str), (&str, &str)); 3] = [
+const GROUP_CONNECTIONS: [(Endpoint, Endpoint); 3] = [
     (("shock", "a"), ("deck", "hull.a")),
     (("deck", "deck.a"), ("bumper", "base.a")),
     (("bumper", "base.F"), ("deck", "equipment.F")),
@@ -577,7 +558,7 @@ fn variables_of(instance: &str) -> &'static [Variable] {
 
 /// The variable connections the group connections stand for, output first (checked: same
 /// size, output to input).
-fn variable_connections() -> Result<Vec<((&'static str, String), (&'static str, String))>> {
+fn variable_connections() -> Result<Vec<VariableConnection>> {
     let mut out = Vec::new();
     for ((ia, ga), (ib, gb)) in GROUP_CONNECTIONS {
         let groups_a = crate::osp::groups(model_of(ia))?;
@@ -763,4 +744,28 @@ fn write_coupled(dir: &Path) -> Result<()> {
     write_zip(&path, &entries)?;
     println!("wrote {}", paths::display(&path));
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_variant_binds_the_z_impact_on_the_components() {
+        let xml = ssd(Axis::Z).unwrap();
+        assert!(xml.contains("source=\"resources/impact-z.ssv\""));
+        assert!(xml.contains("source=\"resources/bumper.ssv\""));
+        assert_eq!(xml.matches("<ssd:Connection ").count(), 3);
+        // No system-level connectors: the only Connectors are those of the two components.
+        assert_eq!(xml.matches("<ssd:Connectors>").count(), 2);
+    }
+
+    #[test]
+    fn impact_sets_carry_table3() {
+        let z = impact_ssv(Axis::Z).unwrap();
+        assert!(z.contains("name=\"p1\"") && z.contains("value=\"2015.0\" unit=\"g\""));
+        assert!(z.contains("value=\"0.013\" unit=\"s\""));
+        let x = impact_ssv(Axis::X).unwrap();
+        assert!(x.contains("value=\"1573.0\" unit=\"g\"") && x.contains("value=\"0.016\""));
+    }
 }
