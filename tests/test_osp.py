@@ -147,3 +147,26 @@ def test_osp_system_structure_is_valid_and_connects_output_to_input():
         pairs.append((f"{a.get('simulator')}.{a.get('name')}", f"{b.get('simulator')}.{b.get('name')}"))
     assert pairs == [("shock.a", "deck.hull.a"), ("deck.deck.a", "bumper.base.a"),
                      ("bumper.base.F", "deck.equipment.F")]
+
+
+def test_coupled_ssp_is_valid_and_is_the_same_system():
+    """BumperOnDeck.ssp (the system for fmpy's SSP master) validates against the SSP 1.0 schema that
+    fmpy ships, and its connections are the variables of OspSystemStructure.xml's group connections."""
+    from fmpy.ssp.ssd import validate_tree
+
+    _ensure()
+    with zipfile.ZipFile(fmu_dir() / "BumperOnDeck.ssp") as archive:
+        ssd = etree.fromstring(archive.read("SystemStructure.ssd"))
+        assert {n for n in archive.namelist() if n.endswith(".fmu")} == {
+            f"resources/{m}-fmi2.fmu" for m in ("ShockPulse", "Foundation", "StewartBumper")}
+    validate_tree(ssd, "SystemStructureDescription.xsd")
+    ns = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription"}
+    connections = [(c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
+                   for c in ssd.iterfind(".//ssd:Connection", ns)]
+    expected = []
+    for (a, ga), (b, gb) in (("shock", "a"), ("deck", "hull.a")), (("deck", "deck.a"), ("bumper", "base.a")), \
+            (("bumper", "base.F"), ("deck", "equipment.F")):
+        model = {"shock": "ShockPulse", "deck": "Foundation", "bumper": "StewartBumper"}
+        va, vb = _groups(model[a])[ga][1], _groups(model[b])[gb][1]
+        expected += [(a, x, b, y) for x, y in zip(va, vb)]
+    assert connections == expected
