@@ -32,8 +32,17 @@ import pulses
 import runs
 from conftest import fmu_dir
 
-#: the Foundation FMU's start values (fmu/src/models/foundation/mod.rs: FoundationFmu::new)
-DECK_M, DECK_K, DECK_C = 500.0, 7.0e7, 2.0e4
+
+@functools.lru_cache(maxsize=None)
+def deck_start_values() -> tuple[float, float, float]:
+    """deck.m, deck.k.z, deck.c.z as the Foundation FMU's modelDescription states them (the
+    coupled runs use the start values)."""
+    import fmpy
+
+    md = fmpy.read_model_description(str(fmu_dir() / "Foundation-fmi2.fmu"))
+    start = {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter"}
+    return start["deck.m"], start["deck.k.z"], start["deck.c.z"]
+
 #: the run: the z impact, long enough for both peaks (the pulse ends at 13 ms)
 STOP_TIME = 0.04
 IMPACT = pulses.TABLE3["z"]
@@ -50,10 +59,12 @@ def hull_a(t: float) -> float:
 
 
 @functools.lru_cache(maxsize=None)
-def monolithic(load_m: float = 30.78, deck_m: float = DECK_M, deck_k: float = DECK_K,
-               deck_c: float = DECK_C, rigid: bool = False, stop_time: float = STOP_TIME):
-    """Times, load.a.z, |F| and deck a_z of the coupled linear model (rigid: the bumper on the hull)."""
+def monolithic(load_m: float = 30.78, rigid: bool = False, stop_time: float = STOP_TIME):
+    """Times, load.a.z and |F| of the coupled linear model with the deck of the Foundation's start
+    values (rigid: the bumper on the hull)."""
     from scipy.integrate import solve_ivp
+
+    deck_m, deck_k, deck_c = deck_start_values()
 
     stiffness, damping, mass = runs.model_matrices(m=load_m)
     mi = np.linalg.inv(mass)
