@@ -193,6 +193,22 @@ for k in range(1, N_SRS + 1):
         CONTRACT[f"srs.base.{a}[{k}]"] = ("output", "m/s2", "g")
         CONTRACT[f"srs.load.{a}[{k}]"] = ("output", "m/s2", "g")
         CONTRACT[f"srs.ratio.{a}[{k}]"] = ("output", "1", None)
+# Foundation loads (on the deck, about O, base axes) and the inertial unit (docs/model.md §12, §13).
+for a in AXES:
+    CONTRACT[f"base.F.{a}"] = ("output", "N", None)
+    CONTRACT[f"base.M.{a}"] = ("output", "N.m", None)
+    CONTRACT[f"imu.r.{a}"] = ("parameter", "m", "mm")
+    CONTRACT[f"imu.f.{a}"] = ("output", "m/s2", "g")
+    CONTRACT[f"imu.omega.{a}"] = ("output", "rad/s", None)
+CONTRACT.update({
+    "peak.base.F": ("output", "N", None),
+    "peak.base.M": ("output", "N.m", None),
+    "imu.range.f": ("parameter", "m/s2", "g"),
+    "imu.range.omega": ("parameter", "rad/s", None),
+    "peak.imu.f": ("output", "m/s2", "g"),
+    "peak.imu.omega": ("output", "rad/s", None),
+    "imu.saturated": ("output", None, None),
+})
 
 
 def test_interface_matches_the_contract(fmu):
