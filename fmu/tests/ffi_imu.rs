@@ -374,3 +374,42 @@ fn model_exchange_latches_imu_saturated_at_an_event() {
         assert_eq!((s, enter), (OK, false), "warned once");
     }
 }
+
+/// The running peaks are the largest magnitudes the unit reads: with the unit at C and no ranges
+/// (where the FMU takes them from magnitudes alone) and with both (where it resolves every
+/// reading), equal to the largest |imu.f| and |imu.omega| seen at the communication points when
+/// those are its internal steps.
+#[test]
+fn the_peaks_are_the_largest_readings() {
+    for api in APIS {
+        for offset in [false, true] {
+            let h = 1e-4;
+            let mut f = Fmu::initialized(api, |f| {
+                assert_eq!(f.set_int(&[vr("massModel"), vr("kinematics")], &[2, 2]), OK);
+                assert_eq!(f.set_real(&[vr("gravity")], &[G]), OK);
+                assert_eq!(f.set_real(&[vr("solver.step")], &[h]), OK);
+                if offset {
+                    place_sensor(f);
+                    assert_eq!(f.set_real(&[vr("imu.range.f")], &[1e6]), OK);
+                }
+            });
+            let (mut peak_f, mut peak_w): (f64, f64) = (0.0, 0.0);
+            for k in 0..200 {
+                let t = k as f64 * h;
+                let mut u = z_pulse(t);
+                u[0] = 0.3 * u[2];
+                u[4] = 2.0 * u[2] / G;
+                f.set_inputs(&u);
+                assert_eq!(f.do_step(t, h), OK);
+                peak_f = peak_f.max(norm(triple(&f, "imu.f")));
+                peak_w = peak_w.max(norm(triple(&f, "imu.omega")));
+            }
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b;
+            assert!(close(f.real("peak.imu.f"), peak_f), "{offset}: {peak_f}");
+            assert!(
+                close(f.real("peak.imu.omega"), peak_w),
+                "{offset}: {peak_w}"
+            );
+        }
+    }
+}

@@ -7,7 +7,6 @@
 use super::imu::motion_of_outputs;
 use super::BumperFmu;
 use crate::fmi::model::{ModelFailure, StepOutcome};
-use crate::physics::instrument;
 use crate::physics::large_motion::{Kinematics, Outputs, Plant, PlantState};
 use crate::physics::model::carry;
 use crate::physics::simulation::Sample;
@@ -88,7 +87,7 @@ impl BumperFmu {
         // state have it).
         let mut imu = self.imu;
         let mut saturated_at = None;
-        let (r, gravity, omega0) = (self.imu.r, self.large.gravity, self.base_omega);
+        let (gravity, omega0) = (self.large.gravity, self.base_omega);
         let base_omega_at = |t: f64| -> [f64; 3] {
             let tau = t - time;
             std::array::from_fn(|i| {
@@ -106,7 +105,7 @@ impl BumperFmu {
                 &o.load_acceleration,
                 &base_omega_at(t),
             );
-            if imu.observe(&instrument::reading(&motion, &r, gravity)) && !imu.saturated {
+            if imu.observe(&motion, gravity) && !imu.saturated {
                 imu.saturated = true;
                 saturated_at = Some(t);
             }

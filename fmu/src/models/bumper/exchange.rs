@@ -133,8 +133,7 @@ impl BumperFmu {
         let lengths = model.hexapod.lengths;
         let motion =
             motion_of_outputs(&o.pose, &o.velocity, &o.load_acceleration, &self.base_omega);
-        let reading = self.imu_reading(&motion);
-        let over_range = self.imu.observe(&reading);
+        let over_range = self.imu.observe(&motion, self.large.gravity);
         let saturated = over_range && !self.imu.saturated && !self.imu.pending;
         self.imu.pending |= saturated;
         if !linear {

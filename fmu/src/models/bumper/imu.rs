@@ -51,12 +51,27 @@ impl Imu {
             || beyond(&reading.angular_rate, self.range_omega)
     }
 
-    /// Takes a reading into the running peaks; true when it exceeds a range.
-    pub fn observe(&mut self, reading: &Reading<f64>) -> bool {
+    /// Takes the reading in `motion` under `gravity` into the running peaks; true when it
+    /// exceeds a range. With the unit at C and no ranges the peaks need only the magnitudes,
+    /// which the turn into load axes keeps: then the reading is not resolved (the fast path of
+    /// every internal step by default).
+    #[inline]
+    pub fn observe(&mut self, motion: &Motion<f64>, gravity: f64) -> bool {
+        if self.r == [0.0; 3] && self.range_f == 0.0 && self.range_omega == 0.0 {
+            let mut at_c = motion.acceleration;
+            at_c[2] += gravity;
+            self.take_peaks(&at_c, &motion.omega);
+            return false;
+        }
+        let reading = instrument::reading(motion, &self.r, gravity);
+        self.take_peaks(&reading.specific_force, &reading.angular_rate);
+        self.over_range(&reading)
+    }
+
+    fn take_peaks(&mut self, specific_force: &[f64; 3], angular_rate: &[f64; 3]) {
         let norm = |v: &[f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        self.peak_f = self.peak_f.max(norm(&reading.specific_force));
-        self.peak_omega = self.peak_omega.max(norm(&reading.angular_rate));
-        self.over_range(reading)
+        self.peak_f = self.peak_f.max(norm(specific_force));
+        self.peak_omega = self.peak_omega.max(norm(angular_rate));
     }
 
     /// The warning of a first saturation at time t.
