@@ -218,6 +218,9 @@ fn settable() -> Vec<(u32, f64)> {
         ("solver.step", 1e-4),
         ("solver.tolerance", 1e-6),
         ("validity.strokeLimit", 0.1),
+        ("imu.r.x", 0.1),
+        ("imu.range.f", 500.0),
+        ("imu.range.omega", 5.0),
         ("load.a.z", 1.0),
         ("mode[1].frequency", 1.0),
         ("time", 1.0),
@@ -991,7 +994,7 @@ fn random_api_sequences() {
                 let s = check(&mut counts, l.fmu.set_real(&vrs, &values), "set");
                 assert!(s == OK || s == ERROR);
                 if values.iter().any(|v| !v.is_finite())
-                    || vrs.iter().any(|&v| v as usize >= all.len())
+                    || vrs.iter().any(|&v| v as usize >= Model::variables().len())
                 {
                     assert_eq!(s, ERROR, "set {vrs:?} = {values:?}");
                 }

@@ -237,3 +237,65 @@ fn state_restores_the_phase() {
         assert_eq!(f.do_step(H, H), OK);
     }
 }
+
+/// The foundation loads and the inertial unit through FMU states: with nonlinear kinematics,
+/// gravity, end stops, the unit off-centre and a range the impact exceeds, a state saved before
+/// the saturation and one after it continue bit-identically (every Real, `imu.saturated` and
+/// its warning), set in place and serialized into a new instance.
+#[test]
+fn foundation_loads_and_the_inertial_unit_are_in_the_state() {
+    let bools = [vr("imu.saturated"), vr("validity.exceeded")];
+    let setup = |f: &mut Fmu| {
+        assert_eq!(f.set_int(&[vr("massModel"), vr("kinematics")], &[2, 2]), OK);
+        assert_eq!(f.set_real(&[vr("gravity")], &[9.81]), OK);
+        assert_eq!(f.set_bool(&[vr("stop.enable")], &[true]), OK);
+        let r = [vr("imu.r.x"), vr("imu.r.y"), vr("imu.r.z")];
+        assert_eq!(f.set_real(&r, &[0.1, -0.05, 0.12]), OK);
+        assert_eq!(f.set_real(&[vr("imu.range.f")], &[30.0 * 9.81]), OK);
+    };
+    for api in APIS {
+        for at in [5, 40] {
+            let mut f = Fmu::initialized(api, setup);
+            run_pulse(&mut f, 0, H, at);
+            assert_eq!(
+                f.get_bool(&bools).1[0],
+                at == 40,
+                "saturated before step {at}"
+            );
+            let mut saved: State = std::ptr::null_mut();
+            assert_eq!(f.get_state(&mut saved), OK);
+            let (blob_status, blob) = f.serialize(saved);
+            assert_eq!(blob_status, OK);
+            let (first, s1) = run_pulse(&mut f, at, H, N);
+            let after = f.get_bool(&bools).1;
+            assert!(after[0], "the impact saturates the unit");
+            assert!(f.real("peak.base.F") > 0.0 && f.real("peak.imu.f") > 30.0 * 9.81);
+            assert_eq!(f.set_state(saved), OK);
+            let (second, s2) = run_pulse(&mut f, at, H, N);
+            assert_eq!(
+                s1, s2,
+                "{api:?} from step {at}: the statuses (the warning) repeat"
+            );
+            assert_bits_eq(
+                &first,
+                &second,
+                &format!("{api:?} from step {at}: set state"),
+            );
+            assert_eq!(f.get_bool(&bools).1, after);
+            let mut g = Fmu::new(api);
+            let mut restored: State = std::ptr::null_mut();
+            assert_eq!(g.deserialize(&blob, &mut restored), OK);
+            assert_eq!(g.set_state(restored), OK);
+            let (third, s3) = run_pulse(&mut g, at, H, N);
+            assert_eq!(s1, s3);
+            assert_bits_eq(
+                &first,
+                &third,
+                &format!("{api:?} from step {at}: deserialized"),
+            );
+            assert_eq!(g.get_bool(&bools).1, after);
+            assert_eq!(f.free_state(&mut saved), OK);
+            assert_eq!(g.free_state(&mut restored), OK);
+        }
+    }
+}
