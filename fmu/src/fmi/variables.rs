@@ -403,18 +403,6 @@ pub const UNITS: &[Unit] = &[
         }],
     },
     Unit {
-        name: "N.m",
-        kg: 1,
-        m: 2,
-        s: -2,
-        rad: 0,
-        factor: 1.0,
-        display_units: &[DisplayUnit {
-            name: "kN.m",
-            factor: 1e-3,
-        }],
-    },
-    Unit {
         name: "N/m",
         kg: 1,
         m: 0,
