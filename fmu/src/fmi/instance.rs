@@ -492,7 +492,10 @@ impl<M: FmuModel> Instance<M> {
                     "{}: initialized at t = {}",
                     self.name, self.start_time
                 ));
-                Status::Ok
+                match self.model.initialization_warning() {
+                    Some(w) => self.fail(Status::Warning, &w),
+                    None => Status::Ok,
+                }
             }
             Err(failure) => {
                 self.phase = Phase::Error;

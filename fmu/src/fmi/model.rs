@@ -23,6 +23,12 @@ pub trait FmuModel: Clone + Send + Sized + 'static {
     fn set_input_derivative(&mut self, index: usize, order: i32, value: f64) -> Result<(), String>;
     /// Leaves initialization mode: validates the parameters and builds what stepping needs.
     fn initialize(&mut self, start_time: f64) -> Result<(), ModelFailure>;
+
+    /// A warning to log (logStatusWarning) when initialization succeeded with settings the
+    /// user should know of (e.g. a broken strut); the call then returns a warning status.
+    fn initialization_warning(&self) -> Option<String> {
+        None
+    }
     /// Advances from `time` by `step`. On failure the model keeps its last good state.
     fn do_step(&mut self, time: f64, step: f64) -> Result<StepOutcome, ModelFailure>;
     /// The model's current time.

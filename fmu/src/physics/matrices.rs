@@ -1,16 +1,26 @@
 //! Stiffness, damping and mass matrices (paper 3.1.3–3.1.4, eq. 16–20; docs/model.md §3).
 
 use crate::physics::params::{Load, MassModel, Strut};
-use nalgebra::{Matrix3, Matrix6};
+use nalgebra::{Matrix3, Matrix6, Vector6};
 
-/// K = k J_qᵀ J_q (eq. 16): six identical struts, each a spring along its axis.
+/// K = J_qᵀ diag(k_i) J_q, k_i = k · kScale_i (eq. 16, which has six identical struts:
+/// k J_qᵀ J_q); each a spring along its axis (docs/model.md §9).
 pub fn stiffness(jacobian: &Matrix6<f64>, strut: &Strut) -> Matrix6<f64> {
-    jacobian.transpose() * jacobian * strut.k
+    let scales = Vector6::from(strut.k_scale);
+    if scales == Vector6::repeat(1.0) {
+        return jacobian.transpose() * jacobian * strut.k;
+    }
+    jacobian.transpose() * Matrix6::from_diagonal(&(scales * strut.k)) * jacobian
 }
 
-/// C = c J_qᵀ J_q (eq. 17): the dampers act along the same axes, so C = (c/k) K.
+/// C = J_qᵀ diag(c_i) J_q (eq. 17: c J_qᵀ J_q): the dampers act along the same axes, so
+/// C = (c/k) K while the scales of every strut agree.
 pub fn damping(jacobian: &Matrix6<f64>, strut: &Strut) -> Matrix6<f64> {
-    jacobian.transpose() * jacobian * strut.c
+    let scales = Vector6::from(strut.c_scale);
+    if scales == Vector6::repeat(1.0) {
+        return jacobian.transpose() * jacobian * strut.c;
+    }
+    jacobian.transpose() * Matrix6::from_diagonal(&(scales * strut.c)) * jacobian
 }
 
 /// Rotational inertia used in the mass matrix for the chosen mass model.

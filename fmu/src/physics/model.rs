@@ -86,8 +86,20 @@ impl BumperModel {
         // M is positive definite after validation (m > 0, I_C SPD, the parallel-axis term is PSD)
         // and K is after the conditioning check: modes fail only when the values overflow or
         // underflow in floating point, which the parameters cause, not the geometry.
-        let modes = modes::solve(&stiffness, &mass, c_over_k)
+        let mut modes = modes::solve(&stiffness, &mass, c_over_k)
             .ok_or_else(|| extreme("the natural frequencies are not finite and positive"))?;
+        if !parameters.strut.proportional() {
+            // C is not (c/k) K: the diagonal of φᵀ C φ, the modal damping the modes see.
+            for i in 0..6 {
+                let phi = modes.shapes.column(i);
+                let w = modes.omega[i];
+                modes.damping_ratio[i] = if w > 0.0 {
+                    (phi.transpose() * damping * phi)[0] / (2.0 * w)
+                } else {
+                    0.0
+                };
+            }
+        }
         let mass_inv = mass
             .try_inverse()
             .filter(|m| m.iter().all(|v| v.is_finite()))
@@ -148,11 +160,16 @@ impl BumperModel {
         self.jacobian * x.fixed_rows::<6>(0)
     }
 
-    /// Strut forces f = k Δl + c Δl̇ [N] (positive = tension).
+    /// Strut forces of the linear law f_i = k_i Δl + c_i Δl̇ [N] (positive = tension).
     #[inline]
     pub fn strut_force(&self, x: &State) -> Vector6<f64> {
         let s = &self.parameters.strut;
-        self.jacobian * (x.fixed_rows::<6>(0) * s.k + x.fixed_rows::<6>(6) * s.c)
+        if s.k_scale == [1.0; 6] && s.c_scale == [1.0; 6] {
+            return self.jacobian * (x.fixed_rows::<6>(0) * s.k + x.fixed_rows::<6>(6) * s.c);
+        }
+        let dl = self.jacobian * x.fixed_rows::<6>(0);
+        let rate = self.jacobian * x.fixed_rows::<6>(6);
+        Vector6::from_fn(|i, _| dl[i] * s.k_of(i) + rate[i] * s.c_of(i))
     }
 
     /// Mechanical energy ½ q̇ᵀ M q̇ + ½ qᵀ K q of the relative motion [J].
@@ -202,6 +219,12 @@ impl LinearSystem for BumperModel {
     /// the symmetric eigenproblem K φ = ω² M φ rather than from A itself, whose non-symmetric
     /// eigenvalue solver loses them when the stiffness is extreme (|λ| larger than ‖A‖).
     fn eigenvalues(&self) -> Vec<Complex<f64>> {
+        if !self.parameters.strut.proportional() {
+            // Per-strut scales that differ between k and c: no modal decoupling, the
+            // eigenvalues of A itself (a well-scaled A at such values).
+            let a = crate::physics::solver::stability::system_matrix(self);
+            return a.complex_eigenvalues().iter().copied().collect();
+        }
         let modes = &self.modes;
         let mut out = Vec::with_capacity(12);
         for (w, z) in modes.omega.iter().zip(modes.damping_ratio.iter()) {

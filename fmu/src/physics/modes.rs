@@ -9,7 +9,9 @@ pub struct Modes {
     pub omega: Vector6<f64>,
     /// Mass-normalised mode shapes φ_i (columns): φᵀ M φ = I, φᵀ K φ = diag(ω²).
     pub shapes: Matrix6<f64>,
-    /// Modal damping ratios ζ_i = (c/k) ω_i / 2, exact because C = (c/k) K.
+    /// Modal damping ratios ζ_i = (c/k) ω_i / 2, exact while C = (c/k) K (every strut's
+    /// scales alike); otherwise φ_iᵀ C φ_i / (2 ω_i), the diagonal of the modal damping
+    /// (`BumperModel::new`), 0 for a freed mode.
     pub damping_ratio: Vector6<f64>,
 }
 
@@ -20,9 +22,13 @@ impl Modes {
     }
 }
 
+/// ω² below this fraction of the largest is a freed mode (0 Hz): a broken strut's. The
+/// rounding of the reduction leaves ~1e-15 there; a real mode of the bumper is above 1e-4.
+pub const FREED_MODE: f64 = 1e-10;
+
 /// Solves the generalised symmetric eigenproblem by Cholesky reduction M = L Lᵀ:
 /// (L⁻¹ K L⁻ᵀ) v = ω² v, φ = L⁻ᵀ v. `c_over_k` gives the modal damping ratios.
-/// Returns `None` when M is not positive definite, K has a non-positive eigenvalue, or the
+/// Returns `None` when M is not positive definite, K has a negative eigenvalue, or the
 /// values are not finite in floating point.
 pub fn solve(stiffness: &Matrix6<f64>, mass: &Matrix6<f64>, c_over_k: f64) -> Option<Modes> {
     let l = mass.cholesky()?.unpack();
@@ -48,12 +54,16 @@ pub fn solve(stiffness: &Matrix6<f64>, mass: &Matrix6<f64>, c_over_k: f64) -> Op
     order.sort_by(|&a, &b| lambdas[a].total_cmp(&lambdas[b]));
     let mut omega = Vector6::zeros();
     let mut shapes = Matrix6::zeros();
+    // A broken strut (kScale = 0) frees a mode: its ω² is zero but for rounding, which the
+    // largest eigenvalue scales. It is reported as 0 Hz.
+    let largest = lambdas.iter().fold(0.0_f64, |a, &b| a.max(b));
+    let freed = FREED_MODE * largest;
     for (slot, &i) in order.iter().enumerate() {
         let lambda = lambdas[i];
-        if lambda <= 0.0 || !lambda.is_finite() {
+        if !lambda.is_finite() || lambda < -freed || largest <= 0.0 {
             return None;
         }
-        omega[slot] = lambda.sqrt();
+        omega[slot] = if lambda <= freed { 0.0 } else { lambda.sqrt() };
         let phi = l_inv.transpose() * eigen.eigenvectors.column(i);
         shapes.set_column(slot, &phi);
     }

@@ -1,7 +1,9 @@
 //! The paper's three-stage solution (4.2; docs/model.md §6) and the peaks it is judged by (eq. 33).
 
 use crate::physics::excitation::Excitation;
-use crate::physics::large_motion::{stops, LinearWithStops, NonlinearModel, Outputs, Plant};
+use crate::physics::large_motion::{
+    stops, Hysteretic, LinearWithStops, NonlinearModel, Outputs, Plant,
+};
 use crate::physics::model::{carry, BumperModel, State};
 use crate::physics::params::ModelError;
 use crate::physics::solver::{
@@ -213,17 +215,20 @@ pub fn check_contact_stability(
     contact: Result<Option<BumperModel>, ModelError>,
 ) -> Result<(), SolverError> {
     let contact = contact.map_err(|e| SolverError::Settings {
-        reason: format!("the model with every strut on its end stop: {e}"),
+        reason: format!(
+            "the model with every strut at the law's largest tangent and on its end stop: {e}"
+        ),
     })?;
     match contact {
         Some(model) => solver
             .check_stability(&model)
             .map_err(|e| SolverError::Settings {
                 reason: format!(
-                "with every strut on its end stop (strut.k + stop.k = {} N/m, strut.c + stop.c = \
-                 {} N.s/m): {e}",
-                model.parameters.strut.k, model.parameters.strut.c
-            ),
+                    "with every strut at its law's largest tangent stiffness and on its end \
+                     stop where the stops are on (strut.k + stop.k = {} N/m, strut.c + stop.c = \
+                     {} N.s/m, the law's tangent taking strut.k's and strut.c's place): {e}",
+                    model.parameters.strut.k, model.parameters.strut.c
+                ),
             }),
         None => Ok(()),
     }
@@ -329,6 +334,64 @@ pub fn simulate_plant(
         Plant::Linear(m) => simulate_system(m, excitation, settings),
         Plant::LinearWithStops(m) => simulate_system(m, excitation, settings),
         Plant::Nonlinear(m) => simulate_system(m, excitation, settings),
+        Plant::LinearBoucWen(m) => simulate_system(m, excitation, settings),
+        Plant::NonlinearBoucWen(m) => simulate_system(m, excitation, settings),
+    }
+}
+
+impl Simulated<18> for Hysteretic<LinearWithStops> {
+    fn com(&self) -> Vector3<f64> {
+        self.0.model.parameters.load.com
+    }
+    fn rest(&self) -> SVector<f64, 18> {
+        Hysteretic::<LinearWithStops>::rest()
+    }
+    fn outputs_of(&self, x: &SVector<f64, 18>) -> Outputs {
+        self.outputs(x)
+    }
+    fn stop_base(
+        &self,
+        x: &mut SVector<f64, 18>,
+        velocity: &Vector6<f64>,
+        displacement: &Vector6<f64>,
+    ) {
+        let mut load = State::from_fn(|i, _| x[i]);
+        stop_base_linear(&self.0.model.parameters.load.com, &mut load, velocity, displacement);
+        x.fixed_rows_mut::<12>(0).copy_from(&load);
+    }
+    fn linear_model(&self) -> Option<&BumperModel> {
+        Some(&self.0.model)
+    }
+    fn contact_model(&self) -> Result<Option<BumperModel>, ModelError> {
+        self.0.stops.contact_model(&self.0.model.parameters)
+    }
+}
+
+impl Simulated<22> for Hysteretic<NonlinearModel> {
+    fn com(&self) -> Vector3<f64> {
+        NonlinearModel::com(&self.0)
+    }
+    fn rest(&self) -> SVector<f64, 22> {
+        Hysteretic::<NonlinearModel>::rest(self)
+    }
+    fn outputs_of(&self, x: &SVector<f64, 22>) -> Outputs {
+        self.outputs(x)
+    }
+    fn stop_base(
+        &self,
+        x: &mut SVector<f64, 22>,
+        velocity: &Vector6<f64>,
+        displacement: &Vector6<f64>,
+    ) {
+        let mut load = SVector::<f64, 16>::from_fn(|i, _| x[i]);
+        NonlinearModel::stop_base(&self.0, &mut load, velocity, displacement);
+        x.fixed_rows_mut::<16>(0).copy_from(&load);
+    }
+    fn linear_model(&self) -> Option<&BumperModel> {
+        None
+    }
+    fn contact_model(&self) -> Result<Option<BumperModel>, ModelError> {
+        self.0.settings.stops.contact_model(&self.0.parameters)
     }
 }
 

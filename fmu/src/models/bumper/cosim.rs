@@ -115,7 +115,10 @@ impl BumperFmu {
         self.exceeded = exceeded;
         match &self.plant_state {
             PlantState::Nonlinear(x) => self.base_omega = [x[13], x[14], x[15]],
-            PlantState::Linear(_) => self.integrate_base_omega(step),
+            PlantState::NonlinearHysteretic(x) => self.base_omega = [x[13], x[14], x[15]],
+            PlantState::Linear(_) | PlantState::LinearHysteretic(_) => {
+                self.integrate_base_omega(step)
+            }
         }
         self.time = time + step;
         // An input derivative is for the communication step that follows it (FMI 2 §4.2.1):

@@ -36,7 +36,7 @@ use crate::physics::large_motion::{
     LargeMotion, Plant, PlantState, EVENT_INDICATOR_DIM, EXCHANGE_STATE_DIM,
 };
 use crate::physics::model::{BumperModel, State};
-use crate::physics::params::Parameters;
+use crate::physics::params::{Parameters, StrutLaw};
 use crate::physics::simulation::{check_contact_stability, Peaks, Sample};
 use crate::physics::solver::{
     InputInterpolation, Method, Mode, Solver, SolverError, SolverSettings,
@@ -232,6 +232,17 @@ impl BumperFmu {
         let invalid = |e: crate::physics::params::ModelError| ModelFailure::Invalid(e.to_string());
         self.large.validate(&self.parameters).map_err(invalid)?;
         self.large.check_method(self.method).map_err(invalid)?;
+        LargeMotion::check_law_method(&self.parameters, self.method).map_err(invalid)?;
+        if self.interface == Interface::ModelExchange
+            && self.parameters.strut.law == StrutLaw::BoucWen
+        {
+            return Err(ModelFailure::Invalid(
+                "parameter strut.law = 3 (boucWen) is offered in co-simulation only: its six \
+                 hysteretic states z are not continuous states of model exchange in this \
+                 version; use strut.law = 1 or 2 there"
+                    .into(),
+            ));
+        }
         Plant::new(self.parameters, self.large).map_err(invalid)
     }
 
@@ -377,6 +388,23 @@ impl FmuModel for BumperFmu {
         self.solver = Some(solver);
         self.mode = 0;
         Ok(())
+    }
+
+    /// A broken strut (`strut[i].kScale` = 0): allowed, its freed mode reported as 0 Hz.
+    fn initialization_warning(&self) -> Option<String> {
+        let broken = self.parameters.strut.broken();
+        if broken.is_empty() {
+            return None;
+        }
+        let names: Vec<String> = broken
+            .iter()
+            .map(|i| format!("strut[{}].kScale = 0", i + 1))
+            .collect();
+        Some(format!(
+            "{}: a broken strut (no spring); the hexapod has a freed mode, reported as \
+             mode[1].frequency = 0 Hz, in which the load moves without restoring force",
+            names.join(", ")
+        ))
     }
 
     fn do_step(&mut self, time: f64, step: f64) -> Result<StepOutcome, ModelFailure> {

@@ -11,7 +11,7 @@ use crate::fmi::table::{Field, Table, TableBuilder};
 use crate::fmi::variables::enumeration;
 use crate::fmi::variables::{Causality, DependencyKind, Variable};
 use crate::physics::large_motion::{stops, Kinematics};
-use crate::physics::params::MassModel;
+use crate::physics::params::{MassModel, StrutLaw};
 use crate::physics::solver::Method;
 use std::sync::OnceLock;
 
@@ -97,6 +97,11 @@ enumeration!(Method, "solver.method", {
     2 => Method::DormandPrince45 = "dopri45",
     3 => Method::Exact = "exact",
 });
+enumeration!(StrutLaw, "strut.law", {
+    1 => StrutLaw::Linear = "linear",
+    2 => StrutLaw::PowerDamper = "powerDamper",
+    3 => StrutLaw::BoucWen = "boucWen",
+});
 enumeration!(Kinematics, "kinematics", {
     1 => Kinematics::Linear = "linear",
     2 => Kinematics::Nonlinear = "nonlinear",
@@ -120,6 +125,7 @@ impl BumperFmu {
         Self::srs_rows(&mut t);
         Self::base_rotation_rows(&mut t);
         Self::stop_gap_rows(&mut t);
+        Self::strut_law_rows(&mut t);
         t.build()
     }
 
@@ -716,6 +722,93 @@ impl BumperFmu {
                 .unit("m", Some("mm"))
                 .event_indicator();
             }
+        }
+    }
+
+    /// The struts' force law and the per-strut scales (docs/model.md §9), after every other
+    /// row.
+    fn strut_law_rows(t: &mut TableBuilder<BumperFmu>) {
+        use Causality::*;
+        t.stored(
+            "strut.law",
+            Parameter,
+            "Force law of the struts: 1 = linear (the paper, f = k dl + c l'), 2 = powerDamper \
+             (f = k dl + c |l'|^alpha sgn(l'), smoothed below 1 mm/s), 3 = boucWen (f = a k dl + \
+             (1 - a) k z + c l', z' = [A - |z|^n (gamma + beta sgn(l' z))] l'; co-simulation \
+             only); the linear model's matrices and modes stay the linear law's; the exact \
+             method serves law 1 only",
+            field!(parameters.strut.law),
+        );
+        t.stored(
+            "strut.alpha",
+            Parameter,
+            "Exponent of the power damper (strut.law = 2), 0.1 to 2 (1 = linear)",
+            field!(parameters.strut.alpha),
+        )
+        .unit("1", None)
+        .range(Some(0.1), Some(2.0));
+        t.stored(
+            "strut.bw.a",
+            Parameter,
+            "Bouc-Wen (strut.law = 3): share a of the elastic stiffness a k, 0 to 1",
+            field!(parameters.strut.bouc_wen.a),
+        )
+        .unit("1", None)
+        .range(Some(0.0), Some(1.0));
+        t.stored(
+            "strut.bw.n",
+            Parameter,
+            "Bouc-Wen: exponent n > 0, the sharpness of yield",
+            field!(parameters.strut.bouc_wen.n),
+        )
+        .unit("1", None)
+        .range(Some(0.0), None);
+        t.stored(
+            "strut.bw.gamma",
+            Parameter,
+            "Bouc-Wen: gamma [1/m^n]; beta + gamma > 0 (or both 0: the linear spring)",
+            field!(parameters.strut.bouc_wen.gamma),
+        );
+        t.stored(
+            "strut.bw.beta",
+            Parameter,
+            "Bouc-Wen: beta [1/m^n]; the yield elongation is (A / (beta + gamma))^(1/n)",
+            field!(parameters.strut.bouc_wen.beta),
+        );
+        t.stored(
+            "strut.bw.A",
+            Parameter,
+            "Bouc-Wen: A > 0, the initial slope dz/dl",
+            field!(parameters.strut.bouc_wen.amplitude),
+        )
+        .unit("1", None)
+        .range(Some(0.0), None);
+        for i in 0..6 {
+            t.stored(
+                format!("strut[{}].kScale", i + 1),
+                Parameter,
+                &format!(
+                    "Factor on strut {}'s stiffness, k_{0} = strut.k * kScale (>= 0; 0 = a \
+                     broken strut: its freed mode reported as 0 Hz, a warning logged)",
+                    i + 1
+                ),
+                field!(parameters.strut.k_scale[i]),
+            )
+            .unit("1", None)
+            .range(Some(0.0), None);
+        }
+        for i in 0..6 {
+            t.stored(
+                format!("strut[{}].cScale", i + 1),
+                Parameter,
+                &format!(
+                    "Factor on strut {}'s damping, c_{0} = strut.c * cScale (>= 0)",
+                    i + 1
+                ),
+                field!(parameters.strut.c_scale[i]),
+            )
+            .unit("1", None)
+            .range(Some(0.0), None);
         }
     }
 

@@ -24,7 +24,7 @@
 
 use super::algebra::{self, V3};
 use super::stops;
-use super::{LinearWithStops, NonlinearModel, Outputs, Plant, PlantState, Scalar};
+use super::{laws, Hysteretic, LinearWithStops, NonlinearModel, Outputs, Plant, PlantState, Scalar};
 use crate::physics::model::{BumperModel, State};
 use crate::physics::solver::Mode;
 use nalgebra::{SMatrix, Vector6};
@@ -83,9 +83,14 @@ fn evaluate_linear<T: Scalar>(
             stop_force[i] = stops::force(&s.stops, mode, i, elongation[i], rate[i]);
         }
     }
+    let strut = &model.parameters.strut;
+    // The stops and what the law adds to the linear law's K and C (docs/model.md §9).
+    let extra: [T; 6] = std::array::from_fn(|i| {
+        stop_force[i] + laws::beyond_linear(strut, i, elongation[i], rate[i], zero)
+    });
     let mut acceleration = apply(&model.acceleration_map, &y[0..12]);
     if let Some(s) = stops {
-        let push = apply(s.stop_map(), &stop_force);
+        let push = apply(s.stop_map(), &extra);
         for i in 0..6 {
             acceleration[i] -= push[i];
         }
@@ -100,7 +105,6 @@ fn evaluate_linear<T: Scalar>(
         base[4],
         base[5],
     ];
-    let strut = &model.parameters.strut;
     let mut out = [zero; EXCHANGE_STATE_DIM];
     for i in 0..6 {
         out[i] = y[6 + i];
@@ -113,7 +117,7 @@ fn evaluate_linear<T: Scalar>(
         strut_elongation: elongation,
         strut_rate: rate,
         strut_force: std::array::from_fn(|i| {
-            elongation[i] * strut.k + rate[i] * strut.c + stop_force[i]
+            elongation[i] * strut.k_of(i) + rate[i] * strut.c_of(i) + extra[i]
         }),
         stop_force,
     }
@@ -233,6 +237,10 @@ impl Plant {
             Plant::Linear(m) => m.evaluate(y, base),
             Plant::LinearWithStops(m) => m.evaluate(mode, y, base),
             Plant::Nonlinear(m) => m.evaluate(mode, y, base),
+            // Model exchange refuses Bouc–Wen struts at initialization (their z are no
+            // continuous states of it): these evaluate at z = 0, for completeness only.
+            Plant::LinearBoucWen(m) => m.0.evaluate(mode, y, base),
+            Plant::NonlinearBoucWen(m) => m.0.evaluate(mode, y, base),
         }
     }
 
@@ -240,7 +248,7 @@ impl Plant {
     /// of π or more: module documentation).
     pub fn plant_state(&self, y: &[f64; EXCHANGE_STATE_DIM]) -> Result<PlantState, String> {
         match self {
-            Plant::Nonlinear(m) => {
+            Plant::Nonlinear(m) | Plant::NonlinearBoucWen(Hysteretic(m)) => {
                 let angle = (y[3] * y[3] + y[4] * y[4] + y[5] * y[5]).sqrt();
                 if angle >= std::f64::consts::PI {
                     return Err(format!(
@@ -251,7 +259,7 @@ impl Plant {
                 }
                 Ok(PlantState::Nonlinear(m.internal_state(y).into()))
             }
-            Plant::Linear(_) | Plant::LinearWithStops(_) => {
+            Plant::Linear(_) | Plant::LinearWithStops(_) | Plant::LinearBoucWen(_) => {
                 Ok(PlantState::Linear(State::from_column_slice(&y[..12])))
             }
         }
@@ -289,7 +297,10 @@ impl Plant {
         match self {
             Plant::Linear(_) => None,
             Plant::LinearWithStops(m) => Some(&m.stops).filter(|s| s.enable),
-            Plant::Nonlinear(m) => Some(&m.settings.stops).filter(|s| s.enable),
+            Plant::Nonlinear(m) | Plant::NonlinearBoucWen(Hysteretic(m)) => {
+                Some(&m.settings.stops).filter(|s| s.enable)
+            }
+            Plant::LinearBoucWen(m) => Some(&m.0.stops).filter(|s| s.enable),
         }
     }
 }

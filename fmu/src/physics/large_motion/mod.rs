@@ -4,13 +4,17 @@
 //! - [`settings`]: `kinematics`, the end stops (`stop.*`) and `gravity`, and their validation;
 //! - [`stops`]: the end-stop force law and contact modes, shared by both kinematics;
 //! - [`rigid`]: the nonlinear model (rigid load on six two-force struts, finite rotations);
-//! - [`linear_stops`]: the linear model with end stops;
+//! - [`laws`]: the struts' force laws (linear, power damper, Bouc–Wen), both kinematics;
+//! - [`linear_stops`]: the linear model with end stops and the non-linear laws;
+//! - [`hysteretic`]: the plants of Bouc–Wen struts, whose states add the six z_i;
 //! - [`exchange`]: the 15 continuous states of model exchange, and what is read at them;
 //! - [`plant`]: whichever of the three a set of settings asks for ([`Plant`]), its state
 //!   ([`PlantState`]) and one way to advance and read it.
 
 mod algebra;
 pub mod exchange;
+pub mod hysteretic;
+pub mod laws;
 pub mod linear_stops;
 pub mod plant;
 pub mod rigid;
@@ -19,6 +23,7 @@ pub mod stops;
 
 pub use algebra::{from_rotation_vector, rotation_vector};
 pub use exchange::{Evaluation, EVENT_INDICATOR_DIM, EXCHANGE_STATE_DIM};
+pub use hysteretic::{Hysteretic, LinearHystereticState, NonlinearHystereticState};
 pub use linear_stops::LinearWithStops;
 pub use plant::{Plant, PlantState};
 pub use rigid::{NonlinearModel, NonlinearState, StrutMotion, Wrench, NONLINEAR_STATE_DIM};

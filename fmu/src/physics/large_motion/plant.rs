@@ -3,9 +3,12 @@
 //! as [`Outputs`]. The dispatch on the variant happens once per call, never per step, so the
 //! linear model keeps its fast path.
 
-use super::{Kinematics, LargeMotion, LinearWithStops, NonlinearModel, NonlinearState, Outputs};
+use super::{
+    Hysteretic, Kinematics, LargeMotion, LinearHystereticState, LinearWithStops, NonlinearHystereticState,
+    NonlinearModel, NonlinearState, Outputs,
+};
 use crate::physics::model::{BumperModel, State};
-use crate::physics::params::{ModelError, Parameters};
+use crate::physics::params::{ModelError, Parameters, StrutLaw};
 use crate::physics::solver::{FirstOrderSystem, Input, Solver, SolverError};
 use nalgebra::{SVector, Vector6};
 
@@ -21,6 +24,10 @@ pub enum Plant {
     LinearWithStops(LinearWithStops),
     /// Nonlinear kinematics (with or without stops, with or without gravity).
     Nonlinear(NonlinearModel),
+    /// The paper's linear kinematics with Bouc–Wen struts (18 states).
+    LinearBoucWen(Hysteretic<LinearWithStops>),
+    /// Nonlinear kinematics with Bouc–Wen struts (22 states).
+    NonlinearBoucWen(Hysteretic<NonlinearModel>),
 }
 
 impl Plant {
@@ -29,13 +36,21 @@ impl Plant {
     /// leaves out the preload's geometric stiffness).
     pub fn new(parameters: Parameters, settings: LargeMotion) -> Result<Self, ModelError> {
         settings.validate(&parameters)?;
+        let bouc_wen = parameters.strut.law == StrutLaw::BoucWen;
         match settings.kinematics {
             Kinematics::Nonlinear => {
-                Ok(Plant::Nonlinear(NonlinearModel::new(parameters, settings)?))
+                let model = NonlinearModel::new(parameters, settings)?;
+                Ok(if bouc_wen {
+                    Plant::NonlinearBoucWen(Hysteretic(model))
+                } else {
+                    Plant::Nonlinear(model)
+                })
             }
             Kinematics::Linear => {
                 let model = BumperModel::new(parameters)?;
-                Ok(if settings.stops.enable {
+                Ok(if bouc_wen {
+                    Plant::LinearBoucWen(Hysteretic(LinearWithStops::new(model, settings.stops)))
+                } else if settings.stops.enable || parameters.strut.law != StrutLaw::Linear {
                     Plant::LinearWithStops(LinearWithStops::new(model, settings.stops))
                 } else {
                     Plant::Linear(model)
@@ -50,6 +65,8 @@ impl Plant {
             Plant::Linear(m) => &m.parameters,
             Plant::LinearWithStops(m) => &m.model.parameters,
             Plant::Nonlinear(m) => &m.parameters,
+            Plant::LinearBoucWen(m) => &m.0.model.parameters,
+            Plant::NonlinearBoucWen(m) => &m.0.parameters,
         }
     }
 }
@@ -74,18 +91,7 @@ impl BumperModel {
 impl LinearWithStops {
     /// Outputs of the linear model with stops.
     pub fn outputs(&self, x: &State) -> Outputs {
-        use crate::physics::solver::FirstOrderSystem;
-        let mode = self.mode(x);
-        let stop_force = self.stop_force(mode, x);
-        Outputs {
-            load_acceleration: self.load_acceleration(mode, x),
-            pose: x.fixed_rows::<6>(0).into(),
-            velocity: x.fixed_rows::<6>(6).into(),
-            strut_elongation: self.model.strut_elongation(x),
-            strut_force: self.model.strut_force(x) + stop_force,
-            stop_force,
-            mode,
-        }
+        self.outputs_with(x, &[0.0; 6])
     }
 }
 
@@ -95,6 +101,10 @@ impl LinearWithStops {
 pub enum PlantState {
     Linear(State),
     Nonlinear(NonlinearState),
+    /// Linear kinematics with Bouc–Wen struts: (q_u, q̇_u, z).
+    LinearHysteretic(LinearHystereticState),
+    /// Nonlinear kinematics with Bouc–Wen struts: the 16 of [`super::rigid`], then z.
+    NonlinearHysteretic(NonlinearHystereticState),
 }
 
 impl PlantState {
@@ -103,6 +113,8 @@ impl PlantState {
         match self {
             PlantState::Linear(x) => x.as_slice(),
             PlantState::Nonlinear(x) => x.as_slice(),
+            PlantState::LinearHysteretic(x) => x.as_slice(),
+            PlantState::NonlinearHysteretic(x) => x.as_slice(),
         }
     }
 }
@@ -113,6 +125,10 @@ impl Plant {
         match self {
             Plant::Linear(_) | Plant::LinearWithStops(_) => PlantState::Linear(State::zeros()),
             Plant::Nonlinear(_) => PlantState::Nonlinear(NonlinearModel::rest_state()),
+            Plant::LinearBoucWen(_) => {
+                PlantState::LinearHysteretic(Hysteretic::<LinearWithStops>::rest())
+            }
+            Plant::NonlinearBoucWen(m) => PlantState::NonlinearHysteretic(m.rest()),
         }
     }
 
@@ -135,9 +151,21 @@ impl Plant {
             (Plant::Linear(_) | Plant::LinearWithStops(_), 12) => {
                 Ok(PlantState::Linear(State::from_column_slice(values)))
             }
+            (Plant::LinearBoucWen(_), 18) => Ok(PlantState::LinearHysteretic(
+                LinearHystereticState::from_column_slice(values),
+            )),
+            (Plant::NonlinearBoucWen(m), 22) => {
+                let mut x = NonlinearHystereticState::from_column_slice(values);
+                if x.fixed_rows::<4>(3).norm() == 0.0 {
+                    return Err("state quaternion is zero".into());
+                }
+                m.project(&mut x);
+                Ok(PlantState::NonlinearHysteretic(x))
+            }
             (_, n) => Err(format!(
-                "state has {n} components, this model ({} kinematics) has {}",
+                "state has {n} components, this model ({} kinematics, strut law {}) has {}",
                 self.kinematics().name(),
+                self.parameters().strut.law.name(),
                 self.rest().as_slice().len()
             )),
         }
@@ -145,7 +173,7 @@ impl Plant {
 
     pub fn kinematics(&self) -> Kinematics {
         match self {
-            Plant::Nonlinear(_) => Kinematics::Nonlinear,
+            Plant::Nonlinear(_) | Plant::NonlinearBoucWen(_) => Kinematics::Nonlinear,
             _ => Kinematics::Linear,
         }
     }
@@ -158,6 +186,10 @@ impl Plant {
             (Plant::Linear(m), PlantState::Linear(x)) => Some(m.outputs(x)),
             (Plant::LinearWithStops(m), PlantState::Linear(x)) => Some(m.outputs(x)),
             (Plant::Nonlinear(m), PlantState::Nonlinear(x)) => Some(m.outputs(x)),
+            (Plant::LinearBoucWen(m), PlantState::LinearHysteretic(x)) => Some(m.outputs(x)),
+            (Plant::NonlinearBoucWen(m), PlantState::NonlinearHysteretic(x)) => {
+                Some(m.outputs(x))
+            }
             _ => None,
         }
     }
@@ -200,6 +232,26 @@ impl Plant {
                 input,
                 observe,
                 NonlinearModel::outputs,
+            ),
+            (Plant::LinearBoucWen(m), PlantState::LinearHysteretic(x)) => advance_one(
+                m,
+                solver,
+                x,
+                t,
+                t_end,
+                input,
+                observe,
+                Hysteretic::<LinearWithStops>::outputs,
+            ),
+            (Plant::NonlinearBoucWen(m), PlantState::NonlinearHysteretic(x)) => advance_one(
+                m,
+                solver,
+                x,
+                t,
+                t_end,
+                input,
+                observe,
+                Hysteretic::<NonlinearModel>::outputs,
             ),
             _ => Err(SolverError::Settings {
                 reason: MISMATCH.into(),

@@ -28,7 +28,7 @@
 
 use super::algebra::{self, Quat, V3};
 use super::settings::LargeMotion;
-use super::{stops, Scalar};
+use super::{laws, stops, Scalar};
 use crate::physics::geometry::Hexapod;
 use crate::physics::model::BumperModel;
 use crate::physics::params::{ModelError, Parameters};
@@ -123,7 +123,22 @@ impl NonlinearModel {
                 value: settings.gravity,
                 reason: "the strut preload that carries the weight is not finite",
             })?;
-        let k = parameters.strut.k;
+        let strut = parameters.strut;
+        for i in 0..6 {
+            if strut.k_of(i) == 0.0 && preload[i] != 0.0 {
+                return Err(ModelError::Incompatible {
+                    parameters: "strut[i].kScale, gravity",
+                    reason: format!(
+                        "strut[{}].kScale = 0 (a broken strut) cannot carry its share of the \
+                         weight ({:.3} N) under gravity = {} m/s2: the hexapod with five \
+                         struts is a mechanism",
+                        i + 1,
+                        preload[i],
+                        settings.gravity
+                    ),
+                });
+            }
+        }
         let inertia = parameters.load.inertia;
         let inertia_inv = linear
             .mass
@@ -139,7 +154,13 @@ impl NonlinearModel {
             base_hinges: hexapod.base_hinges.map(|b| b.into()),
             com: p.into(),
             nominal_lengths: hexapod.lengths,
-            free_lengths: std::array::from_fn(|i| hexapod.lengths[i] - preload[i] / k),
+            free_lengths: std::array::from_fn(|i| {
+                if preload[i] == 0.0 {
+                    hexapod.lengths[i]
+                } else {
+                    hexapod.lengths[i] - preload[i] / strut.k_of(i)
+                }
+            }),
             preload: std::array::from_fn(|i| preload[i]),
             inertia: rows(&inertia),
             inertia_inv: rows(&inertia_inv),
@@ -159,6 +180,18 @@ impl NonlinearModel {
     /// The strut forces at rest in the nominal pose (the gravity preload) [N].
     pub fn preload(&self) -> [f64; 6] {
         self.preload
+    }
+
+    /// The Bouc–Wen states at rest: z_i = f0_i / k_i, the spring's stretch, so that the
+    /// struts carry the preload (zero without gravity).
+    pub fn rest_hysteresis(&self) -> [f64; 6] {
+        std::array::from_fn(|i| {
+            if self.preload[i] == 0.0 {
+                0.0
+            } else {
+                self.preload[i] / self.parameters.strut.k_of(i)
+            }
+        })
     }
 
     /// Axial motion of the six struts in state x.
@@ -217,6 +250,19 @@ impl NonlinearModel {
         x: &[T; 16],
         rot: &[[T; 3]; 3],
     ) -> Wrench<T> {
+        self.wrench_hysteretic(mode, x, rot, &[T::from(0.0); 6])
+    }
+
+    /// [`wrench_rotated`](Self::wrench_rotated) with the struts' Bouc–Wen states z (which
+    /// enter only with that law).
+    #[inline]
+    pub(super) fn wrench_hysteretic<T: Scalar>(
+        &self,
+        mode: Mode,
+        x: &[T; 16],
+        rot: &[[T; 3]; 3],
+        z: &[T; 6],
+    ) -> Wrench<T> {
         let strut = &self.parameters.strut;
         let zero = T::from(0.0);
         let mut force = [
@@ -233,7 +279,7 @@ impl NonlinearModel {
             } else {
                 stops::force(&self.settings.stops, mode, i, s.elongation, s.rate)
             };
-            let f = s.stretch * strut.k + s.rate * strut.c + stop;
+            let f = laws::force(strut, i, s.stretch, s.rate, z[i]) + stop;
             let on_load = algebra::scale(s.direction, -f);
             force = algebra::add(force, on_load);
             torque = algebra::add(torque, algebra::cross(s.arm, on_load));
@@ -260,8 +306,28 @@ impl NonlinearModel {
     /// the stops held in `mode`. Generic over the scalar for forward-mode AD.
     #[inline]
     pub fn rhs<T: Scalar>(&self, mode: Mode, x: &[T; 16], a_o: V3<T>, epsilon: V3<T>) -> [T; 16] {
+        self.rhs_hysteretic(mode, x, &[T::from(0.0); 6], a_o, epsilon).0
+    }
+
+    /// [`rhs`](Self::rhs) with the struts' Bouc–Wen states z, and their rates ż.
+    #[inline]
+    pub fn rhs_hysteretic<T: Scalar>(
+        &self,
+        mode: Mode,
+        x: &[T; 16],
+        z: &[T; 6],
+        a_o: V3<T>,
+        epsilon: V3<T>,
+    ) -> ([T; 16], [T; 6]) {
         let rot = algebra::rotation_matrix([x[3], x[4], x[5], x[6]]);
-        let w = self.wrench_rotated(mode, x, &rot);
+        let w = self.wrench_hysteretic(mode, x, &rot, z);
+        let strut = &self.parameters.strut;
+        let z_dot: [T; 6] = if strut.law == crate::physics::params::StrutLaw::BoucWen {
+            let struts = self.struts_rotated(x, &rot);
+            std::array::from_fn(|i| laws::z_rate(strut, struts[i].rate, z[i]))
+        } else {
+            [T::from(0.0); 6]
+        };
         let q: Quat<T> = [x[3], x[4], x[5], x[6]];
         let r = algebra::add(algebra::lift(&self.com), [x[0], x[1], x[2]]);
         let v = [x[7], x[8], x[9]];
@@ -280,7 +346,7 @@ impl NonlinearModel {
         let omega_rel_body =
             algebra::sub([x[10], x[11], x[12]], algebra::rotate_back(q, big_omega));
         let q_dot = algebra::quat_rate(q, omega_rel_body);
-        [
+        ([
             v[0],
             v[1],
             v[2],
@@ -297,7 +363,7 @@ impl NonlinearModel {
             epsilon[0],
             epsilon[1],
             epsilon[2],
-        ]
+        ], z_dot)
     }
 
     /// Base acceleration at O (a_O; ε) from the solver's input ü at C = (a_O + ε × p; ε).
@@ -320,9 +386,15 @@ impl NonlinearModel {
 
     /// Outputs of state x (module documentation for the frames).
     pub fn outputs(&self, x: &NonlinearState) -> super::Outputs {
+        self.outputs_with(x, &[0.0; 6])
+    }
+
+    /// Outputs of state x with the struts' Bouc–Wen states z.
+    pub fn outputs_with(&self, x: &NonlinearState, z: &[f64; 6]) -> super::Outputs {
         let mode = self.mode(x);
         let xs: [f64; 16] = (*x).into();
-        let w = self.wrench(mode, &xs);
+        let rot = algebra::rotation_matrix([xs[3], xs[4], xs[5], xs[6]]);
+        let w = self.wrench_hysteretic(mode, &xs, &rot, z);
         let q = [x[3], x[4], x[5], x[6]];
         let a = algebra::scale(w.force, 1.0 / self.parameters.load.mass);
         let alpha = algebra::rotate(q, self.angular_acceleration(&xs, w.torque_body));
@@ -352,11 +424,12 @@ impl NonlinearModel {
         let w = [x[10], x[11], x[12]];
         let kinetic = 0.5 * m * algebra::dot(v, v)
             + 0.5 * algebra::dot(w, algebra::mat_vec(&self.inertia, w));
-        let k = self.parameters.strut.k;
+        let strut = &self.parameters.strut;
         let springs: f64 = self
             .struts(&xs)
             .iter()
-            .map(|s| 0.5 * k * s.stretch * s.stretch)
+            .enumerate()
+            .map(|(i, s)| 0.5 * strut.k_of(i) * s.stretch * s.stretch)
             .sum();
         kinetic + springs + m * self.settings.gravity * x[2]
     }

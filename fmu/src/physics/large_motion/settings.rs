@@ -3,7 +3,7 @@
 //! with errors that name the FMU parameter.
 
 use crate::physics::model::BumperModel;
-use crate::physics::params::{MassModel, ModelError, Parameters};
+use crate::physics::params::{MassModel, ModelError, Parameters, StrutLaw};
 use crate::physics::solver::Method;
 
 /// How strut lengths follow the pose.
@@ -70,16 +70,28 @@ impl EndStops {
     /// strut.k + stop.k and strut.c + stop.c. A fixed step beyond its limit grows without bound
     /// while the load rides on the stops (all six at once in a vertical impact). `None` without
     /// stops; an error if that model cannot be built (the sums out of range).
+    ///
+    /// A non-linear strut law enters the same way: its largest tangent stiffness and damping
+    /// ([`crate::physics::params::Strut::tangent_bound`]) take the place of strut.k and
+    /// strut.c (docs/model.md §9), so that the check holds wherever the law's force goes; then
+    /// the model is built even without stops.
     pub fn contact_model(
         &self,
         parameters: &Parameters,
     ) -> Result<Option<BumperModel>, ModelError> {
-        if !self.enable {
+        let nonlinear_law = parameters.strut.law != StrutLaw::Linear;
+        if !self.enable && !nonlinear_law {
             return Ok(None);
         }
         let mut contact = *parameters;
-        contact.strut.k += self.k;
-        contact.strut.c += self.c;
+        let (k, c) = parameters.strut.tangent_bound();
+        contact.strut.law = StrutLaw::Linear;
+        contact.strut.k = k;
+        contact.strut.c = c;
+        if self.enable {
+            contact.strut.k += self.k;
+            contact.strut.c += self.c;
+        }
         BumperModel::new(contact).map(Some)
     }
 }
@@ -170,6 +182,21 @@ impl LargeMotion {
                 reason: "nonlinear kinematics (kinematics = 2) needs the rigid-body mass model \
                          (massModel = 2): the paper's mass matrix (eq. 18–20) has no rigid-body \
                          counterpart"
+                    .into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Whether the exact discretization can serve the strut law: only the linear one
+    /// (`strut.law` = 1) is a linear system.
+    pub fn check_law_method(parameters: &Parameters, method: Method) -> Result<(), ModelError> {
+        if method == Method::Exact && parameters.strut.law != StrutLaw::Linear {
+            return Err(ModelError::Incompatible {
+                parameters: "solver.method, strut.law",
+                reason: "the exact discretization (solver.method = 3) serves only the linear \
+                         strut law (strut.law = 1); with the power damper (2) or Bouc–Wen (3) \
+                         use rk4 (1) or dopri45 (2)"
                     .into(),
             });
         }
