@@ -72,9 +72,11 @@ find_python() {
 system_packages() {
     # The cross linkers and the emulators that run the other platforms' binaries: mingw-w64 and
     # Wine (Windows), the aarch64 C compiler and glibc and qemu-user (aarch64 Linux), LLVM's lld
-    # (ld64.lld links the macOS dylibs).
+    # (ld64.lld links the macOS dylibs); BLAS and LAPACK, which the OpenSees wheel of the strut-law
+    # tests links against.
     local wanted=(valgrind libfontconfig1-dev fonts-dejavu-core pkg-config
-        gcc-mingw-w64-x86-64 wine wine64 qemu-user gcc-aarch64-linux-gnu libc6-dev-arm64-cross lld)
+        gcc-mingw-w64-x86-64 wine wine64 qemu-user gcc-aarch64-linux-gnu libc6-dev-arm64-cross lld
+        libblas3 liblapack3)
     find_python
     # Debian's Python needs its venv package for `python3 -m venv` (ensurepip).
     if ! "${PYTHON}" -c 'import ensurepip, venv' >/dev/null 2>&1; then

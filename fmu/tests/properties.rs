@@ -41,7 +41,7 @@ prop_compose! {
     ) -> Parameters {
         Parameters {
             geometry: Geometry { h, ra, rb, alpha_m: alpha.to_radians(), beta_s: beta.to_radians() },
-            strut: Strut { k, c },
+            strut: Strut::linear(k, c),
             load: Load { mass: m, inertia, com: Vector3::new(px, py, pz) },
             mass_model: if rigid { MassModel::RigidBody } else { MassModel::Paper },
         }
@@ -166,7 +166,7 @@ fn modes_are_eigenpairs_where_nalgebra_mispairs() {
             alpha_m: 3f64.to_radians(),
             beta_s: 3f64.to_radians(),
         },
-        strut: Strut { k: 1000.0, c: 0.0 },
+        strut: Strut::linear(1000.0, 0.0),
         load: Load {
             mass: 171.69445995955087,
             inertia: Matrix3::new(

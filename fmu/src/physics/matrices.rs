@@ -4,7 +4,7 @@ use crate::physics::params::{Load, MassModel, Strut};
 use nalgebra::{Matrix3, Matrix6, Vector6};
 
 /// K = J_qᵀ diag(k_i) J_q, k_i = k · kScale_i (eq. 16, which has six identical struts:
-/// k J_qᵀ J_q); each a spring along its axis (docs/model.md §9).
+/// k J_qᵀ J_q); each a spring along its axis (docs/model.md §12).
 pub fn stiffness(jacobian: &Matrix6<f64>, strut: &Strut) -> Matrix6<f64> {
     let scales = Vector6::from(strut.k_scale);
     if scales == Vector6::repeat(1.0) {

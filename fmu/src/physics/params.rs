@@ -44,7 +44,7 @@ pub struct Geometry {
     pub beta_s: f64,
 }
 
-/// The force law of the buffer bars (docs/model.md §9), the FMU's `strut.law`.
+/// The force law of the buffer bars (docs/model.md §12), the FMU's `strut.law`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum StrutLaw {
     /// f = k Δl + c l̇ (the paper).
@@ -96,7 +96,7 @@ impl BoucWen {
 }
 
 /// One buffer bar: spring and damper along the strut (paper Table 2), with the force law and
-/// the per-strut scales of docs/model.md §9.
+/// the per-strut scales of docs/model.md §12.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Strut {
     /// Axial stiffness k [N/m].
@@ -121,7 +121,7 @@ pub struct Strut {
 
 impl Strut {
     /// v_r of the power damper [m/s]: 1 mm/s, a thousandth of the struts' rates under the
-    /// paper's impacts (docs/model.md §9).
+    /// paper's impacts (docs/model.md §12).
     pub const VELOCITY_REG: f64 = 1e-3;
 
     /// The paper's linear strut of stiffness k and damping c, all six alike.
@@ -163,7 +163,7 @@ impl Strut {
 
     /// The largest tangent stiffness and damping one strut of unit scale can reach under this
     /// law, (∂f/∂Δl, ∂f/∂l̇) [N/m, N·s/m], for the explicit methods' stability check
-    /// (docs/model.md §9): k and c for the linear law; for the power damper k and the damper's
+    /// (docs/model.md §12): k and c for the linear law; for the power damper k and the damper's
     /// slope at l̇ = 0 (α < 1: c v_r^{α−1}) or at [`Self::CHECK_VELOCITY`] (α > 1:
     /// c α V^{α−1}, unbounded in l̇); for Bouc–Wen k (a + (1 − a) A max(1, 2β/(β + γ))) (the
     /// steepest dz/dΔl, reached on unloading from |z|ⁿ = A/(β + γ)) and c.
@@ -180,7 +180,9 @@ impl Strut {
                     v.powf(self.alpha - 1.0)
                 } else {
                     // d/dv [v (v² + v_r²)^((α−1)/2)] ≤ α (v² + v_r²)^((α−1)/2) for α ≥ 1.
-                    self.alpha * (v * v + self.velocity_reg * self.velocity_reg).powf(0.5 * (self.alpha - 1.0))
+                    self.alpha
+                        * (v * v + self.velocity_reg * self.velocity_reg)
+                            .powf(0.5 * (self.alpha - 1.0))
                 };
                 (self.k, self.c * slope)
             }
@@ -192,7 +194,10 @@ impl Strut {
                 } else {
                     1.0
                 };
-                (self.k * (bw.a + (1.0 - bw.a) * bw.amplitude * steepest), self.c)
+                (
+                    self.k * (bw.a + (1.0 - bw.a) * bw.amplitude * steepest),
+                    self.c,
+                )
             }
         }
     }

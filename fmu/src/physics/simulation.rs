@@ -356,7 +356,12 @@ impl Simulated<18> for Hysteretic<LinearWithStops> {
         displacement: &Vector6<f64>,
     ) {
         let mut load = State::from_fn(|i, _| x[i]);
-        stop_base_linear(&self.0.model.parameters.load.com, &mut load, velocity, displacement);
+        stop_base_linear(
+            &self.0.model.parameters.load.com,
+            &mut load,
+            velocity,
+            displacement,
+        );
         x.fixed_rows_mut::<12>(0).copy_from(&load);
     }
     fn linear_model(&self) -> Option<&BumperModel> {

@@ -725,7 +725,7 @@ impl BumperFmu {
         }
     }
 
-    /// The struts' force law and the per-strut scales (docs/model.md §9), after every other
+    /// The struts' force law and the per-strut scales (docs/model.md §12), after every other
     /// row.
     fn strut_law_rows(t: &mut TableBuilder<BumperFmu>) {
         use Causality::*;
@@ -766,15 +766,19 @@ impl BumperFmu {
         t.stored(
             "strut.bw.gamma",
             Parameter,
-            "Bouc-Wen: gamma [1/m^n]; beta + gamma > 0 (or both 0: the linear spring)",
+            "Bouc-Wen: gamma, in 1/m^n (declared 1: the unit depends on strut.bw.n); beta + gamma > 0 (or both 0: the linear spring)",
             field!(parameters.strut.bouc_wen.gamma),
-        );
+        )
+        // Its unit is 1/m^n, which depends on strut.bw.n: declared as a number.
+        .unit("1", None);
         t.stored(
             "strut.bw.beta",
             Parameter,
-            "Bouc-Wen: beta [1/m^n]; the yield elongation is (A / (beta + gamma))^(1/n)",
+            "Bouc-Wen: beta, in 1/m^n (declared 1); the yield elongation is (A / (beta + gamma))^(1/n)",
             field!(parameters.strut.bouc_wen.beta),
-        );
+        )
+        // Its unit is 1/m^n, which depends on strut.bw.n: declared as a number.
+        .unit("1", None);
         t.stored(
             "strut.bw.A",
             Parameter,

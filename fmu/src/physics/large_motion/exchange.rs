@@ -24,7 +24,9 @@
 
 use super::algebra::{self, V3};
 use super::stops;
-use super::{laws, Hysteretic, LinearWithStops, NonlinearModel, Outputs, Plant, PlantState, Scalar};
+use super::{
+    laws, Hysteretic, LinearWithStops, NonlinearModel, Outputs, Plant, PlantState, Scalar,
+};
 use crate::physics::model::{BumperModel, State};
 use crate::physics::solver::Mode;
 use nalgebra::{SMatrix, Vector6};
@@ -84,7 +86,7 @@ fn evaluate_linear<T: Scalar>(
         }
     }
     let strut = &model.parameters.strut;
-    // The stops and what the law adds to the linear law's K and C (docs/model.md §9).
+    // The stops and what the law adds to the linear law's K and C (docs/model.md §12).
     let extra: [T; 6] = std::array::from_fn(|i| {
         stop_force[i] + laws::beyond_linear(strut, i, elongation[i], rate[i], zero)
     });

@@ -1,4 +1,4 @@
-//! The plants with Bouc–Wen struts (docs/model.md §9): the load's state of either kinematics
+//! The plants with Bouc–Wen struts (docs/model.md §12): the load's state of either kinematics
 //! followed by the six struts' hysteretic displacements z_i [m], integrated with it by the
 //! same solver (so that the error control of dopri45 weighs them too).
 //!
@@ -52,7 +52,12 @@ impl FirstOrderSystem<18> for Hysteretic<LinearWithStops> {
     }
 
     #[inline]
-    fn derivative(&self, mode: Mode, x: &LinearHystereticState, u: &Vector6<f64>) -> LinearHystereticState {
+    fn derivative(
+        &self,
+        mode: Mode,
+        x: &LinearHystereticState,
+        u: &Vector6<f64>,
+    ) -> LinearHystereticState {
         let load = Self::load(x);
         let z = tail(x, 12);
         let dx = self.0.derivative_with(mode, &load, &z, u);
@@ -98,7 +103,12 @@ impl FirstOrderSystem<22> for Hysteretic<NonlinearModel> {
     }
 
     #[inline]
-    fn derivative(&self, mode: Mode, x: &NonlinearHystereticState, u: &Vector6<f64>) -> NonlinearHystereticState {
+    fn derivative(
+        &self,
+        mode: Mode,
+        x: &NonlinearHystereticState,
+        u: &Vector6<f64>,
+    ) -> NonlinearHystereticState {
         let (a_o, eps) = self.0.input_at_o(u);
         let xs: [f64; 16] = Self::load(x).into();
         let (dx, dz) = self.0.rhs_hysteretic(mode, &xs, &tail(x, 16), a_o, eps);

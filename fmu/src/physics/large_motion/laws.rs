@@ -1,4 +1,4 @@
-//! The struts' force laws (docs/model.md §9), shared by both kinematics and generic over the
+//! The struts' force laws (docs/model.md §12), shared by both kinematics and generic over the
 //! scalar (f64 or a dual number, for the directional derivatives of model exchange).
 //!
 //! Strut i, of stiffness k_i = k · kScale_i and damping c_i = c · cScale_i, with spring

@@ -2,7 +2,7 @@
 //! elongations stay Δl = J_q q, and what the stops and the law add to the linear law's K and C
 //! enters strut by strut as the generalised force J_qᵀ f, so that
 //! M q̈_u + C q̇_u + K q_u + J_qᵀ [f_stop + f_law − (k_i Δl + c_i l̇)](J_q q_u, J_q q̇_u) = −M ü
-//! (docs/model.md §8–9).
+//! (docs/model.md §8, §12).
 
 use super::laws;
 use super::settings::EndStops;

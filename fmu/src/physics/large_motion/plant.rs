@@ -4,8 +4,8 @@
 //! linear model keeps its fast path.
 
 use super::{
-    Hysteretic, Kinematics, LargeMotion, LinearHystereticState, LinearWithStops, NonlinearHystereticState,
-    NonlinearModel, NonlinearState, Outputs,
+    Hysteretic, Kinematics, LargeMotion, LinearHystereticState, LinearWithStops,
+    NonlinearHystereticState, NonlinearModel, NonlinearState, Outputs,
 };
 use crate::physics::model::{BumperModel, State};
 use crate::physics::params::{ModelError, Parameters, StrutLaw};
@@ -187,9 +187,7 @@ impl Plant {
             (Plant::LinearWithStops(m), PlantState::Linear(x)) => Some(m.outputs(x)),
             (Plant::Nonlinear(m), PlantState::Nonlinear(x)) => Some(m.outputs(x)),
             (Plant::LinearBoucWen(m), PlantState::LinearHysteretic(x)) => Some(m.outputs(x)),
-            (Plant::NonlinearBoucWen(m), PlantState::NonlinearHysteretic(x)) => {
-                Some(m.outputs(x))
-            }
+            (Plant::NonlinearBoucWen(m), PlantState::NonlinearHysteretic(x)) => Some(m.outputs(x)),
             _ => None,
         }
     }

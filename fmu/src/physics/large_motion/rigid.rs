@@ -306,7 +306,8 @@ impl NonlinearModel {
     /// the stops held in `mode`. Generic over the scalar for forward-mode AD.
     #[inline]
     pub fn rhs<T: Scalar>(&self, mode: Mode, x: &[T; 16], a_o: V3<T>, epsilon: V3<T>) -> [T; 16] {
-        self.rhs_hysteretic(mode, x, &[T::from(0.0); 6], a_o, epsilon).0
+        self.rhs_hysteretic(mode, x, &[T::from(0.0); 6], a_o, epsilon)
+            .0
     }
 
     /// [`rhs`](Self::rhs) with the struts' Bouc–Wen states z, and their rates ż.
@@ -346,24 +347,27 @@ impl NonlinearModel {
         let omega_rel_body =
             algebra::sub([x[10], x[11], x[12]], algebra::rotate_back(q, big_omega));
         let q_dot = algebra::quat_rate(q, omega_rel_body);
-        ([
-            v[0],
-            v[1],
-            v[2],
-            q_dot[0],
-            q_dot[1],
-            q_dot[2],
-            q_dot[3],
-            accel[0],
-            accel[1],
-            accel[2],
-            omega_dot[0],
-            omega_dot[1],
-            omega_dot[2],
-            epsilon[0],
-            epsilon[1],
-            epsilon[2],
-        ], z_dot)
+        (
+            [
+                v[0],
+                v[1],
+                v[2],
+                q_dot[0],
+                q_dot[1],
+                q_dot[2],
+                q_dot[3],
+                accel[0],
+                accel[1],
+                accel[2],
+                omega_dot[0],
+                omega_dot[1],
+                omega_dot[2],
+                epsilon[0],
+                epsilon[1],
+                epsilon[2],
+            ],
+            z_dot,
+        )
     }
 
     /// Base acceleration at O (a_O; ε) from the solver's input ü at C = (a_O + ε × p; ε).

@@ -73,7 +73,7 @@ impl EndStops {
     ///
     /// A non-linear strut law enters the same way: its largest tangent stiffness and damping
     /// ([`crate::physics::params::Strut::tangent_bound`]) take the place of strut.k and
-    /// strut.c (docs/model.md §9), so that the check holds wherever the law's force goes; then
+    /// strut.c (docs/model.md §12), so that the check holds wherever the law's force goes; then
     /// the model is built even without stops.
     pub fn contact_model(
         &self,
