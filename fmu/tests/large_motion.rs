@@ -645,8 +645,12 @@ fn plant_interface_advances_like_simulate_and_checks_states() {
             stewart_bumper::PlantState::Linear(_) => {
                 stewart_bumper::PlantState::Nonlinear(NonlinearModel::rest_state())
             }
-            stewart_bumper::PlantState::Nonlinear(_) => {
+            stewart_bumper::PlantState::Nonlinear(_)
+            | stewart_bumper::PlantState::NonlinearHysteretic(_) => {
                 stewart_bumper::PlantState::Linear(State::zeros())
+            }
+            stewart_bumper::PlantState::LinearHysteretic(_) => {
+                stewart_bumper::PlantState::Nonlinear(NonlinearModel::rest_state())
             }
         };
         assert!(plant.outputs(&other).is_none());

@@ -4,9 +4,9 @@
 //! comparisons with OpenSees and with independent integrations are tests/test_strut_laws.py.)
 
 use stewart_bumper::large_motion::{LargeMotion, Plant};
+use stewart_bumper::params::{ModelError, StrutLaw};
 use stewart_bumper::simulation::simulate_plant;
 use stewart_bumper::{Axis, BumperModel, HalfSinePulse, Parameters, RunSettings, StageThree};
-use stewart_bumper::params::{ModelError, StrutLaw};
 
 fn pulse(peak_g: f64) -> HalfSinePulse {
     let mut p = HalfSinePulse::table3(Axis::Z, std::f64::consts::FRAC_PI_4);
@@ -41,7 +41,9 @@ fn power_damper_regularization_does_not_move_the_answer() {
         }
         let da = (peaks[0].0 - peaks[1].0).abs() / peaks[1].0;
         let ds = (peaks[0].1 - peaks[1].1).abs() / peaks[1].1;
-        println!("alpha {alpha}: v_r 1 mm/s against 0.1 mm/s: peak load.a.z {da:.1e}, stroke {ds:.1e}");
+        println!(
+            "alpha {alpha}: v_r 1 mm/s against 0.1 mm/s: peak load.a.z {da:.1e}, stroke {ds:.1e}"
+        );
         assert!(da < 2e-3 && ds < 2e-3, "alpha {alpha}: {da:e} {ds:e}");
     }
 }
@@ -56,8 +58,12 @@ fn bouc_wen_without_beta_and_gamma_is_the_linear_spring() {
     p.strut.bouc_wen.amplitude = 1.0;
     p.strut.bouc_wen.a = 0.4;
     let bw = Plant::new(p, LargeMotion::default()).unwrap();
-    let a = simulate_plant(&linear, &pulse(300.0), &settings()).unwrap().peaks;
-    let b = simulate_plant(&bw, &pulse(300.0), &settings()).unwrap().peaks;
+    let a = simulate_plant(&linear, &pulse(300.0), &settings())
+        .unwrap()
+        .peaks;
+    let b = simulate_plant(&bw, &pulse(300.0), &settings())
+        .unwrap()
+        .peaks;
     let d = (a.load_acceleration[2] - b.load_acceleration[2]).abs() / a.load_acceleration[2];
     assert!(d < 1e-12, "{d:e}");
 }
@@ -73,23 +79,23 @@ fn a_broken_strut_frees_a_zero_hz_mode() {
     assert_eq!(p.strut.broken(), vec![2]);
 }
 
+/// Makes one parameter bad.
+type Setter = fn(&mut Parameters);
+
 #[test]
 fn bad_law_parameters_are_refused_naming_them() {
-    let cases: Vec<(&str, Box<dyn Fn(&mut Parameters)>)> = vec![
-        ("strut.bw.n", Box::new(|p| p.strut.bouc_wen.n = 0.0)),
-        ("strut.alpha", Box::new(|p| p.strut.alpha = 2.1)),
-        ("strut.alpha", Box::new(|p| p.strut.alpha = 0.09)),
-        ("strut.bw.A", Box::new(|p| p.strut.bouc_wen.amplitude = -1.0)),
-        ("strut.bw.a", Box::new(|p| p.strut.bouc_wen.a = 1.5)),
-        ("strut[2].kScale", Box::new(|p| p.strut.k_scale[1] = -0.5)),
-        ("strut[5].cScale", Box::new(|p| p.strut.c_scale[4] = f64::NAN)),
-        (
-            "strut.bw.beta, strut.bw.gamma",
-            Box::new(|p| {
-                p.strut.bouc_wen.beta = 100.0;
-                p.strut.bouc_wen.gamma = -100.0
-            }),
-        ),
+    let cases: Vec<(&str, Setter)> = vec![
+        ("strut.bw.n", |p| p.strut.bouc_wen.n = 0.0),
+        ("strut.alpha", |p| p.strut.alpha = 2.1),
+        ("strut.alpha", |p| p.strut.alpha = 0.09),
+        ("strut.bw.A", |p| p.strut.bouc_wen.amplitude = -1.0),
+        ("strut.bw.a", |p| p.strut.bouc_wen.a = 1.5),
+        ("strut[2].kScale", |p| p.strut.k_scale[1] = -0.5),
+        ("strut[5].cScale", |p| p.strut.c_scale[4] = f64::NAN),
+        ("strut.bw.beta, strut.bw.gamma", |p| {
+            p.strut.bouc_wen.beta = 100.0;
+            p.strut.bouc_wen.gamma = -100.0
+        }),
     ];
     for (name, set) in cases {
         let mut p = Parameters::paper();
