@@ -82,6 +82,10 @@ def opensees_force(elongation: np.ndarray, k: float, bw: dict, substeps: int = 2
     return out
 
 
+def yield_elongation() -> float:
+    return (BW["strut.bw.A"] / (BW["strut.bw.beta"] + BW["strut.bw.gamma"])) ** (1 / BW["strut.bw.n"])
+
+
 def strut_outputs() -> list[str]:
     return [f"{s}.elongation" for s in STRUTS] + [f"{s}.force" for s in STRUTS]
 
@@ -105,8 +109,8 @@ def test_bouc_wen_strut_force_equals_opensees_on_the_struts_own_elongation(kinem
         worst = max(worst, deviation)
         print(f"kinematics={kinematics} {s}: peak |dl| {np.abs(dl).max() * 1e3:.2f} mm, peak |f| "
               f"{np.abs(ref).max():.1f} N, deviation from OpenSees {deviation:.2e} of the peak")
-    # yield is (A / (β + γ))^(1/n) = 4.6 mm: the run must go well past it
-    assert np.abs(r["strut[1].elongation"]).max() > 2 * 0.0046
+    # the run must go well past yield, (A / (β + γ))^(1/n)
+    assert np.abs(r["strut[1].elongation"]).max() > 2 * yield_elongation()
     assert worst <= 5e-3
 
 
@@ -133,7 +137,7 @@ def test_bouc_wen_closed_hysteresis_loop_equals_opensees():
     print(f"cyclic: peak |dl| {np.abs(dl[-n:]).max() * 1e3:.2f} mm, deviation {deviation:.2e} of "
           f"the peak, loop closure {closure:.2e}, dissipated per cycle {area:.4f} J (OpenSees "
           f"{area_ref:.4f} J)")
-    assert np.abs(dl[-n:]).max() > 0.0046, "the loop must go past yield"
+    assert np.abs(dl[-n:]).max() > yield_elongation(), "the loop must go past yield"
     assert deviation <= 5e-3
     # near steady state after 8 periods: the loop closes to within 3 % of the peak force
     assert closure <= 3e-2
@@ -394,3 +398,54 @@ def test_exact_method_is_refused_for_a_nonlinear_law_and_bad_law_codes_at_the_se
                           start_values={"strut.law": 4}, debug_logging=True,
                           logger=lambda *a: calls.append(str(a[-1])))
     assert any("strut.law must be" in m for m in calls), calls
+
+
+def test_a_bouc_wen_fmu_state_restores_the_hysteresis():
+    """The six z are in the FMU state: a run continued from a restored state repeats itself."""
+    md = fmpy.read_model_description(fmu2())
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=fmpy.extract(fmu2()),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="state")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setInteger([vr["strut.law"]], [3])
+    fmu.setReal([vr["strut.c"]] + [vr[k] for k in BW], [0.0] + list(BW.values()))
+    fmu.exitInitializationMode()
+    force = [vr[f"{s}.force"] for s in STRUTS]
+    t = 0.0
+
+    def advance(n):
+        nonlocal t
+        for _ in range(n):
+            fmu.setReal([vr["base.a.z"]], [float(pulse(np.array([t]))[0])])
+            fmu.doStep(t, DT)
+            t += DT
+
+    advance(300)
+    saved = fmu.serializeFMUstate(fmu.getFMUstate())
+    t_saved = t
+    advance(700)
+    first = fmu.getReal(force)
+    fmu.setFMUstate(fmu.deSerializeFMUstate(saved))
+    t = t_saved
+    advance(700)
+    again = fmu.getReal(force)
+    print(f"Bouc–Wen state restored: strut forces {first} then {again}")
+    assert first == again and max(abs(f) for f in first) > 1.0
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+def test_the_stability_check_takes_the_laws_largest_tangent():
+    """rk4 at 1 ms is stable for the linear law (its fastest mode near 60 Hz) but not for a power
+    damper of α = 0.1 whose slope at rest, c v_r^(α-1) = 2000 · 501 N.s/m, reaches 1e6 N.s/m."""
+    calls = []
+    fmpy.simulate_fmu(fmu2(), fmi_type="CoSimulation", stop_time=2e-3, step_size=1e-3,
+                      start_values={"strut.c": 2000.0, "solver.step": 1e-3})
+    with pytest.raises(Exception):
+        fmpy.simulate_fmu(fmu2(), fmi_type="CoSimulation", stop_time=2e-3, step_size=1e-3,
+                          start_values={"strut.c": 2000.0, "solver.step": 1e-3, "strut.law": 2,
+                                        "strut.alpha": 0.1},
+                          debug_logging=True, logger=lambda *a: calls.append(str(a[-1])))
+    assert any("largest tangent" in m and "solver.step" in m for m in calls), calls
