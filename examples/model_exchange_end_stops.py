@@ -1,7 +1,7 @@
 """The bumper as a model-exchange FMU in fmpy's CVode, with nonlinear kinematics and end stops.
 
 The paper's vertical impact (Table 3) scaled to a 300 g peak drives the struts onto stops 15 mm
-away. CVode integrates the FMU's 15 continuous states (the rotation vector for the orientation)
+away. CVode integrates the FMU's 21 continuous states (the rotation vector for the orientation)
 and finds each stop contact as a state event through the FMU's event indicators
 `strut[i].stopGap.*`; the same run in co-simulation (RK4 at 2 µs, steps ended at each contact)
 is plotted beside it. The input is a staircase (every sample an input event) because fmpy sets

@@ -151,13 +151,16 @@ def test_linearize_gives_the_model_matrices_and_modes(sets):
         k=sets.get("strut.k", 44000.0), c=sets.get("strut.c", 200.0), m=sets.get("load.m", 30.78))
     mi = np.linalg.inv(mass)
     # The load's twelve states; the base's angular velocity (states 12..14) enters nothing of
-    # the linear model and integrates base.alpha.
-    expected = np.zeros((15, 15))
+    # the linear model and integrates base.alpha; the struts' Bouc–Wen states (15..20) enter
+    # nothing and stay constant with the linear law.
+    expected = np.zeros((21, 21))
     expected[:6, 6:12] = np.eye(6)
     expected[6:12, :6] = -mi @ stiffness
     expected[6:12, 6:12] = -mi @ damping
-    assert doc["states"][12:] == ["base.omega.x", "base.omega.y", "base.omega.z"]
-    assert np.array_equal(b[12:], np.hstack([np.zeros((3, 3)), np.eye(3)]))
+    assert doc["states"][12:15] == ["base.omega.x", "base.omega.y", "base.omega.z"]
+    assert doc["states"][15:] == [f"strut[{i}].z" for i in range(1, 7)]
+    assert np.array_equal(b[12:15], np.hstack([np.zeros((3, 3)), np.eye(3)]))
+    assert not b[15:].any()
     scale = np.maximum(np.abs(expected).max(axis=1, keepdims=True), np.finfo(float).tiny)
     assert np.all(np.abs(a - expected) <= 1e-9 * scale), np.abs(a - expected).max()
     assert doc["inputs"][:3] == ["base.a.x", "base.a.y", "base.a.z"]

@@ -10,8 +10,8 @@ reference independent of the Rust code:
 * per-strut scales: one strut 10 % stiffer makes the load rotate under a vertical impact, against
   the exact (matrix-exponential) solution of M q'' + C q' + K q = -M u'' with K = Jᵀ diag(k_i) J;
   a broken strut (kScale = 0) gives a 0 Hz mode and a logged warning;
-* model exchange with the power damper: CVode against co-simulation, and the directional
-  derivatives against central differences of the derivatives;
+* model exchange with the power damper and Bouc–Wen (its six z continuous states): CVode against
+  co-simulation, and the directional derivatives against central differences of the derivatives;
 * bad input: refused naming the parameter.
 """
 
@@ -24,7 +24,15 @@ import math
 import fmpy
 import numpy as np
 import pytest
-from fmpy.fmi2 import FMU2Model, FMU2Slave
+from fmpy.fmi2 import (
+    FMU2Model,
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+    fmi2StepFinishedTYPE,
+)
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
@@ -39,6 +47,46 @@ PULSE_G, PULSE_T = 50.0, 6e-3
 STRUTS = [f"strut[{i}]" for i in range(1, 7)]
 BW = {"strut.bw.a": 0.2, "strut.bw.n": 1.5, "strut.bw.gamma": 2000.0, "strut.bw.beta": 3000.0,
       "strut.bw.A": 1.0}
+
+
+INTEGERS = {"strut.law", "kinematics", "massModel", "solver.method"}
+
+
+def initialize(start: dict):
+    """An FMI 2 co-simulation instance with `start` set, through ExitInitializationMode; returns
+    (the instance or None if a call was refused, the messages it logged). The logger is this
+    test's own callback, kept alive with the instance."""
+    md = fmpy.read_model_description(fmu2())
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    messages: list[str] = []
+
+    def logger(env, name, status, category, message):
+        messages.append(message.decode("utf-8", "replace") if message else "")
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(0)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(0)
+    callbacks.stepFinished = fmi2StepFinishedTYPE(0)
+    callbacks.componentEnvironment = None
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=fmpy.extract(fmu2()),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="laws")
+    fmu.instantiate(callbacks=callbacks, loggingOn=True)
+    fmu._test_callbacks = callbacks  # alive as long as the instance
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    try:
+        for name, value in start.items():
+            if name in INTEGERS:
+                fmu.setInteger([vr[name]], [int(value)])
+            else:
+                fmu.setReal([vr[name]], [float(value)])
+        fmu.exitInitializationMode()
+    except Exception:
+        fmu.freeInstance()
+        return None, messages
+    fmu.vr = vr
+    return fmu, messages
 
 
 def fmu2() -> str:
@@ -270,48 +318,60 @@ def test_one_stiffer_strut_rotates_the_load_as_the_exact_linear_solution(kinemat
 
 
 def test_a_broken_strut_frees_a_mode_at_zero_hz_with_a_warning():
-    calls = []
-    result = fmpy.simulate_fmu(fmu2(), fmi_type="CoSimulation", stop_time=0.001,
-                               output_interval=DT, step_size=DT,
-                               start_values={"strut[4].kScale": 0.0, "strut[4].cScale": 0.0},
-                               output=["mode[1].frequency", "mode[2].frequency"],
-                               debug_logging=True, logger=lambda *a: calls.append(a))
-    assert result["mode[1].frequency"][-1] == 0.0
-    assert result["mode[2].frequency"][-1] > 1.0
-    messages = [str(a[-1]) for a in calls]
+    fmu, messages = initialize({"strut[4].kScale": 0.0, "strut[4].cScale": 0.0})
+    assert fmu is not None, messages
+    f1, f2 = fmu.getReal([fmu.vr["mode[1].frequency"], fmu.vr["mode[2].frequency"]])
+    fmu.terminate()
+    fmu.freeInstance()
+    print(f"strut[4] broken: mode[1] {f1} Hz, mode[2] {f2:.2f} Hz; {messages}")
+    assert f1 == 0.0 and f2 > 1.0
     assert any("strut[4].kScale = 0" in m and "broken" in m for m in messages), messages
 
 
-# --- model exchange with the power damper ------------------------------------------------------
+# --- model exchange: the power damper and Bouc–Wen -------------------------------------------
 
 
-def test_model_exchange_with_the_power_damper_equals_co_simulation():
-    start = {"strut.law": 2, "strut.alpha": 0.5, "strut.c": 400.0}
+ME_LAWS = {
+    2: {"strut.law": 2, "strut.alpha": 0.5, "strut.c": 400.0},
+    3: dict(BW, **{"strut.law": 3}),
+}
+
+
+#: the model-exchange runs stop after the peaks (the impact is over at 6 ms; they come by 25 ms)
+ME_DURATION = 0.03
+
+
+@pytest.mark.parametrize("law, kinematics", [(2, 1), (3, 1), (3, 2)])
+def test_model_exchange_with_cvode_equals_co_simulation(law, kinematics):
+    start = dict(ME_LAWS[law], kinematics=kinematics, massModel=1 if kinematics == 1 else 2)
     names = ["load.a.z", "load.pose.z", "strut[1].force", "peak.load.a.z"]
-    t = np.arange(int(round(DURATION / DT)) + 1) * DT
+    if law == 3:
+        names.append("strut[1].z")
+    t = np.arange(int(round(ME_DURATION / DT)) + 1) * DT
     # the same held record: a staircase of input events
     a = pulse(t)
     rows = [(t[0], a[0])]
     for i in range(1, len(t)):
         rows += [(t[i], a[i - 1]), (t[i], a[i])]
-    cs = fmpy.simulate_fmu(fmu2(), fmi_type="CoSimulation", stop_time=DURATION,
+    cs = fmpy.simulate_fmu(fmu2(), fmi_type="CoSimulation", stop_time=ME_DURATION,
                            output_interval=DT, step_size=DT, input=signal(t, a),
                            start_values=dict(start, **{"solver.step": 1e-6}), output=names)
     me = fmpy.simulate_fmu(fmu2(), fmi_type="ModelExchange", solver="CVode",
-                           relative_tolerance=1e-10, stop_time=DURATION, output_interval=DT,
+                           relative_tolerance=1e-10, stop_time=ME_DURATION, output_interval=DT,
                            input=np.array(rows, dtype=[("time", np.float64), ("base.a.z", np.float64)]),
                            start_values=start, output=names)
     k = np.searchsorted(me["time"], cs["time"] - 1e-12)
     for name in names:
         peak = np.abs(cs[name]).max()
         deviation = np.abs(me[name][k] - cs[name]).max() / peak
-        print(f"power damper, model exchange against co-simulation: {name} deviation "
-              f"{deviation:.1e} of its peak")
+        print(f"law {law} kinematics={kinematics}, model exchange (CVode) against co-simulation: "
+              f"{name} deviation {deviation:.1e} of its peak {peak:.4g}")
         assert deviation <= 1e-4, name
 
 
+@pytest.mark.parametrize("law", [2, 3])
 @pytest.mark.parametrize("kinematics", [1, 2])
-def test_power_damper_directional_derivatives_equal_central_differences(kinematics):
+def test_directional_derivatives_of_the_laws_equal_central_differences(law, kinematics):
     md = fmpy.read_model_description(fmu2())
     vr = {v.name: v.valueReference for v in md.modelVariables}
     unzipped = fmpy.extract(fmu2())
@@ -320,22 +380,23 @@ def test_power_damper_directional_derivatives_equal_central_differences(kinemati
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
-    fmu.setInteger([vr["strut.law"], vr["kinematics"], vr["massModel"]],
-                   [2, kinematics, 1 if kinematics == 1 else 2])
-    fmu.setReal([vr["strut.alpha"], vr["strut.c"], vr["strut[2].kScale"], vr["strut[5].cScale"]],
-                [0.4, 400.0, 1.3, 0.7])
+    integers = {"strut.law": law, "kinematics": kinematics, "massModel": 1 if kinematics == 1 else 2}
+    reals = {k: v for k, v in ME_LAWS[law].items() if k != "strut.law"}
+    reals.update({"strut[2].kScale": 1.3, "strut[5].cScale": 0.7})
+    fmu.setInteger([vr[k] for k in integers], list(integers.values()))
+    fmu.setReal([vr[k] for k in reals], list(reals.values()))
     fmu.exitInitializationMode()
     fmu.newDiscreteStates()
     fmu.enterContinuousTimeMode()
-    states = [v.name for v in md.modelVariables if v.name.startswith(("load.pose.", "load.v.", "load.omega."))][:12]
     nx = len(md.derivatives)
-    x0 = np.zeros(nx)
-    rng = np.random.default_rng(3)
-    x0[:12] = np.concatenate([rng.normal(0, 2e-3, 6), rng.normal(0, 0.05, 6)])
-    set_states = lambda x: fmu.setContinuousStates((ctypes.c_double * nx)(*x), nx)
-    set_states(x0)
+    assert nx == 21
     der_refs = [d.variable.valueReference for d in md.derivatives]
-    state_refs = [vr[n] for n in states]
+    state_refs = [d.variable.derivative.valueReference for d in md.derivatives]
+    rng = np.random.default_rng(3)
+    x0 = np.zeros(nx)
+    x0[:12] = np.concatenate([rng.normal(0, 2e-3, 6), rng.normal(0, 0.05, 6)])
+    x0[15:] = rng.normal(0, 2e-3, 6)
+    set_states = lambda x: fmu.setContinuousStates((ctypes.c_double * nx)(*x), nx)
 
     def derivatives(x):
         set_states(x)
@@ -352,10 +413,11 @@ def test_power_damper_directional_derivatives_equal_central_differences(kinemati
         xp[j] += h
         xm[j] -= h
         fd = (derivatives(xp) - derivatives(xm)) / (2 * h)
-        scale = np.abs(fd).max()
-        worst = max(worst, np.abs(ad - fd).max() / scale)
-    print(f"power damper kinematics={kinematics}: directional derivatives against central "
-          f"differences, worst {worst:.1e} of the column's largest")
+        scale = max(np.abs(fd).max(), np.abs(ad).max())
+        if scale > 0:
+            worst = max(worst, np.abs(ad - fd).max() / scale)
+    print(f"law {law} kinematics={kinematics}: directional derivatives (21 states) against "
+          f"central differences, worst {worst:.1e} of the column's largest")
     assert worst <= 1e-5
     fmu.terminate()
     fmu.freeInstance()
@@ -375,29 +437,20 @@ def test_power_damper_directional_derivatives_equal_central_differences(kinemati
     ("strut.bw.gamma", -200.0, "strut.bw.beta, strut.bw.gamma"),
 ])
 def test_bad_law_parameters_are_refused_naming_them(name, value, expect):
-    calls = []
-    with pytest.raises(Exception):
-        fmpy.simulate_fmu(fmu2(), fmi_type="CoSimulation", stop_time=1e-4, step_size=DT,
-                          start_values={"strut.law": 3, name: value}, debug_logging=True,
-                          logger=lambda *a: calls.append(str(a[-1])))
-    refusals = [m for m in calls if "ExitInitializationMode" in m]
-    print(refusals)
-    assert any(f"parameter {expect} = " in m or f"parameters {expect}" in m for m in refusals), calls
+    fmu, messages = initialize({"strut.law": 3, name: value})
+    assert fmu is None
+    print(messages)
+    assert any(f"parameter {expect} = " in m or f"parameters {expect}" in m for m in messages), messages
 
 
 def test_exact_method_is_refused_for_a_nonlinear_law_and_bad_law_codes_at_the_setter():
-    calls = []
-    for start in [{"strut.law": 2, "solver.method": 3}, {"strut.law": 3, "solver.method": 3}]:
-        with pytest.raises(Exception):
-            fmpy.simulate_fmu(fmu2(), fmi_type="CoSimulation", stop_time=1e-4, step_size=DT,
-                              start_values=start, debug_logging=True,
-                              logger=lambda *a: calls.append(str(a[-1])))
-    assert any("strut.law" in m and "exact" in m for m in calls), calls
-    with pytest.raises(Exception):
-        fmpy.simulate_fmu(fmu2(), fmi_type="CoSimulation", stop_time=1e-4, step_size=DT,
-                          start_values={"strut.law": 4}, debug_logging=True,
-                          logger=lambda *a: calls.append(str(a[-1])))
-    assert any("strut.law must be" in m for m in calls), calls
+    for law in [2, 3]:
+        fmu, messages = initialize({"strut.law": law, "solver.method": 3})
+        assert fmu is None
+        assert any("strut.law" in m and "exact" in m for m in messages), messages
+    fmu, messages = initialize({"strut.law": 4})
+    assert fmu is None
+    assert any("strut.law must be" in m for m in messages), messages
 
 
 def test_a_bouc_wen_fmu_state_restores_the_hysteresis():
@@ -440,12 +493,11 @@ def test_a_bouc_wen_fmu_state_restores_the_hysteresis():
 def test_the_stability_check_takes_the_laws_largest_tangent():
     """rk4 at 1 ms is stable for the linear law (its fastest mode near 60 Hz) but not for a power
     damper of α = 0.1 whose slope at rest, c v_r^(α-1) = 2000 · 501 N.s/m, reaches 1e6 N.s/m."""
-    calls = []
-    fmpy.simulate_fmu(fmu2(), fmi_type="CoSimulation", stop_time=2e-3, step_size=1e-3,
-                      start_values={"strut.c": 2000.0, "solver.step": 1e-3})
-    with pytest.raises(Exception):
-        fmpy.simulate_fmu(fmu2(), fmi_type="CoSimulation", stop_time=2e-3, step_size=1e-3,
-                          start_values={"strut.c": 2000.0, "solver.step": 1e-3, "strut.law": 2,
-                                        "strut.alpha": 0.1},
-                          debug_logging=True, logger=lambda *a: calls.append(str(a[-1])))
-    assert any("largest tangent" in m and "solver.step" in m for m in calls), calls
+    fmu, messages = initialize({"strut.c": 2000.0, "solver.step": 1e-3})
+    assert fmu is not None, messages
+    fmu.terminate()
+    fmu.freeInstance()
+    fmu, messages = initialize({"strut.c": 2000.0, "solver.step": 1e-3, "strut.law": 2,
+                                "strut.alpha": 0.1})
+    assert fmu is None
+    assert any("largest tangent" in m and "solver.step" in m for m in messages), messages

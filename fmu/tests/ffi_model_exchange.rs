@@ -18,7 +18,7 @@ use stewart_bumper::bumper_fmu::{derivative_name, BumperFmu, INPUT_NAMES, STATE_
 use stewart_bumper::instance::FmuModel;
 use stewart_bumper::model::BumperModel;
 
-const NX: usize = 15;
+const NX: usize = 21;
 /// Knowns: the states, then the six inputs.
 const NK: usize = NX + 6;
 
@@ -447,10 +447,10 @@ fn me_misuse_is_refused_with_a_message() {
         }
 
         // nx / nz mismatch.
-        assert_eq!(f.set_states(&x[..14]), ERROR);
-        f.log.expect(ERROR, &["nx = 14, but this FMU has 15"]);
-        assert_eq!(f.get_vector(Vector::Derivatives, 16).0, ERROR);
-        f.log.expect(ERROR, &["nx = 16, but this FMU has 15"]);
+        assert_eq!(f.set_states(&x[..20]), ERROR);
+        f.log.expect(ERROR, &["nx = 20, but this FMU has 21"]);
+        assert_eq!(f.get_vector(Vector::Derivatives, 22).0, ERROR);
+        f.log.expect(ERROR, &["nx = 22, but this FMU has 21"]);
         assert_eq!(f.get_vector(Vector::EventIndicators, 1).0, ERROR);
         f.log.expect(ERROR, &["nz = 1, but this FMU has 12"]);
 
@@ -459,7 +459,7 @@ fn me_misuse_is_refused_with_a_message() {
         unsafe {
             assert_eq!(f.set_states_raw(std::ptr::null(), NX), ERROR);
             f.log
-                .expect(ERROR, &["x is NULL but 15 elements were announced"]);
+                .expect(ERROR, &["x is NULL but 21 elements were announced"]);
             assert_eq!(
                 f.get_vector_raw(Vector::Derivatives, std::ptr::null_mut(), NX),
                 ERROR

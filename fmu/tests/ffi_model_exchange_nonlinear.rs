@@ -6,7 +6,7 @@
 //!   rotating pose, with and without a stop in contact: every column of the Jacobian and a
 //!   seeded direction, to 1e-6 of the row's scale.
 //! - The ModelStructure declares every dependency those Jacobians show.
-//! - A host integrating the 15 exchange states (rotation vector) with its own RK4 follows the
+//! - A host integrating the 21 exchange states (rotation vector) with its own RK4 follows the
 //!   co-simulation solver (quaternion state, validated against MuJoCo) under a pulse that also
 //!   turns the base.
 #![cfg(feature = "bumper")]
@@ -19,7 +19,7 @@ use stewart_bumper::bumper_fmu::{derivative_name, BumperFmu, INPUT_NAMES, STATE_
 use stewart_bumper::instance::FmuModel;
 use stewart_bumper::variables::DependencyKind;
 
-const NX: usize = 15;
+const NX: usize = 21;
 const NK: usize = NX + 6;
 
 /// A displaced, moving pose of the load on a turning base: d, θ, v, ω_r, Ω.

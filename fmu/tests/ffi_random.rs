@@ -236,7 +236,7 @@ fn valid_interval(start: f64, stop: Option<f64>) -> bool {
 // ---------------------------------------------------------------------------------------
 
 /// The continuous states and event indicators of the bumper.
-const NX: usize = 15;
+const NX: usize = 21;
 const NZ: usize = 12;
 
 /// The phases in which an ME instance answers each vector getter.
@@ -602,10 +602,12 @@ fn me_directional(l: &mut Live, counts: &mut Counts, rng: &mut Rng, refs: &Refs)
     }
 }
 
-/// 15 states near the static pose (a few mm, a few degrees, rates of the shock's order).
+/// 21 states near the static pose (a few mm, a few degrees, rates of the shock's order; the
+/// struts' Bouc–Wen states a few mm).
 fn sane_states(rng: &mut Rng) -> Vec<f64> {
     let scale = [
-        5e-3, 5e-3, 5e-3, 0.05, 0.05, 0.05, 0.3, 0.3, 0.3, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+        5e-3, 5e-3, 5e-3, 0.05, 0.05, 0.05, 0.3, 0.3, 0.3, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 5e-3,
+        5e-3, 5e-3, 5e-3, 5e-3, 5e-3,
     ];
     scale.iter().map(|s| s * (2.0 * rng.unit() - 1.0)).collect()
 }

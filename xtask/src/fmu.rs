@@ -667,7 +667,7 @@ fn documentation(d: &Description, package: &Package, table4: Option<&Table4Json>
          (co-simulation) <code>kinematics</code> = 2 takes the struts' lengths from the current pose (rigid load \
          on six two-force struts, finite rotations; needs <code>massModel</code> = 2 and solver.method 1 or 2), \
          <code>stop.enable</code> adds end stops to every strut and <code>gravity</code> preloads the struts. \
-         Model exchange offers the same plants (15 continuous states; the end stops are state events).</p>\n",
+         Model exchange offers the same plants (21 continuous states, the last six the struts' Bouc–Wen z; the end stops are state events).</p>\n",
     );
     let _ = write!(
         html,

@@ -5,9 +5,10 @@
 //! as natural frequencies and damping ratios beside the FMU's `mode[i].frequency` and
 //! `mode[i].damping`.
 //!
-//! x: the 15 continuous states (the variables named by the `derivative` attributes: the load's
+//! x: the 21 continuous states (the variables named by the `derivative` attributes: the load's
 //! pose and rate, and the base's angular velocity Ω, whose rows are ε and whose columns are zero
-//! at rest, so that A has three zero eigenvalues besides the six modes), u: the six base
+//! at rest, so that A has three zero eigenvalues besides the six modes, and the struts' Bouc–Wen
+//! states, whose rows and columns are zero but for `strut.law` = 3), u: the six base
 //! inputs, y: the Real outputs that depend on x or u (the running peaks, functions of the run's
 //! history, are left out). With `--set kinematics=2` the linearization is that of the nonlinear
 //! model at its static pose (under `gravity`, with the preload's geometric stiffness), by the
@@ -423,11 +424,12 @@ pub fn run(args: &[String]) -> Result<()> {
          wrote A, B, C, D ({nx}x{nx}, {nx}x{nu}, {ny}x{nx}, {ny}x{nu}) to {}",
         paths::display(&out)
     );
-    // The load's pose and rate make the modes; Ω (base.omega.*) adds zero eigenvalues.
+    // The load's pose and rate make the modes; Ω (base.omega.*) and, but for Bouc–Wen struts,
+    // the struts' z (strut[i].z) add zero eigenvalues.
     let load_states = s
         .states
         .iter()
-        .filter(|v| !v.name.starts_with("base."))
+        .filter(|v| !v.name.starts_with("base.") && !v.name.starts_with("strut["))
         .count();
     if eigen.len() != load_states / 2 {
         return Err(format!(
@@ -457,9 +459,9 @@ mod tests {
     }
 
     #[test]
-    fn signals_are_fifteen_states_six_inputs_and_the_outputs_of_the_present() {
+    fn signals_are_twenty_one_states_six_inputs_and_the_outputs_of_the_present() {
         let s = signals();
-        assert_eq!((s.states.len(), s.inputs.len()), (15, 6));
+        assert_eq!((s.states.len(), s.inputs.len()), (21, 6));
         assert!(s
             .outputs
             .iter()

@@ -111,6 +111,7 @@ impl BumperFmu {
             self.outputs = Some(sample);
         }
         self.plant_state = x;
+        self.mirror_hysteresis();
         self.peaks = peaks;
         self.exceeded = exceeded;
         match &self.plant_state {

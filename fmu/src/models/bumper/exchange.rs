@@ -1,6 +1,6 @@
-//! The bumper in model exchange: the importer integrates the 15 states of
+//! The bumper in model exchange: the importer integrates the 21 states of
 //! [`exchange`](crate::physics::large_motion::exchange) (the load's pose and rate, the base's
-//! angular velocity) for every plant; their derivatives, the outputs and the end stops' event
+//! angular velocity, the struts' Bouc–Wen states) for every plant; their derivatives, the outputs and the end stops' event
 //! indicators come from the plant's generic evaluation, and the directional derivatives from
 //! that evaluation on dual numbers ([`super::linearization`] names the unknowns).
 
@@ -20,7 +20,8 @@ impl BumperFmu {
     pub(super) fn exchange_state(&self) -> [f64; EXCHANGE_STATE_DIM] {
         let mut y = [0.0; EXCHANGE_STATE_DIM];
         y[..12].copy_from_slice(self.state.as_slice());
-        y[12..].copy_from_slice(&self.base_omega);
+        y[12..15].copy_from_slice(&self.base_omega);
+        y[15..].copy_from_slice(&self.hysteresis);
         y
     }
 
@@ -38,7 +39,8 @@ impl BumperFmu {
             self.plant_state = plant.plant_state(&y)?;
         }
         self.state.copy_from_slice(&y[..12]);
-        self.base_omega.copy_from_slice(&y[12..]);
+        self.base_omega.copy_from_slice(&y[12..15]);
+        self.hysteresis.copy_from_slice(&y[15..]);
         self.refresh_outputs();
         Ok(())
     }
@@ -182,6 +184,11 @@ impl BumperFmu {
             .ra
             .max(model.parameters.geometry.rb);
         for (i, n) in nominals.iter_mut().enumerate() {
+            // The Bouc–Wen states are elongations: the deflection's scale.
+            if i >= 15 {
+                *n = deflection;
+                continue;
+            }
             let pose = if i < 12 && i % 6 < 3 {
                 deflection
             } else {

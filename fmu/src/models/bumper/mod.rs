@@ -5,7 +5,7 @@
 //!   start value, built group by group;
 //! - `cosim`: the co-simulation step, one loop for every plant (the paper's linear model,
 //!   with or without end stops, and nonlinear kinematics);
-//! - `exchange`: model exchange: the 15 states of
+//! - `exchange`: model exchange: the 21 states of
 //!   [`exchange`](crate::physics::large_motion::exchange) (the load's pose and rate, the base's
 //!   angular velocity) for every plant, their derivatives and the end stops' event indicators
 //!   from the plant's generic evaluation, and the directional derivatives from that evaluation
@@ -36,7 +36,7 @@ use crate::physics::large_motion::{
     LargeMotion, Plant, PlantState, EVENT_INDICATOR_DIM, EXCHANGE_STATE_DIM,
 };
 use crate::physics::model::{BumperModel, State};
-use crate::physics::params::{Parameters, StrutLaw};
+use crate::physics::params::Parameters;
 use crate::physics::simulation::{check_contact_stability, Peaks, Sample};
 use crate::physics::solver::{
     InputInterpolation, Method, Mode, Solver, SolverError, SolverSettings,
@@ -60,7 +60,8 @@ pub const INFO: ModelInfo = ModelInfo {
 
 /// The continuous states (model exchange), in the order of
 /// [`exchange`](crate::physics::large_motion::exchange): the relative pose (x, y, z, rx, ry,
-/// rz), its rate, and the base's angular velocity (which the nonlinear kinematics needs).
+/// rz), its rate, the base's angular velocity (which the nonlinear kinematics needs) and the
+/// struts' Bouc–Wen states (docs/model.md §12; constant zero for the other laws).
 pub const STATE_NAMES: [&str; EXCHANGE_STATE_DIM] = [
     "load.pose.x",
     "load.pose.y",
@@ -77,6 +78,12 @@ pub const STATE_NAMES: [&str; EXCHANGE_STATE_DIM] = [
     "base.omega.x",
     "base.omega.y",
     "base.omega.z",
+    "strut[1].z",
+    "strut[2].z",
+    "strut[3].z",
+    "strut[4].z",
+    "strut[5].z",
+    "strut[6].z",
 ];
 
 /// The inputs, in the order of the base acceleration vector (linear; angular) at O.
@@ -133,6 +140,9 @@ pub struct BumperFmu {
     plant_state: PlantState,
     /// Ω, the base's angular velocity (integrated from base.alpha; the nonlinear state's own).
     base_omega: [f64; 3],
+    /// The struts' Bouc–Wen states z_i (`strut[i].z`), mirrored from the plant state (zero for
+    /// the other laws).
+    hysteresis: [f64; 6],
     /// The end stops in contact as of the last event (model exchange) or step: the right-hand
     /// side holds them between events, so that it stays smooth for the importer's solver.
     mode: Mode,
@@ -233,16 +243,6 @@ impl BumperFmu {
         self.large.validate(&self.parameters).map_err(invalid)?;
         self.large.check_method(self.method).map_err(invalid)?;
         LargeMotion::check_law_method(&self.parameters, self.method).map_err(invalid)?;
-        if self.interface == Interface::ModelExchange
-            && self.parameters.strut.law == StrutLaw::BoucWen
-        {
-            return Err(ModelFailure::Invalid(
-                "parameter strut.law = 3 (boucWen) is offered in co-simulation only: its six \
-                 hysteretic states z are not continuous states of model exchange in this \
-                 version; use strut.law = 1 or 2 there"
-                    .into(),
-            ));
-        }
         Plant::new(self.parameters, self.large).map_err(invalid)
     }
 
@@ -255,9 +255,20 @@ impl BumperFmu {
             .ok_or("the plant state does not fit the plant")?;
         let sample = Sample::new(self.time, &o, self.input);
         self.plant_state = x;
+        self.mirror_hysteresis();
         self.mirror(&sample);
         self.outputs = Some(sample);
         Ok(())
+    }
+
+    /// The Bouc–Wen states of the plant state in `strut[i].z` (zero for the other laws).
+    pub(super) fn mirror_hysteresis(&mut self) {
+        let values = self.plant_state.as_slice();
+        self.hysteresis = match self.plant_state {
+            PlantState::LinearHysteretic(_) => std::array::from_fn(|i| values[12 + i]),
+            PlantState::NonlinearHysteretic(_) => std::array::from_fn(|i| values[16 + i]),
+            _ => [0.0; 6],
+        };
     }
 
     /// The pose and velocity a sample shows in `load.pose.*`, `load.v.*` and `load.omega.*`
@@ -329,6 +340,7 @@ impl FmuModel for BumperFmu {
             plant: None,
             plant_state: PlantState::Linear(State::zeros()),
             base_omega: [0.0; 3],
+            hysteresis: [0.0; 6],
             mode: 0,
             srs: srs::BumperSrs::default(),
             interface: Interface::CoSimulation,
@@ -537,7 +549,7 @@ impl FmuModel for BumperFmu {
             let table_state = State::from_column_slice(&y[..12]);
             self.restore_plant_state(&large, &table_state)?;
             self.state = table_state;
-            self.base_omega.copy_from_slice(&y[12..]);
+            self.base_omega.copy_from_slice(&y[12..15]);
             self.mode = mode;
             if let Some(solver) = self.solver.as_mut() {
                 let n = r.u32()? as usize;

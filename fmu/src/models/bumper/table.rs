@@ -254,7 +254,12 @@ impl BumperFmu {
                 move |m: &Self| m.outputs.as_ref().map_or(0.0, |o| o.strut_force[i]),
             )
             .unit("N", None)
-            .depends_on(load_states(DependencyKind::Dependent));
+            .depends_on({
+                // and, with Bouc–Wen, the strut's z
+                let mut knowns = load_states(DependencyKind::Dependent);
+                knowns.push((STATE_NAMES[15 + i], DependencyKind::Dependent));
+                knowns
+            });
         }
     }
 
@@ -734,8 +739,8 @@ impl BumperFmu {
             Parameter,
             "Force law of the struts: 1 = linear (the paper, f = k dl + c l'), 2 = powerDamper \
              (f = k dl + c |l'|^alpha sgn(l'), smoothed below 1 mm/s), 3 = boucWen (f = a k dl + \
-             (1 - a) k z + c l', z' = [A - |z|^n (gamma + beta sgn(l' z))] l'; co-simulation \
-             only); the linear model's matrices and modes stay the linear law's; the exact \
+             (1 - a) k z + c l', z' = [A - |z|^n (gamma + beta sgn(l' z))] l', z the states \
+             strut[i].z); the linear model's matrices and modes stay the linear law's; the exact \
              method serves law 1 only",
             field!(parameters.strut.law),
         );
@@ -813,6 +818,39 @@ impl BumperFmu {
             )
             .unit("1", None)
             .range(Some(0.0), None);
+        }
+        // The Bouc–Wen states, continuous states of model exchange (the last six), and their
+        // derivatives.
+        for i in 0..6 {
+            t.stored(
+                STATE_NAMES[15 + i],
+                Local,
+                &format!(
+                    "Hysteretic displacement z of strut {} (strut.law = 3; zero and constant \
+                     for the other laws), a continuous state",
+                    i + 1
+                ),
+                field!(hysteresis[i]),
+            )
+            .unit("m", Some("mm"));
+        }
+        for i in 0..6 {
+            let state = STATE_NAMES[15 + i];
+            let mut knowns = load_states(DependencyKind::Dependent);
+            knowns.push((state, DependencyKind::Dependent));
+            t.derived(
+                derivative_name(state),
+                Local,
+                &format!(
+                    "Rate of the continuous state {state}: [A - |z|^n (gamma + beta sgn(l' z))] \
+                     l' of strut {} (zero for strut.law 1 and 2)",
+                    i + 1
+                ),
+                move |m: &Self| m.exchange_rate()[15 + i],
+            )
+            .unit("m/s", None)
+            .derivative_of(state)
+            .depends_on(knowns);
         }
     }
 

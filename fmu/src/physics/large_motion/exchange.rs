@@ -1,4 +1,4 @@
-//! The continuous states that a model-exchange importer integrates (docs/model-exchange.md), the same 15
+//! The continuous states that a model-exchange importer integrates (docs/model-exchange.md), the same 21
 //! for every plant, and everything the importer reads at a point of them (derivatives,
 //! outputs, event indicators), generic over the scalar so that forward-mode AD of this very
 //! code gives the directional derivatives.
@@ -10,6 +10,7 @@
 //! | 6..9   | `load.v.*`       | q̇_u                        | ḋ, base axes [m/s]                       |
 //! | 9..12  | `load.omega.*`   | q̇_u                        | ω_r = R ω − Ω, base axes [rad/s]         |
 //! | 12..15 | `base.omega.*`   | Ω, Ω̇ = ε (enters nothing)  | Ω, base axes (Coriolis, centrifugal)     |
+//! | 15..21 | `strut[i].z`     | Bouc–Wen z_i [m] (zero and constant for the other laws, docs/model.md §12) | the same |
 //!
 //! Why a rotation vector and not the co-simulation state's quaternion: the importer's solver
 //! integrates the states freely and knows nothing of a unit-norm constraint. Every θ is a
@@ -25,14 +26,15 @@
 use super::algebra::{self, V3};
 use super::stops;
 use super::{
-    laws, Hysteretic, LinearWithStops, NonlinearModel, Outputs, Plant, PlantState, Scalar,
+    laws, Hysteretic, LinearHystereticState, LinearWithStops, NonlinearHystereticState,
+    NonlinearModel, Outputs, Plant, PlantState, Scalar,
 };
 use crate::physics::model::{BumperModel, State};
 use crate::physics::solver::Mode;
 use nalgebra::{SMatrix, Vector6};
 
 /// The number of continuous states in model exchange.
-pub const EXCHANGE_STATE_DIM: usize = 15;
+pub const EXCHANGE_STATE_DIM: usize = 21;
 /// The number of event indicators: per strut, its compression and its extension stop.
 pub const EVENT_INDICATOR_DIM: usize = 12;
 /// Look-ahead that decides, at an event where a stop indicator is zero to within the
@@ -41,7 +43,7 @@ pub const EVENT_INDICATOR_DIM: usize = 12;
 /// and far above the time resolution of a located root.
 pub const EVENT_LOOK_AHEAD: f64 = 1e-9;
 
-/// What the importer reads at one point: the derivatives of the 15 states and the outputs.
+/// What the importer reads at one point: the derivatives of the 21 states and the outputs.
 #[derive(Clone, Copy, Debug)]
 pub struct Evaluation<T> {
     /// ẏ, the time derivative of the exchange state.
@@ -86,9 +88,10 @@ fn evaluate_linear<T: Scalar>(
         }
     }
     let strut = &model.parameters.strut;
+    let z: [T; 6] = std::array::from_fn(|i| y[15 + i]);
     // The stops and what the law adds to the linear law's K and C (docs/model.md §12).
     let extra: [T; 6] = std::array::from_fn(|i| {
-        stop_force[i] + laws::beyond_linear(strut, i, elongation[i], rate[i], zero)
+        stop_force[i] + laws::beyond_linear(strut, i, elongation[i], rate[i], z[i])
     });
     let mut acceleration = apply(&model.acceleration_map, &y[0..12]);
     if let Some(s) = stops {
@@ -113,6 +116,9 @@ fn evaluate_linear<T: Scalar>(
         out[6 + i] = acceleration[i] - carried[i];
     }
     out[12..15].copy_from_slice(&epsilon);
+    for i in 0..6 {
+        out[15 + i] = laws::z_rate(strut, rate[i], z[i]);
+    }
     Evaluation {
         rate: out,
         load_acceleration: acceleration,
@@ -164,7 +170,8 @@ impl NonlinearModel {
         let rot = algebra::rotation_matrix(q);
         let a_o = [base[0], base[1], base[2]];
         let epsilon = [base[3], base[4], base[5]];
-        let dx = self.rhs(mode, &x, a_o, epsilon);
+        let z: [T; 6] = std::array::from_fn(|i| y[15 + i]);
+        let (dx, dz) = self.rhs_hysteretic(mode, &x, &z, a_o, epsilon);
         let omega_dot = [dx[10], dx[11], dx[12]];
         let r_omega = algebra::apply(&rot, [x[10], x[11], x[12]]);
         let omega_rel_dot = algebra::sub(
@@ -191,8 +198,14 @@ impl NonlinearModel {
             dx[13],
             dx[14],
             dx[15],
+            dz[0],
+            dz[1],
+            dz[2],
+            dz[3],
+            dz[4],
+            dz[5],
         ];
-        let wrench = self.wrench_rotated(mode, &x, &rot);
+        let wrench = self.wrench_hysteretic(mode, &x, &rot, &z);
         let struts = self.struts_rotated(&x, &rot);
         let a = algebra::scale(wrench.force, T::from(1.0 / self.parameters.load.mass));
         let alpha = algebra::apply(&rot, omega_dot);
@@ -239,8 +252,6 @@ impl Plant {
             Plant::Linear(m) => m.evaluate(y, base),
             Plant::LinearWithStops(m) => m.evaluate(mode, y, base),
             Plant::Nonlinear(m) => m.evaluate(mode, y, base),
-            // Model exchange refuses Bouc–Wen struts at initialization (their z are no
-            // continuous states of it): these evaluate at z = 0, for completeness only.
             Plant::LinearBoucWen(m) => m.0.evaluate(mode, y, base),
             Plant::NonlinearBoucWen(m) => m.0.evaluate(mode, y, base),
         }
@@ -259,9 +270,24 @@ impl Plant {
                          state does not represent (and the hexapod cannot do)"
                     ));
                 }
-                Ok(PlantState::Nonlinear(m.internal_state(y).into()))
+                let x = m.internal_state(y);
+                Ok(match self {
+                    Plant::NonlinearBoucWen(_) => PlantState::NonlinearHysteretic(
+                        NonlinearHystereticState::from_fn(|i, _| {
+                            if i < 16 {
+                                x[i]
+                            } else {
+                                y[15 + i - 16]
+                            }
+                        }),
+                    ),
+                    _ => PlantState::Nonlinear(x.into()),
+                })
             }
-            Plant::Linear(_) | Plant::LinearWithStops(_) | Plant::LinearBoucWen(_) => {
+            Plant::LinearBoucWen(_) => Ok(PlantState::LinearHysteretic(
+                LinearHystereticState::from_fn(|i, _| if i < 12 { y[i] } else { y[15 + i - 12] }),
+            )),
+            Plant::Linear(_) | Plant::LinearWithStops(_) => {
                 Ok(PlantState::Linear(State::from_column_slice(&y[..12])))
             }
         }

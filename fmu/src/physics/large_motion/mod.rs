@@ -7,7 +7,7 @@
 //! - [`laws`]: the struts' force laws (linear, power damper, Bouc–Wen), both kinematics;
 //! - [`linear_stops`]: the linear model with end stops and the non-linear laws;
 //! - [`hysteretic`]: the plants of Bouc–Wen struts, whose states add the six z_i;
-//! - [`exchange`]: the 15 continuous states of model exchange, and what is read at them;
+//! - [`exchange`]: the 21 continuous states of model exchange, and what is read at them;
 //! - [`plant`]: whichever of the three a set of settings asks for ([`Plant`]), its state
 //!   ([`PlantState`]) and one way to advance and read it.
 
