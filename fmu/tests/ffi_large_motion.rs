@@ -331,16 +331,16 @@ fn a_runaway_state_is_discarded_and_the_last_good_one_kept() {
 fn model_exchange_refuses_a_rotation_of_half_a_turn() {
     for api in APIS {
         let mut f = me_running(api, set_nonlinear_with_stops);
-        let mut x = [0.0; 15];
+        let mut x = [0.0; 21];
         x[5] = 0.1;
         assert_eq!(f.set_states(&x), OK, "{:#?}", f.log.entries());
-        let (_, before) = f.get_vector(Vector::States, 15);
+        let (_, before) = f.get_vector(Vector::States, 21);
         x[5] = 3.2;
         assert_eq!(f.set_states(&x), ERROR);
         f.log.expect(ERROR, &["rotation vector", "not below pi"]);
-        let (_, after) = f.get_vector(Vector::States, 15);
+        let (_, after) = f.get_vector(Vector::States, 21);
         assert_bits_eq(&[after], &[before], "a refused call changes nothing");
-        let (_, dx) = f.get_vector(Vector::Derivatives, 15);
+        let (_, dx) = f.get_vector(Vector::Derivatives, 21);
         assert!(dx.iter().all(|v| v.is_finite()));
     }
 }

@@ -229,7 +229,7 @@ fn declared_dependencies_cover_the_jacobian() {
     let knowns = knowns();
     for (unknown, row) in &reference.rows {
         let variable = &BumperFmu::variables()[*unknown as usize];
-        if variable.name.starts_with("base.omega.") {
+        if variable.name.starts_with("base.omega.") || variable.name.ends_with("].z") {
             continue; // a local state, no output: no dependencies to declare
         }
         let declared: Vec<u32> = variable

@@ -25,6 +25,8 @@ const NK: usize = NX + 6;
 /// A displaced, moving pose of the load on a turning base: d, θ, v, ω_r, Ω.
 const STATE: [f64; NX] = [
     0.004, -0.003, 0.006, 0.05, -0.04, 0.08, 0.3, -0.2, 0.5, 1.0, -0.7, 0.4, 0.5, 0.3, -0.8,
+    // the struts' Bouc–Wen states: constant (and unused) with the linear law
+    0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
 ];
 /// Base acceleration (a_O; ε) at that point.
 const INPUT: [f64; 6] = [3.0, -2.0, 40.0, 5.0, -3.0, 2.0];

@@ -216,21 +216,36 @@ pub fn check_contact_stability(
 ) -> Result<(), SolverError> {
     let contact = contact.map_err(|e| SolverError::Settings {
         reason: format!(
-            "the model with every strut at the law's largest tangent and on its end stop: {e}"
+            "the model with every strut on its end stop or at its law's largest tangent: {e}"
         ),
     })?;
     match contact {
         Some(model) => solver
             .check_stability(&model)
             .map_err(|e| SolverError::Settings {
-                reason: format!(
-                    "with every strut at its law's largest tangent stiffness and on its end \
-                     stop where the stops are on (strut.k + stop.k = {} N/m, strut.c + stop.c = \
-                     {} N.s/m, the law's tangent taking strut.k's and strut.c's place): {e}",
-                    model.parameters.strut.k, model.parameters.strut.c
-                ),
+                reason: contact_description(&model, &e),
             }),
         None => Ok(()),
+    }
+}
+
+/// What the contact model of a refusal stands for, with the refusal.
+fn contact_description(model: &BumperModel, e: &SolverError) -> String {
+    let s = &model.parameters.strut;
+    if s.law == crate::physics::params::StrutLaw::Linear {
+        format!(
+            "with every strut on its end stop (strut.k + stop.k = {} N/m, strut.c + stop.c = {} \
+             N.s/m): {e}",
+            s.k, s.c
+        )
+    } else {
+        format!(
+            "with every strut at its law's largest tangent (strut.law = {}: {} N/m, {} N.s/m, \
+             the end stops' stop.k and stop.c added where they are on): {e}",
+            s.law.name(),
+            s.k,
+            s.c
+        )
     }
 }
 

@@ -85,7 +85,8 @@ impl EndStops {
         }
         let mut contact = *parameters;
         let (k, c) = parameters.strut.tangent_bound();
-        contact.strut.law = StrutLaw::Linear;
+        // The law is kept (the matrices are k's and c's alone), so that a refusal can say which
+        // bound it checked.
         contact.strut.k = k;
         contact.strut.c = c;
         if self.enable {
