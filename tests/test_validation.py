@@ -72,9 +72,9 @@ def test_model_description_basics(fmu):
             root = ET.fromstring(zf.read("modelDescription.xml"))
         for interface in ("ModelExchange", "CoSimulation"):
             assert root.find(interface).get("providesDirectionalDerivatives") == "true", interface
-    # The load's pose and rate and the base's angular velocity; per strut, the distance to
-    # each end stop (FMI 3 lists them as ModelStructure/EventIndicator).
-    assert md.numberOfContinuousStates == 15 and md.numberOfEventIndicators == 12
+    # The load's pose and rate, the base's angular velocity and the struts' Bouc–Wen states; per
+    # strut, the distance to each end stop (FMI 3 lists them as ModelStructure/EventIndicator).
+    assert md.numberOfContinuousStates == 21 and md.numberOfEventIndicators == 12
     if tag == "fmi3":
         gaps = [u.variable.name for u in md.eventIndicators]
         assert gaps == [f"strut[{i}].stopGap.{s}" for i in range(1, 7)
@@ -183,6 +183,22 @@ for a in AXES:
 for i in range(1, 7):
     for stop in ("compression", "extension"):
         CONTRACT[f"strut[{i}].stopGap.{stop}"] = ("local", "m", "mm")
+# Strut laws and per-strut scales (docs/model.md §12); the struts' Bouc–Wen states are the
+# last six continuous states.
+CONTRACT.update({
+    "strut.law": ("parameter", None, None),
+    "strut.alpha": ("parameter", "1", None),
+    "strut.bw.a": ("parameter", "1", None),
+    "strut.bw.n": ("parameter", "1", None),
+    "strut.bw.gamma": ("parameter", "1", None),
+    "strut.bw.beta": ("parameter", "1", None),
+    "strut.bw.A": ("parameter", "1", None),
+})
+for i in range(1, 7):
+    CONTRACT[f"strut[{i}].kScale"] = ("parameter", "1", None)
+    CONTRACT[f"strut[{i}].cScale"] = ("parameter", "1", None)
+    CONTRACT[f"strut[{i}].z"] = ("local", "m", "mm")
+    CONTRACT[f"der(strut[{i}].z)"] = ("local", "m/s", None)
 #: The running SRS, on the 1/6-octave grid 2 Hz-1 kHz (2 * 2^(k/6) <= 1000: 54 points).
 N_SRS = math.floor(6 * math.log2(1000 / 2) + 1e-9) + 1
 CONTRACT["srs.enable"] = ("parameter", None, None)
@@ -208,7 +224,8 @@ def test_interface_matches_the_contract(fmu):
         if display is not None:
             assert v.displayUnit == display, name
     integer = "Integer" if tag == "fmi2" else "Int32"
-    for name, lo, hi in [("massModel", 1, 2), ("solver.method", 1, 3), ("kinematics", 1, 2)]:
+    for name, lo, hi in [("massModel", 1, 2), ("solver.method", 1, 3), ("kinematics", 1, 2),
+                         ("strut.law", 1, 3)]:
         v = variables[name]
         assert v.type == integer and int(v.min) == lo and int(v.max) == hi, name
     assert variables["validity.exceeded"].type == "Boolean"

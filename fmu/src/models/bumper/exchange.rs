@@ -164,7 +164,7 @@ impl BumperFmu {
         DiscreteUpdate::default()
     }
 
-    /// The static deflection under 1 g of the softest mode, g / ω₁², for the pose (over the
+    /// The static deflection under 1 g of the softest mode (of those with a stiffness), g / ω₁², for the pose (over the
     /// larger hinge radius for the rotations) and that times ω₁ for the rates (Ω's too): the
     /// scale of the motion the bumper makes, so that the importer's absolute tolerance
     /// (relative tolerance times nominal) is relative to it.
@@ -176,7 +176,10 @@ impl BumperFmu {
                 Err(_) => return nominals.fill(1.0),
             },
         };
-        let omega = model.modes.omega[0];
+        // The softest mode that has a stiffness (a broken strut's freed mode is 0 Hz).
+        let Some(omega) = model.modes.omega.iter().copied().find(|&w| w > 0.0) else {
+            return nominals.fill(1.0);
+        };
         let deflection = STANDARD_GRAVITY / (omega * omega);
         let radius = model
             .parameters
