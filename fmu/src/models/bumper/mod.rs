@@ -5,7 +5,7 @@
 //!   start value, built group by group;
 //! - `cosim`: the co-simulation step, one loop for every plant (the paper's linear model,
 //!   with or without end stops, and nonlinear kinematics);
-//! - `exchange`: model exchange: the 15 states of
+//! - `exchange`: model exchange: the 21 states of
 //!   [`exchange`](crate::physics::large_motion::exchange) (the load's pose and rate, the base's
 //!   angular velocity) for every plant, their derivatives and the end stops' event indicators
 //!   from the plant's generic evaluation, and the directional derivatives from that evaluation
@@ -63,7 +63,8 @@ pub const INFO: ModelInfo = ModelInfo {
 
 /// The continuous states (model exchange), in the order of
 /// [`exchange`](crate::physics::large_motion::exchange): the relative pose (x, y, z, rx, ry,
-/// rz), its rate, and the base's angular velocity (which the nonlinear kinematics needs).
+/// rz), its rate, the base's angular velocity (which the nonlinear kinematics needs) and the
+/// struts' Bouc–Wen states (docs/model.md §15; constant zero for the other laws).
 pub const STATE_NAMES: [&str; EXCHANGE_STATE_DIM] = [
     "load.pose.x",
     "load.pose.y",
@@ -80,6 +81,12 @@ pub const STATE_NAMES: [&str; EXCHANGE_STATE_DIM] = [
     "base.omega.x",
     "base.omega.y",
     "base.omega.z",
+    "strut[1].z",
+    "strut[2].z",
+    "strut[3].z",
+    "strut[4].z",
+    "strut[5].z",
+    "strut[6].z",
 ];
 
 /// The inputs, in the order of the base acceleration vector (linear; angular) at O.
@@ -136,6 +143,9 @@ pub struct BumperFmu {
     plant_state: PlantState,
     /// Ω, the base's angular velocity (integrated from base.alpha; the nonlinear state's own).
     base_omega: [f64; 3],
+    /// The struts' Bouc–Wen states z_i (`strut[i].z`), mirrored from the plant state (zero for
+    /// the other laws).
+    hysteresis: [f64; 6],
     /// The end stops in contact as of the last event (model exchange) or step: the right-hand
     /// side holds them between events, so that it stays smooth for the importer's solver.
     mode: Mode,
@@ -237,6 +247,7 @@ impl BumperFmu {
         let invalid = |e: crate::physics::params::ModelError| ModelFailure::Invalid(e.to_string());
         self.large.validate(&self.parameters).map_err(invalid)?;
         self.large.check_method(self.method).map_err(invalid)?;
+        LargeMotion::check_law_method(&self.parameters, self.method).map_err(invalid)?;
         Plant::new(self.parameters, self.large).map_err(invalid)
     }
 
@@ -249,9 +260,20 @@ impl BumperFmu {
             .ok_or("the plant state does not fit the plant")?;
         let sample = Sample::new(self.time, &o, self.input);
         self.plant_state = x;
+        self.mirror_hysteresis();
         self.mirror(&sample);
         self.outputs = Some(sample);
         Ok(())
+    }
+
+    /// The Bouc–Wen states of the plant state in `strut[i].z` (zero for the other laws).
+    pub(super) fn mirror_hysteresis(&mut self) {
+        let values = self.plant_state.as_slice();
+        self.hysteresis = match self.plant_state {
+            PlantState::LinearHysteretic(_) => std::array::from_fn(|i| values[12 + i]),
+            PlantState::NonlinearHysteretic(_) => std::array::from_fn(|i| values[16 + i]),
+            _ => [0.0; 6],
+        };
     }
 
     /// The pose and velocity a sample shows in `load.pose.*`, `load.v.*` and `load.omega.*`
@@ -323,6 +345,7 @@ impl FmuModel for BumperFmu {
             plant: None,
             plant_state: PlantState::Linear(State::zeros()),
             base_omega: [0.0; 3],
+            hysteresis: [0.0; 6],
             mode: 0,
             srs: srs::BumperSrs::default(),
             interface: Interface::CoSimulation,
@@ -384,6 +407,23 @@ impl FmuModel for BumperFmu {
         self.solver = Some(solver);
         self.mode = 0;
         Ok(())
+    }
+
+    /// A broken strut (`strut[i].kScale` = 0): allowed, its freed mode reported as 0 Hz.
+    fn initialization_warning(&self) -> Option<String> {
+        let broken = self.parameters.strut.broken();
+        if broken.is_empty() {
+            return None;
+        }
+        let names: Vec<String> = broken
+            .iter()
+            .map(|i| format!("strut[{}].kScale = 0", i + 1))
+            .collect();
+        Some(format!(
+            "{}: a broken strut (no spring); the hexapod has a freed mode, reported as \
+             mode[1].frequency = 0 Hz, in which the load moves without restoring force",
+            names.join(", ")
+        ))
     }
 
     fn do_step(&mut self, time: f64, step: f64) -> Result<StepOutcome, ModelFailure> {
@@ -524,7 +564,7 @@ impl FmuModel for BumperFmu {
             let table_state = State::from_column_slice(&y[..12]);
             self.restore_plant_state(&large, &table_state)?;
             self.state = table_state;
-            self.base_omega.copy_from_slice(&y[12..]);
+            self.base_omega.copy_from_slice(&y[12..15]);
             self.mode = mode;
             if let Some(solver) = self.solver.as_mut() {
                 let n = r.u32()? as usize;
