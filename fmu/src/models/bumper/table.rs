@@ -486,7 +486,8 @@ impl BumperFmu {
                 format!("mode[{}].frequency", i + 1),
                 CalculatedParameter,
                 &format!(
-                    "Natural frequency of mode {} (K phi = w^2 M phi, ascending)",
+                    "Natural frequency of mode {} (K phi = w^2 M phi, ascending; the linear \
+                     strut law's K; 0 for the mode a broken strut frees)",
                     i + 1
                 ),
                 move |m: &Self| {
@@ -501,7 +502,11 @@ impl BumperFmu {
             t.derived(
                 format!("mode[{}].damping", i + 1),
                 CalculatedParameter,
-                &format!("Modal damping ratio of mode {}, (c/k) w / 2", i + 1),
+                &format!(
+                    "Modal damping ratio of mode {}, (c/k) w / 2 (phi' C phi / (2 w) when \
+                     strut[i].kScale and strut[i].cScale differ)",
+                    i + 1
+                ),
                 move |m: &Self| {
                     m.model
                         .as_ref()
