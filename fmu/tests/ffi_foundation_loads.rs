@@ -26,7 +26,7 @@ mod ffi_common;
 use ffi_common::me::{me_running, Vector};
 use ffi_common::*;
 
-const NX: usize = 15;
+const NX: usize = 21;
 type V3 = [f64; 3];
 
 fn cross(a: V3, b: V3) -> V3 {
@@ -227,7 +227,10 @@ fn me_foundation_loads_follow_the_load_momentum_balance() {
                 // d up to 20 mm (past the 12 mm stops), θ up to 0.1 rad, v up to 0.5 m/s,
                 // ω_r and Ω up to 2 rad/s.
                 let scales = [0.02, 0.1, 0.5, 2.0, 2.0];
-                let y: Vec<f64> = (0..NX).map(|k| r[k] * scales[k / 3]).collect();
+                // The last six states, the struts' Bouc–Wen z, stay zero for the linear law.
+                let y: Vec<f64> = (0..NX)
+                    .map(|k| if k < 15 { r[k] * scales[k / 3] } else { 0.0 })
+                    .collect();
                 let u: [f64; 6] = std::array::from_fn(|k| r[NX + k] * [50.0, 20.0][k / 3]);
                 assert_eq!(f.set_time(0.01), OK);
                 assert_eq!(f.set_states(&y), OK, "{:#?}", f.log.entries());

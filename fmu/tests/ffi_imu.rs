@@ -270,10 +270,11 @@ fn model_exchange_reads_the_unit_from_its_states() {
             );
             states.extend(triple(&cs, "load.omega"));
             states.extend(triple(&cs, "base.omega"));
+            states.extend([0.0; 6]); // the struts' Bouc–Wen z: zero for the linear law
             assert_eq!(me.set_time(0.01), OK);
             assert_eq!(me.set_states(&states), OK, "{:#?}", me.log.entries());
             me.set_inputs(&u);
-            let (s, x) = me.get_vector(Vector::States, 15);
+            let (s, x) = me.get_vector(Vector::States, states.len());
             assert_eq!(s, OK);
             assert_eq!(x, states);
             for prefix in ["imu.f", "imu.omega"] {
@@ -353,7 +354,7 @@ fn model_exchange_latches_imu_saturated_at_an_event() {
     for api in APIS {
         let mut f = me_running(api, saturating);
         // A state whose load accelerates far beyond 3 g (displaced 10 mm down).
-        let mut x = vec![0.0; 15];
+        let mut x = vec![0.0; 21];
         x[2] = -0.01;
         assert_eq!(f.set_time(0.001), OK);
         assert_eq!(f.set_states(&x), OK);
