@@ -60,8 +60,10 @@ def result():
     return doc, curves
 
 
-def closed_form(frequencies: np.ndarray) -> np.ndarray:
-    """|T| of base.a.axis → load.a.axis, one row per frequency, columns x, y, z."""
+def closed_form(frequencies: np.ndarray, r=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """|T| of base.a.axis → the acceleration along that axis at the point r of the load (r from C;
+    r = 0: load.a.axis), one row per frequency, columns x, y, z. At linear order the point's
+    acceleration is a_C + α × r (the centripetal term is of second order)."""
     stiffness, damping, mass = runs.model_matrices()
     mi = np.linalg.inv(mass)
     e = np.eye(6)[:, :3]
@@ -70,7 +72,8 @@ def closed_form(frequencies: np.ndarray) -> np.ndarray:
         w = 2 * np.pi * f
         dynamic = mi @ stiffness - w * w * np.eye(6) + 1j * w * (mi @ damping)
         t = mi @ (stiffness + 1j * w * damping) @ np.linalg.solve(dynamic, e)
-        out.append(np.abs(np.diag(t[:3, :3])))
+        at_point = t[:3, :] + np.cross(t[3:, :].T, np.asarray(r)).T
+        out.append(np.abs(np.diag(at_point)))
     return np.array(out)
 
 
@@ -101,6 +104,30 @@ def test_the_isolation_onset_is_where_the_closed_form_crosses_one(result):
         assert np.all(curves[axis["axis"]][beyond] < 1.0)
         # The modes are reported from A; the peak lies at one of the translational resonances.
         assert axis["peak"] > 1.0 and axis["peak"] >= curves[axis["axis"]].max()
+
+
+def test_the_imu_point_is_the_closed_form_at_that_point(tmp_path):
+    """With the sensor 0.1 m above and 0.05 m beside C, `imu.x|y|z` (base.a → imu.f) are the
+    closed form's a_C + α × r, not load.a: the rocking the horizontal shaking causes reaches the
+    sensor."""
+    r = (0.05, 0.0, 0.1)
+    with zipfile.ZipFile(fmu_dir() / FMUS["fmi2"][0]) as zf:
+        library = zf.extract(f"binaries/{FMUS['fmi2'][1]}/StewartBumper.so", tmp_path)
+    command = ["cargo", "xtask", "transmissibility", "--out", str(tmp_path), "--library", library,
+               "--points", "120", "--set", f"imu.r.x={r[0]}", "--set", f"imu.r.z={r[2]}"]
+    subprocess.run(command, cwd=ROOT, check=True, capture_output=True, text=True)
+    with open(tmp_path / "transmissibility.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    frequency = np.array([float(row["frequency"]) for row in rows])
+    expected = closed_form(frequency, r)
+    at_c = closed_form(frequency)
+    for i, axis in enumerate("xyz"):
+        got = np.array([float(row[f"imu.{axis}"]) for row in rows])
+        deviation = np.abs(got - expected[:, i]).max() / expected[:, i].max()
+        print(f"imu.{axis}: deviation from the closed form at r {deviation:.2e}")
+        assert deviation < 1e-9
+    # The offset matters: horizontally the sensor sees the rocking mode that C does not.
+    assert np.abs(expected[:, 0] - at_c[:, 0]).max() > 0.05 * at_c[:, 0].max()
 
 
 def _amplitude(t: np.ndarray, y: np.ndarray, f: float) -> float:
