@@ -30,10 +30,13 @@ fn model_exchange_cycle(api: Api, k: usize) {
             assert_eq!(f.set_bool(&[vr("stop.enable")], &[true]), OK);
         }
     });
-    let x: Vec<f64> = (0..15).map(|i| 1e-3 * (i as f64 + 1.0)).collect();
+    // The load's twelve states and Ω, then the struts' six Bouc–Wen z (zero for the linear law).
+    let x: Vec<f64> = (0..21)
+        .map(|i| if i < 15 { 1e-3 * (i as f64 + 1.0) } else { 0.0 })
+        .collect();
     assert_eq!(f.set_time(1e-3), OK);
     assert_eq!(f.set_states(&x), OK);
-    assert_eq!(f.get_vector(Vector::Derivatives, 15).0, OK);
+    assert_eq!(f.get_vector(Vector::Derivatives, 21).0, OK);
     assert_eq!(f.get_vector(Vector::EventIndicators, 12).0, OK);
     let (s, _) = f.directional(&[vr("der(load.v.z)")], &[vr("load.pose.z")], &[1.0]);
     assert_eq!(s, OK);
