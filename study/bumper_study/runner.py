@@ -157,12 +157,10 @@ class CaseRunner:
         callbacks.logger = fmi2CallbackLoggerTYPE(logger)
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:  # fmpy's C shim that formats the variadic message before our logger sees it
-            from fmpy.logging import addLoggerProxy
-
-            addLoggerProxy(ctypes.byref(callbacks))
-        except Exception:
-            pass
+        # No fmpy.logging.addLoggerProxy: the bumper's messages are whole strings (no printf
+        # arguments, '%' spelt out), and the proxy keeps the last logger registered in one
+        # process-wide variable, through which every later fmpy instance would call this
+        # runner's logger after the runner is gone (a crash in the next simulate_fmu).
         return callbacks
 
     def _instantiate(self):

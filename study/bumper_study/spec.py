@@ -584,12 +584,42 @@ def _dva_scenario(check, where, name, dva, direction, fmu: Path, step_and_stop) 
                               logger=lambda *args: messages.append(args[-1].decode(errors="replace")
                                                                    if isinstance(args[-1], bytes) else str(args[-1])))
     except Exception as e:
+        _restore_fmpy_logger()
         detail = " | ".join(m for m in messages if m) or str(e)
         check.error(at, f"scenario {name!r}: the ShockPulse FMU refused the D-V-A shock: {detail}")
         return None
+    _restore_fmpy_logger()
     data = np.stack([result["time"], result["a.x"], result["a.y"], result["a.z"]], axis=1)
     settings = {"dva": {k: float(v) for k, v in dva.items()}, "direction": direction, "scale": 1.0}
     return Scenario(name, "dva", settings, (("base.a.x", "base.a.y", "base.a.z"), data))
+
+
+#: fmpy's printing logger as a ctypes callback and the callbacks it sits in, created once and
+#: kept for the whole process (see `_restore_fmpy_logger`)
+_FMPY_LOGGER: dict = {}
+
+
+def _restore_fmpy_logger() -> None:
+    """Points fmpy's logger proxy back at a logger that lives as long as the process.
+
+    fmpy 0.3.32's `simulate_fmu(logger=...)` wraps the logger in a ctypes callback that lives only
+    during the call and registers it with its C logger proxy, which keeps the last logger
+    registered in one process-wide variable: every later fmpy instance with the default callbacks
+    would call the dead callback as soon as its FMU logs (a crash). Registering fmpy's own
+    printing logger again, held here, closes that.
+    """
+    import ctypes
+
+    from fmpy.fmi1 import printLogMessage
+    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+    from fmpy.logging import addLoggerProxy
+
+    if not _FMPY_LOGGER:
+        _FMPY_LOGGER["function"] = fmi2CallbackLoggerTYPE(printLogMessage)
+        _FMPY_LOGGER["callbacks"] = fmi2CallbackFunctions()
+    callbacks = _FMPY_LOGGER["callbacks"]
+    callbacks.logger = _FMPY_LOGGER["function"]  # the proxy takes it and puts itself there
+    addLoggerProxy(ctypes.byref(callbacks))
 
 
 def _read_record(check, at, path: Path, name, variables, fmu):
