@@ -93,7 +93,12 @@ def transmissibility(unzip_dir: str, model_description, settings: dict,
         columns = [model.getDirectionalDerivative(unknowns, [known], [1.0])
                    for known in states + inputs]
     finally:
-        model.terminate()
+        # A refused parameter leaves the instance before initialization, where terminate is
+        # itself refused: the instance is freed whatever the state, and the first error stands.
+        try:
+            model.terminate()
+        except Exception:
+            pass
         model.freeInstance()
     jacobian = np.array(columns, dtype=float).T
     n = len(states)
