@@ -46,7 +46,7 @@ class Plan:
     outputs: tuple  # ((column, vr, type, tracked), ...)
     fmi_version: str = "2.0"  # "3.0": the FMI 3 functions (inputs held: no input derivatives)
     #: the transmissibility outputs, computed by model exchange after the case: (column, ...)
-    vibration: tuple = ()  # "3.0": the FMI 3 functions (inputs held: no input derivatives)
+    vibration: tuple = ()
 
 
 def make_plan(study: Study) -> Plan:
