@@ -23,6 +23,18 @@ FMUS = {
 MODEL_IDENTIFIER = "StewartBumper"
 
 
+@pytest.fixture(autouse=True)
+def _working_directory_is_the_repository():
+    """Every test starts in the repository. fmpy 0.3.32 changes the process's working directory
+    while it loads an FMU's library and then changes back to the one it found: two threads
+    loading at once (the in-process Dask workers of the study tests) can leave the process in
+    one FMU's temporary unzip folder, which is deleted afterwards, and every later fmpy load
+    fails in os.getcwd()."""
+    os.chdir(ROOT)
+    yield
+    os.chdir(ROOT)
+
+
 def target_dir() -> Path:
     value = os.environ.get("CARGO_TARGET_DIR")
     if value:

@@ -16,6 +16,7 @@ the instance is freed and a new one instantiated for the next case.
 from __future__ import annotations
 
 import ctypes
+import threading
 import time
 from dataclasses import dataclass
 
@@ -23,6 +24,10 @@ import numpy as np
 
 from .inputs import scenario_inputs
 from .spec import SCALE, Study
+
+#: held while fmpy loads a library: it changes the process's working directory to the library's
+#: folder and back, which two threads of one worker process must not do at once
+LIBRARY_LOAD = threading.Lock()
 
 _STATUS = {0: "OK", 1: "Warning", 2: "Discard", 3: "Error", 4: "Error", 5: "Error"}
 _TYPES = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Enumeration": ctypes.c_int,
@@ -89,16 +94,17 @@ class CaseRunner:
         self._vibration_cache: dict = {}
         self.fmi3 = plan.fmi_version == "3.0"
         self._types = dict(_TYPES, Boolean=ctypes.c_bool) if self.fmi3 else _TYPES
-        if self.fmi3:
-            from fmpy.fmi3 import FMU3Slave
+        with LIBRARY_LOAD:
+            if self.fmi3:
+                from fmpy.fmi3 import FMU3Slave
 
-            self.slave = FMU3Slave(guid=plan.guid, unzipDirectory=unzip_dir,
-                                   modelIdentifier=plan.model_identifier, instanceName=instance_name)
-        else:
-            from fmpy.fmi2 import FMU2Slave
+                self.slave = FMU3Slave(guid=plan.guid, unzipDirectory=unzip_dir,
+                                       modelIdentifier=plan.model_identifier, instanceName=instance_name)
+            else:
+                from fmpy.fmi2 import FMU2Slave
 
-            self.slave = FMU2Slave(guid=plan.guid, unzipDirectory=unzip_dir,
-                                   modelIdentifier=plan.model_identifier, instanceName=instance_name)
+                self.slave = FMU2Slave(guid=plan.guid, unzipDirectory=unzip_dir,
+                                       modelIdentifier=plan.model_identifier, instanceName=instance_name)
         self._callbacks = None if self.fmi3 else self._make_callbacks()
         self._instantiate()
         self._prepare_arrays()

@@ -67,9 +67,12 @@ def transmissibility(unzip_dir: str, model_description, settings: dict,
         for name in PATHS[r.axis]:
             if name not in variables:
                 raise ValueError(f"{r.name}: the FMU has no variable {name}")
-    model = FMU2Model(guid=md.guid, unzipDirectory=unzip_dir,
-                      modelIdentifier=md.modelExchange.modelIdentifier,
-                      instanceName="bumper-study-vibration")
+    from .runner import LIBRARY_LOAD
+
+    with LIBRARY_LOAD:  # fmpy changes the working directory while it loads the library
+        model = FMU2Model(guid=md.guid, unzipDirectory=unzip_dir,
+                          modelIdentifier=md.modelExchange.modelIdentifier,
+                          instanceName="bumper-study-vibration")
     model.instantiate()
     try:
         for name, value in settings.items():
