@@ -200,12 +200,12 @@ def libcosim_run(axis: str, kappa: float = pulses.KAPPA_PAPER) -> FmuRun:
 # --- independent reference: exact zero-order-hold solution of the linear model -------------
 
 
-def model_matrices(k: float = 44000.0, c: float = 200.0, m: float = 30.78, mass_model: int = 1):
-    """K, C, M of docs/model.md §2–§3 from the paper's data (Table 1-2 as decoded in docs/model.md §1)."""
+def strut_jacobian() -> np.ndarray:
+    """J_q (6 x 6) of docs/model.md §2 from the paper's data (Table 1-2 as decoded in docs/model.md
+    §1): row i the strut's direction s_i and its moment (a_i - p) x s_i about C."""
     h, ra, rb = 0.17402, 0.25, 0.25
     alpha_m = beta_s = math.radians(14.58)
     p = np.array([0.308e-3, 0.794e-3, 299.404e-3])
-    inertia = np.array([[0.2612, 0.0002, 0.0011], [0.0002, 0.3210, 0.0028], [0.0011, 0.0028, 0.2554]])
     rows = []
     for j in range(3):
         th = math.radians(120.0 * j)
@@ -215,7 +215,14 @@ def model_matrices(k: float = 44000.0, c: float = 200.0, m: float = 30.78, mass_
             a = np.array([ra * math.cos(ta), ra * math.sin(ta), h])
             s = (a - b) / np.linalg.norm(a - b)
             rows.append(np.concatenate([s, np.cross(a - p, s)]))
-    jac = np.array(rows)
+    return np.array(rows)
+
+
+def model_matrices(k: float = 44000.0, c: float = 200.0, m: float = 30.78, mass_model: int = 1):
+    """K, C, M of docs/model.md §2–§3 from the paper's data (Table 1-2 as decoded in docs/model.md §1)."""
+    p = np.array([0.308e-3, 0.794e-3, 299.404e-3])
+    inertia = np.array([[0.2612, 0.0002, 0.0011], [0.0002, 0.3210, 0.0028], [0.0011, 0.0028, 0.2554]])
+    jac = strut_jacobian()
     mass = np.zeros((6, 6))
     mass[:3, :3] = m * np.eye(3)
     mass[3:, 3:] = inertia + (m * ((p @ p) * np.eye(3) - np.outer(p, p)) if mass_model == 1 else 0.0)

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import ctypes
 import functools
-import math
 
 import fmpy
 import numpy as np
@@ -209,20 +208,7 @@ def test_bouc_wen_with_beta_gamma_zero_is_the_linear_spring_exactly():
 
 def jacobian_and_mass(mass_model: int = 1):
     stiffness, _, mass = runs.model_matrices(1.0, 0.0, 30.78, mass_model)
-    # K = k JᵀJ: J itself from the same hinge layout (rows: strut directions and moments)
-    h, ra, rb = 0.17402, 0.25, 0.25
-    alpha_m = beta_s = math.radians(14.58)
-    p = np.array([0.308e-3, 0.794e-3, 299.404e-3])
-    rows = []
-    for j in range(3):
-        th = math.radians(120.0 * j)
-        for tb, ta in ((th + beta_s, th + math.radians(60) - alpha_m),
-                       (th + math.radians(120) - beta_s, th + math.radians(60) + alpha_m)):
-            b = np.array([rb * math.cos(tb), rb * math.sin(tb), 0.0])
-            a = np.array([ra * math.cos(ta), ra * math.sin(ta), h])
-            s = (a - b) / np.linalg.norm(a - b)
-            rows.append(np.concatenate([s, np.cross(a - p, s)]))
-    jac = np.array(rows)
+    jac = runs.strut_jacobian()  # K = k JᵀJ: J from the same hinge layout
     assert np.allclose(jac.T @ jac, stiffness)
     return jac, mass
 
