@@ -422,55 +422,62 @@ fn misuse_input_not_finite() {
 /// Huge but finite inputs are accepted at set (only NaN and ±inf are refused). The model is
 /// linear and stable, so 1e300 m/s2 gives a finite (meaningless) state: the step succeeds with
 /// the validity warning (the stroke is far beyond validity.strokeLimit), for every method.
-/// Near the largest double (1.7e308) RK4's stages overflow: Discard, and the state before the
-/// step is kept; dopri45 (which shrinks its step until no stage overflows) and the exact
-/// method end with a finite state and the warning.
+/// Near the largest double (1.7e308) too: RK4 on the linear model is evaluated by its step's
+/// linear map (no stage is formed to overflow), dopri45 shrinks its step until no stage
+/// overflows, and the exact method has no stages. With end stops enabled RK4 takes the stage
+/// form, whose stages overflow there: Discard, and the state before the step is kept.
 #[test]
 fn misuse_input_huge() {
     each_api(|api| {
-        for method in [1, 2, 3] {
-            // Only RK4's stages overflow at 1.7e308 (measured).
-            let at_max = if method == 1 { DISCARD } else { WARNING };
-            for (u, expected) in [(1e300, WARNING), (1.7e308, at_max)] {
-                let mut f = Fmu::initialized(api, |f| {
-                    assert_eq!(f.set_int(&[vr("solver.method")], &[method]), OK);
-                });
-                f.set_inputs(&[0.0, 0.0, 100.0, 0.0, 0.0, 0.0]);
-                assert_eq!(f.do_step(0.0, 1e-3), OK);
-                let before = f.snapshot();
-                assert_eq!(f.set_real(&[vr("base.a.z")], &[u]), OK, "{u} is accepted");
-                let s = f.do_step(1e-3, 1e-3);
-                eprintln!("{api:?} method {method}: base.a.z = {u:e}: status {s}");
-                assert_eq!(
-                    s,
-                    expected,
-                    "method {method}, {u:e}: {:#?}",
-                    f.log.entries()
-                );
-                match s {
-                    WARNING => {
-                        f.log.expect(WARNING, &["validity.strokeLimit"]);
-                        assert!(f.real("load.a.z").is_finite());
-                        let (_, exceeded) = f.get_bool(&[vr("validity.exceeded")]);
-                        assert!(exceeded[0]);
-                    }
-                    DISCARD => {
-                        f.log
-                            .expect(DISCARD, &["the state before the step is kept"]);
-                        // Everything but the input just set is as before the step.
-                        let az_index = all_reals()
-                            .iter()
-                            .position(|&v| v == vr("base.a.z"))
-                            .unwrap();
-                        let mut expected = before.clone();
-                        expected[az_index] = u;
-                        assert_bits_eq(&[f.snapshot()], &[expected], "after the discarded step");
-                        // With a sane input again the instance goes on from there.
-                        f.set_inputs(&[0.0, 0.0, 100.0, 0.0, 0.0, 0.0]);
-                        assert_eq!(f.do_step(1e-3, 1e-3), OK);
-                    }
-                    other => panic!("method {method}, {u:e}: status {other}"),
+        let cases = [
+            (1, false, 1e300, WARNING),
+            (2, false, 1e300, WARNING),
+            (3, false, 1e300, WARNING),
+            (1, false, 1.7e308, WARNING),
+            (2, false, 1.7e308, WARNING),
+            (3, false, 1.7e308, WARNING),
+            (1, true, 1.7e308, DISCARD),
+        ];
+        for (method, stops, u, expected) in cases {
+            let mut f = Fmu::initialized(api, |f| {
+                assert_eq!(f.set_int(&[vr("solver.method")], &[method]), OK);
+                assert_eq!(f.set_bool(&[vr("stop.enable")], &[stops]), OK);
+            });
+            f.set_inputs(&[0.0, 0.0, 100.0, 0.0, 0.0, 0.0]);
+            assert_eq!(f.do_step(0.0, 1e-3), OK);
+            let before = f.snapshot();
+            assert_eq!(f.set_real(&[vr("base.a.z")], &[u]), OK, "{u} is accepted");
+            let s = f.do_step(1e-3, 1e-3);
+            eprintln!("{api:?} method {method}, stops {stops}: base.a.z = {u:e}: status {s}");
+            assert_eq!(
+                s,
+                expected,
+                "method {method}, stops {stops}, {u:e}: {:#?}",
+                f.log.entries()
+            );
+            match s {
+                WARNING => {
+                    f.log.expect(WARNING, &["validity.strokeLimit"]);
+                    assert!(f.real("load.a.z").is_finite());
+                    let (_, exceeded) = f.get_bool(&[vr("validity.exceeded")]);
+                    assert!(exceeded[0]);
                 }
+                DISCARD => {
+                    f.log
+                        .expect(DISCARD, &["the state before the step is kept"]);
+                    // Everything but the input just set is as before the step.
+                    let az_index = all_reals()
+                        .iter()
+                        .position(|&v| v == vr("base.a.z"))
+                        .unwrap();
+                    let mut expected = before.clone();
+                    expected[az_index] = u;
+                    assert_bits_eq(&[f.snapshot()], &[expected], "after the discarded step");
+                    // With a sane input again the instance goes on from there.
+                    f.set_inputs(&[0.0, 0.0, 100.0, 0.0, 0.0, 0.0]);
+                    assert_eq!(f.do_step(1e-3, 1e-3), OK);
+                }
+                other => panic!("method {method}, {u:e}: status {other}"),
             }
         }
     });

@@ -343,6 +343,16 @@ impl<M: FmuModel> Instance<M> {
                     .real(vr)
                     .is_some_and(|slot| may_set(slot.causality(), phase) && slot.accepts(x))
         };
+        // One variable (a master setting an input per call): one pass, checked then stored.
+        if let ([vr], [x]) = (vrs, values) {
+            return match table.real(*vr) {
+                Some(slot) if accepted((vr, x)) => {
+                    slot.write(&mut self.model, *x);
+                    Status::Ok
+                }
+                _ => self.set_reals_generic(call, vrs, values),
+            };
+        }
         if !vrs.iter().zip(values).all(accepted) {
             return self.set_reals_generic(call, vrs, values);
         }

@@ -6,8 +6,8 @@ use crate::physics::matrices;
 use crate::physics::modes::{self, Modes};
 use crate::physics::params::{ModelError, Parameters};
 use crate::physics::solver::{
-    exact_step, ExactCache, FirstOrderSystem, Input, InputInterpolation, LinearSystem, Mode,
-    SolverError,
+    exact_step, rk4_linear_step, ExactCache, FirstOrderSystem, Input, InputInterpolation,
+    LinearSystem, Mode, Rk4Cache, SolverError,
 };
 use nalgebra::{Complex, Matrix6, SMatrix, SVector, Vector3, Vector6};
 
@@ -240,6 +240,21 @@ impl FirstOrderSystem<12> for BumperModel {
     #[inline(always)]
     fn derivative(&self, _mode: Mode, x: &State, u: &Vector6<f64>) -> State {
         BumperModel::derivative(self, x, u)
+    }
+
+    /// By the step's linear map (the same RK4 step, one product for the state and one for the
+    /// held input: docs/architecture.md).
+    #[inline]
+    fn rk4_step(
+        &self,
+        cache: &mut Rk4Cache,
+        _mode: Mode,
+        x: &State,
+        t: f64,
+        h: f64,
+        input: &dyn Input,
+    ) -> State {
+        rk4_linear_step(self, cache, x, t, h, input)
     }
 
     #[inline]

@@ -126,7 +126,7 @@ impl Peaks {
     /// Takes an applied base acceleration into the running peaks.
     pub fn update_base(&mut self, base: &Vector6<f64>) {
         for i in 0..6 {
-            self.base_acceleration[i] = self.base_acceleration[i].max(base[i].abs());
+            raise(&mut self.base_acceleration[i], base[i].abs());
         }
     }
 
@@ -148,19 +148,28 @@ impl Peaks {
     pub fn update(&mut self, base: &Vector6<f64>, o: &Outputs) {
         self.update_base(base);
         for i in 0..6 {
-            self.load_acceleration[i] = self.load_acceleration[i].max(o.load_acceleration[i].abs());
+            raise(&mut self.load_acceleration[i], o.load_acceleration[i].abs());
+            raise(&mut self.stroke, o.strut_elongation[i].abs());
+            raise(&mut self.strut_force, o.strut_force[i].abs());
         }
-        self.stroke = self.stroke.max(o.strut_elongation.amax());
-        self.strut_force = self.strut_force.max(o.strut_force.amax());
         let w = &o.base_wrench;
-        self.base_force = self.base_force.max(w.fixed_rows::<3>(0).norm());
-        self.base_moment = self.base_moment.max(w.fixed_rows::<3>(3).norm());
+        raise(&mut self.base_force, w.fixed_rows::<3>(0).norm());
+        raise(&mut self.base_moment, w.fixed_rows::<3>(3).norm());
         // Out of contact the stop force is zero: nothing to do on the linear model's path.
         if o.mode != 0 || self.in_stop != 0 {
             self.stop_force = self.stop_force.max(o.stop_force.amax());
             self.stop_contacts += u64::from(stops::entries(self.in_stop, o.mode));
             self.in_stop = o.mode;
         }
+    }
+}
+
+/// Raises a running peak to `value` if it is larger. A NaN value leaves the peak as it was,
+/// as `f64::max` would, in one compare (the peaks are updated at every internal step).
+#[inline(always)]
+fn raise(peak: &mut f64, value: f64) {
+    if value > *peak {
+        *peak = value;
     }
 }
 

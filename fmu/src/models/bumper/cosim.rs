@@ -5,7 +5,7 @@
 //! running peaks, the stroke limit, the runaway guard and the running SRS.
 
 use super::imu::motion_of_outputs;
-use super::BumperFmu;
+use super::{mirror, BumperFmu};
 use crate::fmi::model::{ModelFailure, StepOutcome};
 use crate::physics::large_motion::{Kinematics, Outputs, Plant, PlantState};
 use crate::physics::model::carry;
@@ -44,6 +44,10 @@ impl Input for HeldInput {
     fn next_breakpoint(&self, _t: f64) -> Option<f64> {
         None
     }
+
+    fn held(&self, _t: f64, _h: f64) -> Option<Vector6<f64>> {
+        (self.slope == Vector6::zeros()).then(|| carry(&self.com, &self.value))
+    }
 }
 
 impl BumperFmu {
@@ -72,10 +76,12 @@ impl BumperFmu {
         // The paper's linear model without stops has no runaway to guard against: far out it
         // stays the linear model, and validity.exceeded says so.
         let guard = !matches!(plant, Plant::Linear(_));
-        let mut x = self.plant_state;
+        // Stepped in place; restored from this when the step is refused.
+        let before = self.plant_state;
         let mut peaks = self.peaks;
         let mut exceeded = self.exceeded;
         let mut runaway = None;
+        // The time of the internal step last observed (its outputs are in step_outputs).
         let mut last = None;
         // The input applied from the step's start counts towards the running peaks; the state
         // there is the last step's end, already observed.
@@ -115,25 +121,36 @@ impl BumperFmu {
             if let Some(recorder) = recorder.as_mut() {
                 recorder.record(t, |t| held.at_o(t), &o.load_acceleration);
             }
-            last = Some((t, *o));
+            last = Some(t);
         };
-        plant
-            .advance(solver, &mut x, time, time + step, &held, &mut observe)
-            .map_err(|e| ModelFailure::Discard(e.to_string()))?;
-        if let Some(cause) = runaway {
-            return Err(ModelFailure::Discard(format!(
+        let advanced = plant.advance_into(
+            solver,
+            &mut self.plant_state,
+            time,
+            time + step,
+            &held,
+            &mut self.step_outputs,
+            &mut observe,
+        );
+        let refusal = match (advanced, runaway) {
+            (Err(e), _) => Some(e.to_string()),
+            (Ok(()), Some(cause)) => Some(format!(
                 "{cause}; the step is not taken (the state before it is kept)"
-            )));
+            )),
+            (Ok(()), None) => None,
+        };
+        if let Some(why) = refusal {
+            self.plant_state = before;
+            return Err(ModelFailure::Discard(why));
         }
         self.srs.advance_bank(time);
         let newly_exceeded = exceeded && !self.exceeded;
-        if let Some((t, o)) = last {
-            let sample = Sample::new(t, &o, held.at_o(t));
-            self.mirror(&sample);
-            self.mode = sample.in_stop;
-            self.outputs = Some(sample);
+        if let Some(t) = last {
+            let o = &self.step_outputs;
+            self.mode = o.mode;
+            let sample = self.outputs.insert(Sample::new(t, o, held.at_o(t)));
+            mirror(&mut self.state, sample);
         }
-        self.plant_state = x;
         self.mirror_hysteresis();
         self.peaks = peaks;
         self.exceeded = exceeded;
@@ -149,14 +166,18 @@ impl BumperFmu {
         // An input derivative is for the communication step that follows it (FMI 2 §4.2.1):
         // the next step holds the value last set unless the master gives a new derivative.
         self.input_derivative = Vector6::zeros();
-        let warnings: Vec<String> = newly_exceeded
-            .then(|| self.exceedance_warning())
-            .into_iter()
-            .chain(saturated_at.map(|t| self.imu.warning(t)))
-            .collect();
-        Ok(StepOutcome {
-            warning: (!warnings.is_empty()).then(|| warnings.join("; ")),
-        })
+        // Built only when there is something to say: most steps have no warning.
+        let warning = match (newly_exceeded, saturated_at) {
+            (false, None) => None,
+            (true, None) => Some(self.exceedance_warning()),
+            (false, Some(t)) => Some(self.imu.warning(t)),
+            (true, Some(t)) => Some(format!(
+                "{}; {}",
+                self.exceedance_warning(),
+                self.imu.warning(t)
+            )),
+        };
+        Ok(StepOutcome { warning })
     }
 
     /// The refusals before a step is tried: not initialized, an input that is not finite, an

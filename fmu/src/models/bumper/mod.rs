@@ -36,7 +36,7 @@ use crate::fmi::reader::Reader;
 use crate::fmi::table::Table;
 use crate::fmi::variables::{Causality, Kind, ModelInfo, Value};
 use crate::physics::large_motion::{
-    LargeMotion, Plant, PlantState, EVENT_INDICATOR_DIM, EXCHANGE_STATE_DIM,
+    LargeMotion, Outputs, Plant, PlantState, EVENT_INDICATOR_DIM, EXCHANGE_STATE_DIM,
 };
 use crate::physics::model::{BumperModel, State};
 use crate::physics::params::Parameters;
@@ -131,6 +131,9 @@ pub struct BumperFmu {
     solver: Option<Solver>,
     /// The outputs at `time`, computed once per step (getters only read them).
     outputs: Option<Sample>,
+    /// Where the plant writes its outputs at each internal step of a co-simulation step (kept
+    /// between steps so that no step clears a buffer); `outputs` is made from the last.
+    step_outputs: Outputs,
     /// Model exchange: an accepted step exceeded the stroke limit; validity.exceeded (a
     /// discrete variable) is set at the event this asked for.
     exceeded_pending: bool,
@@ -261,7 +264,7 @@ impl BumperFmu {
         let sample = Sample::new(self.time, &o, self.input);
         self.plant_state = x;
         self.mirror_hysteresis();
-        self.mirror(&sample);
+        mirror(&mut self.state, &sample);
         self.outputs = Some(sample);
         Ok(())
     }
@@ -274,15 +277,6 @@ impl BumperFmu {
             PlantState::NonlinearHysteretic(_) => std::array::from_fn(|i| values[16 + i]),
             _ => [0.0; 6],
         };
-    }
-
-    /// The pose and velocity a sample shows in `load.pose.*`, `load.v.*` and `load.omega.*`
-    /// (the rotation vector with nonlinear kinematics).
-    fn mirror(&mut self, sample: &Sample) {
-        self.state.fixed_rows_mut::<6>(0).copy_from(&sample.pose);
-        self.state
-            .fixed_rows_mut::<6>(6)
-            .copy_from(&sample.velocity);
     }
 
     /// The plant state restored from an FMU state: its components as
@@ -315,6 +309,13 @@ impl BumperFmu {
     }
 }
 
+/// The pose and velocity a sample shows in `load.pose.*`, `load.v.*` and `load.omega.*` (the
+/// rotation vector with nonlinear kinematics): written into the table's `state`.
+pub(super) fn mirror(state: &mut State, sample: &Sample) {
+    state.fixed_rows_mut::<6>(0).copy_from(&sample.pose);
+    state.fixed_rows_mut::<6>(6).copy_from(&sample.velocity);
+}
+
 impl FmuModel for BumperFmu {
     fn info() -> &'static ModelInfo {
         &INFO
@@ -340,6 +341,7 @@ impl FmuModel for BumperFmu {
             model: None,
             solver: None,
             outputs: None,
+            step_outputs: Outputs::zeros(),
             exceeded_pending: false,
             large: LargeMotion::default(),
             plant: None,

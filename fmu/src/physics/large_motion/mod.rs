@@ -60,3 +60,20 @@ pub struct Outputs {
     /// The stops in contact ([`stops::in_stop`] gives the per-strut flags).
     pub mode: Mode,
 }
+
+impl Outputs {
+    /// All zero: a buffer for [`Plant::advance`] to write into.
+    pub fn zeros() -> Self {
+        let zero = Vector6::zeros();
+        Outputs {
+            load_acceleration: zero,
+            pose: zero,
+            velocity: zero,
+            strut_elongation: zero,
+            strut_force: zero,
+            stop_force: zero,
+            base_wrench: zero,
+            mode: 0,
+        }
+    }
+}

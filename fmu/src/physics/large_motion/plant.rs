@@ -73,8 +73,8 @@ impl Plant {
 
 impl BumperModel {
     /// Outputs of the linear model without stops (inlined: the FMU's observation of every
-    /// internal step).
-    #[inline]
+    /// internal step, written straight into its buffer).
+    #[inline(always)]
     pub fn outputs(&self, x: &State) -> Outputs {
         let force = self.strut_force(x);
         Outputs {
@@ -209,10 +209,40 @@ impl Plant {
     where
         F: FnMut(f64, &Outputs) + ?Sized,
     {
+        let mut outputs = Outputs::zeros();
+        self.advance_into(solver, x, t, t_end, input, &mut outputs, observe)
+    }
+
+    /// [`advance`](Self::advance) with the outputs of each internal step written to the
+    /// caller's `outputs` before `observe(t, outputs)` is called: afterwards the last internal
+    /// step's outputs are there, without a copy per step (the FMU's co-simulation step).
+    #[allow(clippy::too_many_arguments)]
+    pub fn advance_into<F>(
+        &self,
+        solver: &mut Solver,
+        x: &mut PlantState,
+        t: f64,
+        t_end: f64,
+        input: &dyn Input,
+        outputs: &mut Outputs,
+        observe: &mut F,
+    ) -> Result<(), SolverError>
+    where
+        F: FnMut(f64, &Outputs) + ?Sized,
+    {
+        let slot = outputs;
         match (self, x) {
-            (Plant::Linear(m), PlantState::Linear(x)) => {
-                advance_one(m, solver, x, t, t_end, input, observe, BumperModel::outputs)
-            }
+            (Plant::Linear(m), PlantState::Linear(x)) => advance_one(
+                m,
+                solver,
+                x,
+                t,
+                t_end,
+                input,
+                slot,
+                observe,
+                BumperModel::outputs,
+            ),
             (Plant::LinearWithStops(m), PlantState::Linear(x)) => advance_one(
                 m,
                 solver,
@@ -220,6 +250,7 @@ impl Plant {
                 t,
                 t_end,
                 input,
+                slot,
                 observe,
                 LinearWithStops::outputs,
             ),
@@ -230,6 +261,7 @@ impl Plant {
                 t,
                 t_end,
                 input,
+                slot,
                 observe,
                 NonlinearModel::outputs,
             ),
@@ -240,6 +272,7 @@ impl Plant {
                 t,
                 t_end,
                 input,
+                slot,
                 observe,
                 Hysteretic::<LinearWithStops>::outputs,
             ),
@@ -250,6 +283,7 @@ impl Plant {
                 t,
                 t_end,
                 input,
+                slot,
                 observe,
                 Hysteretic::<NonlinearModel>::outputs,
             ),
@@ -276,6 +310,7 @@ fn advance_one<S, F, O, const N: usize>(
     t: f64,
     t_end: f64,
     input: &dyn Input,
+    slot: &mut Outputs,
     observe: &mut F,
     outputs: O,
 ) -> Result<(), SolverError>
@@ -286,6 +321,7 @@ where
     O: Fn(&S, &SVector<f64, N>) -> Outputs,
 {
     solver.advance(system, x, t, t_end, input, &mut |t, x| {
-        observe(t, &outputs(system, x))
+        *slot = outputs(system, x);
+        observe(t, slot)
     })
 }

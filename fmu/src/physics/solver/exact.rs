@@ -4,6 +4,7 @@
 //! Φ = e^{Ah}, Γ₁ = ∫₀ʰ e^{Aσ} dσ B and Γ₂ = ∫₀ʰ e^{Aσ}(h − σ) dσ B. All three are blocks of the
 //! exponential of the augmented matrix [[A, B, 0], [0, 0, I], [0, 0, 0]] h (Van Loan).
 
+use super::cache::StepMatrices;
 use super::{Input, LinearSystem, SolverError};
 use nalgebra::{DMatrix, SMatrix, SVector};
 
@@ -34,8 +35,12 @@ pub struct Matrices {
 /// ω ≈ 1e18 rad/s). 1e20 is ~1e16 times the paper's ‖A h‖ at h = 1 s.
 const MAX_NORM: f64 = 1e20;
 
-impl Matrices {
-    fn new(system: &impl LinearSystem, h: f64) -> Result<Self, SolverError> {
+impl<S: LinearSystem> StepMatrices<S> for Matrices {
+    fn step(&self) -> f64 {
+        self.h
+    }
+
+    fn build(system: &S, h: f64) -> Result<Self, SolverError> {
         let g = system.acceleration_map();
         let mut aug = DMatrix::<f64>::zeros(24, 24);
         for i in 0..6 {
@@ -72,39 +77,8 @@ impl Matrices {
     }
 }
 
-/// Matrices per step size, for the few step sizes a run uses (the regular step, the last step
-/// before a breakpoint or a communication point). Bounded, so that a master with ever-changing
-/// communication steps cannot grow it without limit.
-///
-/// The entries belong to one system: the cache is keyed by the system's
-/// [`identity`](LinearSystem::identity) (new for every system built, shared by its clones) and
-/// starts afresh when asked for another system, so that a solver reused with changed
-/// parameters never steps with stale matrices.
-#[derive(Clone, Debug, Default)]
-pub struct Cache {
-    model: Option<u64>,
-    entries: Vec<Matrices>,
-}
-
-const CACHE_CAPACITY: usize = 8;
-
-impl Cache {
-    pub fn get(&mut self, system: &impl LinearSystem, h: f64) -> Result<&Matrices, SolverError> {
-        if self.model != Some(system.identity()) {
-            self.model = Some(system.identity());
-            self.entries.clear();
-        }
-        if let Some(i) = self.entries.iter().position(|m| m.h == h) {
-            return Ok(&self.entries[i]);
-        }
-        let matrices = Matrices::new(system, h)?;
-        if self.entries.len() == CACHE_CAPACITY {
-            self.entries.remove(0);
-        }
-        self.entries.push(matrices);
-        Ok(self.entries.last().expect("just pushed"))
-    }
-}
+/// The exact method's matrices per step size.
+pub type Cache = super::cache::Cache<Matrices>;
 
 /// One exact step of size h from (t, x). Out of line, as before the solver became generic:
 /// inlined into the solver's loop it slows the RK4 path down (register pressure).
@@ -117,6 +91,10 @@ fn step_with(
     input: &dyn Input,
     interpolation: InputInterpolation,
 ) -> State {
+    // A held input (the usual co-simulation case) has no slope: one product for the input.
+    if let Some(u) = input.held(t, h) {
+        return m.phi * x + m.gamma1 * u;
+    }
     let u0 = input.at(t);
     let mut next = m.phi * x + m.gamma1 * u0;
     if interpolation == InputInterpolation::Linear {

@@ -7,6 +7,7 @@
 //! internal step that would cross such a switch is cut to end just past it (located by
 //! bisection to [`EVENT_RESOLUTION`]), so that the answer converges at the method's order.
 
+mod cache;
 mod dopri;
 mod exact;
 mod rk4;
@@ -17,6 +18,7 @@ use nalgebra::{SVector, Vector6};
 use std::fmt;
 
 pub use exact::{step as exact_step, Cache as ExactCache, InputInterpolation};
+pub use rk4::{linear_step as rk4_linear_step, Cache as Rk4Cache};
 pub use system::{FirstOrderSystem, LinearSystem, Mode};
 
 /// Width of the time bracket in which a contact onset or release is located [s]: the step
@@ -84,6 +86,12 @@ pub trait Input {
     }
     /// First time strictly after t where the input or its slope jumps.
     fn next_breakpoint(&self, t: f64) -> Option<f64>;
+    /// The value, when the input is known to be constant over [t, t + h] (a held input
+    /// without a slope), so that a linear method reads it once; `None`, the default, when it
+    /// may vary (the method then reads it where it needs it).
+    fn held(&self, _t: f64, _h: f64) -> Option<Vector6<f64>> {
+        None
+    }
 }
 
 /// Why an integration stopped.
@@ -178,14 +186,15 @@ pub struct SolverStats {
     pub events: u64,
 }
 
-/// An integrator with its state: the exact method's matrices per step size (a cache: results
-/// do not depend on it, it is recomputed identically on demand) and the adaptive method's
-/// controller (its next step, which does affect future results: [`encode`](Self::encode)
-/// carries it). Cloning copies both.
+/// An integrator with its state: the exact method's matrices and the linear RK4 step's map per
+/// step size (caches: results do not depend on them, they are recomputed identically on
+/// demand) and the adaptive method's controller (its next step, which does affect future
+/// results: [`encode`](Self::encode) carries it). Cloning copies all three.
 #[derive(Clone, Debug)]
 pub struct Solver {
     settings: SolverSettings,
     exact: exact::Cache,
+    rk4: rk4::Cache,
     dopri: dopri::Control,
     pub stats: SolverStats,
 }
@@ -216,6 +225,7 @@ impl Solver {
         Ok(Solver {
             settings,
             exact: exact::Cache::default(),
+            rk4: rk4::Cache::default(),
             dopri: dopri::Control::new(settings.max_step),
             stats: SolverStats::default(),
         })
@@ -303,9 +313,17 @@ impl Solver {
         observe: &mut dyn FnMut(f64, &SVector<f64, N>),
     ) -> Result<(), SolverError> {
         match self.settings.method {
-            Method::Rk4 => self.run(system, x, t, t_end, input, observe, |_, x, t, h, mode| {
-                Ok((rk4::step(system, mode, x, t, h, input), h))
-            }),
+            Method::Rk4 => self.run(
+                system,
+                x,
+                t,
+                t_end,
+                input,
+                observe,
+                |solver, x, t, h, mode| {
+                    Ok((system.rk4_step(&mut solver.rk4, mode, x, t, h, input), h))
+                },
+            ),
             Method::Exact => self.run(system, x, t, t_end, input, observe, |solver, x, t, h, _| {
                 let interpolation = solver.settings.interpolation;
                 let next = system.exact_step(&mut solver.exact, x, t, h, input, interpolation)?;

@@ -9,7 +9,7 @@
 //! is evaluated in the mode of the step's start, so that it is smooth over the step; the solver
 //! ends a step where the mode changes (contact onset or release), located by bisection.
 
-use super::{exact, Input, InputInterpolation, SolverError};
+use super::{exact, rk4, Input, InputInterpolation, SolverError};
 use nalgebra::{Complex, SMatrix, SVector, Vector6};
 
 /// The set of end stops in contact: bit i (i = 0..5) is strut i + 1 past its compression stop,
@@ -38,6 +38,24 @@ pub trait FirstOrderSystem<const N: usize> {
     /// Brings a state back onto its manifold after a step (a unit quaternion); nothing for a
     /// state in a vector space.
     fn project(&self, _x: &mut SVector<f64, N>) {}
+
+    /// One RK4 step of size h from (t, x) in `mode`: the stage form ([`rk4::step`]); a
+    /// linear system may evaluate the same step by its linear map ([`rk4::linear_step`], its
+    /// matrices in `cache`).
+    fn rk4_step(
+        &self,
+        _cache: &mut rk4::Cache,
+        mode: Mode,
+        x: &SVector<f64, N>,
+        t: f64,
+        h: f64,
+        input: &dyn Input,
+    ) -> SVector<f64, N>
+    where
+        Self: Sized,
+    {
+        rk4::step(self, mode, x, t, h, input)
+    }
 
     /// One step of the exact discretization, for the systems that have one (the linear model
     /// without stops); an error saying so for the others.
