@@ -14,7 +14,7 @@
 //! model at its static pose (under `gravity`, with the preload's geometric stiffness), by the
 //! FMU's forward-mode AD.
 
-use crate::{paths, Result, UsageError};
+use crate::{paths, set_option, Result, UsageError};
 use libloading::Library;
 use nalgebra::DMatrix;
 use serde_json::json;
@@ -343,15 +343,7 @@ impl Setup {
                 })?))
             }
             "--set" => {
-                let spec = it
-                    .next()
-                    .ok_or_else(|| UsageError("--set needs NAME=VALUE".into()))?;
-                let (name, value) = spec
-                    .split_once('=')
-                    .ok_or_else(|| UsageError(format!("--set {spec:?}: expected NAME=VALUE")))?;
-                let value: f64 = value
-                    .parse()
-                    .map_err(|_| UsageError(format!("--set {spec}: {value:?} is not a number")))?;
+                let (spec, name, value) = set_option(it.next())?;
                 // Checked by the core first, for a message naming the parameter.
                 BumperFmu::new()
                     .set_by_name(name, value)

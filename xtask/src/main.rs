@@ -111,6 +111,19 @@ impl std::fmt::Display for UsageError {
 
 impl std::error::Error for UsageError {}
 
+/// The parameter of a `--set NAME=VALUE` option, its value `spec` taken from the command line:
+/// `spec` itself (for messages), the name and the number, or a [`UsageError`] naming what is wrong.
+pub fn set_option(spec: Option<&String>) -> Result<(&str, &str, f64)> {
+    let spec = spec.ok_or_else(|| UsageError("--set needs NAME=VALUE".into()))?;
+    let (name, value) = spec
+        .split_once('=')
+        .ok_or_else(|| UsageError(format!("--set {spec:?}: expected NAME=VALUE")))?;
+    let value: f64 = value
+        .parse()
+        .map_err(|_| UsageError(format!("--set {spec}: {value:?} is not a number")))?;
+    Ok((spec, name, value))
+}
+
 /// Fails with a [`UsageError`] on any argument not in `known`.
 pub fn reject_unknown(args: &[String], known: &[&str]) -> Result<()> {
     match args.iter().find(|a| !known.contains(&a.as_str())) {

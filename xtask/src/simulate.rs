@@ -5,7 +5,7 @@
 //! The run integrates the relative equation throughout (stage III `continuous`), as the FMU
 //! does, since neither knows when an impact ends.
 
-use crate::{Result, UsageError};
+use crate::{set_option, Result, UsageError};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use stewart_bumper::bumper_fmu::BumperFmu;
@@ -89,13 +89,7 @@ pub fn run(args: &[String]) -> Result<()> {
             "--duration" => duration = Some(number("--duration", it.next())?),
             "--record-interval" => record_interval = number("--record-interval", it.next())?,
             "--set" => {
-                let spec = it
-                    .next()
-                    .ok_or_else(|| UsageError("--set needs NAME=VALUE".into()))?;
-                let (name, value) = spec
-                    .split_once('=')
-                    .ok_or_else(|| UsageError(format!("--set {spec:?}: expected NAME=VALUE")))?;
-                let value = number(&format!("--set {name}"), Some(&value.to_string()))?;
+                let (spec, name, value) = set_option(it.next())?;
                 if !set_large_motion(&mut large, name, value)? {
                     fmu.set_by_name(name, value)
                         .map_err(|e| UsageError(format!("--set {spec}: {e}")))?;
