@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import shutil
 import subprocess
 import sys
@@ -35,14 +34,12 @@ import pytest
 
 import pulses
 import runs
-from conftest import ROOT, fmu_dir
+from studies import ENV, assert_refused_naming_the_line, write_study
+from conftest import fmu_dir
 
-sys.path.insert(0, str(ROOT / "study"))
-
-from bumper_study import StudyError, load_study, read_results, run_serial  # noqa: E402
+from bumper_study import load_study, read_results, run_serial  # noqa: E402
 from bumper_study.optimize import optimize_study  # noqa: E402
 
-ENV = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT / "study"), os.environ.get("PYTHONPATH", "")])}
 
 #: Table 3 read in m/s2: kappa = (pi/4) / g_n on the printed g amplitudes
 KAPPA_MS2 = math.pi / 4 / pulses.G_N
@@ -88,13 +85,6 @@ GRID_TABLE = f"""
 "strut.k" = {{ logspace = [{K_RANGE[0]}, {K_RANGE[1]}, {GRID}] }}
 "strut.c" = {{ logspace = [{C_RANGE[0]}, {C_RANGE[1]}, {GRID}] }}
 """
-
-
-def write_study(folder: Path, fmu: Path, body: str, name: str = "study.toml") -> Path:
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / name
-    path.write_text(f'[study]\nfmu = "{fmu}"\n' + body)
-    return path
 
 
 def feasible(row: dict) -> bool:
@@ -355,15 +345,7 @@ BAD = [
 
 @pytest.mark.parametrize("what,body,needle,words", BAD, ids=[b[0] for b in BAD])
 def test_bad_optimize_table_is_refused_naming_the_line(tmp_path, fmu2_path, what, body, needle, words):
-    path = write_study(tmp_path, fmu2_path, body)
-    line = next(i for i, text in enumerate(path.read_text().splitlines(), 1) if needle in text)
-    with pytest.raises(StudyError) as error:
-        load_study(path)
-    message = str(error.value)
-    assert f"{path}:{line}:" in message, f"{what}: expected line {line} in:\n{message}\n---\n" + "\n".join(
-        f"{i:3} {s}" for i, s in enumerate(path.read_text().splitlines(), 1))
-    for word in words:
-        assert word in message, f"{what}: {word!r} not in:\n{message}"
+    assert_refused_naming_the_line(write_study(tmp_path, fmu2_path, body), needle, words, what)
 
 
 def test_bad_optimize_file_runs_nothing(tmp_path, fmu2_path):

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import csv
 import math
-import os
 import shutil
 import signal
 import subprocess
@@ -34,23 +33,13 @@ import pytest
 
 import pulses
 import runs
+from studies import ENV, assert_refused_naming_the_line, write_study
 from conftest import ROOT
-
-sys.path.insert(0, str(ROOT / "study"))
 
 import bumper_study  # noqa: E402
 from bumper_study import StudyError, load_study, read_results, run_serial  # noqa: E402
 
-#: the environment of every process started here: study/ importable even when not installed
-ENV = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT / "study"), os.environ.get("PYTHONPATH", "")])}
 DASK = Path(sys.executable).parent / "dask"
-
-
-def write_study(folder: Path, fmu: Path, body: str, name: str = "study.toml") -> Path:
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / name
-    path.write_text(f'[study]\nfmu = "{fmu}"\n' + body)
-    return path
 
 
 #: 10 x 10 points x 2 scenarios (Table 3 z and a record) = 200 cases, 0.1 ms communication step
@@ -595,15 +584,7 @@ BAD = [
 
 @pytest.mark.parametrize("what,body,needle,words", BAD, ids=[b[0] for b in BAD])
 def test_bad_study_file_is_refused_naming_the_line(tmp_path, fmu2_path, what, body, needle, words):
-    path = write_study(tmp_path, fmu2_path, body)
-    line = next(i for i, text in enumerate(path.read_text().splitlines(), 1) if needle in text)
-    with pytest.raises(StudyError) as error:
-        load_study(path)
-    message = str(error.value)
-    assert f"{path}:{line}:" in message, f"{what}: expected line {line} in:\n{message}\n---\n" + "\n".join(
-        f"{i:3} {s}" for i, s in enumerate(path.read_text().splitlines(), 1))
-    for word in words:
-        assert word in message, f"{what}: {word!r} not in:\n{message}"
+    assert_refused_naming_the_line(write_study(tmp_path, fmu2_path, body), needle, words, what)
 
 
 def test_bad_study_file_runs_nothing(tmp_path, fmu2_path):
