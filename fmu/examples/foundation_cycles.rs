@@ -9,13 +9,12 @@
 //! `cargo run --release -p stewart-bumper --no-default-features --features foundation
 //!  --target-dir target/foundation --example foundation_cycles -- [cycles]`
 
+mod cycles;
 #[path = "../tests/ffi_common/mod.rs"]
 mod ffi_common;
 
 use ffi_common::me::{me_running, Vector};
 use ffi_common::*;
-
-const APIS: [Api; 2] = [Api::Fmi2, Api::Fmi3];
 
 fn step(f: &mut Fmu, n0: usize, n: usize) {
     for k in n0..n0 + n {
@@ -36,30 +35,7 @@ fn cycle(api: Api, k: usize) {
     assert_eq!(f.set_real(&[vr("deck.k.z")], &[1e6 + k as f64]), OK);
     assert_eq!(f.exit_init(), OK);
     step(&mut f, 0, 5);
-    let mut s: State = std::ptr::null_mut();
-    assert_eq!(f.get_state(&mut s), OK);
-    let (status, blob) = f.serialize(s);
-    assert_eq!(status, OK);
-    let mut r: State = std::ptr::null_mut();
-    assert_eq!(f.deserialize(&blob, &mut r), OK);
-    assert_eq!(f.set_state(r), OK);
-    step(&mut f, 5, 5);
-    let mut bad = blob.clone();
-    bad[blob.len() / 2] ^= 1;
-    let mut none: State = std::ptr::null_mut();
-    assert_eq!(f.deserialize(&bad, &mut none), ERROR);
-    assert_eq!(f.get_state(&mut s), OK);
-    assert_eq!(f.free_state(&mut r), OK);
-    if k.is_multiple_of(2) {
-        assert_eq!(f.free_state(&mut s), OK);
-        assert_eq!(f.terminate(), OK);
-    }
-    f.free();
-    let wrong = Options {
-        token: Some("{wrong}".into()),
-        ..Options::default()
-    };
-    assert!(try_instantiate(api, &wrong, &sink).is_none());
+    cycles::co_simulation_states(f, k, &sink, step);
 }
 
 fn model_exchange_cycle(api: Api, k: usize) {
@@ -72,33 +48,9 @@ fn model_exchange_cycle(api: Api, k: usize) {
     assert_eq!(f.get_vector(Vector::Derivatives, 6).0, OK);
     assert_eq!(f.completed_integrator_step().0, OK);
     assert_eq!(f.set_states(&x[..3]), ERROR);
-    let mut s: State = std::ptr::null_mut();
-    assert_eq!(f.get_state(&mut s), OK);
-    let (status, blob) = f.serialize(s);
-    assert_eq!(status, OK);
-    let mut r: State = std::ptr::null_mut();
-    assert_eq!(f.deserialize(&blob, &mut r), OK);
-    assert_eq!(f.set_state(r), OK);
-    assert_eq!(f.free_state(&mut r), OK);
-    if k.is_multiple_of(2) {
-        assert_eq!(f.terminate(), OK);
-    }
-    f.free();
+    cycles::model_exchange_states(f, k);
 }
 
 fn main() {
-    let cycles: usize = std::env::args()
-        .nth(1)
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(40);
-    for k in 0..cycles {
-        for api in APIS {
-            cycle(api, k);
-            model_exchange_cycle(api, k);
-        }
-    }
-    println!(
-        "foundation_cycles: {cycles} cycles (co-simulation and model exchange) through FMI 2 and FMI 3 of {}",
-        library_path().display()
-    );
+    cycles::main("foundation_cycles", cycle, model_exchange_cycle);
 }

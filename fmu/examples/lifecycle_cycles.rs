@@ -12,6 +12,7 @@
 //!
 //! `cargo run --release -p stewart-bumper --example lifecycle_cycles -- [cycles]`
 
+mod cycles;
 #[path = "../tests/ffi_common/mod.rs"]
 mod ffi_common;
 
@@ -45,18 +46,7 @@ fn model_exchange_cycle(api: Api, k: usize) {
     assert_eq!(f.update_discrete_states().0, OK);
     assert_eq!(f.enter_continuous_time_mode(), OK);
     assert_eq!(f.set_states(&x[..3]), ERROR);
-    let mut s: State = std::ptr::null_mut();
-    assert_eq!(f.get_state(&mut s), OK);
-    let (status, blob) = f.serialize(s);
-    assert_eq!(status, OK);
-    let mut r: State = std::ptr::null_mut();
-    assert_eq!(f.deserialize(&blob, &mut r), OK);
-    assert_eq!(f.set_state(r), OK);
-    assert_eq!(f.free_state(&mut r), OK);
-    if k.is_multiple_of(2) {
-        assert_eq!(f.terminate(), OK);
-    }
-    f.free();
+    cycles::model_exchange_states(f, k);
 }
 
 /// Cycle k's co-simulation plant (k mod 4), set before initialization.
@@ -89,33 +79,10 @@ fn cycle(api: Api, k: usize) {
     assert_eq!(f.enter_init(0.0, None), OK);
     assert_eq!(f.exit_init(), OK);
     run_pulse(&mut f, 0, 1e-4, 5);
-    let mut s: State = std::ptr::null_mut();
-    assert_eq!(f.get_state(&mut s), OK);
-    let (status, blob) = f.serialize(s);
-    assert_eq!(status, OK);
-    let mut r: State = std::ptr::null_mut();
-    assert_eq!(f.deserialize(&blob, &mut r), OK);
-    assert_eq!(f.set_state(r), OK);
-    run_pulse(&mut f, 5, 1e-4, 5);
-    // Refused deserialization (allocates a message) and an overwritten state.
-    let mut bad = blob.clone();
-    bad[blob.len() / 2] ^= 1;
-    let mut none: State = std::ptr::null_mut();
-    assert_eq!(f.deserialize(&bad, &mut none), ERROR);
-    assert_eq!(f.get_state(&mut s), OK);
-    assert_eq!(f.free_state(&mut r), OK);
-    // Every other cycle the instance is freed with a state outstanding and without terminate.
-    if k.is_multiple_of(2) {
-        assert_eq!(f.free_state(&mut s), OK);
-        assert_eq!(f.terminate(), OK);
-    }
-    f.free();
-    // A refused instantiation, and an instance that fails initialization.
-    let wrong = Options {
-        token: Some("{wrong}".into()),
-        ..Options::default()
-    };
-    assert!(try_instantiate(api, &wrong, &sink).is_none());
+    cycles::co_simulation_states(f, k, &sink, |f, k0, n| {
+        run_pulse(f, k0, 1e-4, n);
+    });
+    // An instance that fails initialization.
     let mut g = try_instantiate(api, &Options::default(), &sink).expect("instance");
     assert_eq!(g.set_real(&[vr("load.m")], &[0.0]), OK);
     assert_eq!(g.enter_init(0.0, None), OK);
@@ -125,18 +92,5 @@ fn cycle(api: Api, k: usize) {
 }
 
 fn main() {
-    let cycles: usize = std::env::args()
-        .nth(1)
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(40);
-    for k in 0..cycles {
-        for api in APIS {
-            cycle(api, k);
-            model_exchange_cycle(api, k);
-        }
-    }
-    println!(
-        "lifecycle_cycles: {cycles} cycles (co-simulation and model exchange) through FMI 2 and FMI 3 of {}",
-        library_path().display()
-    );
+    cycles::main("lifecycle_cycles", cycle, model_exchange_cycle);
 }

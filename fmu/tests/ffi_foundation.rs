@@ -249,17 +249,12 @@ fn fmu_states_reproduce_the_run() {
                 .collect()
         };
         drive(&mut f, 0, 50);
-        let mut s: State = std::ptr::null_mut();
-        assert_eq!(f.get_state(&mut s), OK);
-        let (status, blob) = f.serialize(s);
-        assert_eq!(status, OK);
+        let (mut s, blob) = f.save_state();
         let first = drive(&mut f, 50, 100);
         assert_eq!(f.set_state(s), OK);
         let again = drive(&mut f, 50, 100);
         assert_bits_eq(&first, &again, "after SetFMUState");
-        let mut r: State = std::ptr::null_mut();
-        assert_eq!(f.deserialize(&blob, &mut r), OK);
-        assert_eq!(f.set_state(r), OK);
+        let mut r = f.restore_state(&blob);
         let third = drive(&mut f, 50, 100);
         assert_bits_eq(&first, &third, "after a deserialized state");
         // A truncated blob is refused.

@@ -24,55 +24,10 @@
 mod ffi_common;
 
 use ffi_common::me::{me_running, Vector};
+use ffi_common::vec3::*;
 use ffi_common::*;
 
 const NX: usize = 21;
-type V3 = [f64; 3];
-
-fn cross(a: V3, b: V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn add(a: V3, b: V3) -> V3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-fn scale(a: V3, s: f64) -> V3 {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-fn norm(a: V3) -> f64 {
-    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
-}
-fn mat_vec(m: &[[f64; 3]; 3], v: V3) -> V3 {
-    std::array::from_fn(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2])
-}
-fn mat_mul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
-    std::array::from_fn(|r| std::array::from_fn(|c| (0..3).map(|k| a[r][k] * b[k][c]).sum()))
-}
-fn transpose(a: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
-    std::array::from_fn(|r| std::array::from_fn(|c| a[c][r]))
-}
-
-/// Rodrigues: the rotation matrix of rotation vector θ.
-fn rotation(theta: V3) -> [[f64; 3]; 3] {
-    let angle = norm(theta);
-    let mut r = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    if angle == 0.0 {
-        return r;
-    }
-    let k = scale(theta, 1.0 / angle);
-    let kx = [[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]];
-    let kx2 = mat_mul(&kx, &kx);
-    for i in 0..3 {
-        for j in 0..3 {
-            r[i][j] += angle.sin() * kx[i][j] + (1.0 - angle.cos()) * kx2[i][j];
-        }
-    }
-    r
-}
-
 /// The load's parameters as the FMU holds them.
 struct Load {
     m: f64,
@@ -134,19 +89,7 @@ impl Load {
 }
 
 fn wrench(f: &Fmu) -> (V3, V3) {
-    let g = |n: &str| f.real(n);
-    (
-        [g("base.F.x"), g("base.F.y"), g("base.F.z")],
-        [g("base.M.x"), g("base.M.y"), g("base.M.z")],
-    )
-}
-
-fn triple(f: &Fmu, prefix: &str) -> V3 {
-    [
-        f.real(&format!("{prefix}.x")),
-        f.real(&format!("{prefix}.y")),
-        f.real(&format!("{prefix}.z")),
-    ]
+    (f.triple("base.F"), f.triple("base.M"))
 }
 
 /// Largest |FMU − balance| over the scale of the balance (and of m g), force and moment.
@@ -199,19 +142,6 @@ fn configure(f: &mut Fmu, case: (&str, i32, i32, f64, f64)) {
     if gap > 0.0 {
         set_stops(f, gap);
     }
-}
-
-/// A pseudo-random sequence in [−1, 1).
-fn pseudo_random(n: usize, seed: u64) -> Vec<f64> {
-    let mut s = seed;
-    (0..n)
-        .map(|_| {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        })
-        .collect()
 }
 
 #[test]
@@ -314,25 +244,20 @@ fn cs_foundation_loads_follow_the_load_momentum_balance() {
                 let t = k as f64 * h;
                 f.set_inputs(&impact(t));
                 assert!([OK, WARNING].contains(&f.do_step(t, h)));
-                let d = triple(&f, "load.pose");
+                let d = f.triple("load.pose");
                 let theta = [
                     f.real("load.pose.rx"),
                     f.real("load.pose.ry"),
                     f.real("load.pose.rz"),
                 ];
-                let omega_r = triple(&f, "load.omega");
+                let omega_r = f.triple("load.omega");
                 let omega = if load.nonlinear {
-                    add(omega_r, triple(&f, "base.omega"))
+                    add(omega_r, f.triple("base.omega"))
                 } else {
                     omega_r
                 };
-                let expected = load.balance(
-                    d,
-                    theta,
-                    omega,
-                    triple(&f, "load.a"),
-                    triple(&f, "load.alpha"),
-                );
+                let expected =
+                    load.balance(d, theta, omega, f.triple("load.a"), f.triple("load.alpha"));
                 let got = wrench(&f);
                 let (ef, em) = deviation(got, expected, &load);
                 worst_f = worst_f.max(ef);

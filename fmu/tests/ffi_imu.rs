@@ -23,61 +23,12 @@
 mod ffi_common;
 
 use ffi_common::me::{me_running, Vector};
+use ffi_common::vec3::*;
 use ffi_common::*;
 
-type V3 = [f64; 3];
-type M3 = [[f64; 3]; 3];
 const G: f64 = 9.80665;
 /// The sensor's place on the load, from C, load axes [m].
 const R: V3 = [0.12, -0.08, 0.15];
-
-fn add(a: V3, b: V3) -> V3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-fn sub(a: V3, b: V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn scale(a: V3, s: f64) -> V3 {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-fn norm(a: V3) -> f64 {
-    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
-}
-fn mat_vec(m: &M3, v: V3) -> V3 {
-    std::array::from_fn(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2])
-}
-fn mat_mul(a: &M3, b: &M3) -> M3 {
-    std::array::from_fn(|r| std::array::from_fn(|c| (0..3).map(|k| a[r][k] * b[k][c]).sum()))
-}
-fn transpose(a: &M3) -> M3 {
-    std::array::from_fn(|r| std::array::from_fn(|c| a[c][r]))
-}
-
-/// Rodrigues: the rotation matrix of rotation vector θ.
-fn rotation(theta: V3) -> M3 {
-    let angle = norm(theta);
-    let mut r = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    if angle == 0.0 {
-        return r;
-    }
-    let k = scale(theta, 1.0 / angle);
-    let kx = [[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]];
-    let kx2 = mat_mul(&kx, &kx);
-    for i in 0..3 {
-        for j in 0..3 {
-            r[i][j] += angle.sin() * kx[i][j] + (1.0 - angle.cos()) * kx2[i][j];
-        }
-    }
-    r
-}
-
-fn triple(f: &Fmu, prefix: &str) -> V3 {
-    [
-        f.real(&format!("{prefix}.x")),
-        f.real(&format!("{prefix}.y")),
-        f.real(&format!("{prefix}.z")),
-    ]
-}
 
 fn place_sensor(f: &mut Fmu) {
     let r = [vr("imu.r.x"), vr("imu.r.y"), vr("imu.r.z")];
@@ -103,8 +54,8 @@ fn at_rest_under_gravity_the_accelerometers_read_g_up() {
             }
             let me = me_running(api, |f| configure(f, kinematics));
             for (f, what) in [(&cs, "co-simulation"), (&me, "model exchange")] {
-                let reading = triple(f, "imu.f");
-                let rate = triple(f, "imu.omega");
+                let reading = f.triple("imu.f");
+                let rate = f.triple("imu.omega");
                 let error = norm(sub(reading, [0.0, 0.0, G])).max(norm(rate));
                 eprintln!(
                     "{api:?} kinematics {kinematics} {what} at rest: imu.f {reading:?}, \
@@ -186,21 +137,21 @@ fn turning_translating(api: Api, kinematics: i32, eps: V3, steps: usize) -> (f64
         configure(f, kinematics);
         assert_eq!(f.set_real(&[vr("solver.step")], &[h]), OK);
     });
-    let p = triple(&f, "load.p");
+    let p = f.triple("load.p");
     f.set_inputs(&[a_o[0], a_o[1], a_o[2], eps[0], eps[1], eps[2]]);
     let mut poses = vec![([0.0; 3], [0.0; 3])];
     let mut readings = vec![([0.0; 3], [0.0; 3])];
     for k in 0..steps {
         // (Linear kinematics: validity.strokeLimit is exceeded, a warning.)
         assert!([OK, WARNING].contains(&f.do_step(k as f64 * h, h)));
-        let d = triple(&f, "load.pose");
+        let d = f.triple("load.pose");
         let theta = [
             f.real("load.pose.rx"),
             f.real("load.pose.ry"),
             f.real("load.pose.rz"),
         ];
         poses.push((d, theta));
-        readings.push((triple(&f, "imu.f"), triple(&f, "imu.omega")));
+        readings.push((f.triple("imu.f"), f.triple("imu.omega")));
     }
     let reference = Reference {
         h,
@@ -258,7 +209,7 @@ fn model_exchange_reads_the_unit_from_its_states() {
             let mut me = me_running(api, |f| configure(f, kinematics));
             let mut states: Vec<f64> = ["load.pose", "load.v"]
                 .iter()
-                .flat_map(|p| triple(&cs, p))
+                .flat_map(|p| cs.triple(p))
                 .collect();
             states.splice(
                 3..3,
@@ -268,8 +219,8 @@ fn model_exchange_reads_the_unit_from_its_states() {
                     cs.real("load.pose.rz"),
                 ],
             );
-            states.extend(triple(&cs, "load.omega"));
-            states.extend(triple(&cs, "base.omega"));
+            states.extend(cs.triple("load.omega"));
+            states.extend(cs.triple("base.omega"));
             states.extend([0.0; 6]); // the struts' Bouc–Wen z: zero for the linear law
             assert_eq!(me.set_time(0.01), OK);
             assert_eq!(me.set_states(&states), OK, "{:#?}", me.log.entries());
@@ -278,7 +229,7 @@ fn model_exchange_reads_the_unit_from_its_states() {
             assert_eq!(s, OK);
             assert_eq!(x, states);
             for prefix in ["imu.f", "imu.omega"] {
-                let (a, b) = (triple(&cs, prefix), triple(&me, prefix));
+                let (a, b) = (cs.triple(prefix), me.triple(prefix));
                 let error = norm(sub(a, b)) / norm(a);
                 assert!(
                     error < 1e-12,
@@ -339,9 +290,7 @@ fn a_range_exceeded_latches_imu_saturated_and_warns_once() {
         let (s, blob) = f.serialize(saved);
         assert_eq!(s, OK);
         let mut g = Fmu::new(api);
-        let mut restored: State = std::ptr::null_mut();
-        assert_eq!(g.deserialize(&blob, &mut restored), OK);
-        assert_eq!(g.set_state(restored), OK);
+        g.restore_state(&blob);
         assert!(g.get_bool(&[vr("imu.saturated")]).1[0]);
         assert_eq!(g.real("peak.imu.f").to_bits(), peak_then.to_bits());
         eprintln!("{api:?}: saturated at step {first}, peak.imu.f {peak:.1} m/s2");
@@ -402,8 +351,8 @@ fn the_peaks_are_the_largest_readings() {
                 u[4] = 2.0 * u[2] / G;
                 f.set_inputs(&u);
                 assert_eq!(f.do_step(t, h), OK);
-                peak_f = peak_f.max(norm(triple(&f, "imu.f")));
-                peak_w = peak_w.max(norm(triple(&f, "imu.omega")));
+                peak_f = peak_f.max(norm(f.triple("imu.f")));
+                peak_w = peak_w.max(norm(f.triple("imu.omega")));
             }
             let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b;
             assert!(close(f.real("peak.imu.f"), peak_f), "{offset}: {peak_f}");

@@ -270,23 +270,13 @@ fn state_round_trips_in_contact() {
             before.last().unwrap()[n + 1..].iter().any(|&b| b != 0.0),
             "in contact when saved"
         );
-        let mut saved: State = std::ptr::null_mut();
-        assert_eq!(f.get_state(&mut saved), OK);
-        let (s, blob) = f.serialize(saved);
-        assert_eq!(s, OK);
+        let (mut saved, blob) = f.save_state();
         let first = run(&mut f, save, 600);
         assert_eq!(f.set_state(saved), OK);
         let second = run(&mut f, save, 600);
         assert_bits_eq(&first, &second, &format!("{api:?}: set state"));
         let mut g = Fmu::new(api);
-        let mut restored: State = std::ptr::null_mut();
-        assert_eq!(
-            g.deserialize(&blob, &mut restored),
-            OK,
-            "{:#?}",
-            g.log.entries()
-        );
-        assert_eq!(g.set_state(restored), OK);
+        let mut restored = g.restore_state(&blob);
         let third = run(&mut g, save, 600);
         assert_bits_eq(&first, &third, &format!("{api:?}: serialized state"));
         assert_eq!(f.free_state(&mut saved), OK);

@@ -175,19 +175,6 @@ fn assert_close(fmu: f64, exact: f64, scale: f64, what: &str) {
     );
 }
 
-/// A deterministic pseudo-random sequence in [−1, 1) (no test dependency on a RNG crate).
-fn pseudo_random(n: usize, seed: u64) -> Vec<f64> {
-    let mut s = seed;
-    (0..n)
-        .map(|_| {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        })
-        .collect()
-}
-
 /// Full Jacobian (one unit seed per known), a seeded direction over all knowns and one over
 /// a shuffled subset, each against the reference.
 fn check_jacobian(f: &Fmu, reference: &Reference, label: &str) {
@@ -402,10 +389,7 @@ fn me_fmu_states_round_trip_bit_exactly() {
         let mut f = me_running(api, |_| {});
         f.set_inputs(&z_pulse(0.0));
         euler(&mut f, 0, h, 400);
-        let mut state: State = std::ptr::null_mut();
-        assert_eq!(f.get_state(&mut state), OK);
-        let (s, bytes) = f.serialize(state);
-        assert_eq!(s, OK);
+        let (mut state, bytes) = f.save_state();
         let first = euler(&mut f, 400, h, 300);
         // Back on the same instance: the same continuation, bit for bit.
         assert_eq!(f.set_state(state), OK);
@@ -413,14 +397,7 @@ fn me_fmu_states_round_trip_bit_exactly() {
         assert_bits_eq(&again, &first, "after SetFMUState");
         // Into a new ME instance through the serialized bytes.
         let mut g = me_instance(api);
-        let mut restored: State = std::ptr::null_mut();
-        assert_eq!(
-            g.deserialize(&bytes, &mut restored),
-            OK,
-            "{:#?}",
-            g.log.entries()
-        );
-        assert_eq!(g.set_state(restored), OK);
+        let mut restored = g.restore_state(&bytes);
         let third = euler(&mut g, 400, h, 300);
         assert_bits_eq(
             &third,
@@ -585,10 +562,7 @@ fn me_misuse_is_refused_with_a_message() {
         g.log
             .expect(ERROR, &["is not allowed in state InitializationMode"]);
         // A co-simulation state cannot go into this model-exchange instance.
-        let mut state: State = std::ptr::null_mut();
-        assert_eq!(cs.get_state(&mut state), OK);
-        let (s, bytes) = cs.serialize(state);
-        assert_eq!(s, OK);
+        let (mut state, bytes) = cs.save_state();
         let mut into: State = std::ptr::null_mut();
         assert_eq!(g.deserialize(&bytes, &mut into), ERROR);
         g.log.expect(ERROR, &["StepMode", "another interface"]);

@@ -404,23 +404,13 @@ fn nonlinear_me_states_with_stops_round_trip_bit_exactly() {
         let before = host_run(&mut f, 0, 700);
         let contacts = before.last().unwrap()[before[0].len() - 7];
         assert!(contacts > 0.0, "{api:?}: the run reaches the stops");
-        let mut state: State = std::ptr::null_mut();
-        assert_eq!(f.get_state(&mut state), OK);
-        let (s, bytes) = f.serialize(state);
-        assert_eq!(s, OK);
+        let (mut state, bytes) = f.save_state();
         let first = host_run(&mut f, 700, 400);
         assert_eq!(f.set_state(state), OK);
         let again = host_run(&mut f, 700, 400);
         assert_bits_eq(&again, &first, "after SetFMUState");
         let mut g = ffi_common::me::me_instance(api);
-        let mut restored: State = std::ptr::null_mut();
-        assert_eq!(
-            g.deserialize(&bytes, &mut restored),
-            OK,
-            "{:#?}",
-            g.log.entries()
-        );
-        assert_eq!(g.set_state(restored), OK);
+        let mut restored = g.restore_state(&bytes);
         let third = host_run(&mut g, 700, 400);
         assert_bits_eq(
             &third,

@@ -278,10 +278,7 @@ fn state_get_set_and_serialize_are_bit_identical() {
             assert_eq!(f.enter_init(0.0, None), OK);
             assert_eq!(f.exit_init(), OK);
             run(&mut f, 10);
-            let mut saved: State = std::ptr::null_mut();
-            assert_eq!(f.get_state(&mut saved), OK);
-            let (s, bytes) = f.serialize(saved);
-            assert_eq!(s, OK);
+            let (mut saved, bytes) = f.save_state();
             let steps = |f: &mut Fmu| {
                 (10..40)
                     .map(|k| {
@@ -297,9 +294,7 @@ fn state_get_set_and_serialize_are_bit_identical() {
             f.free();
             // Into a new instance of the same FMU.
             let mut g = with_resources(api, &dir);
-            let mut restored: State = std::ptr::null_mut();
-            assert_eq!(g.deserialize(&bytes, &mut restored), OK);
-            assert_eq!(g.set_state(restored), OK);
+            let _restored = g.restore_state(&bytes);
             assert_eq!(steps(&mut g), first, "{api:?} table {table}: deserialized");
             // A corrupted blob is refused and the instance goes on.
             let mut corrupt = bytes.clone();
@@ -322,15 +317,10 @@ fn a_state_from_before_initialization_keeps_the_resources_of_the_instance() {
     for api in APIS {
         let mut f = with_resources(api, &dir);
         table_source(&mut f, "rec.csv");
-        let mut saved: State = std::ptr::null_mut();
-        assert_eq!(f.get_state(&mut saved), OK);
-        let (s, bytes) = f.serialize(saved);
-        assert_eq!(s, OK);
+        let (_saved, bytes) = f.save_state();
         f.free();
         let mut g = with_resources(api, &dir);
-        let mut restored: State = std::ptr::null_mut();
-        assert_eq!(g.deserialize(&bytes, &mut restored), OK);
-        assert_eq!(g.set_state(restored), OK);
+        let _restored = g.restore_state(&bytes);
         assert_eq!(g.enter_init(0.0, None), OK);
         assert_eq!(g.exit_init(), OK, "{:#?}", g.log.entries());
         let out = run(&mut g, 20);
@@ -350,14 +340,9 @@ fn a_restored_state_does_not_reread_the_table_from_disk() {
         table_source(&mut f, "rec.csv");
         assert_eq!(f.enter_init(0.0, None), OK);
         assert_eq!(f.exit_init(), OK);
-        let mut saved: State = std::ptr::null_mut();
-        assert_eq!(f.get_state(&mut saved), OK);
-        let (s, bytes) = f.serialize(saved);
-        assert_eq!(s, OK);
+        let (_saved, bytes) = f.save_state();
         std::fs::write(dir.join("rec.csv"), "time,ax,ay,az\n0,5,5,5\n1,5,5,5\n").unwrap();
-        let mut restored: State = std::ptr::null_mut();
-        assert_eq!(f.deserialize(&bytes, &mut restored), OK);
-        assert_eq!(f.set_state(restored), OK);
+        let _restored = f.restore_state(&bytes);
         let out = run(&mut f, 20);
         std::fs::write(dir.join("rec.csv"), CSV).unwrap();
         close(

@@ -58,24 +58,13 @@ fn state_serialize_free_deserialize_is_bit_identical() {
         for method in [1, 2, 3] {
             let mut f = start(api, method);
             run_pulse(&mut f, 0, H, 30);
-            let mut saved: State = std::ptr::null_mut();
-            assert_eq!(f.get_state(&mut saved), OK);
-            let (status, blob) = f.serialize(saved);
-            assert_eq!(status, OK);
+            let (_saved, blob) = f.save_state();
             let t0 = 29.0 * H + H;
             let (expected, _) = run_pulse(&mut f, 30, H, N);
             f.free(); // with its state still outstanding
                       // A new instance, not even initialized, takes the state.
             let mut g = Fmu::new(api);
-            let mut restored: State = std::ptr::null_mut();
-            assert_eq!(
-                g.deserialize(&blob, &mut restored),
-                OK,
-                "{:#?}",
-                g.log.entries()
-            );
-            assert!(!restored.is_null());
-            assert_eq!(g.set_state(restored), OK);
+            let mut restored = g.restore_state(&blob);
             assert_eq!(g.real("time"), t0, "time restored");
             let (got, _) = run_pulse(&mut g, 30, H, N);
             assert_bits_eq(
@@ -103,9 +92,7 @@ fn state_serialized_through_one_api_continues_through_the_other() {
         let (_, blob) = f.serialize(s);
         let (expected, _) = run_pulse(&mut f, 25, H, N);
         let mut g = Fmu::new(Api::Fmi3);
-        let mut r: State = std::ptr::null_mut();
-        assert_eq!(g.deserialize(&blob, &mut r), OK);
-        assert_eq!(g.set_state(r), OK);
+        let _r = g.restore_state(&blob);
         let (got, _) = run_pulse(&mut g, 25, H, N);
         assert_bits_eq(&expected, &got, "FMI 2 state continued through FMI 3");
     }
@@ -191,9 +178,7 @@ fn state_foreign_truncated_corrupted_or_other_version_is_refused() {
                 assert_eq!(kept, s);
             }
             // The original blob still works; the instance goes on.
-            let mut r: State = std::ptr::null_mut();
-            assert_eq!(f.deserialize(&blob, &mut r), OK);
-            assert_eq!(f.set_state(r), OK);
+            let _r = f.restore_state(&blob);
             let (_, statuses) = run_pulse(&mut f, 20, H, 5);
             assert!(statuses.iter().all(|&s| s == OK || s == WARNING));
             beside.finish();
@@ -262,10 +247,7 @@ fn foundation_loads_and_the_inertial_unit_are_in_the_state() {
                 at == 40,
                 "saturated before step {at}"
             );
-            let mut saved: State = std::ptr::null_mut();
-            assert_eq!(f.get_state(&mut saved), OK);
-            let (blob_status, blob) = f.serialize(saved);
-            assert_eq!(blob_status, OK);
+            let (mut saved, blob) = f.save_state();
             let (first, s1) = run_pulse(&mut f, at, H, N);
             let after = f.get_bool(&bools).1;
             assert!(after[0], "the impact saturates the unit");
@@ -283,9 +265,7 @@ fn foundation_loads_and_the_inertial_unit_are_in_the_state() {
             );
             assert_eq!(f.get_bool(&bools).1, after);
             let mut g = Fmu::new(api);
-            let mut restored: State = std::ptr::null_mut();
-            assert_eq!(g.deserialize(&blob, &mut restored), OK);
-            assert_eq!(g.set_state(restored), OK);
+            let mut restored = g.restore_state(&blob);
             let (third, s3) = run_pulse(&mut g, at, H, N);
             assert_eq!(s1, s3);
             assert_bits_eq(

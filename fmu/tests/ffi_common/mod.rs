@@ -15,6 +15,7 @@ use stewart_bumper::instance::{FmuModel, Instance};
 use stewart_bumper::variables::{Causality, Kind};
 
 pub mod me;
+pub mod vec3;
 
 /// The model the shared library of this build exports: the bumper by default, the ShockPulse
 /// source with `--no-default-features --features shock-pulse`, the Foundation deck with
@@ -688,6 +689,12 @@ impl Fmu {
         v[0]
     }
 
+    /// The Reals `{prefix}.x`, `.y`, `.z`, asserting OK.
+    #[track_caller]
+    pub fn triple(&self, prefix: &str) -> [f64; 3] {
+        ["x", "y", "z"].map(|axis| self.real(&format!("{prefix}.{axis}")))
+    }
+
     /// Every Real variable, asserting OK.
     #[track_caller]
     pub fn snapshot(&self) -> Vec<f64> {
@@ -858,6 +865,33 @@ impl Fmu {
         }
     }
 
+    /// fmi*GetFMUstate and the state serialized, asserting OK: the state (to set or free) and
+    /// its bytes.
+    #[track_caller]
+    pub fn save_state(&mut self) -> (State, Vec<u8>) {
+        let mut state: State = std::ptr::null_mut();
+        assert_eq!(self.get_state(&mut state), OK, "{:#?}", self.log.entries());
+        let (status, bytes) = self.serialize(state);
+        assert_eq!(status, OK, "{:#?}", self.log.entries());
+        (state, bytes)
+    }
+
+    /// Serialized state bytes deserialized into this instance and set, asserting OK: the
+    /// restored state (to free).
+    #[track_caller]
+    pub fn restore_state(&mut self, bytes: &[u8]) -> State {
+        let mut state: State = std::ptr::null_mut();
+        assert_eq!(
+            self.deserialize(bytes, &mut state),
+            OK,
+            "{:#?}",
+            self.log.entries()
+        );
+        assert!(!state.is_null());
+        assert_eq!(self.set_state(state), OK, "{:#?}", self.log.entries());
+        state
+    }
+
     /// fmi*FreeInstance on this handle, even if it was freed before (for the misuse tests).
     pub fn free_raw(&mut self) {
         // SAFETY: the FMU checks the handle against its registry of live instances.
@@ -893,6 +927,19 @@ impl Drop for Fmu {
 // ---------------------------------------------------------------------------------------
 // Scenarios
 // ---------------------------------------------------------------------------------------
+
+/// A deterministic pseudo-random sequence in [−1, 1) (no test dependency on a RNG crate).
+pub fn pseudo_random(n: usize, seed: u64) -> Vec<f64> {
+    let mut s = seed;
+    (0..n)
+        .map(|_| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        })
+        .collect()
+}
 
 /// The Table 3 z impact (κ = π/4) at O, sampled at t.
 pub fn z_pulse(t: f64) -> [f64; 6] {
