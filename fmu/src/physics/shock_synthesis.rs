@@ -598,10 +598,9 @@ mod tests {
         assert_eq!(t.value(200.0), None);
     }
 
-    #[test]
-    fn matches_within_tolerance_and_ends_at_rest() {
-        let shock = synthesize(&navy_like(), &SynthesisSettings::band(5.0, 1000.0)).unwrap();
-        // The spectrum is recomputed here from the samples, not taken from the report.
+    /// The shock's maximax spectrum, recomputed here from its samples (not taken from the
+    /// report), within ±TOLERANCE_DB of the target at every frequency.
+    fn assert_meets(shock: &SynthesizedShock, target: &Target) {
         let srs = shock_response_spectrum(
             &shock.acceleration,
             shock.sample_interval,
@@ -610,10 +609,18 @@ mod tests {
             SpectrumKind::Maximax,
         )
         .unwrap();
-        for ((f, s), t) in shock.frequencies.iter().zip(&srs).zip(&shock.target) {
+        for (&f, s) in shock.frequencies.iter().zip(&srs) {
+            let t = target.value(f).unwrap();
             let db = 20.0 * (s / t).log10();
             assert!(db.abs() <= TOLERANCE_DB, "{f} Hz: {db:+.2} dB");
         }
+    }
+
+    #[test]
+    fn matches_within_tolerance_and_ends_at_rest() {
+        let target = navy_like();
+        let shock = synthesize(&target, &SynthesisSettings::band(5.0, 1000.0)).unwrap();
+        assert_meets(&shock, &target);
         let (v, x) = integrate(&shock.acceleration, shock.sample_interval);
         assert!(v.last().unwrap().abs() < 1e-9 * shock.peak_velocity);
         assert!(x.last().unwrap().abs() < 1e-9 * shock.peak_displacement);
@@ -625,19 +632,7 @@ mod tests {
         // A table rising at 6 dB/octave to 200 Hz, then flat: the spectrum is recomputed here.
         let table = Target::Table(vec![(10.0, 100.0), (200.0, 2000.0), (1000.0, 2000.0)]);
         let shock = synthesize(&table, &SynthesisSettings::band(20.0, 800.0)).unwrap();
-        let srs = shock_response_spectrum(
-            &shock.acceleration,
-            shock.sample_interval,
-            &shock.frequencies,
-            0.05,
-            SpectrumKind::Maximax,
-        )
-        .unwrap();
-        for (&f, s) in shock.frequencies.iter().zip(&srs) {
-            let t = table.value(f).unwrap();
-            let db = 20.0 * (s / t).log10();
-            assert!(db.abs() <= TOLERANCE_DB, "{f} Hz: {db:+.2} dB");
-        }
+        assert_meets(&shock, &table);
     }
 
     #[test]
