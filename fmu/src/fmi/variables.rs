@@ -181,44 +181,27 @@ fn wrong_kind(value: &Value, kind: Kind) -> String {
     format!("{value:?} is not {kind:?}")
 }
 
-impl Scalar for f64 {
-    const KIND: Kind = Kind::Real;
-    fn to_value(&self) -> Value {
-        Value::Real(*self)
-    }
-    fn from_value(value: &Value) -> Result<Self, String> {
-        match value {
-            Value::Real(v) => Ok(*v),
-            other => Err(wrong_kind(other, Self::KIND)),
+/// The Scalar impl of a plain (Copy) type held as `Value::$kind`.
+macro_rules! copy_scalar {
+    ($t:ty, $kind:ident) => {
+        impl Scalar for $t {
+            const KIND: Kind = Kind::$kind;
+            fn to_value(&self) -> Value {
+                Value::$kind(*self)
+            }
+            fn from_value(value: &Value) -> Result<Self, String> {
+                match value {
+                    Value::$kind(v) => Ok(*v),
+                    other => Err(wrong_kind(other, Self::KIND)),
+                }
+            }
         }
-    }
+    };
 }
 
-impl Scalar for i32 {
-    const KIND: Kind = Kind::Integer;
-    fn to_value(&self) -> Value {
-        Value::Integer(*self)
-    }
-    fn from_value(value: &Value) -> Result<Self, String> {
-        match value {
-            Value::Integer(v) => Ok(*v),
-            other => Err(wrong_kind(other, Self::KIND)),
-        }
-    }
-}
-
-impl Scalar for bool {
-    const KIND: Kind = Kind::Boolean;
-    fn to_value(&self) -> Value {
-        Value::Boolean(*self)
-    }
-    fn from_value(value: &Value) -> Result<Self, String> {
-        match value {
-            Value::Boolean(v) => Ok(*v),
-            other => Err(wrong_kind(other, Self::KIND)),
-        }
-    }
-}
+copy_scalar!(f64, Real);
+copy_scalar!(i32, Integer);
+copy_scalar!(bool, Boolean);
 
 impl Scalar for String {
     const KIND: Kind = Kind::String;
@@ -302,184 +285,84 @@ pub struct DisplayUnit {
     pub factor: f64,
 }
 
+impl Unit {
+    /// The unit of SI base-unit exponents (kg, m, s, rad), factor 1, no display units.
+    const fn si(name: &'static str, [kg, m, s, rad]: [i32; 4]) -> Unit {
+        Unit {
+            name,
+            kg,
+            m,
+            s,
+            rad,
+            factor: 1.0,
+            display_units: &[],
+        }
+    }
+
+    /// The same with value in SI base units = `factor` · value in this unit.
+    const fn scaled(self, factor: f64) -> Unit {
+        Unit { factor, ..self }
+    }
+
+    /// The same with `display_units`.
+    const fn shown_as(self, display_units: &'static [DisplayUnit]) -> Unit {
+        Unit {
+            display_units,
+            ..self
+        }
+    }
+}
+
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
 /// Every unit the FMUs use.
 pub const UNITS: &[Unit] = &[
-    Unit {
-        name: "m",
-        kg: 0,
-        m: 1,
-        s: 0,
-        rad: 0,
-        factor: 1.0,
-        display_units: &[DisplayUnit {
-            name: "mm",
-            factor: 1000.0,
-        }],
-    },
-    Unit {
-        name: "m/s",
-        kg: 0,
-        m: 1,
-        s: -1,
-        rad: 0,
-        factor: 1.0,
-        display_units: &[DisplayUnit {
-            name: "mm/s",
-            factor: 1000.0,
-        }],
-    },
-    Unit {
-        name: "m/s2",
-        kg: 0,
-        m: 1,
-        s: -2,
-        rad: 0,
-        factor: 1.0,
-        display_units: &[DisplayUnit {
-            name: "g",
-            factor: 1.0 / crate::units::STANDARD_GRAVITY,
-        }],
-    },
-    Unit {
-        name: "rad",
-        kg: 0,
-        m: 0,
-        s: 0,
-        rad: 1,
-        factor: 1.0,
-        display_units: &[DisplayUnit {
-            name: "deg",
-            factor: DEG,
-        }],
-    },
-    Unit {
-        name: "rad/s",
-        kg: 0,
-        m: 0,
-        s: -1,
-        rad: 1,
-        factor: 1.0,
-        display_units: &[DisplayUnit {
-            name: "deg/s",
-            factor: DEG,
-        }],
-    },
-    Unit {
-        name: "rad/s2",
-        kg: 0,
-        m: 0,
-        s: -2,
-        rad: 1,
-        factor: 1.0,
-        display_units: &[DisplayUnit {
-            name: "deg/s2",
-            factor: DEG,
-        }],
-    },
-    Unit {
-        name: "s",
-        kg: 0,
-        m: 0,
-        s: 1,
-        rad: 0,
-        factor: 1.0,
-        display_units: &[DisplayUnit {
-            name: "ms",
-            factor: 1000.0,
-        }],
-    },
-    Unit {
-        name: "N",
-        kg: 1,
-        m: 1,
-        s: -2,
-        rad: 0,
-        factor: 1.0,
-        display_units: &[DisplayUnit {
-            name: "kN",
-            factor: 1e-3,
-        }],
-    },
-    Unit {
-        name: "N/m",
-        kg: 1,
-        m: 0,
-        s: -2,
-        rad: 0,
-        factor: 1.0,
-        display_units: &[],
-    },
-    Unit {
-        name: "N.s/m",
-        kg: 1,
-        m: 0,
-        s: -1,
-        rad: 0,
-        factor: 1.0,
-        display_units: &[],
-    },
-    Unit {
-        name: "kg",
-        kg: 1,
-        m: 0,
-        s: 0,
-        rad: 0,
-        factor: 1.0,
-        display_units: &[],
-    },
-    Unit {
-        name: "kg.m2",
-        kg: 1,
-        m: 2,
-        s: 0,
-        rad: 0,
-        factor: 1.0,
-        display_units: &[],
-    },
-    Unit {
-        name: "Hz",
-        kg: 0,
-        m: 0,
-        s: -1,
-        rad: 0,
-        factor: 1.0,
-        display_units: &[],
-    },
-    Unit {
+    Unit::si("m", [0, 1, 0, 0]).shown_as(&[DisplayUnit {
+        name: "mm",
+        factor: 1000.0,
+    }]),
+    Unit::si("m/s", [0, 1, -1, 0]).shown_as(&[DisplayUnit {
+        name: "mm/s",
+        factor: 1000.0,
+    }]),
+    Unit::si("m/s2", [0, 1, -2, 0]).shown_as(&[DisplayUnit {
         name: "g",
-        kg: 0,
-        m: 1,
-        s: -2,
-        rad: 0,
-        factor: crate::units::STANDARD_GRAVITY,
-        display_units: &[],
-    },
-    Unit {
-        name: "1",
-        kg: 0,
-        m: 0,
-        s: 0,
-        rad: 0,
-        factor: 1.0,
-        display_units: &[DisplayUnit {
-            name: "%",
-            factor: 100.0,
-        }],
-    },
-    Unit {
-        name: "N.m",
-        kg: 1,
-        m: 2,
-        s: -2,
-        rad: 0,
-        factor: 1.0,
-        display_units: &[DisplayUnit {
-            name: "kN.m",
-            factor: 1e-3,
-        }],
-    },
+        factor: 1.0 / crate::units::STANDARD_GRAVITY,
+    }]),
+    Unit::si("rad", [0, 0, 0, 1]).shown_as(&[DisplayUnit {
+        name: "deg",
+        factor: DEG,
+    }]),
+    Unit::si("rad/s", [0, 0, -1, 1]).shown_as(&[DisplayUnit {
+        name: "deg/s",
+        factor: DEG,
+    }]),
+    Unit::si("rad/s2", [0, 0, -2, 1]).shown_as(&[DisplayUnit {
+        name: "deg/s2",
+        factor: DEG,
+    }]),
+    Unit::si("s", [0, 0, 1, 0]).shown_as(&[DisplayUnit {
+        name: "ms",
+        factor: 1000.0,
+    }]),
+    Unit::si("N", [1, 1, -2, 0]).shown_as(&[DisplayUnit {
+        name: "kN",
+        factor: 1e-3,
+    }]),
+    Unit::si("N/m", [1, 0, -2, 0]),
+    Unit::si("N.s/m", [1, 0, -1, 0]),
+    Unit::si("kg", [1, 0, 0, 0]),
+    Unit::si("kg.m2", [1, 2, 0, 0]),
+    Unit::si("Hz", [0, 0, -1, 0]),
+    Unit::si("g", [0, 1, -2, 0]).scaled(crate::units::STANDARD_GRAVITY),
+    Unit::si("1", [0, 0, 0, 0]).shown_as(&[DisplayUnit {
+        name: "%",
+        factor: 100.0,
+    }]),
+    Unit::si("N.m", [1, 2, -2, 0]).shown_as(&[DisplayUnit {
+        name: "kN.m",
+        factor: 1e-3,
+    }]),
 ];
 
 /// Looks a unit up by name.
