@@ -17,80 +17,80 @@ impl BumperFmu {
              method serves law 1 only",
             field!(parameters.strut.law),
         );
-        t.stored(
-            "strut.alpha",
-            Parameter,
+        let number = |t: &mut TableBuilder<BumperFmu>, name, description: &str, field, range| {
+            let (min, max) = range;
+            t.stored(name, Parameter, description, field)
+                .unit("1", None)
+                .range(min, max);
+        };
+        let positive = (Some(0.0), None);
+        number(
+            t,
+            "strut.alpha".to_string(),
             "Exponent of the power damper (strut.law = 2), 0.1 to 2 (1 = linear)",
             field!(parameters.strut.alpha),
-        )
-        .unit("1", None)
-        .range(Some(0.1), Some(2.0));
-        t.stored(
-            "strut.bw.a",
-            Parameter,
+            (Some(0.1), Some(2.0)),
+        );
+        number(
+            t,
+            "strut.bw.a".to_string(),
             "Bouc-Wen (strut.law = 3): share a of the elastic stiffness a k, 0 to 1",
             field!(parameters.strut.bouc_wen.a),
-        )
-        .unit("1", None)
-        .range(Some(0.0), Some(1.0));
-        t.stored(
-            "strut.bw.n",
-            Parameter,
+            (Some(0.0), Some(1.0)),
+        );
+        number(
+            t,
+            "strut.bw.n".to_string(),
             "Bouc-Wen: exponent n > 0, the sharpness of yield",
             field!(parameters.strut.bouc_wen.n),
-        )
-        .unit("1", None)
-        .range(Some(0.0), None);
-        t.stored(
-            "strut.bw.gamma",
-            Parameter,
+            positive,
+        );
+        // gamma and beta are in 1/m^n, a unit that depends on strut.bw.n: declared as numbers.
+        number(
+            t,
+            "strut.bw.gamma".to_string(),
             "Bouc-Wen: gamma, in 1/m^n (declared 1: the unit depends on strut.bw.n); beta + gamma > 0 (or both 0: the linear spring)",
             field!(parameters.strut.bouc_wen.gamma),
-        )
-        // Its unit is 1/m^n, which depends on strut.bw.n: declared as a number.
-        .unit("1", None);
-        t.stored(
-            "strut.bw.beta",
-            Parameter,
+            (None, None),
+        );
+        number(
+            t,
+            "strut.bw.beta".to_string(),
             "Bouc-Wen: beta, in 1/m^n (declared 1); the yield elongation is (A / (beta + gamma))^(1/n)",
             field!(parameters.strut.bouc_wen.beta),
-        )
-        // Its unit is 1/m^n, which depends on strut.bw.n: declared as a number.
-        .unit("1", None);
-        t.stored(
-            "strut.bw.A",
-            Parameter,
+            (None, None),
+        );
+        number(
+            t,
+            "strut.bw.A".to_string(),
             "Bouc-Wen: A > 0, the initial slope dz/dl",
             field!(parameters.strut.bouc_wen.amplitude),
-        )
-        .unit("1", None)
-        .range(Some(0.0), None);
+            positive,
+        );
         for i in 0..6 {
-            t.stored(
+            number(
+                t,
                 format!("strut[{}].kScale", i + 1),
-                Parameter,
                 &format!(
                     "Factor on strut {}'s stiffness, k_{0} = strut.k * kScale (>= 0; 0 = a \
                      broken strut: its freed mode reported as 0 Hz, a warning logged)",
                     i + 1
                 ),
                 field!(parameters.strut.k_scale[i]),
-            )
-            .unit("1", None)
-            .range(Some(0.0), None);
+                positive,
+            );
         }
         for i in 0..6 {
-            t.stored(
+            number(
+                t,
                 format!("strut[{}].cScale", i + 1),
-                Parameter,
                 &format!(
                     "Factor on strut {}'s damping, c_{0} = strut.c * cScale (>= 0)",
                     i + 1
                 ),
                 field!(parameters.strut.c_scale[i]),
-            )
-            .unit("1", None)
-            .range(Some(0.0), None);
+                positive,
+            );
         }
         // The Bouc–Wen states, continuous states of model exchange (the last six), and their
         // derivatives.
