@@ -36,6 +36,34 @@ fn host_logger(environment: *mut c_void, log_message: Option<LogMessage>) -> Log
     }
 }
 
+/// What both fmi3Instantiate* functions read first: the host's logger, the instance name, the
+/// token (empty when NULL) and the resource location; `None`, logged, when the name is NULL.
+///
+/// # Safety
+/// As for the fmi3Instantiate* functions: the strings NULL or NUL-terminated, `log_message`,
+/// if given, callable with `environment`.
+unsafe fn instance_arguments(
+    call: &str,
+    name: *const c_char,
+    token: *const c_char,
+    resources: *const c_char,
+    environment: *mut c_void,
+    log_message: Option<LogMessage>,
+) -> Option<(LogFn, String, String, Option<String>)> {
+    let log = host_logger(environment, log_message);
+    // SAFETY: NULL or NUL-terminated per the FMI 3 contract.
+    let (name, token, resources) = unsafe { (string(name), string(token), string(resources)) };
+    let Some(name) = name else {
+        log(
+            Status::Error,
+            "logStatusError",
+            &format!("{call}: instanceName is NULL"),
+        );
+        return None;
+    };
+    Some((log, name, token.unwrap_or_default(), resources))
+}
+
 /// fmi3InstantiateModelExchange.
 ///
 /// # Safety
@@ -49,22 +77,18 @@ pub unsafe fn instantiate_model_exchange<M: FmuModel>(
     environment: *mut c_void,
     log_message: Option<LogMessage>,
 ) -> *mut c_void {
-    let log = host_logger(environment, log_message);
-    // SAFETY: NULL or NUL-terminated per the FMI 3 contract.
-    let (name, token, resources) = unsafe { (string(name), string(token), string(resources)) };
-    let Some(name) = name else {
-        log(
-            Status::Error,
-            "logStatusError",
-            "fmi3InstantiateModelExchange: instanceName is NULL",
-        );
+    let call = "fmi3InstantiateModelExchange";
+    // SAFETY: the strings NULL or NUL-terminated, the callback callable with `environment`.
+    let Some((log, name, token, resources)) =
+        (unsafe { instance_arguments(call, name, token, resources, environment, log_message) })
+    else {
         return std::ptr::null_mut();
     };
     crate::fmi::glue::register_instance::<M>(
         &name,
         Interface::ModelExchange,
-        "fmi3InstantiateModelExchange",
-        &token.unwrap_or_default(),
+        call,
+        &token,
         resources.as_deref(),
         logging_on != 0,
         log,
@@ -88,15 +112,11 @@ pub unsafe fn instantiate<M: FmuModel>(
     environment: *mut c_void,
     log_message: Option<LogMessage>,
 ) -> *mut c_void {
-    let log = host_logger(environment, log_message);
-    // SAFETY: NULL or NUL-terminated per the FMI 3 contract.
-    let (name, token, resources) = unsafe { (string(name), string(token), string(resources)) };
-    let Some(name) = name else {
-        log(
-            Status::Error,
-            "logStatusError",
-            "fmi3InstantiateCoSimulation: instanceName is NULL",
-        );
+    let call = "fmi3InstantiateCoSimulation";
+    // SAFETY: the strings NULL or NUL-terminated, the callback callable with `environment`.
+    let Some((log, name, token, resources)) =
+        (unsafe { instance_arguments(call, name, token, resources, environment, log_message) })
+    else {
         return std::ptr::null_mut();
     };
     if event_mode_used != 0 {
@@ -110,8 +130,8 @@ pub unsafe fn instantiate<M: FmuModel>(
     crate::fmi::glue::register_instance::<M>(
         &name,
         Interface::CoSimulation,
-        "fmi3InstantiateCoSimulation",
-        &token.unwrap_or_default(),
+        call,
+        &token,
         resources.as_deref(),
         logging_on != 0,
         log,
