@@ -165,6 +165,45 @@ fn token() -> CString {
     CString::new(Instance::<Model>::token()).expect("token has no NUL")
 }
 
+/// An FMI 2 co-simulation instance of the linked model that logs nothing, initialized (at
+/// t = 0, no tolerance, no stop time) if `initialize`.
+///
+/// # Safety
+/// The FMI 2 calls of a host; the caller frees the instance.
+unsafe fn quiet_co_simulation(name: &std::ffi::CStr, initialize: bool) -> Ptr {
+    // 'static, as the FMU may keep the pointer until the instance is freed.
+    const QUIET: &Fmi2Callbacks = &Fmi2Callbacks {
+        logger: Some(quiet_fmi2),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: std::ptr::null_mut(),
+    };
+    let token = token();
+    // SAFETY: NUL-terminated strings and 'static callbacks.
+    let c = unsafe {
+        fmi2Instantiate(
+            name.as_ptr(),
+            1,
+            token.as_ptr(),
+            std::ptr::null(),
+            QUIET,
+            0,
+            0,
+        )
+    };
+    assert!(!c.is_null(), "fmi2Instantiate failed");
+    if initialize {
+        // SAFETY: a live instance.
+        unsafe {
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!(fmi2EnterInitializationMode(c), OK);
+            assert_eq!(fmi2ExitInitializationMode(c), OK);
+        }
+    }
+    c
+}
+
 /// Value references of every Real variable, and that of `time`.
 fn reals() -> (Vec<u32>, u32) {
     use stewart_bumper::variables::Kind;
@@ -212,29 +251,7 @@ pub fn fmi2_state(data: &[u8]) {
 
 unsafe fn fmi2_state_inner(data: &[u8]) {
     let blob = state_blob(data);
-    let callbacks = Fmi2Callbacks {
-        logger: Some(quiet_fmi2),
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
-    };
-    let token = token();
-    let c = fmi2Instantiate(
-        c"fuzz".as_ptr(),
-        1,
-        token.as_ptr(),
-        std::ptr::null(),
-        &callbacks,
-        0,
-        0,
-    );
-    assert!(!c.is_null(), "fmi2Instantiate failed");
-    if initialize_first(data) {
-        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
-        assert_eq!(fmi2EnterInitializationMode(c), OK);
-        assert_eq!(fmi2ExitInitializationMode(c), OK);
-    }
+    let c = quiet_co_simulation(c"fuzz", initialize_first(data));
     let mut state: Ptr = std::ptr::null_mut();
     let status = fmi2DeSerializeFMUstate(c, blob.as_ptr() as *const c_char, blob.len(), &mut state);
     assert_ne!(status, FATAL, "fmi2DeSerializeFMUstate returned fatal");
@@ -522,28 +539,8 @@ pub fn seed_states() -> Vec<Vec<u8>> {
     // SAFETY: the FMI 2 calls of a host, on an instance this function owns.
     unsafe {
         for (initialize, steps) in [(false, 0), (true, 0), (true, 5)] {
-            let callbacks = Fmi2Callbacks {
-                logger: Some(quiet_fmi2),
-                allocate_memory: None,
-                free_memory: None,
-                step_finished: None,
-                component_environment: std::ptr::null_mut(),
-            };
-            let token = token();
-            let c = fmi2Instantiate(
-                c"seed".as_ptr(),
-                1,
-                token.as_ptr(),
-                std::ptr::null(),
-                &callbacks,
-                0,
-                0,
-            );
-            assert!(!c.is_null());
+            let c = quiet_co_simulation(c"seed", initialize);
             if initialize {
-                assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
-                assert_eq!(fmi2EnterInitializationMode(c), OK);
-                assert_eq!(fmi2ExitInitializationMode(c), OK);
                 for k in 0..steps {
                     assert_eq!(fmi2DoStep(c, k as f64 * 1e-3, 1e-3, 1), OK);
                 }
