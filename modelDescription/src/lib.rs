@@ -25,10 +25,7 @@
 //! assert!(xml2.contains("fmiVersion=\"2.0\"") && xml3.contains("fmiVersion=\"3.0\""));
 //! ```
 
-use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
-use quick_xml::Writer;
 use std::collections::HashSet;
-use std::fmt;
 use stewart_bumper::instance::FmuModel;
 use stewart_bumper::variables::{
     unit, Causality, DependencyKind, Initial, Kind, ModelInfo, Unit, Value, Variability, Variable,
@@ -36,6 +33,9 @@ use stewart_bumper::variables::{
 };
 
 pub use quick_xml::escape::escape;
+pub use xml::{real, Attributes, Error, Xml};
+
+mod xml;
 
 /// The name and version written as `generationTool`.
 pub const GENERATION_TOOL: &str = concat!("model-description ", env!("CARGO_PKG_VERSION"));
@@ -435,49 +435,6 @@ pub fn effective_initial(v: &Variable) -> Option<Initial> {
     })
 }
 
-/// A table that cannot be rendered, or a failing writer.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Error(pub String);
-
-impl Error {
-    fn new(message: impl Into<String>) -> Self {
-        Error(message.into())
-    }
-
-    fn at(v: &Variable, message: impl fmt::Display) -> Self {
-        Error(format!(
-            "variable {:?} (value reference {}): {message}",
-            v.name, v.value_reference
-        ))
-    }
-}
-
-impl fmt::Display for Error {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for Error {}
-
-impl From<std::io::Error> for Error {
-    fn from(e: std::io::Error) -> Self {
-        Error(format!("XML writer: {e}"))
-    }
-}
-
-/// An `f64` as an xs:double that parses back to the same value (Rust's shortest round-trip
-/// representation; `INF`, `-INF`, `NaN` for the special values).
-pub fn real(x: f64) -> String {
-    if x.is_nan() {
-        "NaN".to_string()
-    } else if x.is_infinite() {
-        if x > 0.0 { "INF" } else { "-INF" }.to_string()
-    } else {
-        format!("{x:?}")
-    }
-}
-
 fn integer(x: f64) -> Option<i32> {
     (x.fract() == 0.0 && x >= i32::MIN as f64 && x <= i32::MAX as f64).then_some(x as i32)
 }
@@ -506,72 +463,6 @@ fn dependency_attributes(
         ("dependencies", knowns.join(" ")),
         ("dependenciesKind", kinds.join(" ")),
     ]
-}
-
-/// An element's attributes, in the order they are written.
-pub type Attributes = Vec<(&'static str, String)>;
-
-/// A thin layer over quick-xml's writer: every attribute value is escaped by `push_attribute`.
-/// Also used for the SSP files of the xtask.
-pub struct Xml {
-    writer: Writer<Vec<u8>>,
-}
-
-impl Xml {
-    pub fn new() -> Result<Self, Error> {
-        let mut writer = Writer::new_with_indent(Vec::new(), b' ', 2);
-        writer.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
-        Ok(Xml { writer })
-    }
-
-    fn element(name: &str, attributes: &Attributes) -> BytesStart<'static> {
-        let mut element = BytesStart::new(name.to_string());
-        for (key, value) in attributes {
-            element.push_attribute((*key, value.as_str()));
-        }
-        element
-    }
-
-    pub fn start(&mut self, name: &str, attributes: Attributes) -> Result<(), Error> {
-        Ok(self
-            .writer
-            .write_event(Event::Start(Self::element(name, &attributes)))?)
-    }
-
-    pub fn empty(&mut self, name: &str, attributes: Attributes) -> Result<(), Error> {
-        Ok(self
-            .writer
-            .write_event(Event::Empty(Self::element(name, &attributes)))?)
-    }
-
-    pub fn end(&mut self, name: &str) -> Result<(), Error> {
-        Ok(self
-            .writer
-            .write_event(Event::End(BytesEnd::new(name.to_string())))?)
-    }
-
-    /// Text content of the element just started (escaped).
-    pub fn text(&mut self, text: &str) -> Result<(), Error> {
-        Ok(self.writer.write_event(Event::Text(BytesText::new(text)))?)
-    }
-
-    /// An XML comment (its text must not contain "--").
-    pub fn comment(&mut self, text: &str) -> Result<(), Error> {
-        if text.contains("--") {
-            return Err(Error::new(format!(
-                "an XML comment cannot contain \"--\": {text:?}"
-            )));
-        }
-        Ok(self
-            .writer
-            .write_event(Event::Comment(BytesText::from_escaped(text)))?)
-    }
-
-    pub fn finish(self) -> Result<String, Error> {
-        let mut bytes = self.writer.into_inner();
-        bytes.push(b'\n');
-        String::from_utf8(bytes).map_err(|e| Error::new(format!("non-UTF-8 output: {e}")))
-    }
 }
 
 fn push_opt(attributes: &mut Attributes, key: &'static str, value: Option<String>) {

@@ -56,6 +56,27 @@ fn parse(xml: &str) -> Vec<Element> {
     elements
 }
 
+/// The elements under fmiModelDescription in the order both standards prescribe (both
+/// interfaces first, as this FMU offers both).
+fn assert_top_level_order(elements: &[Element]) {
+    let order: Vec<&str> = children(elements, "fmiModelDescription")
+        .iter()
+        .map(|e| e.name.as_str())
+        .collect();
+    assert_eq!(
+        order,
+        [
+            "ModelExchange",
+            "CoSimulation",
+            "UnitDefinitions",
+            "LogCategories",
+            "DefaultExperiment",
+            "ModelVariables",
+            "ModelStructure"
+        ]
+    );
+}
+
 fn children<'a>(elements: &'a [Element], parent: &str) -> Vec<&'a Element> {
     let depth = parent.matches('/').count() + 1;
     elements
@@ -118,22 +139,7 @@ fn fmi2_root_and_element_order() {
         BumperFmu::EVENT_INDICATORS.to_string()
     );
     assert_eq!(root.attributes["generationTool"], GENERATION_TOOL);
-    let order: Vec<&str> = children(&elements, "fmiModelDescription")
-        .iter()
-        .map(|e| e.name.as_str())
-        .collect();
-    assert_eq!(
-        order,
-        [
-            "ModelExchange",
-            "CoSimulation",
-            "UnitDefinitions",
-            "LogCategories",
-            "DefaultExperiment",
-            "ModelVariables",
-            "ModelStructure"
-        ]
-    );
+    assert_top_level_order(&elements);
     let cs = &children(&elements, "fmiModelDescription")[1].attributes;
     assert_eq!(cs["modelIdentifier"], "StewartBumper");
     for (key, value) in [
@@ -364,22 +370,7 @@ fn fmi3_variables_units_and_structure() {
     assert_eq!(root.attributes["fmiVersion"], "3.0");
     assert_eq!(root.attributes["instantiationToken"], token);
     assert_eq!(root.attributes["variableNamingConvention"], "structured");
-    let order: Vec<&str> = children(&elements, "fmiModelDescription")
-        .iter()
-        .map(|e| e.name.as_str())
-        .collect();
-    assert_eq!(
-        order,
-        [
-            "ModelExchange",
-            "CoSimulation",
-            "UnitDefinitions",
-            "LogCategories",
-            "DefaultExperiment",
-            "ModelVariables",
-            "ModelStructure"
-        ]
-    );
+    assert_top_level_order(&elements);
     let cs = &children(&elements, "fmiModelDescription")[1].attributes;
     for (key, value) in [
         ("canHandleVariableCommunicationStepSize", "true"),
