@@ -362,15 +362,18 @@ pub fn synthesize(
     let mut iterations = 0;
     let mut gains = vec![UPDATE_EXPONENT; wavelets.len()];
     let mut last_errors = vec![0.0; wavelets.len()];
-    loop {
-        let record = sample(&wavelets, samples, h);
-        let srs = shock_response_spectrum(
-            &record,
+    // The maximax SRS of a sampled history at the band's points.
+    let maximax = |record: &[f64]| {
+        shock_response_spectrum(
+            record,
             h,
             &frequencies,
             SYNTHESIS_DAMPING,
             SpectrumKind::Maximax,
-        )?;
+        )
+    };
+    loop {
+        let srs = maximax(&sample(&wavelets, samples, h))?;
         let errors = db_errors(&srs, &wanted);
         let worst = errors.iter().fold(0.0_f64, |m, e| m.max(e.abs()));
         let better = match &best {
@@ -408,13 +411,7 @@ pub fn synthesize(
     }
     let (_, wavelets) = best.expect("one iteration at least");
     let acceleration = sample(&wavelets, samples, h);
-    let spectrum = shock_response_spectrum(
-        &acceleration,
-        h,
-        &frequencies,
-        SYNTHESIS_DAMPING,
-        SpectrumKind::Maximax,
-    )?;
+    let spectrum = maximax(&acceleration)?;
     let errors = db_errors(&spectrum, &wanted);
     let (worst_index, worst_error_db) = errors
         .iter()
