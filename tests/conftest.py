@@ -6,6 +6,7 @@ with `cargo xtask fmu` first; `scripts/test.sh` runs that stage before pytest, s
 test command they are always fresh.
 """
 
+import functools
 import os
 import subprocess
 from pathlib import Path
@@ -60,6 +61,41 @@ def _ensure_built() -> None:
     missing = [name for name, _, _ in FMUS.values() if not (fmu_dir() / name).is_file()]
     if missing:
         pytest.fail(f"`cargo xtask fmu` did not write {missing} under {fmu_dir()}")
+
+
+@functools.lru_cache(maxsize=None)
+def xtask() -> list[str]:
+    """The command that runs `cargo xtask`: $STEWART_XTASK (a prebuilt xtask binary) if set, else
+    the release binary, built once per session."""
+    binary = os.environ.get("STEWART_XTASK")
+    if binary:
+        return [binary]
+    subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "xtask"], cwd=ROOT, check=True)
+    return [str(target_dir() / "release" / "xtask")]
+
+
+def fmi2_callbacks(log=None):
+    """fmpy's fmi2CallbackFunctions whose logger calls `log(status, message)` (or nothing); the
+    caller keeps it alive as long as the instance."""
+    from fmpy.fmi2 import (
+        fmi2CallbackAllocateMemoryTYPE,
+        fmi2CallbackFreeMemoryTYPE,
+        fmi2CallbackFunctions,
+        fmi2CallbackLoggerTYPE,
+        fmi2StepFinishedTYPE,
+    )
+
+    def logger(env, name, status, category, message):
+        if log is not None:
+            log(status, message.decode("utf-8", "replace") if message else "")
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(0)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(0)
+    callbacks.stepFinished = fmi2StepFinishedTYPE(0)
+    callbacks.componentEnvironment = None
+    return callbacks
 
 
 @pytest.fixture(scope="session")

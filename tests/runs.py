@@ -3,7 +3,7 @@
 Three ways to get the answer for a Table 3 record held between its samples:
 
 * `core(...)`: the physics core's reference, `cargo xtask simulate --input RECORD.csv --hold`
-  (set STEWART_XTASK to a prebuilt `xtask` binary to call that instead of `cargo xtask`);
+  (`conftest.xtask`: the release binary built once, or STEWART_XTASK, a prebuilt one);
 * `fmpy_run(...)`: fmpy 0.3.32 simulating an FMU in co-simulation with the record as `input=`
   and output_interval = the record's spacing, so that each sample is set before the doStep that
   starts at its time and held over it (fmpy sets no input derivatives unless asked);
@@ -21,7 +21,6 @@ import atexit
 import functools
 import json
 import math
-import os
 import shutil
 import subprocess
 import tempfile
@@ -31,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 import pulses
-from conftest import ROOT, fmu_dir, FMUS
+from conftest import ROOT, fmu_dir, FMUS, xtask
 
 _WORK = Path(tempfile.mkdtemp(prefix="stewart-bumper-tests-"))
 atexit.register(shutil.rmtree, _WORK, ignore_errors=True)
@@ -65,16 +64,11 @@ class CoreRun:
     load_a: np.ndarray  # shape (n, 3)
 
 
-def _xtask() -> list[str]:
-    binary = os.environ.get("STEWART_XTASK")
-    return [binary] if binary else ["cargo", "xtask"]
-
-
 def xtask_simulate(record_csv: Path, sets: tuple = (), interpolation: str = "--hold",
                    duration: float | None = None) -> CoreRun:
     """Runs `xtask simulate` on a record CSV; sets are (name, value) pairs for --set."""
     out = record_csv.with_name(record_csv.stem + f"-core-{abs(hash((sets, interpolation, duration)))}.csv")
-    cmd = _xtask() + ["simulate", "--input", str(record_csv), interpolation, "--out", str(out)]
+    cmd = xtask() + ["simulate", "--input", str(record_csv), interpolation, "--out", str(out)]
     for name, value in sets:
         cmd += ["--set", f"{name}={value}"]
     if duration is not None:
@@ -230,10 +224,11 @@ def model_matrices(k: float = 44000.0, c: float = 200.0, m: float = 30.78, mass_
 
 
 @functools.lru_cache(maxsize=None)
-def exact_held(axis: str, kappa: float = pulses.KAPPA_PAPER, k: float = 44000.0, c: float = 200.0,
-               m: float = 30.78, mass_model: int = 1) -> np.ndarray:
-    """load.a.x|y|z [m/s2] at every sample time for the held record: x_{i+1} = Φ x_i + Γ u_i
-    with Φ = e^{A dt}, Γ = A^{-1}(Φ - I) B (A diagonalised; it has distinct eigenvalues)."""
+def exact_held_states(axis: str, kappa: float = pulses.KAPPA_PAPER, k: float = 44000.0, c: float = 200.0,
+                      m: float = 30.78, mass_model: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """(load.a.x|y|z [m/s2], the 12 states: pose and rate) at every sample time for the held
+    record: x_{i+1} = Φ x_i + Γ u_i with Φ = e^{A dt}, Γ = A^{-1}(Φ - I) B (A diagonalised; it
+    has distinct eigenvalues)."""
     stiffness, damping, mass = model_matrices(k, c, m, mass_model)
     mi = np.linalg.inv(mass)
     a = np.zeros((12, 12))
@@ -246,15 +241,19 @@ def exact_held(axis: str, kappa: float = pulses.KAPPA_PAPER, k: float = 44000.0,
     vi = np.linalg.inv(v)
     phi = (v @ np.diag(np.exp(w * pulses.DT)) @ vi).real
     gamma = (v @ np.diag(np.expm1(w * pulses.DT) / w) @ vi).real @ b
-    out_map = np.hstack([-mi @ stiffness, -mi @ damping])[:3]
     rows = pulses.record(axis, kappa)
     u = np.stack([rows[f"base.a.{ax}"] for ax in pulses.AXES], axis=1)
-    x = np.zeros(12)
-    out = np.zeros((u.shape[0], 3))
+    x = np.zeros((u.shape[0], 12))
     for i in range(u.shape[0] - 1):
-        x = phi @ x + gamma @ u[i]
-        out[i + 1] = out_map @ x
-    return out
+        x[i + 1] = phi @ x[i] + gamma @ u[i]
+    load_a = x @ np.hstack([-mi @ stiffness, -mi @ damping])[:3].T
+    return load_a, x
+
+
+def exact_held(axis: str, kappa: float = pulses.KAPPA_PAPER, k: float = 44000.0, c: float = 200.0,
+               m: float = 30.78, mass_model: int = 1) -> np.ndarray:
+    """load.a.x|y|z [m/s2] at every sample time for the held record (see exact_held_states)."""
+    return exact_held_states(axis, kappa, k, c, m, mass_model)[0]
 
 
 # --- comparison ------------------------------------------------------------------------------

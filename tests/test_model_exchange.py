@@ -56,28 +56,9 @@ def staircase(axis: str) -> np.ndarray:
     return np.array(rows, dtype=record.dtype)
 
 
-@functools.lru_cache(maxsize=None)
 def exact_held_states(axis: str) -> tuple[np.ndarray, np.ndarray]:
-    """(load.a.x|y|z, the pose) at every sample time of the held record, from
-    x_{i+1} = Phi x_i + Gamma u_i (as runs.exact_held, keeping the states)."""
-    stiffness, damping, mass = runs.model_matrices()
-    mi = np.linalg.inv(mass)
-    a = np.zeros((12, 12))
-    a[:6, 6:] = np.eye(6)
-    a[6:, :6] = -mi @ stiffness
-    a[6:, 6:] = -mi @ damping
-    b = np.zeros((12, 3))
-    b[6:9, :] = -np.eye(3)
-    w, v = np.linalg.eig(a)
-    vi = np.linalg.inv(v)
-    phi = (v @ np.diag(np.exp(w * pulses.DT)) @ vi).real
-    gamma = (v @ np.diag(np.expm1(w * pulses.DT) / w) @ vi).real @ b
-    record = pulses.record(axis)
-    u = np.stack([record[f"base.a.{ax}"] for ax in pulses.AXES], axis=1)
-    x = np.zeros((u.shape[0], 12))
-    for i in range(u.shape[0] - 1):
-        x[i + 1] = phi @ x[i] + gamma @ u[i]
-    load_a = x @ np.hstack([-mi @ stiffness, -mi @ damping])[:3].T
+    """(load.a.x|y|z, the pose) at every sample time of the held record (runs.exact_held_states)."""
+    load_a, x = runs.exact_held_states(axis)
     return load_a, x[:, :6]
 
 

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import subprocess
 import tempfile
 from pathlib import Path
@@ -26,7 +25,8 @@ from endaq.calc.shock import shock_spectrum
 from pyyeti import srs as pyyeti_srs
 
 import pulses
-from conftest import ROOT, target_dir
+import conftest
+from conftest import ROOT
 
 DAMPING = 0.05
 #: largest relative deviation allowed against each tool (issue "Shock qualification")
@@ -36,11 +36,7 @@ TOLERANCE = 0.005
 @pytest.fixture(scope="session")
 def xtask() -> list[str]:
     """The xtask binary, built once per session (or $STEWART_XTASK)."""
-    binary = os.environ.get("STEWART_XTASK")
-    if binary:
-        return [binary]
-    subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "xtask"], cwd=ROOT, check=True)
-    return [str(target_dir() / "release" / "xtask")]
+    return conftest.xtask()
 
 
 @pytest.fixture(scope="session")

@@ -16,7 +16,6 @@
 from __future__ import annotations
 
 import math
-import os
 import shutil
 import subprocess
 import tempfile
@@ -27,7 +26,7 @@ import pandas as pd
 import pytest
 
 import pulses
-from conftest import ROOT, fmu_dir, target_dir
+from conftest import ROOT, fmu_dir, xtask
 
 DAMPING = 0.05
 TOLERANCE = 0.005
@@ -40,14 +39,6 @@ def work():
     path = Path(tempfile.mkdtemp(prefix="stewart-bumper-srs-fmu-"))
     yield path
     shutil.rmtree(path, ignore_errors=True)
-
-
-def xtask() -> list[str]:
-    binary = os.environ.get("STEWART_XTASK")
-    if binary:
-        return [binary]
-    subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "xtask"], cwd=ROOT, check=True)
-    return [str(target_dir() / "release" / "xtask")]
 
 
 def srs_names(what: str, n: int) -> list[str]:

@@ -37,7 +37,6 @@ from __future__ import annotations
 
 import functools
 import io
-import os
 import shutil
 import subprocess
 import tempfile
@@ -50,7 +49,7 @@ import pytest
 
 import pulses
 import runs
-from conftest import ROOT, fmu_dir
+from conftest import ROOT, fmu_dir, xtask
 
 RELATIVE = 1e-6
 SSP_NAME = "BumperShockTest.ssp"
@@ -67,11 +66,6 @@ PULSE_PARAMETERS = ("p1", "p2", "t0", "t1", "t2", "kappa", "direction.x", "direc
 _WORK = Path(tempfile.mkdtemp(prefix="stewart-bumper-ssp-"))
 
 
-def _xtask() -> list[str]:
-    binary = os.environ.get("STEWART_XTASK")
-    return [binary] if binary else ["cargo", "xtask"]
-
-
 _ssp_built = False
 
 
@@ -81,7 +75,7 @@ def ssp_path() -> Path:
     global _ssp_built
     path = fmu_dir() / SSP_NAME
     if not _ssp_built:
-        subprocess.run(_xtask() + ["ssp"], cwd=ROOT, check=True)
+        subprocess.run(xtask() + ["ssp"], cwd=ROOT, check=True)
         _ssp_built = True
     assert path.is_file(), f"`cargo xtask ssp` did not write {path}"
     return path

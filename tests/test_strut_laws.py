@@ -23,20 +23,12 @@ import functools
 import fmpy
 import numpy as np
 import pytest
-from fmpy.fmi2 import (
-    FMU2Model,
-    FMU2Slave,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
-    fmi2StepFinishedTYPE,
-)
+from fmpy.fmi2 import FMU2Model, FMU2Slave
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
 import runs
-from conftest import FMUS, fmu_dir
+from conftest import FMUS, fmi2_callbacks, fmu_dir
 
 G = 9.80665
 DT = 1e-5
@@ -59,15 +51,7 @@ def initialize(start: dict):
     vr = {v.name: v.valueReference for v in md.modelVariables}
     messages: list[str] = []
 
-    def logger(env, name, status, category, message):
-        messages.append(message.decode("utf-8", "replace") if message else "")
-
-    callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(0)
-    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(0)
-    callbacks.stepFinished = fmi2StepFinishedTYPE(0)
-    callbacks.componentEnvironment = None
+    callbacks = fmi2_callbacks(lambda status, message: messages.append(message))
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=fmpy.extract(fmu2()),
                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="laws")
     fmu.instantiate(callbacks=callbacks, loggingOn=True)

@@ -18,14 +18,7 @@ from ctypes import POINTER, byref, c_double, c_int, c_size_t, c_uint32, c_void_p
 
 import fmpy
 import pytest
-from fmpy.fmi2 import (
-    FMU2Slave,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
-    fmi2StepFinishedTYPE,
-)
+from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
 import conftest
@@ -60,22 +53,6 @@ def unzipped(tmp_path_factory):
         shutil.rmtree(directory, ignore_errors=True)
 
 
-def quiet_callbacks(log=None):
-    """fmi2CallbackFunctions whose logger calls `log(status, message)` (or nothing)."""
-
-    def logger(env, name, status, category, message):
-        if log is not None:
-            log(status, message.decode("utf-8", "replace") if message else "")
-
-    callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(0)
-    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(0)
-    callbacks.stepFinished = fmi2StepFinishedTYPE(0)
-    callbacks.componentEnvironment = None
-    return callbacks
-
-
 class Instance:
     """One fmpy instance of one FMU, with the value references by name."""
 
@@ -96,7 +73,7 @@ class Instance:
             instanceName=name,
         )
         if version == 2:
-            self.callbacks = quiet_callbacks(log)
+            self.callbacks = conftest.fmi2_callbacks(log)
             self.fmu.instantiate(callbacks=self.callbacks)
             self.fmu.setupExperiment(startTime=0.0)
         else:
