@@ -34,7 +34,7 @@ import pytest
 import pulses
 import runs
 from studies import ENV, assert_refused_naming_the_line, write_study
-from conftest import ROOT
+from conftest import ROOT, xtask
 
 import bumper_study  # noqa: E402
 from bumper_study import StudyError, load_study, read_results, run_serial  # noqa: E402
@@ -482,7 +482,7 @@ keep = ["peak.load.a.x", "peak.load.a.y", "peak.load.a.z", "peak.stroke"]
     assert len(rows) == 27
     # The sweep on the same 3 x 3 grid, with the FMU's reading of stage III (the relative equation
     # throughout): its CSV is the reference.
-    subprocess.run(runs._xtask() + ["sweep", "--grid", "3x3", "--stage-three", "continuous"],
+    subprocess.run(xtask() + ["sweep", "--grid", "3x3", "--stage-three", "continuous"],
                    cwd=ROOT, check=True, capture_output=True, text=True)
     sweep = {}
     with open(ROOT / "target" / "sweep" / "sweep.csv", newline="") as f:
