@@ -10,29 +10,28 @@ from .cases import make_cases
 from .spec import StudyError, load_study
 
 
+def _run_options(command: argparse.ArgumentParser) -> None:
+    """The options of the commands that run cases: where, on how many workers, into which folder."""
+    command.add_argument("--scheduler", metavar="ADDRESS",
+                         help="a running Dask scheduler (tcp://host:8786); default: a LocalCluster here")
+    command.add_argument("--workers", type=int, metavar="N",
+                         help="LocalCluster worker processes (default: the CPU count)")
+    command.add_argument("--out", type=Path, metavar="DIR",
+                         help="results folder (default: ./<study file name>-results)")
+    command.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="bumper-study", description="Design and Monte Carlo studies of "
                                 "the StewartBumper FMU, run on a Dask cluster.")
     sub = p.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run a study (only its missing cases when OUT has some)")
     run.add_argument("study", type=Path, help="the study file (TOML)")
-    run.add_argument("--scheduler", metavar="ADDRESS",
-                     help="a running Dask scheduler (tcp://host:8786); default: a LocalCluster here")
-    run.add_argument("--workers", type=int, metavar="N",
-                     help="LocalCluster worker processes (default: the CPU count)")
-    run.add_argument("--out", type=Path, metavar="DIR",
-                     help="results folder (default: ./<study file name>-results)")
-    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _run_options(run)
     opt = sub.add_parser("optimize", help="optimize the design variables of a study file's [optimize] "
                          "table (continues from the cases already in OUT)")
     opt.add_argument("study", type=Path, help="the study file (TOML) with an [optimize] table")
-    opt.add_argument("--scheduler", metavar="ADDRESS",
-                     help="a running Dask scheduler (tcp://host:8786); default: a LocalCluster here")
-    opt.add_argument("--workers", type=int, metavar="N",
-                     help="LocalCluster worker processes (default: the CPU count)")
-    opt.add_argument("--out", type=Path, metavar="DIR",
-                     help="results folder (default: ./<study file name>-results)")
-    opt.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _run_options(opt)
     check = sub.add_parser("check", help="check a study file and count its cases; runs nothing")
     check.add_argument("study", type=Path)
     return p

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from .optimize import Design, best_design, pareto_front
-from .report import _fmt, _log_axis, validity_lines
+from .report import _fmt, _log_axis, _save, validity_lines
 from .results import STATUSES, read_results
 from .spec import Study, unit_of, with_unit
 
@@ -117,10 +117,7 @@ def _plots(plt, out: Path, study: Study, designs: list[Design], reference: Desig
         ax.set_ylabel(with_unit(study, opt.objectives[0].column) + f" ({opt.objectives[0].how})")
         ax.set_title(f"Convergence: {study.name}")
         ax.legend()
-        fig.tight_layout()
-        fig.savefig(out / "convergence.png", dpi=90)
-        plt.close(fig)
-        lines += ["## Convergence", "", "![convergence](convergence.png)", ""]
+        lines += ["## Convergence", ""] + _save(plt, fig, out, "convergence.png", "convergence")
     else:
         fig, ax = plt.subplots(figsize=(7.0, 5.0))
         f = np.array([d.objectives for d in ran]) if ran else np.zeros((0, 2))
@@ -137,10 +134,7 @@ def _plots(plt, out: Path, study: Study, designs: list[Design], reference: Desig
         ax.set_ylabel(with_unit(study, b.column) + f" ({b.how})")
         ax.set_title(f"Pareto front: {study.name}")
         ax.legend()
-        fig.tight_layout()
-        fig.savefig(out / "pareto.png", dpi=90)
-        plt.close(fig)
-        lines += ["## Pareto front", "", "![Pareto front](pareto.png)", ""]
+        lines += ["## Pareto front", ""] + _save(plt, fig, out, "pareto.png", "Pareto front")
     names = list(opt.variables)
     if len(names) >= 2 and ran:
         x_name, y_name = names[:2]
@@ -167,8 +161,5 @@ def _plots(plt, out: Path, study: Study, designs: list[Design], reference: Desig
         ax.set_ylabel(with_unit(study, y_name))
         ax.set_title(f"Designs asked: {study.name}")
         ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(out / "designs.png", dpi=90)
-        plt.close(fig)
-        lines += ["## Designs", "", "![designs](designs.png)", ""]
+        lines += ["## Designs", ""] + _save(plt, fig, out, "designs.png", "designs")
     return lines

@@ -194,13 +194,22 @@ def _grid_plots(plt, out, study, col, ran, scenarios, outputs) -> list[str]:
                     ax.set_yscale("log")
                     _log_axis(ax.yaxis)
             ax.set_title(f"{s}")
-        fig.suptitle(f"{o.column}: {study.name}")
-        fig.tight_layout()
-        name = f"heatmap-{_slug(o.column)}.png"
-        fig.savefig(out / name, dpi=90)
-        plt.close(fig)
-        lines += [f"![{o.column}]({name})", ""]
+        lines += _figure(plt, fig, f"{o.column}: {study.name}", out, "heatmap", o.column)
     return lines
+
+
+def _save(plt, fig, out: Path, name: str, alt: str) -> list[str]:
+    """Lays out, saves (as `name` in `out`) and closes a figure; the report's lines that show it."""
+    fig.tight_layout()
+    fig.savefig(out / name, dpi=90)
+    plt.close(fig)
+    return [f"![{alt}]({name})", ""]
+
+
+def _figure(plt, fig, title: str, out: Path, kind: str, column: str) -> list[str]:
+    """A figure of one output titled and saved as <kind>-<column>.png (see _save)."""
+    fig.suptitle(title)
+    return _save(plt, fig, out, f"{kind}-{_slug(column)}.png", column)
 
 
 def _edges(v: np.ndarray) -> np.ndarray:
@@ -261,10 +270,5 @@ def _monte_carlo_plots(plt, out, study, col, ran, scenarios, outputs) -> list[st
         ax_e.set_yscale("log")
         ax_e.set_ylim(smallest, 1.05)
         ax_e.legend()
-        fig.suptitle(f"{o.column}: {study.name}, N = {study.n}")
-        fig.tight_layout()
-        name = f"distribution-{_slug(o.column)}.png"
-        fig.savefig(out / name, dpi=90)
-        plt.close(fig)
-        lines += [f"![{o.column}]({name})", ""]
+        lines += _figure(plt, fig, f"{o.column}: {study.name}, N = {study.n}", out, "distribution", o.column)
     return lines
