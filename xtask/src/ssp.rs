@@ -30,7 +30,7 @@
 //! Rust's shortest round-trip form, so that importers read back the very `f64` of the tables.
 
 use crate::{paths, reject_unknown, Result};
-use model_description::Xml;
+use model_description::{real, Xml};
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -141,11 +141,6 @@ pub fn run(args: &[String]) -> Result<()> {
 
 fn impact_ssv_name(axis: Axis) -> String {
     format!("impact-{}.ssv", axis.name())
-}
-
-/// A real number as the importers read it back: Rust's shortest round-trip form.
-fn real(x: f64) -> String {
-    format!("{x:?}")
 }
 
 /// `SystemStructure.ssd` (or a variant) with the impact on `axis` bound on the pulse.
