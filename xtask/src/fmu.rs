@@ -21,17 +21,20 @@
 //!   `binaries/{x86_64-darwin,aarch64-darwin}/StewartBumper.dylib`, `documentation/index.html`,
 //!   `terminalsAndIcons/icon.png`, and the empty `resources/`;
 //! - `ShockPulse-fmi2.fmu` and `ShockPulse-fmi3.fmu`: the same layout with `ShockPulse.*`
-//!   (the library built with `--no-default-features --features shock-pulse`, in
-//!   `target/shock-pulse/`), and `resources/record.csv`, the default `table.file` (a copy of
+//!   (the library built with `--no-default-features --features shock-pulse`), and
+//!   `resources/record.csv`, the default `table.file` (a copy of
 //!   `examples/data/synthetic_vertical_shock.csv`);
 //! - `Foundation-fmi2.fmu` and `Foundation-fmi3.fmu`: the same layout with `Foundation.*` (the
-//!   library built with `--no-default-features --features foundation`, in `target/foundation/`);
+//!   library built with `--no-default-features --features foundation`);
 //! - `StewartBumper_OspModelDescription.xml`, `ShockPulse_OspModelDescription.xml`,
 //!   `Foundation_OspModelDescription.xml`: the OSP Interface Specification's variable groups of
 //!   each model (FMI 2 names), from the variable tables (`xtask/src/osp.rs`);
 //! - `modelDescription-fmi2.xml`, `modelDescription-fmi3.xml`, `index-fmi2.html`,
 //!   `index-fmi3.html` (and the same prefixed `ShockPulse-`) and `icon.png`: copies for
 //!   inspection.
+//!
+//! The 15 builds (3 models × 5 platforms) run two at a time, each platform's in one target
+//! directory shared by the models (see [`build_all`] and [`Platform::target_dir`]).
 //!
 //! The modelDescriptions are rendered by the `model-description` crate from the variable tables
 //! in `stewart_bumper::bumper_fmu` and `stewart_bumper::shock_pulse_fmu`; the documentation's
@@ -95,30 +98,118 @@ impl Package {
 /// One model's binary for each platform built.
 struct Binaries(Vec<(Platform, Vec<u8>)>);
 
-impl Binaries {
-    /// Builds the cdylib with `features` in `target_dir` for every platform.
-    fn build(
-        tools: &Tools,
-        platforms: &[Platform],
-        identifier: &str,
-        features: &[&str],
-        target_dir: &Path,
-    ) -> Result<Binaries> {
-        let mut built = Vec::new();
-        for platform in platforms {
-            let started = Instant::now();
-            let bytes = tools.build(platform, identifier, features, target_dir)?;
-            println!(
-                "fmu: {identifier} for {}: {} bytes ({:.1} s)",
-                platform.name,
-                bytes.len(),
-                started.elapsed().as_secs_f64()
-            );
-            built.push((*platform, bytes));
-        }
-        Ok(Binaries(built))
-    }
+/// A model the cdylib can export: its identifier and the cargo options that select it.
+struct Model {
+    identifier: &'static str,
+    features: &'static [&'static str],
+}
 
+/// Builds every model's cdylib for every platform: the (model, platform) builds are a queue
+/// that two workers take from, each running one cargo process at a time, never two in the same
+/// target directory ([`Platform::target_dir`]: one per platform, shared by the models). Two
+/// cargo processes keep both cores busy where one alone leaves one idle for much of the time
+/// (a crate's front end is serial). The first failure stops the workers taking new builds.
+/// Returns each model's binaries in the order of `platforms`.
+fn build_all(tools: &Tools, platforms: &[Platform], models: &[Model]) -> Result<Vec<Binaries>> {
+    use std::sync::Mutex;
+    let root = paths::target_dir();
+    // Per platform, all its models in turn, the first model (the bumper, the default build)
+    // last, so that its library is the one left in `<triple>/release/`. The first build in a
+    // directory compiles the dependencies; every directory gets its first build early.
+    let pending: Vec<(usize, usize)> = (0..platforms.len())
+        .flat_map(|p| (1..models.len()).chain([0]).map(move |m| (m, p)))
+        .collect();
+    struct Queue {
+        pending: Vec<(usize, usize)>,
+        busy: Vec<PathBuf>,
+        built: Vec<Vec<Option<Vec<u8>>>>,
+        failed: Option<String>,
+    }
+    let queue = Mutex::new(Queue {
+        pending,
+        busy: Vec::new(),
+        built: vec![vec![None; platforms.len()]; models.len()],
+        failed: None,
+    });
+    let lock = || queue.lock().unwrap_or_else(|e| e.into_inner());
+    let next = || -> Option<(usize, usize, PathBuf)> {
+        loop {
+            let mut q = lock();
+            if q.failed.is_some() || q.pending.is_empty() {
+                return None;
+            }
+            let free = q.pending.iter().position(|&(_, p)| {
+                let dir = platforms[p].target_dir(&root);
+                !q.busy.contains(&dir)
+            });
+            if let Some(i) = free {
+                let (m, p) = q.pending.remove(i);
+                let dir = platforms[p].target_dir(&root);
+                q.busy.push(dir.clone());
+                return Some((m, p, dir));
+            }
+            // Every pending build's directory is in use: wait for the other worker.
+            drop(q);
+            std::thread::sleep(std::time::Duration::from_millis(200));
+        }
+    };
+    let worker = || {
+        while let Some((m, p, dir)) = next() {
+            let (model, platform) = (&models[m], &platforms[p]);
+            let started = Instant::now();
+            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                tools
+                    .build(platform, model.identifier, model.features, &dir)
+                    .map_err(|e| e.to_string())
+            }))
+            .unwrap_or_else(|_| Err("the build panicked".into()));
+            let mut q = lock();
+            q.busy.retain(|d| d != &dir);
+            match result {
+                Ok(bytes) => {
+                    println!(
+                        "fmu: {} for {}: {} bytes ({:.1} s)",
+                        model.identifier,
+                        platform.name,
+                        bytes.len(),
+                        started.elapsed().as_secs_f64()
+                    );
+                    q.built[m][p] = Some(bytes);
+                }
+                Err(e) => {
+                    if q.failed.is_none() {
+                        q.failed = Some(format!("{} for {}: {e}", model.identifier, platform.name));
+                    }
+                }
+            }
+        }
+    };
+    std::thread::scope(|scope| {
+        scope.spawn(worker);
+        worker();
+    });
+    let q = queue.into_inner().unwrap_or_else(|e| e.into_inner());
+    if let Some(failed) = q.failed {
+        return Err(failed.into());
+    }
+    q.built
+        .into_iter()
+        .map(|binaries| {
+            binaries
+                .into_iter()
+                .zip(platforms)
+                .map(|(bytes, platform)| {
+                    bytes
+                        .map(|b| (*platform, b))
+                        .ok_or_else(|| format!("no {} build", platform.name).into())
+                })
+                .collect::<Result<Vec<_>>>()
+                .map(Binaries)
+        })
+        .collect()
+}
+
+impl Binaries {
     /// FMI 2's folders: `linux64`, `win64`, and `darwin64` (one universal binary of the macOS
     /// builds).
     fn fmi2(&self, identifier: &str) -> Result<Vec<(String, Vec<u8>)>> {
@@ -198,39 +289,24 @@ pub fn run(args: &[String]) -> Result<()> {
     draw_icon(&icon_file)?;
     let icon = fs::read(&icon_file)?;
 
-    // Both models' builds at once: the bumper (the default build of the cdylib) in target/, the
-    // ShockPulse (the same crate and glue, exporting the other model) in a target directory of
-    // its own, so that neither replaces the other's library. Two cargo processes keep both cores
-    // busy where one alone leaves one idle for much of the time (a crate's front end is serial).
-    let build = |identifier: &str, features: &[&str], dir: PathBuf| {
-        Binaries::build(&tools, &platforms, identifier, features, &dir).map_err(|e| e.to_string())
-    };
-    // The Foundation deck follows the ShockPulse on the second process (both are small).
-    let (bumper_binaries, (pulse_binaries, foundation_binaries)) = std::thread::scope(|scope| {
-        let others = scope.spawn(|| {
-            let pulse = build(
-                shock_pulse_fmu::INFO.model_identifier,
-                &["--no-default-features", "--features", "shock-pulse"],
-                paths::target_dir().join("shock-pulse"),
-            );
-            let foundation = build(
-                foundation_fmu::INFO.model_identifier,
-                &["--no-default-features", "--features", "foundation"],
-                paths::target_dir().join("foundation"),
-            );
-            (pulse, foundation)
-        });
-        let bumper = build(bumper_fmu::INFO.model_identifier, &[], paths::target_dir());
-        let others = others.join().unwrap_or_else(|_| {
-            (
-                Err("the ShockPulse build panicked".into()),
-                Err("the Foundation build panicked".into()),
-            )
-        });
-        (bumper, others)
-    });
-    let (bumper_binaries, pulse_binaries, foundation_binaries) =
-        (bumper_binaries?, pulse_binaries?, foundation_binaries?);
+    let models = [
+        Model {
+            identifier: bumper_fmu::INFO.model_identifier,
+            features: &[],
+        },
+        Model {
+            identifier: shock_pulse_fmu::INFO.model_identifier,
+            features: &["--no-default-features", "--features", "shock-pulse"],
+        },
+        Model {
+            identifier: foundation_fmu::INFO.model_identifier,
+            features: &["--no-default-features", "--features", "foundation"],
+        },
+    ];
+    let [bumper_binaries, pulse_binaries, foundation_binaries]: [Binaries; 3] =
+        build_all(&tools, &platforms, &models)?
+            .try_into()
+            .map_err(|_| "not one build per model")?;
     let token = Instance::<BumperFmu>::token();
     let description = Description {
         capabilities: Capabilities::of::<BumperFmu>(),
