@@ -9,7 +9,8 @@
 # cargo-zigbuild), bumper-study (study/, editable into .venv), cargo fmt, clippy (the bumper, ShockPulse and Foundation builds),
 # cargo xtask paper, cargo xtask readme --check, cargo xtask fmu (every platform's binary),
 # cargo test (release; the C-ABI tests load the x86_64 Linux binary of the packaged FMU), cargo
-# test of the ShockPulse build and of the Foundation build (likewise), the valgrind leak checks of the bumper and Foundation binaries, the C-ABI
+# test of the ShockPulse build and of the Foundation build (likewise: their C-ABI tests and the
+# fuzz-corpus replay, the tests that drive the FMU a build exports), the valgrind leak checks of the bumper and Foundation binaries, the C-ABI
 # tests on the Windows binary under Wine and on the aarch64 Linux binary under qemu-user, cargo
 # xtask ssp, pytest tests/ (the binaries of every platform, the FMUs in fmpy and libcosim, the
 # SSP, the examples, bumper-study on a Dask cluster). Prints the time of each stage and a
@@ -189,8 +190,13 @@ BUMPER_SO=$(packaged_binary StewartBumper-fmi3.fmu x86_64-linux)
 PULSE_SO=$(packaged_binary ShockPulse-fmi3.fmu x86_64-linux)
 FOUNDATION_SO=$(packaged_binary Foundation-fmi3.fmu x86_64-linux)
 stage "cargo test --release" env STEWART_BUMPER_SO="${BUMPER_SO}" cargo test --workspace --release
-stage "cargo test --release (shock-pulse)" env STEWART_BUMPER_SO="${PULSE_SO}" cargo test "${SHOCK_PULSE[@]}" --release
-stage "cargo test --release (foundation)" env STEWART_BUMPER_SO="${FOUNDATION_SO}" cargo test "${FOUNDATION[@]}" --release
+# The other builds differ from the bumper's only in the FMU the library exports (fmu/src/lib.rs),
+# so of the crate's tests they run those that drive the exports: the C-ABI tests (ffi_*, on the
+# packaged binary) and the fuzz-corpus replay (through the exports linked into the test). The
+# rest, the core's physics, is the same code and ran in the bumper's build above.
+MODEL_TESTS=(--test 'ffi_*' --test fuzz_corpus_replay)
+stage "cargo test --release (shock-pulse)" env STEWART_BUMPER_SO="${PULSE_SO}" cargo test "${SHOCK_PULSE[@]}" --release "${MODEL_TESTS[@]}"
+stage "cargo test --release (foundation)" env STEWART_BUMPER_SO="${FOUNDATION_SO}" cargo test "${FOUNDATION[@]}" --release "${MODEL_TESTS[@]}"
 stage "valgrind (C ABI, 40 cycles)" env STEWART_BUMPER_SO="${BUMPER_SO}" scripts/valgrind.sh 40
 stage "valgrind (foundation, 40 cycles)" env STEWART_BUMPER_SO="${FOUNDATION_SO}" scripts/valgrind.sh 40 foundation
 stage "C-ABI tests, Windows DLL (Wine)" scripts/cross_test.sh windows
