@@ -174,13 +174,17 @@ stage "bumper-study (study/)" study_package
 export PATH="${VENV}/bin:${PATH}"
 stage "cargo fmt --check" cargo fmt --all -- --check
 stage "cargo clippy" cargo clippy --workspace --all-targets -- -D warnings
-# The ShockPulse build of the library (one model per binary) in the target directory that
-# `cargo xtask fmu` builds it in, so that the bumper's target/release stays the bumper's.
-SHOCK_PULSE=(-p stewart-bumper --no-default-features --features shock-pulse --target-dir "${CARGO_TARGET_DIR:-target}/shock-pulse")
-stage "cargo clippy (shock-pulse)" cargo clippy "${SHOCK_PULSE[@]}" --all-targets -- -D warnings
-# The Foundation deck's build likewise.
-FOUNDATION=(-p stewart-bumper --no-default-features --features foundation --target-dir "${CARGO_TARGET_DIR:-target}/foundation")
-stage "cargo clippy (foundation)" cargo clippy "${FOUNDATION[@]}" --all-targets -- -D warnings
+# The ShockPulse and Foundation builds of the library (one model per binary). Clippy writes no
+# library, so it checks them in the workspace's target directory, on the dependencies the
+# line above checked; their builds and tests have target directories of their own (below).
+PULSE_FEATURES=(-p stewart-bumper --no-default-features --features shock-pulse)
+FOUNDATION_FEATURES=(-p stewart-bumper --no-default-features --features foundation)
+stage "cargo clippy (shock-pulse)" cargo clippy "${PULSE_FEATURES[@]}" --all-targets -- -D warnings
+stage "cargo clippy (foundation)" cargo clippy "${FOUNDATION_FEATURES[@]}" --all-targets -- -D warnings
+# Their release builds in target directories of their own, so that the bumper's
+# target/release/libstewart_bumper.so stays the bumper's (a cdylib's name carries no features).
+SHOCK_PULSE=("${PULSE_FEATURES[@]}" --target-dir "${CARGO_TARGET_DIR:-target}/shock-pulse")
+FOUNDATION=("${FOUNDATION_FEATURES[@]}" --target-dir "${CARGO_TARGET_DIR:-target}/foundation")
 stage "cargo xtask paper" cargo xtask paper
 stage "cargo xtask readme --check" cargo xtask readme --check
 stage "cargo xtask fmu (every platform)" cargo xtask fmu --platforms all
