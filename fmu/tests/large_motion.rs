@@ -11,7 +11,7 @@ use num_dual::Dual64;
 use std::f64::consts::PI;
 use stewart_bumper::large_motion::{
     from_rotation_vector, EndStops, Kinematics, LargeMotion, LinearWithStops, NonlinearModel,
-    NonlinearState, Plant,
+    NonlinearState, Outputs, Plant,
 };
 use stewart_bumper::simulation::simulate_plant;
 use stewart_bumper::solver::{FirstOrderSystem, Method, Solver, SolverSettings};
@@ -626,11 +626,20 @@ fn plant_interface_advances_like_simulate_and_checks_states() {
         let mut s = solver(Method::Rk4, 1e-5, 1e-8);
         let (mut stroke, mut contacts, mut mode) = (0.0f64, 0u64, 0);
         plant
-            .advance(&mut s, &mut x, 0.0, 0.05, &input, &mut |_, o| {
-                stroke = stroke.max(o.strut_elongation.amax());
-                contacts += u64::from(stewart_bumper::large_motion::stops::entries(mode, o.mode));
-                mode = o.mode;
-            })
+            .advance(
+                &mut s,
+                &mut x,
+                0.0,
+                0.05,
+                &input,
+                &mut Outputs::zeros(),
+                &mut |_, o| {
+                    stroke = stroke.max(o.strut_elongation.amax());
+                    contacts +=
+                        u64::from(stewart_bumper::large_motion::stops::entries(mode, o.mode));
+                    mode = o.mode;
+                },
+            )
             .unwrap();
         assert_eq!(stroke, reference.stroke, "{large:?}");
         assert_eq!(contacts, reference.stop_contacts, "{large:?}");
@@ -657,7 +666,15 @@ fn plant_interface_advances_like_simulate_and_checks_states() {
         let mut s2 = solver(Method::Rk4, 1e-5, 1e-8);
         let mut o = other;
         assert!(plant
-            .advance(&mut s2, &mut o, 0.0, 1e-4, &input, &mut |_, _| {})
+            .advance(
+                &mut s2,
+                &mut o,
+                0.0,
+                1e-4,
+                &input,
+                &mut Outputs::zeros(),
+                &mut |_, _| {}
+            )
             .is_err());
         assert_eq!(o, other, "a refused advance changes nothing");
         let n = x.as_slice().len();

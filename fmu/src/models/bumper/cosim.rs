@@ -123,7 +123,7 @@ impl BumperFmu {
             }
             last = Some(t);
         };
-        let advanced = plant.advance_into(
+        let advanced = plant.advance(
             solver,
             &mut self.plant_state,
             time,

@@ -195,29 +195,13 @@ impl Plant {
     }
 
     /// Advances x from t to t_end with `solver` (RK4 or dopri45 for every plant, exact for the
-    /// linear one without stops; a refused method is an error and changes nothing), and calls
-    /// `observe(t, outputs)` after every internal step.
-    pub fn advance<F>(
-        &self,
-        solver: &mut Solver,
-        x: &mut PlantState,
-        t: f64,
-        t_end: f64,
-        input: &dyn Input,
-        observe: &mut F,
-    ) -> Result<(), SolverError>
-    where
-        F: FnMut(f64, &Outputs) + ?Sized,
-    {
-        let mut outputs = Outputs::zeros();
-        self.advance_into(solver, x, t, t_end, input, &mut outputs, observe)
-    }
-
-    /// [`advance`](Self::advance) with the outputs of each internal step written to the
-    /// caller's `outputs` before `observe(t, outputs)` is called: afterwards the last internal
-    /// step's outputs are there, without a copy per step (the FMU's co-simulation step).
+    /// linear one without stops; a refused method is an error and changes nothing). After
+    /// every internal step the plant's outputs there are written to `outputs` and
+    /// `observe(t, outputs)` is called: the caller's buffer, so that afterwards the last
+    /// internal step's outputs are there, without a copy per step (start it with
+    /// [`Outputs::zeros`]).
     #[allow(clippy::too_many_arguments)]
-    pub fn advance_into<F>(
+    pub fn advance<F>(
         &self,
         solver: &mut Solver,
         x: &mut PlantState,
