@@ -18,9 +18,10 @@ use std::cell::Cell;
 use std::ffi::{c_char, c_int, c_void, CString};
 use std::sync::Once;
 
+use fmi_host::Callbacks as Fmi2Callbacks;
+
 #[cfg(not(any(feature = "shock-pulse", feature = "foundation")))]
 use stewart_bumper::bumper_fmu::BumperFmu as Model;
-use stewart_bumper::fmi::host::Callbacks as Fmi2Callbacks;
 #[cfg(feature = "foundation")]
 use stewart_bumper::foundation_fmu::FoundationFmu as Model;
 use stewart_bumper::instance::{FmuModel, Instance};

@@ -1,17 +1,14 @@
 //! A minimal FMI 2.0 co-simulation host over the built shared library, the way a master calls
 //! it: instantiate, set the solver, initialize, then per communication step fmi2SetReal of the
-//! input, fmi2DoStep, fmi2GetReal of the output.
+//! input, fmi2DoStep, fmi2GetReal of the output. The library is loaded by the project's one
+//! FMI 2 loader (`fmi_host::Fmi2::load`).
 
-use libloading::Library;
 use std::ffi::{c_char, c_int, CString};
 use std::path::PathBuf;
 use stewart_bumper::bumper_fmu::BumperFmu;
 use stewart_bumper::instance::Instance;
 
-use stewart_bumper::fmi::host::{
-    Callbacks, Component as Ptr, DoStep, FreeInstance, GetReal, Instantiate, SetInteger, SetReal,
-    SetupExperiment, Simple,
-};
+use fmi_host::{Callbacks, Component as Ptr, Fmi2};
 
 /// Messages are dropped (the benchmark lifts the stroke limit, the only warning a step logs).
 unsafe extern "C" fn quiet(_: Ptr, _: *const c_char, _: c_int, _: *const c_char, _: *const c_char) {
@@ -58,49 +55,21 @@ pub fn library_path() -> PathBuf {
         })
 }
 
-/// The loaded library with the functions a co-simulation master uses.
-pub struct Lib {
-    instantiate: Instantiate,
-    setup_experiment: SetupExperiment,
-    enter_initialization_mode: Simple,
-    exit_initialization_mode: Simple,
-    free_instance: FreeInstance,
-    get_real: GetReal,
-    set_real: SetReal,
-    set_integer: SetInteger,
-    do_step: DoStep,
-    _library: Library,
-}
+/// The loaded library: every FMI 2 function, of which a co-simulation master uses a few.
+pub struct Lib(Fmi2);
 
 impl Lib {
     pub fn load() -> Self {
-        let path = library_path();
-        // SAFETY: loading the project's own cdylib, whose initialisers are Rust statics only.
-        let library = unsafe { Library::new(&path) }
-            .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
-        // SAFETY: the symbols are the FMI 2 functions with exactly these C signatures; the
-        // pointers stay valid while `_library` is held, which `Lib` does.
-        unsafe {
-            macro_rules! sym {
-                ($name:literal) => {
-                    *library
-                        .get(concat!($name, "\0").as_bytes())
-                        .unwrap_or_else(|e| panic!("{}: {e}", $name))
-                };
-            }
-            Lib {
-                instantiate: sym!("fmi2Instantiate"),
-                setup_experiment: sym!("fmi2SetupExperiment"),
-                enter_initialization_mode: sym!("fmi2EnterInitializationMode"),
-                exit_initialization_mode: sym!("fmi2ExitInitializationMode"),
-                free_instance: sym!("fmi2FreeInstance"),
-                get_real: sym!("fmi2GetReal"),
-                set_real: sym!("fmi2SetReal"),
-                set_integer: sym!("fmi2SetInteger"),
-                do_step: sym!("fmi2DoStep"),
-                _library: library,
-            }
-        }
+        // SAFETY: the project's own cdylib, whose initialisers are Rust statics only and whose
+        // FMI 2 functions have the signatures of `fmi_host`.
+        Lib(unsafe { Fmi2::load(&library_path()) }.unwrap_or_else(|e| panic!("{e}")))
+    }
+}
+
+impl std::ops::Deref for Lib {
+    type Target = Fmi2;
+    fn deref(&self) -> &Fmi2 {
+        &self.0
     }
 }
 

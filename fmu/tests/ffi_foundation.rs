@@ -223,7 +223,7 @@ fn misuse_is_refused() {
     let vrs = [vr("hull.a.z")];
     // SAFETY: an FMI 2 call on a live instance with arrays of one element.
     let status = unsafe {
-        (lib().fmi2_set_real_input_derivatives)(f.c, vrs.as_ptr(), 1, [1].as_ptr(), [1.0].as_ptr())
+        (lib().fmi2.set_real_input_derivatives)(f.c, vrs.as_ptr(), 1, [1].as_ptr(), [1.0].as_ptr())
     };
     assert_eq!(status, ERROR);
     f.log.expect(ERROR, &["hull.a.z"]);

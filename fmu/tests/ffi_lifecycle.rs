@@ -406,7 +406,7 @@ fn fmi2_input_derivatives_match_core_with_linear_input() {
         let orders = [1; 6];
         // SAFETY: three arrays of six elements each.
         let s = unsafe {
-            (lib().fmi2_set_real_input_derivatives)(
+            (lib().fmi2.set_real_input_derivatives)(
                 f.c,
                 inputs.as_ptr(),
                 6,

@@ -180,10 +180,10 @@ fn misuse_null_arrays() {
         unsafe {
             let (get, size, ser, de) = match api {
                 Api::Fmi2 => (
-                    lib.fmi2_get_fmu_state,
-                    lib.fmi2_serialized_size,
-                    lib.fmi2_serialize,
-                    lib.fmi2_deserialize,
+                    lib.fmi2.get_fmu_state,
+                    lib.fmi2.serialized_fmu_state_size,
+                    lib.fmi2.serialize_fmu_state,
+                    lib.fmi2.deserialize_fmu_state,
                 ),
                 Api::Fmi3 => (
                     lib.fmi3_get_fmu_state,
@@ -667,7 +667,7 @@ fn misuse_wrong_token() {
     };
     // SAFETY: valid strings and callbacks; fmuType 2 is the misuse under test.
     let c = unsafe {
-        (lib.fmi2_instantiate)(
+        (lib.fmi2.instantiate)(
             c"me".as_ptr(),
             2,
             t.as_ptr(),

@@ -449,7 +449,7 @@ fn me_misuse_is_refused_with_a_message() {
         if api == Api::Fmi2 {
             let (vr, order, value) = (vr("base.a.z"), 1 as std::ffi::c_int, 1.0);
             // SAFETY: one element in each array.
-            let s = unsafe { (lib().fmi2_set_real_input_derivatives)(f.c, &vr, 1, &order, &value) };
+            let s = unsafe { (lib().fmi2.set_real_input_derivatives)(f.c, &vr, 1, &order, &value) };
             assert_eq!(s, ERROR);
             f.log.expect(
                 ERROR,
@@ -587,7 +587,7 @@ fn scheduled_execution_is_refused_with_a_message() {
         *mut std::ffi::c_void,
     ) -> *mut std::ffi::c_void;
     type Activate = unsafe extern "C" fn(*mut std::ffi::c_void, u32, f64) -> i32;
-    let library = &lib().library;
+    let library = lib().fmi2.library();
     // SAFETY: the symbols are the FMI 3 functions with these C signatures.
     let (instantiate, activate): (InstantiateScheduled, Activate) = unsafe {
         (
@@ -635,7 +635,7 @@ fn fmi3_variable_dependencies_are_the_declared_ones() {
         *mut i32,
         usize,
     ) -> i32;
-    let library = &lib().library;
+    let library = lib().fmi2.library();
     // SAFETY: the symbols are the FMI 3 functions with these C signatures.
     let (number, list): (Number, List) = unsafe {
         (

@@ -1055,7 +1055,7 @@ fn random_api_sequences() {
                     Api::Fmi2 => {
                         // SAFETY: a handle and plain values.
                         let s = unsafe {
-                            (lib.fmi2_setup_experiment)(
+                            (lib.fmi2.setup_experiment)(
                                 l.fmu.c,
                                 0,
                                 0.0,
@@ -1073,7 +1073,7 @@ fn random_api_sequences() {
                             assert_eq!(s, ERROR);
                         }
                         // SAFETY: a handle only.
-                        let s = unsafe { (lib.fmi2_enter_initialization_mode)(l.fmu.c) };
+                        let s = unsafe { (lib.fmi2.enter_initialization_mode)(l.fmu.c) };
                         check(&mut counts, s, "enterInit");
                         if ph == Phase::Instantiated {
                             assert_eq!(s, OK);
@@ -1242,7 +1242,7 @@ fn random_api_sequences() {
                 let values = [rng.value(1e4), rng.value(1e4)];
                 // SAFETY: arrays of `n` elements each.
                 let s = unsafe {
-                    (lib.fmi2_set_real_input_derivatives)(
+                    (lib.fmi2.set_real_input_derivatives)(
                         l.fmu.c,
                         vrs.as_ptr(),
                         1 + rng.below(2),

@@ -59,7 +59,7 @@ fn a_refused_real_call_stores_none_of_its_values() {
 fn set_derivative(f: &Fmu, name: &str, value: f64) -> i32 {
     let (vr, order) = (vr(name), 1);
     // SAFETY: one value reference, one order, one value.
-    unsafe { (lib().fmi2_set_real_input_derivatives)(f.c, &vr, 1, &order, &value) }
+    unsafe { (lib().fmi2.set_real_input_derivatives)(f.c, &vr, 1, &order, &value) }
 }
 
 #[test]

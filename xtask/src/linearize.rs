@@ -15,17 +15,13 @@
 //! FMU's forward-mode AD.
 
 use crate::{paths, set_option, Result, UsageError};
-use libloading::Library;
+use fmi_host::{Callbacks, Component as Ptr, EventInfo, Fmi2};
 use nalgebra::DMatrix;
 use serde_json::json;
 use std::ffi::{c_char, c_int, CString};
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use stewart_bumper::bumper_fmu::BumperFmu;
-use stewart_bumper::fmi::host::{
-    Callbacks, Component as Ptr, DirectionalDerivative, EventInfo, FreeInstance, GetReal,
-    Instantiate, NewDiscreteStates, SetInteger, SetReal, SetupExperiment, Simple,
-};
 use stewart_bumper::instance::{FmuModel, Instance};
 use stewart_bumper::variables::{Causality, Kind, Variable};
 
@@ -53,52 +49,6 @@ unsafe extern "C" fn print_log(
         // SAFETY: the FMU passes a NUL-terminated message valid for the call.
         let text = unsafe { std::ffi::CStr::from_ptr(message) }.to_string_lossy();
         eprintln!("FMU (status {status}): {text}");
-    }
-}
-
-/// The FMI 2 functions this task calls, from the loaded library.
-struct Fmi2 {
-    instantiate: Instantiate,
-    setup_experiment: SetupExperiment,
-    enter_initialization_mode: Simple,
-    exit_initialization_mode: Simple,
-    new_discrete_states: NewDiscreteStates,
-    enter_continuous_time_mode: Simple,
-    get_real: GetReal,
-    set_real: SetReal,
-    set_integer: SetInteger,
-    directional_derivative: DirectionalDerivative,
-    free_instance: FreeInstance,
-    _library: Library,
-}
-
-impl Fmi2 {
-    fn load(path: &Path) -> Result<Fmi2> {
-        // SAFETY: loading the project's own cdylib, whose initialisers are Rust statics only.
-        let library = unsafe { Library::new(path) }
-            .map_err(|e| format!("cannot load {}: {e}", path.display()))?;
-        macro_rules! sym {
-            ($name:literal) => {
-                // SAFETY: the symbol is the FMI 2 function of that name, whose C signature is
-                // the field's type; the pointer lives as long as `_library`, held by `Fmi2`.
-                *unsafe { library.get(concat!($name, "\0").as_bytes()) }
-                    .map_err(|e| format!("{}: {e}", $name))?
-            };
-        }
-        Ok(Fmi2 {
-            instantiate: sym!("fmi2Instantiate"),
-            setup_experiment: sym!("fmi2SetupExperiment"),
-            enter_initialization_mode: sym!("fmi2EnterInitializationMode"),
-            exit_initialization_mode: sym!("fmi2ExitInitializationMode"),
-            new_discrete_states: sym!("fmi2NewDiscreteStates"),
-            enter_continuous_time_mode: sym!("fmi2EnterContinuousTimeMode"),
-            get_real: sym!("fmi2GetReal"),
-            set_real: sym!("fmi2SetReal"),
-            set_integer: sym!("fmi2SetInteger"),
-            directional_derivative: sym!("fmi2GetDirectionalDerivative"),
-            free_instance: sym!("fmi2FreeInstance"),
-            _library: library,
-        })
     }
 }
 
@@ -203,7 +153,7 @@ impl<'a> Me<'a> {
         let mut out = vec![f64::NAN; unknowns.len()];
         // SAFETY: `unknowns` and `out` hold the same count, one known and one seed.
         let status = unsafe {
-            (self.fmi.directional_derivative)(
+            (self.fmi.get_directional_derivative)(
                 self.c,
                 unknowns.as_ptr(),
                 unknowns.len(),
@@ -389,7 +339,9 @@ pub fn linearize(setup: &Setup) -> Result<Linearization> {
         Some(path) => path.clone(),
         None => crate::fmu::build_library_path(&[], &paths::target_dir())?,
     };
-    let fmi = Fmi2::load(&library)?;
+    // SAFETY: the FMU's binary (the project's own cdylib, or the one given by --library),
+    // whose FMI 2 functions have the signatures of `fmi_host`.
+    let fmi = unsafe { Fmi2::load(&library) }?;
     let me = Me::new(&fmi, &setup.sets)?;
     let s = signals();
     let vrs = |vs: &[&Variable]| -> Vec<u32> { vs.iter().map(|v| v.value_reference).collect() };

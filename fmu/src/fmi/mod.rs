@@ -9,8 +9,10 @@
 //! - [`instance`]: the life cycle shared by both APIs;
 //! - `ffi`: the panic boundary and the pointer checks of every exported function;
 //! - `glue`: the bodies shared by the FMI 2 and FMI 3 functions;
-//! - [`fmi2`], [`fmi3`]: the C ABI of each standard, as macros a model instantiates;
-//! - [`host`]: the FMI 2 C API as the project's Rust hosts load and call it.
+//! - [`fmi2`], [`fmi3`]: the C ABI of each standard, as macros a model instantiates.
+//!
+//! The host's side of the FMI 2 C API (the types and the loader the project's own Rust hosts
+//! use) is the `fmi-host` crate, outside the FMU.
 
 #[doc(hidden)]
 pub mod ffi;
@@ -18,7 +20,6 @@ pub mod fmi2;
 pub mod fmi3;
 #[doc(hidden)]
 pub mod glue;
-pub mod host;
 pub mod instance;
 pub mod model;
 pub mod phase;

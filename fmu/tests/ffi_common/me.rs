@@ -3,22 +3,14 @@
 //! way through FMI 2 and FMI 3 (an instance made with `Options { model_exchange: true, .. }`).
 
 use super::{lib, Api, Fmu, LogSink, Options, OK};
+use fmi_host::{GetVector, SetTime, SetVector, Simple};
 use std::ffi::{c_int, c_void};
 use std::sync::OnceLock;
 
 type Ptr = *mut c_void;
-type Simple = unsafe extern "C" fn(Ptr) -> c_int;
-type SetTime = unsafe extern "C" fn(Ptr, f64) -> c_int;
-type SetVector = unsafe extern "C" fn(Ptr, *const f64, usize) -> c_int;
-type GetVector = unsafe extern "C" fn(Ptr, *mut f64, usize) -> c_int;
-type Fmi2NewDiscreteStates = unsafe extern "C" fn(Ptr, *mut Fmi2EventInfo) -> c_int;
-type Fmi2CompletedIntegratorStep =
-    unsafe extern "C" fn(Ptr, c_int, *mut c_int, *mut c_int) -> c_int;
 type Fmi3CompletedIntegratorStep = unsafe extern "C" fn(Ptr, u8, *mut u8, *mut u8) -> c_int;
 type Fmi3UpdateDiscreteStates =
     unsafe extern "C" fn(Ptr, *mut u8, *mut u8, *mut u8, *mut u8, *mut u8, *mut f64) -> c_int;
-type Fmi2DirectionalDerivative =
-    unsafe extern "C" fn(Ptr, *const u32, usize, *const u32, usize, *const f64, *mut f64) -> c_int;
 type Fmi3DirectionalDerivative = unsafe extern "C" fn(
     Ptr,
     *const u32,
@@ -32,17 +24,7 @@ type Fmi3DirectionalDerivative = unsafe extern "C" fn(
 ) -> c_int;
 type CountFn = unsafe extern "C" fn(Ptr, *mut usize) -> c_int;
 
-/// fmi2EventInfo.
-#[repr(C)]
-#[derive(Debug, Default)]
-pub struct Fmi2EventInfo {
-    pub new_discrete_states_needed: c_int,
-    pub terminate_simulation: c_int,
-    pub nominals_of_continuous_states_changed: c_int,
-    pub values_of_continuous_states_changed: c_int,
-    pub next_event_time_defined: c_int,
-    pub next_event_time: f64,
-}
+pub use fmi_host::EventInfo as Fmi2EventInfo;
 
 /// One API's model-exchange functions.
 pub struct MeFns {
@@ -59,9 +41,6 @@ pub struct MeFns {
 pub struct MeLib {
     pub fmi2: MeFns,
     pub fmi3: MeFns,
-    pub fmi2_new_discrete_states: Fmi2NewDiscreteStates,
-    pub fmi2_completed_integrator_step: Fmi2CompletedIntegratorStep,
-    pub fmi2_get_directional_derivative: Fmi2DirectionalDerivative,
     pub fmi3_update_discrete_states: Fmi3UpdateDiscreteStates,
     pub fmi3_completed_integrator_step: Fmi3CompletedIntegratorStep,
     pub fmi3_get_directional_derivative: Fmi3DirectionalDerivative,
@@ -74,21 +53,37 @@ macro_rules! sym {
         let name = format!("{}\0", $name);
         // SAFETY: the symbol is an FMI function of the library, and the field it is stored in
         // has the C signature of that function (fmi2Functions.h / fmi3Functions.h).
-        *unsafe { lib().library.get(name.as_bytes()) }
+        *unsafe { lib().fmi2.library().get(name.as_bytes()) }
             .unwrap_or_else(|e| panic!("symbol {} missing: {e}", $name))
     }};
 }
 
-fn fns(prefix: &str, derivatives: &str) -> MeFns {
+/// FMI 2's, as the shared loader resolved them.
+fn fmi2_fns() -> MeFns {
+    let fmi2 = &lib().fmi2;
     MeFns {
-        set_time: sym!(format!("{prefix}SetTime")),
-        set_continuous_states: sym!(format!("{prefix}SetContinuousStates")),
-        get_derivatives: sym!(format!("{prefix}{derivatives}")),
-        get_event_indicators: sym!(format!("{prefix}GetEventIndicators")),
-        get_continuous_states: sym!(format!("{prefix}GetContinuousStates")),
-        get_nominals: sym!(format!("{prefix}GetNominalsOfContinuousStates")),
-        enter_event_mode: sym!(format!("{prefix}EnterEventMode")),
-        enter_continuous_time_mode: sym!(format!("{prefix}EnterContinuousTimeMode")),
+        set_time: fmi2.set_time,
+        set_continuous_states: fmi2.set_continuous_states,
+        get_derivatives: fmi2.get_derivatives,
+        get_event_indicators: fmi2.get_event_indicators,
+        get_continuous_states: fmi2.get_continuous_states,
+        get_nominals: fmi2.get_nominals_of_continuous_states,
+        enter_event_mode: fmi2.enter_event_mode,
+        enter_continuous_time_mode: fmi2.enter_continuous_time_mode,
+    }
+}
+
+/// FMI 3's, resolved from the same library.
+fn fmi3_fns() -> MeFns {
+    MeFns {
+        set_time: sym!("fmi3SetTime"),
+        set_continuous_states: sym!("fmi3SetContinuousStates"),
+        get_derivatives: sym!("fmi3GetContinuousStateDerivatives"),
+        get_event_indicators: sym!("fmi3GetEventIndicators"),
+        get_continuous_states: sym!("fmi3GetContinuousStates"),
+        get_nominals: sym!("fmi3GetNominalsOfContinuousStates"),
+        enter_event_mode: sym!("fmi3EnterEventMode"),
+        enter_continuous_time_mode: sym!("fmi3EnterContinuousTimeMode"),
     }
 }
 
@@ -96,11 +91,8 @@ fn fns(prefix: &str, derivatives: &str) -> MeFns {
 pub fn me_lib() -> &'static MeLib {
     static ME: OnceLock<MeLib> = OnceLock::new();
     ME.get_or_init(|| MeLib {
-        fmi2: fns("fmi2", "GetDerivatives"),
-        fmi3: fns("fmi3", "GetContinuousStateDerivatives"),
-        fmi2_new_discrete_states: sym!("fmi2NewDiscreteStates"),
-        fmi2_completed_integrator_step: sym!("fmi2CompletedIntegratorStep"),
-        fmi2_get_directional_derivative: sym!("fmi2GetDirectionalDerivative"),
+        fmi2: fmi2_fns(),
+        fmi3: fmi3_fns(),
         fmi3_update_discrete_states: sym!("fmi3UpdateDiscreteStates"),
         fmi3_completed_integrator_step: sym!("fmi3CompletedIntegratorStep"),
         fmi3_get_directional_derivative: sym!("fmi3GetDirectionalDerivative"),
@@ -204,7 +196,7 @@ impl Fmu {
                         new_discrete_states_needed: 7,
                         ..Fmi2EventInfo::default()
                     };
-                    let s = (me.fmi2_new_discrete_states)(self.c, &mut info);
+                    let s = (lib().fmi2.new_discrete_states)(self.c, &mut info);
                     if s == OK {
                         assert_eq!(info.new_discrete_states_needed, 0, "{info:?}");
                         assert_eq!(info.terminate_simulation, 0, "{info:?}");
@@ -241,7 +233,8 @@ impl Fmu {
             match self.api {
                 Api::Fmi2 => {
                     let (mut enter, mut term) = (7 as c_int, 7 as c_int);
-                    let s = (me.fmi2_completed_integrator_step)(self.c, 1, &mut enter, &mut term);
+                    let s =
+                        (lib().fmi2.completed_integrator_step)(self.c, 1, &mut enter, &mut term);
                     if s <= 1 {
                         assert_eq!(term, 0);
                     }
@@ -280,7 +273,7 @@ impl Fmu {
         // SAFETY: forwarded to the caller.
         unsafe {
             match self.api {
-                Api::Fmi2 => (me.fmi2_get_directional_derivative)(
+                Api::Fmi2 => (lib().fmi2.get_directional_derivative)(
                     self.c,
                     unknowns,
                     n_unknowns,

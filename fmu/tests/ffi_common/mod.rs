@@ -1,13 +1,13 @@
 //! A small typed host for the integration tests that drive the real shared library
-//! (`libstewart_bumper.so`) through its C ABI with libloading, the way an importer does:
-//! the function pointer types of fmi2Functions.h / fmi3Functions.h, a logger that records
+//! (`libstewart_bumper.so`) through its C ABI, the way an importer does: FMI 2 through the
+//! project's one loader (`fmi_host::Fmi2`), the function pointer types of fmi3Functions.h
+//! resolved from the same library with libloading, a logger that records
 //! every (status, category, message) the FMU sends, and [`Fmu`], one instance of either API
 //! behind one interface so that each test runs the same scenario through FMI 2 and FMI 3.
 //!
 //! Not every test file uses every helper.
 #![allow(dead_code)]
 
-use libloading::Library;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex, OnceLock};
@@ -112,13 +112,15 @@ pub fn library_path() -> PathBuf {
 // C types
 // ---------------------------------------------------------------------------------------
 
-// The FMI 2 types the project's hosts share (fmi2CallbackFunctions with the non-variadic
-// logger, the function signatures), under the names these tests use (not every file that
-// includes this module uses every one).
+// The FMI 2 types and loader the project's hosts share (`fmi-host`: fmi2CallbackFunctions with
+// the non-variadic logger, the function signatures), under the names these tests use (not
+// every file that includes this module uses every one). The FMI 3 functions of the same
+// signature shapes reuse them.
 #[allow(unused_imports)]
-pub use stewart_bumper::fmi::host::{
-    Callbacks as Fmi2Callbacks, DoStep as Fmi2DoStep, FreeInstance, GetReal as Fmi2GetReal,
-    Instantiate as Fmi2Instantiate, Logger as Fmi2Logger, SetReal as Fmi2SetReal,
+pub use fmi_host::{
+    Callbacks as Fmi2Callbacks, Deserialize, DoStep as Fmi2DoStep, Fmi2, FreeInstance,
+    GetReal as Fmi2GetReal, GetState, Instantiate as Fmi2Instantiate, Logger as Fmi2Logger,
+    Serialize, SerializedSize, SetReal as Fmi2SetReal, SetState,
     SetupExperiment as Fmi2SetupExperiment, Simple as Fmi2Simple,
 };
 
@@ -126,19 +128,7 @@ pub use stewart_bumper::fmi::host::{
 pub type Fmi3Logger = unsafe extern "C" fn(*mut c_void, i32, *const c_char, *const c_char);
 
 type Ptr = *mut c_void;
-pub type Fmi2GetInt = unsafe extern "C" fn(Ptr, *const u32, usize, *mut c_int) -> c_int;
-pub type Fmi2SetInt = unsafe extern "C" fn(Ptr, *const u32, usize, *const c_int) -> c_int;
-pub type Fmi2SetRealInputDerivatives =
-    unsafe extern "C" fn(Ptr, *const u32, usize, *const c_int, *const f64) -> c_int;
-pub type Fmi2GetRealStatus = unsafe extern "C" fn(Ptr, c_int, *mut f64) -> c_int;
-pub type SetDebugLogging = unsafe extern "C" fn(Ptr, c_int, usize, *const *const c_char) -> c_int;
 pub type Fmi3SetDebugLogging = unsafe extern "C" fn(Ptr, u8, usize, *const *const c_char) -> i32;
-
-pub type GetState = unsafe extern "C" fn(Ptr, *mut Ptr) -> c_int;
-pub type SetState = unsafe extern "C" fn(Ptr, Ptr) -> c_int;
-pub type SerializedSize = unsafe extern "C" fn(Ptr, Ptr, *mut usize) -> c_int;
-pub type Serialize = unsafe extern "C" fn(Ptr, Ptr, *mut u8, usize) -> c_int;
-pub type Deserialize = unsafe extern "C" fn(Ptr, *const u8, usize, *mut Ptr) -> c_int;
 
 pub type Fmi3InstantiateCoSimulation = unsafe extern "C" fn(
     *const c_char,
@@ -175,29 +165,8 @@ pub type Fmi3DoStep =
 
 /// The function pointers of both APIs, resolved once from the shared library.
 pub struct Lib {
-    pub fmi2_instantiate: Fmi2Instantiate,
-    pub fmi2_free_instance: FreeInstance,
-    pub fmi2_set_debug_logging: SetDebugLogging,
-    pub fmi2_setup_experiment: Fmi2SetupExperiment,
-    pub fmi2_enter_initialization_mode: Fmi2Simple,
-    pub fmi2_exit_initialization_mode: Fmi2Simple,
-    pub fmi2_terminate: Fmi2Simple,
-    pub fmi2_reset: Fmi2Simple,
-    pub fmi2_get_real: Fmi2GetReal,
-    pub fmi2_set_real: Fmi2SetReal,
-    pub fmi2_get_integer: Fmi2GetInt,
-    pub fmi2_set_integer: Fmi2SetInt,
-    pub fmi2_get_boolean: Fmi2GetInt,
-    pub fmi2_set_boolean: Fmi2SetInt,
-    pub fmi2_set_real_input_derivatives: Fmi2SetRealInputDerivatives,
-    pub fmi2_do_step: Fmi2DoStep,
-    pub fmi2_get_real_status: Fmi2GetRealStatus,
-    pub fmi2_get_fmu_state: GetState,
-    pub fmi2_set_fmu_state: SetState,
-    pub fmi2_free_fmu_state: GetState,
-    pub fmi2_serialized_size: SerializedSize,
-    pub fmi2_serialize: Serialize,
-    pub fmi2_deserialize: Deserialize,
+    /// Every FMI 2 function, and the library the FMI 3 ones below come from.
+    pub fmi2: Fmi2,
 
     pub fmi3_instantiate_co_simulation: Fmi3InstantiateCoSimulation,
     pub fmi3_instantiate_model_exchange: Fmi3InstantiateModelExchange,
@@ -220,8 +189,6 @@ pub struct Lib {
     pub fmi3_serialized_size: SerializedSize,
     pub fmi3_serialize: Serialize,
     pub fmi3_deserialize: Deserialize,
-
-    pub library: Library,
 }
 
 macro_rules! sym {
@@ -236,36 +203,12 @@ macro_rules! sym {
 
 impl Lib {
     fn load() -> Lib {
-        let path = library_path();
         // SAFETY: loading our own cdylib, whose initialisers (Rust std only) have no
-        // preconditions; it stays loaded for the life of the process (a static).
-        let library = unsafe { Library::new(&path) }
-            .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
+        // preconditions and whose FMI 2 functions have the signatures of `fmi_host`; it stays
+        // loaded for the life of the process (a static).
+        let fmi2 = unsafe { Fmi2::load(&library_path()) }.unwrap_or_else(|e| panic!("{e}"));
+        let library = fmi2.library();
         Lib {
-            fmi2_instantiate: sym!(library, "fmi2Instantiate"),
-            fmi2_free_instance: sym!(library, "fmi2FreeInstance"),
-            fmi2_set_debug_logging: sym!(library, "fmi2SetDebugLogging"),
-            fmi2_setup_experiment: sym!(library, "fmi2SetupExperiment"),
-            fmi2_enter_initialization_mode: sym!(library, "fmi2EnterInitializationMode"),
-            fmi2_exit_initialization_mode: sym!(library, "fmi2ExitInitializationMode"),
-            fmi2_terminate: sym!(library, "fmi2Terminate"),
-            fmi2_reset: sym!(library, "fmi2Reset"),
-            fmi2_get_real: sym!(library, "fmi2GetReal"),
-            fmi2_set_real: sym!(library, "fmi2SetReal"),
-            fmi2_get_integer: sym!(library, "fmi2GetInteger"),
-            fmi2_set_integer: sym!(library, "fmi2SetInteger"),
-            fmi2_get_boolean: sym!(library, "fmi2GetBoolean"),
-            fmi2_set_boolean: sym!(library, "fmi2SetBoolean"),
-            fmi2_set_real_input_derivatives: sym!(library, "fmi2SetRealInputDerivatives"),
-            fmi2_do_step: sym!(library, "fmi2DoStep"),
-            fmi2_get_real_status: sym!(library, "fmi2GetRealStatus"),
-            fmi2_get_fmu_state: sym!(library, "fmi2GetFMUstate"),
-            fmi2_set_fmu_state: sym!(library, "fmi2SetFMUstate"),
-            fmi2_free_fmu_state: sym!(library, "fmi2FreeFMUstate"),
-            fmi2_serialized_size: sym!(library, "fmi2SerializedFMUstateSize"),
-            fmi2_serialize: sym!(library, "fmi2SerializeFMUstate"),
-            fmi2_deserialize: sym!(library, "fmi2DeSerializeFMUstate"),
-
             fmi3_instantiate_co_simulation: sym!(library, "fmi3InstantiateCoSimulation"),
             fmi3_instantiate_model_exchange: sym!(library, "fmi3InstantiateModelExchange"),
             fmi3_free_instance: sym!(library, "fmi3FreeInstance"),
@@ -287,7 +230,7 @@ impl Lib {
             fmi3_serialized_size: sym!(library, "fmi3SerializedFMUStateSize"),
             fmi3_serialize: sym!(library, "fmi3SerializeFMUState"),
             fmi3_deserialize: sym!(library, "fmi3DeserializeFMUState"),
-            library,
+            fmi2,
         }
     }
 
@@ -296,7 +239,12 @@ impl Lib {
         let c = CString::new(name).expect("no NUL");
         // SAFETY: only the symbol's address is looked up (as a raw pointer); it is never
         // called through this type.
-        unsafe { self.library.get::<*const c_void>(c.as_bytes_with_nul()) }.is_ok()
+        unsafe {
+            self.fmi2
+                .library()
+                .get::<*const c_void>(c.as_bytes_with_nul())
+        }
+        .is_ok()
     }
 }
 
@@ -501,7 +449,7 @@ pub fn try_instantiate(api: Api, options: &Options, sink: &Arc<LogSink>) -> Opti
             // the call (the FMU copies what it needs), fmi2ModelExchange = 0 or
             // fmi2CoSimulation = 1.
             unsafe {
-                (lib.fmi2_instantiate)(
+                (lib.fmi2.instantiate)(
                     opt_ptr(&name),
                     (!options.model_exchange) as c_int,
                     token.as_ptr(),
@@ -578,8 +526,8 @@ impl Fmu {
             match self.api {
                 Api::Fmi2 => {
                     let a =
-                        (lib.fmi2_setup_experiment)(self.c, 0, 0.0, start, defined as c_int, stop);
-                    let b = (lib.fmi2_enter_initialization_mode)(self.c);
+                        (lib.fmi2.setup_experiment)(self.c, 0, 0.0, start, defined as c_int, stop);
+                    let b = (lib.fmi2.enter_initialization_mode)(self.c);
                     a.max(b)
                 }
                 Api::Fmi3 => {
@@ -593,7 +541,7 @@ impl Fmu {
         // SAFETY: call with a handle only.
         unsafe {
             match self.api {
-                Api::Fmi2 => (lib().fmi2_exit_initialization_mode)(self.c),
+                Api::Fmi2 => (lib().fmi2.exit_initialization_mode)(self.c),
                 Api::Fmi3 => (lib().fmi3_exit_initialization_mode)(self.c),
             }
         }
@@ -603,7 +551,7 @@ impl Fmu {
         // SAFETY: call with a handle only.
         unsafe {
             match self.api {
-                Api::Fmi2 => (lib().fmi2_terminate)(self.c),
+                Api::Fmi2 => (lib().fmi2.terminate)(self.c),
                 Api::Fmi3 => (lib().fmi3_terminate)(self.c),
             }
         }
@@ -613,7 +561,7 @@ impl Fmu {
         // SAFETY: call with a handle only.
         unsafe {
             match self.api {
-                Api::Fmi2 => (lib().fmi2_reset)(self.c),
+                Api::Fmi2 => (lib().fmi2.reset)(self.c),
                 Api::Fmi3 => (lib().fmi3_reset)(self.c),
             }
         }
@@ -624,7 +572,7 @@ impl Fmu {
         // SAFETY: a handle and plain values; FMI 3's outputs point to locals.
         unsafe {
             match self.api {
-                Api::Fmi2 => (lib().fmi2_do_step)(self.c, t, h, 1),
+                Api::Fmi2 => (lib().fmi2.do_step)(self.c, t, h, 1),
                 Api::Fmi3 => {
                     let (mut event, mut term, mut early, mut last) = (7u8, 7u8, 7u8, f64::NAN);
                     let s = (lib().fmi3_do_step)(
@@ -648,7 +596,7 @@ impl Fmu {
         // SAFETY: forwarded to the caller.
         unsafe {
             match self.api {
-                Api::Fmi2 => (lib().fmi2_get_real)(self.c, vr, n, v),
+                Api::Fmi2 => (lib().fmi2.get_real)(self.c, vr, n, v),
                 Api::Fmi3 => (lib().fmi3_get_float64)(self.c, vr, n, v, n),
             }
         }
@@ -662,7 +610,7 @@ impl Fmu {
         // SAFETY: forwarded to the caller.
         unsafe {
             match self.api {
-                Api::Fmi2 => (lib().fmi2_set_real)(self.c, vr, n, v),
+                Api::Fmi2 => (lib().fmi2.set_real)(self.c, vr, n, v),
                 Api::Fmi3 => (lib().fmi3_set_float64)(self.c, vr, n, v, n),
             }
         }
@@ -709,7 +657,7 @@ impl Fmu {
         unsafe {
             match self.api {
                 Api::Fmi2 => {
-                    (lib().fmi2_set_integer)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr())
+                    (lib().fmi2.set_integer)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr())
                 }
                 Api::Fmi3 => (lib().fmi3_set_int32)(
                     self.c,
@@ -728,7 +676,7 @@ impl Fmu {
         let s = unsafe {
             match self.api {
                 Api::Fmi2 => {
-                    (lib().fmi2_get_integer)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
+                    (lib().fmi2.get_integer)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
                 }
                 Api::Fmi3 => (lib().fmi3_get_int32)(
                     self.c,
@@ -750,7 +698,7 @@ impl Fmu {
             match self.api {
                 Api::Fmi2 => {
                     let v: Vec<c_int> = values.iter().map(|&b| c_int::from(b)).collect();
-                    (lib().fmi2_set_boolean)(self.c, vrs.as_ptr(), n, v.as_ptr())
+                    (lib().fmi2.set_boolean)(self.c, vrs.as_ptr(), n, v.as_ptr())
                 }
                 Api::Fmi3 => {
                     let v: Vec<u8> = values.iter().map(|&b| u8::from(b)).collect();
@@ -767,7 +715,7 @@ impl Fmu {
             match self.api {
                 Api::Fmi2 => {
                     let mut out = vec![7 as c_int; n];
-                    let s = (lib().fmi2_get_boolean)(self.c, vrs.as_ptr(), n, out.as_mut_ptr());
+                    let s = (lib().fmi2.get_boolean)(self.c, vrs.as_ptr(), n, out.as_mut_ptr());
                     (s, out.iter().map(|&b| b != 0).collect())
                 }
                 Api::Fmi3 => {
@@ -790,7 +738,7 @@ impl Fmu {
         unsafe {
             match self.api {
                 Api::Fmi2 => {
-                    (lib().fmi2_set_debug_logging)(self.c, on as c_int, ptrs.len(), ptrs.as_ptr())
+                    (lib().fmi2.set_debug_logging)(self.c, on as c_int, ptrs.len(), ptrs.as_ptr())
                 }
                 Api::Fmi3 => {
                     (lib().fmi3_set_debug_logging)(self.c, on as u8, ptrs.len(), ptrs.as_ptr())
@@ -804,7 +752,7 @@ impl Fmu {
         // SAFETY: `state` is a valid, writable FMU state slot.
         unsafe {
             match self.api {
-                Api::Fmi2 => (lib().fmi2_get_fmu_state)(self.c, state),
+                Api::Fmi2 => (lib().fmi2.get_fmu_state)(self.c, state),
                 Api::Fmi3 => (lib().fmi3_get_fmu_state)(self.c, state),
             }
         }
@@ -814,7 +762,7 @@ impl Fmu {
         // SAFETY: the FMU checks the state pointer against those it handed out.
         unsafe {
             match self.api {
-                Api::Fmi2 => (lib().fmi2_set_fmu_state)(self.c, state),
+                Api::Fmi2 => (lib().fmi2.set_fmu_state)(self.c, state),
                 Api::Fmi3 => (lib().fmi3_set_fmu_state)(self.c, state),
             }
         }
@@ -824,7 +772,7 @@ impl Fmu {
         // SAFETY: `state` is a valid, writable FMU state slot.
         unsafe {
             match self.api {
-                Api::Fmi2 => (lib().fmi2_free_fmu_state)(self.c, state),
+                Api::Fmi2 => (lib().fmi2.free_fmu_state)(self.c, state),
                 Api::Fmi3 => (lib().fmi3_free_fmu_state)(self.c, state),
             }
         }
@@ -837,7 +785,7 @@ impl Fmu {
         // SAFETY: `size` is writable; the buffer holds `size` bytes.
         unsafe {
             let s = match self.api {
-                Api::Fmi2 => (lib.fmi2_serialized_size)(self.c, state, &mut size),
+                Api::Fmi2 => (lib.fmi2.serialized_fmu_state_size)(self.c, state, &mut size),
                 Api::Fmi3 => (lib.fmi3_serialized_size)(self.c, state, &mut size),
             };
             if s != OK {
@@ -845,7 +793,9 @@ impl Fmu {
             }
             let mut buffer = vec![0u8; size];
             let s = match self.api {
-                Api::Fmi2 => (lib.fmi2_serialize)(self.c, state, buffer.as_mut_ptr(), size),
+                Api::Fmi2 => {
+                    (lib.fmi2.serialize_fmu_state)(self.c, state, buffer.as_mut_ptr(), size)
+                }
                 Api::Fmi3 => (lib.fmi3_serialize)(self.c, state, buffer.as_mut_ptr(), size),
             };
             if s != OK {
@@ -859,7 +809,9 @@ impl Fmu {
         // SAFETY: `bytes` holds its length; `state` is a writable slot.
         unsafe {
             match self.api {
-                Api::Fmi2 => (lib().fmi2_deserialize)(self.c, bytes.as_ptr(), bytes.len(), state),
+                Api::Fmi2 => {
+                    (lib().fmi2.deserialize_fmu_state)(self.c, bytes.as_ptr(), bytes.len(), state)
+                }
                 Api::Fmi3 => (lib().fmi3_deserialize)(self.c, bytes.as_ptr(), bytes.len(), state),
             }
         }
@@ -897,7 +849,7 @@ impl Fmu {
         // SAFETY: the FMU checks the handle against its registry of live instances.
         unsafe {
             match self.api {
-                Api::Fmi2 => (lib().fmi2_free_instance)(self.c),
+                Api::Fmi2 => (lib().fmi2.free_instance)(self.c),
                 Api::Fmi3 => (lib().fmi3_free_instance)(self.c),
             }
         }
