@@ -32,7 +32,9 @@ if [[ "${2:-}" == "foundation" ]]; then
         --target-dir "$target_dir" --lib --example foundation_cycles
     driver="$target_dir/release/examples/foundation_cycles"
 else
-    cargo build --release -p stewart-bumper --lib --example lifecycle_cycles
+    # --workspace: the features the workspace's build unified (scripts/test.sh's cargo test
+    # built this driver so), not the package's alone, which would rebuild nalgebra's chain.
+    cargo build --release --workspace --lib --example lifecycle_cycles
     driver="$target_dir/release/examples/lifecycle_cycles"
 fi
 lib="${STEWART_BUMPER_SO:-$target_dir/release/libstewart_bumper.so}"
