@@ -1,8 +1,9 @@
 //! The bumper's co-simulation step, one loop for every plant ([`Plant`]: the paper's linear
 //! model, with or without end stops, and nonlinear kinematics): the input held (or ramped by
 //! its derivative) over the communication step, the plant advanced by the FMU's solver, and
-//! every internal step observed once: its [`Sample`] built from the plant's outputs feeds the
-//! running peaks, the stroke limit, the runaway guard and the running SRS.
+//! every internal step observed once: the plant's outputs there, written into the FMU's
+//! buffer, feed the running peaks, the inertial unit's peaks, the stroke limit, the runaway
+//! guard and the running SRS; the last internal step's become the [`Sample`] the getters read.
 
 use super::imu::motion_of_outputs;
 use super::{mirror, BumperFmu};

@@ -89,6 +89,7 @@ pub trait LinearSystem {
     /// The twelve eigenvalues of A (each system knows how to get them exactly).
     fn eigenvalues(&self) -> Vec<Complex<f64>>;
     /// Equal for a system and its clones, different for every system built: what caches of
-    /// matrices derived from it ([`exact::Cache`]) are keyed by.
+    /// matrices derived from it (the exact method's and the linear RK4 step's, one cache of
+    /// `solver/cache.rs` each) are keyed by.
     fn identity(&self) -> u64;
 }
