@@ -28,15 +28,16 @@ count() { # what steps -> total instructions (Ir) of the whole run
 
 echo "instructions per step (per call for SetReal, GetReal alone), (I(N2) - I(N1)) / (N2 - N1), N1 = $N1, N2 = $N2 (valgrind $(valgrind --version | sed 's/valgrind-//'))"
 declare -A per
-for what in c-fair c-naive rk4 dopri45 exact set get; do
+for what in c-fair c-naive rk4 dopri45 exact rk4-lean exact-lean set get; do
     i1=$(count "$what" "$N1")
     i2=$(count "$what" "$N2")
     per[$what]=$(( (i2 - i1) / (N2 - N1) ))
 done
 printf '%-26s %8s %14s %14s\n' "" "Ir/call" "/ fair C loop" "/ naive C loop"
-for what in c-fair c-naive rk4 dopri45 exact set get; do
+for what in c-fair c-naive rk4 dopri45 exact rk4-lean exact-lean set get; do
     case $what in
         c-*) label="C RK4 loop, ${what#c-}" ;;
+        *-lean) label="doStep, ${what%-lean}, lean" ;;
         set) label="one fmi2SetReal alone" ;;
         get) label="one fmi2GetReal alone" ;;
         *) label="doStep, $what" ;;

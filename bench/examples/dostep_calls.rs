@@ -3,7 +3,8 @@
 //! `what` one of
 //!
 //! - `rk4`, `dopri45`, `exact`: through the FMU's C ABI (fmi2SetReal of base.a.z, fmi2DoStep,
-//!   fmi2GetReal of load.a.z per step) with that `solver.method`;
+//!   fmi2GetReal of load.a.z per step) with that `solver.method`; `rk4-lean`, `exact-lean` the
+//!   same with `peak.enable = false` (no running peaks, outputs computed when read);
 //! - `c-fair`, `c-naive`: the fair or the naive C RK4 loop;
 //! - `set`, `get`: that many fmi2SetReal of base.a.z, or fmi2GetReal of load.a.z, alone (no
 //!   doStep), on an instance in step mode.
@@ -24,7 +25,7 @@ const PASS: usize = 2000;
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let usage =
-        "usage: dostep_calls <rk4|dopri45|exact|c-fair|c-naive|set|get> <steps, a multiple of 2000>";
+        "usage: dostep_calls <rk4|dopri45|exact|rk4-lean|exact-lean|c-fair|c-naive|set|get> <steps, a multiple of 2000>";
     let (what, steps) = match args.as_slice() {
         [what, steps] => (what.as_str(), steps.parse::<usize>().expect(usage)),
         _ => panic!("{usage}"),
@@ -37,14 +38,14 @@ fn main() {
         .collect();
     let mut last = 0.0;
     match what {
-        "rk4" | "dopri45" | "exact" => {
+        "rk4" | "dopri45" | "exact" | "rk4-lean" | "exact-lean" => {
             let method = match what {
-                "rk4" => 1,
+                "rk4" | "rk4-lean" => 1,
                 "dopri45" => 2,
                 _ => 3,
             };
             let lib = Lib::load();
-            let mut slave = Slave::new(&lib, method, H);
+            let mut slave = Slave::observing(&lib, method, H, !what.ends_with("-lean"));
             for _ in 0..passes {
                 for &a in black_box(&a_z) {
                     last = slave.step(a, H);

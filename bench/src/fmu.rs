@@ -84,8 +84,15 @@ pub struct Slave<'a> {
 }
 
 impl<'a> Slave<'a> {
-    /// `method`: solver.method (1 rk4, 2 dopri45, 3 exact); `step`: solver.step [s].
+    /// `method`: solver.method (1 rk4, 2 dopri45, 3 exact); `step`: solver.step [s]; every
+    /// internal step observed (the running peaks, peak.enable = true, the default).
     pub fn new(lib: &'a Lib, method: i32, step: f64) -> Self {
+        Self::observing(lib, method, step, true)
+    }
+
+    /// As [`new`](Self::new), with `peak.enable` = `peaks` (false: the lean co-simulation,
+    /// outputs computed when read, no running peaks).
+    pub fn observing(lib: &'a Lib, method: i32, step: f64, peaks: bool) -> Self {
         let callbacks = Box::new(Callbacks {
             logger: Some(quiet),
             allocate_memory: Some(calloc),
@@ -126,6 +133,8 @@ impl<'a> Slave<'a> {
             // The Table 3 impacts read in g exceed the default 10 % stroke limit (docs/model.md §7 item 7), and
             // the warning would make one doStep return fmi2Warning: lifted for the benchmark.
             assert_eq!((lib.set_real)(c, &vr("validity.strokeLimit"), 1, &10.0), 0);
+            let peaks = i32::from(peaks);
+            assert_eq!((lib.set_boolean)(c, &vr("peak.enable"), 1, &peaks), 0);
             assert_eq!((lib.exit_initialization_mode)(c), 0);
         }
         s

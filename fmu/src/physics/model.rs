@@ -205,6 +205,15 @@ impl BumperModel {
         self.acceleration_map * x
     }
 
+    /// Component `i` of [`load_acceleration`](Self::load_acceleration) alone (one row of the
+    /// map, 12 products instead of 72), summed in the order of the whole product (column by
+    /// column, from the first term), so that it is the same number.
+    #[inline]
+    pub fn load_acceleration_component(&self, i: usize, x: &State) -> f64 {
+        let row = self.acceleration_map.row(i);
+        (1..12).fold(row[0] * x[0], |sum, j| sum + row[j] * x[j])
+    }
+
     /// Strut elongations Δl = J_q q_u [m] (positive = extension).
     #[inline]
     pub fn strut_elongation(&self, x: &State) -> Vector6<f64> {

@@ -132,13 +132,40 @@ impl Peaks {
 
     /// The shock acceleration ratio (eq. 33) on component `i`: the peak |load acceleration|
     /// over the peak |base acceleration| as applied; 0 while the base has been at rest. (The
-    /// paper's SAR over the Table 3 triangle peak is this ratio's numerator over `p1`.)
+    /// paper's SAR over the Table 3 triangle peak is this ratio's numerator over `p1`.) NaN
+    /// when the peaks are not tracked ([`untrack_all_but_struts`](Self::untrack_all_but_struts)).
     pub fn sar(&self, i: usize) -> f64 {
         let base = self.base_acceleration[i];
-        if base > 0.0 {
+        if base > 0.0 || base.is_nan() {
             self.load_acceleration[i] / base
         } else {
             0.0
+        }
+    }
+
+    /// Marks the peaks that [`update_struts`](Self::update_struts) does not track as not
+    /// tracked: NaN, which every later update leaves as it is.
+    pub fn untrack_all_but_struts(&mut self) {
+        let untracked = Vector6::repeat(f64::NAN);
+        self.load_acceleration = untracked;
+        self.base_acceleration = untracked;
+        self.strut_force = f64::NAN;
+        self.stop_force = f64::NAN;
+        self.base_force = f64::NAN;
+        self.base_moment = f64::NAN;
+    }
+
+    /// Takes the struts' part of the outputs `o` into the running peaks: the stroke and the
+    /// end stops' entries (all that `peak.enable = false` tracks; the stops' part only where
+    /// `o` holds every output, as on every plant with stops).
+    #[inline]
+    pub fn update_struts(&mut self, o: &Outputs) {
+        for i in 0..6 {
+            raise(&mut self.stroke, o.strut_elongation[i].abs());
+        }
+        if o.mode != 0 || self.in_stop != 0 {
+            self.stop_contacts += u64::from(stops::entries(self.in_stop, o.mode));
+            self.in_stop = o.mode;
         }
     }
 

@@ -4,15 +4,22 @@
 //! every internal step observed once: the plant's outputs there, written into the FMU's
 //! buffer, feed the running peaks, the inertial unit's peaks, the stroke limit, the runaway
 //! guard and the running SRS; the last internal step's become the [`Sample`] the getters read.
+//!
+//! With `peak.enable = false` an internal step feeds only the checks: the stroke limit (and
+//! `peak.stroke`, which its warning quotes), the runaway guard and the end stops' count. The
+//! paper's linear model then forms only its struts' elongation there, and the outputs at the
+//! step's end are made when first read ([`BumperFmu::sample`]), from the same state by the
+//! same function, so that they are the same numbers.
 
 use super::imu::motion_of_outputs;
 use super::{mirror, BumperFmu};
 use crate::fmi::model::{ModelFailure, StepOutcome};
-use crate::physics::large_motion::{Kinematics, Outputs, Plant, PlantState};
+use crate::physics::large_motion::{Kinematics, Observed, Outputs, Plant, PlantState};
 use crate::physics::model::carry;
 use crate::physics::simulation::Sample;
 use crate::physics::solver::Input;
 use nalgebra::{Vector3, Vector6};
+use std::cell::OnceCell;
 
 /// A strut lengthened by more than this many times its nominal length means the state has run
 /// away (the hexapod has come apart): the step is discarded rather than reported.
@@ -77,6 +84,12 @@ impl BumperFmu {
         // The paper's linear model without stops has no runaway to guard against: far out it
         // stays the linear model, and validity.exceeded says so.
         let guard = !matches!(plant, Plant::Linear(_));
+        let observed = if self.peak_enable {
+            Observed::Outputs
+        } else {
+            Observed::Struts
+        };
+        let full = self.peak_enable;
         // Stepped in place; restored from this when the step is refused.
         let before = self.plant_state;
         let mut peaks = self.peaks;
@@ -86,7 +99,9 @@ impl BumperFmu {
         let mut last = None;
         // The input applied from the step's start counts towards the running peaks; the state
         // there is the last step's end, already observed.
-        peaks.update_base(&held.value);
+        if full {
+            peaks.update_base(&held.value);
+        }
         // With srs.enable, the internal steps also advance the running SRS (srs.rs).
         let mut recorder = self.srs.recorder(time);
         // The inertial unit reads every internal step; the base's Ω there is exact for the
@@ -105,6 +120,14 @@ impl BumperFmu {
             if guard && runaway.is_none() {
                 runaway = runaway_cause(o, &lengths).map(|cause| format!("t = {t} s: {cause}"));
             }
+            if linear && !exceeded {
+                exceeded = (0..6).any(|i| o.strut_elongation[i].abs() > limit * lengths[i]);
+            }
+            last = Some(t);
+            if !full {
+                peaks.update_struts(o);
+                return;
+            }
             peaks.update(&held.at_o(t), o);
             let motion = motion_of_outputs(
                 &o.pose,
@@ -116,13 +139,9 @@ impl BumperFmu {
                 imu.saturated = true;
                 saturated_at = Some(t);
             }
-            if linear && !exceeded {
-                exceeded = (0..6).any(|i| o.strut_elongation[i].abs() > limit * lengths[i]);
-            }
             if let Some(recorder) = recorder.as_mut() {
                 recorder.record(t, |t| held.at_o(t), &o.load_acceleration);
             }
-            last = Some(t);
         };
         let advanced = plant.advance(
             solver,
@@ -130,6 +149,7 @@ impl BumperFmu {
             time,
             time + step,
             &held,
+            observed,
             &mut self.step_outputs,
             &mut observe,
         );
@@ -146,11 +166,21 @@ impl BumperFmu {
         }
         self.srs.advance_bank(time);
         let newly_exceeded = exceeded && !self.exceeded;
-        if let Some(t) = last {
-            let o = &self.step_outputs;
-            self.mode = o.mode;
-            let sample = self.outputs.insert(Sample::new(t, o, held.at_o(t)));
-            mirror(&mut self.state, sample);
+        match (last, &self.plant_state) {
+            (Some(t), _) if plant.observes_all(observed) => {
+                let o = &self.step_outputs;
+                self.mode = o.mode;
+                let sample = Sample::new(t, o, held.at_o(t));
+                mirror(&mut self.state, &sample);
+                self.outputs = OnceCell::from(sample);
+            }
+            // The linear model's state is the table's; its outputs wait for a reader.
+            (Some(t), PlantState::Linear(x)) => {
+                self.state = *x;
+                self.shown_base = held.at_o(t);
+                self.outputs.take();
+            }
+            _ => {}
         }
         self.mirror_hysteresis();
         self.peaks = peaks;

@@ -14,6 +14,7 @@ use crate::physics::large_motion::{
 };
 use crate::physics::params::STANDARD_GRAVITY;
 use crate::physics::simulation::Sample;
+use std::cell::OnceCell;
 
 impl BumperFmu {
     /// The continuous states of model exchange: the load's pose and rate, which `state`
@@ -116,7 +117,7 @@ impl BumperFmu {
     fn refresh_outputs(&mut self) -> Option<Outputs> {
         let e = self.evaluation()?;
         let o = e.outputs(&self.exchange_state(), self.mode);
-        self.outputs = Some(Sample::new(self.time, &o, self.input));
+        self.outputs = OnceCell::from(Sample::new(self.time, &o, self.input));
         Some(o)
     }
 
@@ -130,13 +131,18 @@ impl BumperFmu {
         else {
             return (false, false);
         };
-        self.peaks.update(&self.input, &o);
         let linear = plant.kinematics() == Kinematics::Linear;
         let lengths = model.hexapod.lengths;
-        let motion =
-            motion_of_outputs(&o.pose, &o.velocity, &o.load_acceleration, &self.base_omega);
-        let over_range = self.imu.observe(&motion, self.large.gravity);
-        let saturated = over_range && !self.imu.saturated && !self.imu.pending;
+        let saturated = if self.peak_enable {
+            self.peaks.update(&self.input, &o);
+            let motion =
+                motion_of_outputs(&o.pose, &o.velocity, &o.load_acceleration, &self.base_omega);
+            let over_range = self.imu.observe(&motion, self.large.gravity);
+            over_range && !self.imu.saturated && !self.imu.pending
+        } else {
+            self.peaks.update_struts(&o);
+            false
+        };
         self.imu.pending |= saturated;
         if !linear {
             return (false, saturated);

@@ -74,6 +74,13 @@ impl Imu {
         self.peak_omega = self.peak_omega.max(norm(angular_rate));
     }
 
+    /// The peaks as not tracked (`peak.enable = false`): NaN, which [`observe`](Self::observe)
+    /// is then never asked to change.
+    pub fn untrack_peaks(&mut self) {
+        self.peak_f = f64::NAN;
+        self.peak_omega = f64::NAN;
+    }
+
     /// The warning of a first saturation at time t.
     pub fn warning(&self, t: f64) -> String {
         format!(
@@ -125,7 +132,7 @@ impl BumperFmu {
 
     /// The reading at the current outputs and Ω (zero before initialization).
     pub(super) fn current_imu_reading(&self) -> Reading<f64> {
-        match &self.outputs {
+        match self.sample() {
             Some(s) => self.imu_reading(&motion_of_outputs(
                 &s.pose,
                 &s.velocity,

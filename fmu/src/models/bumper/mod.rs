@@ -45,6 +45,7 @@ use crate::physics::solver::{
     InputInterpolation, Method, Mode, Solver, SolverError, SolverSettings,
 };
 use nalgebra::Vector6;
+use std::cell::OnceCell;
 
 /// Model metadata shared by both modelDescriptions.
 pub const INFO: ModelInfo = ModelInfo {
@@ -129,8 +130,16 @@ pub struct BumperFmu {
     /// stability limit and the struts' static lengths serve every plant.
     model: Option<BumperModel>,
     solver: Option<Solver>,
-    /// The outputs at `time`, computed once per step (getters only read them).
-    outputs: Option<Sample>,
+    /// The outputs at `time`: written by a step that observed every internal step, or left
+    /// empty by one that did not (`peak.enable = false`) and then made from the plant state
+    /// when first read ([`sample`](Self::sample)).
+    outputs: OnceCell<Sample>,
+    /// The base acceleration at O that a sample made when read shows: the held input at the
+    /// step's end (the master may have set the next one since).
+    shown_base: Vector6<f64>,
+    /// `peak.enable`: observe every internal step (the running peaks, the SAR, the inertial
+    /// unit, the running SRS); false checks only the stroke limit there (cosim.rs).
+    peak_enable: bool,
     /// Where the plant writes its outputs at each internal step of a co-simulation step (kept
     /// between steps so that no step clears a buffer); `outputs` is made from the last.
     step_outputs: Outputs,
@@ -186,6 +195,34 @@ impl BumperFmu {
         Self::table().set(self, index, &value)
     }
 
+    /// The outputs at `time`, `None` before initialization. After a step that left them to
+    /// the reader they are made here, once, from the plant state, as the step would have made
+    /// them (the same function of the same state).
+    pub(super) fn sample(&self) -> Option<&Sample> {
+        if let Some(sample) = self.outputs.get() {
+            return Some(sample);
+        }
+        let o = self.plant.as_ref()?.outputs(&self.plant_state)?;
+        Some(
+            self.outputs
+                .get_or_init(|| Sample::new(self.time, &o, self.shown_base)),
+        )
+    }
+
+    /// Component `i` of the load's absolute acceleration at `time` (`load.a.*`,
+    /// `load.alpha.*`, the outputs a co-simulation master reads most), 0 before
+    /// initialization. While the outputs wait for a reader, the paper's linear model makes
+    /// that component alone (one row of its acceleration map) rather than every output.
+    pub(super) fn load_acceleration(&self, i: usize) -> f64 {
+        if let Some(sample) = self.outputs.get() {
+            return sample.load_acceleration[i];
+        }
+        match (&self.plant, &self.plant_state) {
+            (Some(Plant::Linear(m)), PlantState::Linear(x)) => m.load_acceleration_component(i, x),
+            _ => self.sample().map_or(0.0, |s| s.load_acceleration[i]),
+        }
+    }
+
     /// The model parameters as currently set.
     pub fn parameters(&self) -> &Parameters {
         &self.parameters
@@ -216,6 +253,30 @@ impl BumperFmu {
             )));
         }
         Solver::for_model(self.solver_settings(), model).map_err(|e| self.solver_failure(e))
+    }
+
+    /// With `peak.enable = false` nothing that needs every internal step observed may be on
+    /// (the running SRS, an inertial-unit range), and the peaks it does not track read NaN.
+    fn check_observation(&mut self) -> Result<(), ModelFailure> {
+        if self.peak_enable {
+            return Ok(());
+        }
+        let needs = if self.srs.enable {
+            Some("srs.enable = true")
+        } else if self.imu.range_f > 0.0 || self.imu.range_omega > 0.0 {
+            Some("an inertial-unit range (imu.range.f or imu.range.omega > 0)")
+        } else {
+            None
+        };
+        if let Some(what) = needs {
+            return Err(ModelFailure::Invalid(format!(
+                "{what} needs every internal step observed, which parameter peak.enable = false \
+                 turns off: set peak.enable = true or turn it off"
+            )));
+        }
+        self.peaks.untrack_all_but_struts();
+        self.imu.untrack_peaks();
+        Ok(())
     }
 
     /// In co-simulation, where the FMU's own solver steps, the stability limit with every
@@ -265,7 +326,7 @@ impl BumperFmu {
         self.plant_state = x;
         self.mirror_hysteresis();
         mirror(&mut self.state, &sample);
-        self.outputs = Some(sample);
+        self.outputs = OnceCell::from(sample);
         Ok(())
     }
 
@@ -340,7 +401,9 @@ impl FmuModel for BumperFmu {
             exceeded: false,
             model: None,
             solver: None,
-            outputs: None,
+            outputs: OnceCell::new(),
+            shown_base: Vector6::zeros(),
+            peak_enable: true,
             step_outputs: Outputs::zeros(),
             exceeded_pending: false,
             large: LargeMotion::default(),
@@ -395,6 +458,7 @@ impl FmuModel for BumperFmu {
         let solver = self.build_solver(&model)?;
         let plant = self.build_plant()?;
         self.imu.validate()?;
+        self.check_observation()?;
         self.check_contact_stability()?;
         let rest = plant.rest();
         let o = plant.outputs(&rest).expect("the rest state fits its plant");

@@ -25,7 +25,7 @@ pub use algebra::{from_rotation_vector, rotation_vector};
 pub use exchange::{Evaluation, EVENT_INDICATOR_DIM, EXCHANGE_STATE_DIM};
 pub use hysteretic::{Hysteretic, LinearHystereticState, NonlinearHystereticState};
 pub use linear_stops::LinearWithStops;
-pub use plant::{Plant, PlantState};
+pub use plant::{Observed, Plant, PlantState};
 pub use rigid::{NonlinearModel, NonlinearState, StrutMotion, Wrench, NONLINEAR_STATE_DIM};
 pub use settings::{EndStops, Kinematics, LargeMotion};
 

@@ -97,6 +97,17 @@ impl LinearWithStops {
     }
 }
 
+/// What [`Plant::advance`] computes at each internal step for its observer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Observed {
+    /// Every output: what the running peaks, the inertial unit and the running SRS read.
+    Outputs,
+    /// Only what the step's checks need: the struts' elongation (the stroke limit) for the
+    /// paper's linear model, one 6×6 product; every output for the other plants, whose
+    /// runaway guard and end-stop count read them. The rest of the buffer is left as it was.
+    Struts,
+}
+
 /// The state of a [`Plant`]: 12 numbers (q_u, q̇_u) for linear kinematics, 16 for nonlinear
 /// (layout in [`super::rigid`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -196,7 +207,7 @@ impl Plant {
 
     /// Advances x from t to t_end with `solver` (RK4 or dopri45 for every plant, exact for the
     /// linear one without stops; a refused method is an error and changes nothing). After
-    /// every internal step the plant's outputs there are written to `outputs` and
+    /// every internal step what `observed` asks for is written to `outputs` and
     /// `observe(t, outputs)` is called: the caller's buffer, so that afterwards the last
     /// internal step's outputs are there, without a copy per step (start it with
     /// [`Outputs::zeros`]).
@@ -208,6 +219,7 @@ impl Plant {
         t: f64,
         t_end: f64,
         input: &dyn Input,
+        observed: Observed,
         outputs: &mut Outputs,
         observe: &mut F,
     ) -> Result<(), SolverError>
@@ -216,65 +228,46 @@ impl Plant {
     {
         let slot = outputs;
         match (self, x) {
-            (Plant::Linear(m), PlantState::Linear(x)) => advance_one(
-                m,
-                solver,
-                x,
-                t,
-                t_end,
-                input,
-                slot,
-                observe,
-                BumperModel::outputs,
-            ),
-            (Plant::LinearWithStops(m), PlantState::Linear(x)) => advance_one(
-                m,
-                solver,
-                x,
-                t,
-                t_end,
-                input,
-                slot,
-                observe,
-                LinearWithStops::outputs,
-            ),
-            (Plant::Nonlinear(m), PlantState::Nonlinear(x)) => advance_one(
-                m,
-                solver,
-                x,
-                t,
-                t_end,
-                input,
-                slot,
-                observe,
-                NonlinearModel::outputs,
-            ),
-            (Plant::LinearBoucWen(m), PlantState::LinearHysteretic(x)) => advance_one(
-                m,
-                solver,
-                x,
-                t,
-                t_end,
-                input,
-                slot,
-                observe,
-                Hysteretic::<LinearWithStops>::outputs,
-            ),
-            (Plant::NonlinearBoucWen(m), PlantState::NonlinearHysteretic(x)) => advance_one(
-                m,
-                solver,
-                x,
-                t,
-                t_end,
-                input,
-                slot,
-                observe,
-                Hysteretic::<NonlinearModel>::outputs,
-            ),
+            (Plant::Linear(m), PlantState::Linear(x)) if !self.observes_all(observed) => {
+                advance_one(m, solver, x, t, t_end, input, slot, observe, |m, x, o| {
+                    o.strut_elongation = m.strut_elongation(x)
+                })
+            }
+            (Plant::Linear(m), PlantState::Linear(x)) => {
+                advance_one(m, solver, x, t, t_end, input, slot, observe, |m, x, o| {
+                    *o = BumperModel::outputs(m, x)
+                })
+            }
+            (Plant::LinearWithStops(m), PlantState::Linear(x)) => {
+                advance_one(m, solver, x, t, t_end, input, slot, observe, |m, x, o| {
+                    *o = LinearWithStops::outputs(m, x)
+                })
+            }
+            (Plant::Nonlinear(m), PlantState::Nonlinear(x)) => {
+                advance_one(m, solver, x, t, t_end, input, slot, observe, |m, x, o| {
+                    *o = NonlinearModel::outputs(m, x)
+                })
+            }
+            (Plant::LinearBoucWen(m), PlantState::LinearHysteretic(x)) => {
+                advance_one(m, solver, x, t, t_end, input, slot, observe, |m, x, o| {
+                    *o = Hysteretic::<LinearWithStops>::outputs(m, x)
+                })
+            }
+            (Plant::NonlinearBoucWen(m), PlantState::NonlinearHysteretic(x)) => {
+                advance_one(m, solver, x, t, t_end, input, slot, observe, |m, x, o| {
+                    *o = Hysteretic::<NonlinearModel>::outputs(m, x)
+                })
+            }
             _ => Err(SolverError::Settings {
                 reason: MISMATCH.into(),
             }),
         }
+    }
+
+    /// Whether [`advance`](Self::advance) writes every output at each internal step when
+    /// asked for `observed`: always but for [`Observed::Struts`] on the paper's linear model.
+    pub fn observes_all(&self, observed: Observed) -> bool {
+        observed == Observed::Outputs || !matches!(self, Plant::Linear(_))
     }
 
     /// The base acceleration at O carried to C, the solver's input (docs/model.md §4).
@@ -296,16 +289,16 @@ fn advance_one<S, F, O, const N: usize>(
     input: &dyn Input,
     slot: &mut Outputs,
     observe: &mut F,
-    outputs: O,
+    write: O,
 ) -> Result<(), SolverError>
 where
     S: FirstOrderSystem<N>,
     F: FnMut(f64, &Outputs) + ?Sized,
-    // A function item, not a pointer: each plant's outputs are inlined into its observer.
-    O: Fn(&S, &SVector<f64, N>) -> Outputs,
+    // A closure, not a pointer: each plant's outputs are inlined into its observer.
+    O: Fn(&S, &SVector<f64, N>, &mut Outputs),
 {
     solver.advance(system, x, t, t_end, input, &mut |t, x| {
-        *slot = outputs(system, x);
+        write(system, x, slot);
         observe(t, slot)
     })
 }

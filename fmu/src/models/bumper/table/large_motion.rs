@@ -75,11 +75,7 @@ impl BumperFmu {
                      stop.extension); false without end stops",
                     i + 1
                 ),
-                move |m: &Self| {
-                    m.outputs
-                        .as_ref()
-                        .is_some_and(|o| stops::in_stop(o.in_stop)[i])
-                },
+                move |m: &Self| m.sample().is_some_and(|o| stops::in_stop(o.in_stop)[i]),
             )
             .depends_on(Vec::<(&str, DependencyKind)>::new());
         }

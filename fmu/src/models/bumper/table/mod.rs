@@ -134,6 +134,7 @@ impl BumperFmu {
         Self::foundation_rows(&mut t);
         Self::imu_rows(&mut t);
         Self::strut_law_rows(&mut t);
+        Self::observation_rows(&mut t);
         t.build()
     }
 
@@ -170,7 +171,7 @@ impl BumperFmu {
                 &format!(
                     "Absolute linear acceleration of the load at its centre of mass C along {a}"
                 ),
-                move |m: &Self| m.outputs.as_ref().map_or(0.0, |o| o.load_acceleration[i]),
+                move |m: &Self| m.load_acceleration(i),
             )
             .unit("m/s2", Some("g"))
             .depends_on(all_states(DependencyKind::Dependent));
@@ -180,11 +181,7 @@ impl BumperFmu {
                 format!("load.alpha.{a}"),
                 Output,
                 &format!("Absolute angular acceleration of the load about {a}"),
-                move |m: &Self| {
-                    m.outputs
-                        .as_ref()
-                        .map_or(0.0, |o| o.load_acceleration[3 + i])
-                },
+                move |m: &Self| m.load_acceleration(3 + i),
             )
             .unit("rad/s2", None)
             .depends_on(all_states(DependencyKind::Dependent));
@@ -246,7 +243,7 @@ impl BumperFmu {
                     "Elongation of strut {} from its static length (positive = extension)",
                     i + 1
                 ),
-                move |m: &Self| m.outputs.as_ref().map_or(0.0, |o| o.strut_elongation[i]),
+                move |m: &Self| m.sample().map_or(0.0, |o| o.strut_elongation[i]),
             )
             .unit("m", Some("mm"))
             .depends_on(pose_states(DependencyKind::Dependent));
@@ -259,7 +256,7 @@ impl BumperFmu {
                     "Axial force of strut {}, k·Δl + c·Δl' (positive = tension)",
                     i + 1
                 ),
-                move |m: &Self| m.outputs.as_ref().map_or(0.0, |o| o.strut_force[i]),
+                move |m: &Self| m.sample().map_or(0.0, |o| o.strut_force[i]),
             )
             .unit("N", None)
             .depends_on({
@@ -323,6 +320,23 @@ impl BumperFmu {
             field!(exceeded),
         )
         .depends_on(history());
+    }
+
+    /// Whether the co-simulation step observes every internal step (appended at the end of
+    /// the table).
+    fn observation_rows(t: &mut TableBuilder<BumperFmu>) {
+        t.stored(
+            "peak.enable",
+            Causality::Parameter,
+            "Track the running results over every internal step (true, the default): the \
+             peaks peak.*, the ratios sar.*, the inertial unit's peaks and ranges, the running \
+             SRS. false, a lean co-simulation for a master that reads instantaneous outputs \
+             only: an internal step is checked (validity.strokeLimit, peak.stroke, the end \
+             stops' count, the runaway guard) but not observed, the outputs are computed when \
+             read, every other peak.* and sar.* reads NaN (not tracked), and srs.enable or an \
+             imu.range.* is refused",
+            field!(peak_enable),
+        );
     }
 
     /// The hinge geometry (Table 1).
