@@ -262,16 +262,19 @@ impl BumperFmu {
             return Ok(());
         }
         let needs = if self.srs.enable {
-            Some("srs.enable = true")
+            Some(("the running SRS (srs.enable = true)", "srs.enable = false"))
         } else if self.imu.range_f > 0.0 || self.imu.range_omega > 0.0 {
-            Some("an inertial-unit range (imu.range.f or imu.range.omega > 0)")
+            Some((
+                "an inertial-unit range (imu.range.f or imu.range.omega > 0)",
+                "the ranges to 0",
+            ))
         } else {
             None
         };
-        if let Some(what) = needs {
+        if let Some((what, off)) = needs {
             return Err(ModelFailure::Invalid(format!(
                 "{what} needs every internal step observed, which parameter peak.enable = false \
-                 turns off: set peak.enable = true or turn it off"
+                 turns off: set peak.enable = true, or {off}"
             )));
         }
         self.peaks.untrack_all_but_struts();
