@@ -17,7 +17,7 @@ use crate::fmi::model::{ModelFailure, StepOutcome};
 use crate::physics::large_motion::{Kinematics, Observed, Outputs, Plant, PlantState};
 use crate::physics::model::carry;
 use crate::physics::simulation::Sample;
-use crate::physics::solver::Input;
+use crate::physics::solver::{all_finite, Input};
 use nalgebra::{Vector3, Vector6};
 use std::cell::OnceCell;
 
@@ -178,7 +178,7 @@ impl BumperFmu {
             (Some(t), PlantState::Linear(x)) => {
                 self.state = *x;
                 self.shown_base = held.at_o(t);
-                self.outputs.take();
+                self.outputs = OnceCell::new();
             }
             _ => {}
         }
@@ -217,12 +217,7 @@ impl BumperFmu {
         if self.plant.is_none() || self.solver.is_none() {
             return Err(ModelFailure::Invalid("not initialized".into()));
         }
-        if self
-            .input
-            .iter()
-            .chain(self.input_derivative.iter())
-            .any(|v| !v.is_finite())
-        {
+        if !(all_finite(self.input.as_slice()) && all_finite(self.input_derivative.as_slice())) {
             return Err(ModelFailure::Discard(format!(
                 "a base input or its derivative is not finite ({:?}); the step is not taken",
                 self.input.as_slice()
