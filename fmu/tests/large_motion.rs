@@ -11,7 +11,7 @@ use num_dual::Dual64;
 use std::f64::consts::PI;
 use stewart_bumper::large_motion::{
     from_rotation_vector, EndStops, Kinematics, LargeMotion, LinearWithStops, NonlinearModel,
-    NonlinearState, Outputs, Plant,
+    NonlinearState, Observed, Outputs, Plant,
 };
 use stewart_bumper::simulation::simulate_plant;
 use stewart_bumper::solver::{FirstOrderSystem, Method, Solver, SolverSettings};
@@ -632,6 +632,7 @@ fn plant_interface_advances_like_simulate_and_checks_states() {
                 0.0,
                 0.05,
                 &input,
+                Observed::Outputs,
                 &mut Outputs::zeros(),
                 &mut |_, o| {
                     stroke = stroke.max(o.strut_elongation.amax());
@@ -672,6 +673,7 @@ fn plant_interface_advances_like_simulate_and_checks_states() {
                 0.0,
                 1e-4,
                 &input,
+                Observed::Outputs,
                 &mut Outputs::zeros(),
                 &mut |_, _| {}
             )
