@@ -20,8 +20,20 @@ use stewart_bumper::fmi::variables::{Causality, Kind};
 const H: f64 = 1e-4;
 const STEPS: usize = 60;
 
+/// Settings made before initialization.
+type Setup = fn(&mut Fmu);
+
+/// What a master reads after a step: load.a.z first and alone, every Real variable, the end
+/// stops' count, validity.exceeded.
+struct Read {
+    first: f64,
+    reals: Vec<f64>,
+    contacts: i32,
+    exceeded: bool,
+}
+
 /// The plants and solvers the lean mode must serve, each as its settings.
-fn configurations() -> Vec<(&'static str, fn(&mut Fmu))> {
+fn configurations() -> Vec<(&'static str, Setup)> {
     vec![
         ("linear, rk4", |_| {}),
         ("linear, exact", |f| {
@@ -39,7 +51,7 @@ fn configurations() -> Vec<(&'static str, fn(&mut Fmu))> {
     ]
 }
 
-fn instance(api: Api, lean: bool, setup: fn(&mut Fmu)) -> Fmu {
+fn instance(api: Api, lean: bool, setup: Setup) -> Fmu {
     Fmu::initialized(api, |f| {
         setup(f);
         assert_eq!(f.set_bool(&[vr("peak.enable")], &[!lean]), OK);
@@ -64,9 +76,8 @@ fn real_names() -> Vec<&'static str> {
         .collect()
 }
 
-/// Runs the z impact and returns, after each step, load.a.z read first and alone, then every
-/// Real variable, the end stops' count and validity.exceeded; and the statuses.
-fn run(f: &mut Fmu) -> (Vec<(f64, Vec<f64>, i32, bool)>, Vec<i32>) {
+/// Runs the z impact and returns what is read after each step, and the statuses.
+fn run(f: &mut Fmu) -> (Vec<Read>, Vec<i32>) {
     let mut out = Vec::new();
     let mut statuses = Vec::new();
     for k in 0..STEPS {
@@ -76,7 +87,12 @@ fn run(f: &mut Fmu) -> (Vec<(f64, Vec<f64>, i32, bool)>, Vec<i32>) {
         let first = f.real("load.a.z");
         let (_, contacts) = f.get_int(&[vr("stop.contacts")]);
         let (_, exceeded) = f.get_bool(&[vr("validity.exceeded")]);
-        out.push((first, f.snapshot(), contacts[0], exceeded[0]));
+        out.push(Read {
+            first,
+            reals: f.snapshot(),
+            contacts: contacts[0],
+            exceeded: exceeded[0],
+        });
     }
     (out, statuses)
 }
@@ -91,23 +107,17 @@ fn the_lean_mode_reports_the_observed_outputs_bit_for_bit() {
             assert_eq!(full_statuses, lean_statuses, "{api:?} {what}: statuses");
             let mut compared = 0;
             for (k, (a, b)) in full.iter().zip(&lean).enumerate() {
-                assert_eq!(
-                    a.0.to_bits(),
-                    b.0.to_bits(),
-                    "{api:?} {what}, step {k}: load.a.z"
-                );
-                assert_eq!(
-                    (a.2, a.3),
-                    (b.2, b.3),
-                    "{api:?} {what}, step {k}: stops, validity"
-                );
+                let step = format!("{api:?} {what}, step {k}");
+                assert_eq!(a.first.to_bits(), b.first.to_bits(), "{step}: load.a.z");
+                assert_eq!(a.contacts, b.contacts, "{step}: stop.contacts");
+                assert_eq!(a.exceeded, b.exceeded, "{step}: validity.exceeded");
                 for (i, name) in names.iter().enumerate() {
-                    let (p, q) = (a.1[i], b.1[i]);
+                    let (p, q) = (a.reals[i], b.reals[i]);
                     if untracked(name) {
                         assert!(p.is_finite(), "{api:?} {what}: {name} = {p} observed");
                         assert!(q.is_nan(), "{api:?} {what}: {name} = {q} in the lean mode");
                     } else {
-                        assert_eq!(p.to_bits(), q.to_bits(), "{api:?} {what}, step {k}: {name}");
+                        assert_eq!(p.to_bits(), q.to_bits(), "{step}: {name}");
                         compared += 1;
                     }
                 }
@@ -117,8 +127,8 @@ fn the_lean_mode_reports_the_observed_outputs_bit_for_bit() {
                 "{api:?} {what}: {compared} values equal over {STEPS} steps ({} warnings), \
                  peak.stroke {:.4e} m, stop.contacts {}",
                 statuses.len(),
-                full[STEPS - 1].1[names.iter().position(|n| *n == "peak.stroke").unwrap()],
-                full[STEPS - 1].2
+                full[STEPS - 1].reals[names.iter().position(|n| *n == "peak.stroke").unwrap()],
+                full[STEPS - 1].contacts
             );
         }
     }
@@ -161,7 +171,7 @@ fn a_lean_fmu_state_restores_bit_for_bit() {
 
 #[test]
 fn what_needs_every_step_observed_is_refused_with_the_lean_mode() {
-    let cases: [(&str, fn(&mut Fmu)); 2] = [
+    let cases: [(&str, Setup); 2] = [
         ("srs.enable", |f| {
             assert_eq!(f.set_bool(&[vr("srs.enable")], &[true]), OK)
         }),
