@@ -109,6 +109,21 @@ def test_outputs_are_consistent(tag):
     assert run.final["peak.stroke"] > 0.1 * 0.219
 
 
+@pytest.mark.parametrize("tag", TAGS)
+def test_lean_cosimulation_matches_exact_held_solution(tag):
+    """With peak.enable = false (outputs made when read, no running peaks: docs/fmpy.md) the
+    load.a history still equals the exact solution of the held record, peak.stroke and
+    validity.exceeded are still tracked, and the peaks and SAR it does not track read NaN."""
+    run = runs.fmpy_run(tag, "z", start_values=(("peak.enable", False),))
+    _check_against_exact(f"{tag} z, peak.enable = false", run, "z")
+    for a in pulses.AXES:
+        for name in (f"peak.load.a.{a}", f"peak.base.a.{a}", f"sar.{a}"):
+            assert math.isnan(run.final[name]), (name, run.final[name])
+    observed = runs.fmpy_run(tag, "z")
+    assert run.final["peak.stroke"] == observed.final["peak.stroke"]
+    assert run.final["validity.exceeded"] and observed.final["validity.exceeded"]
+
+
 # --- 2. Table 4 through the FMUs ---------------------------------------------------------------
 
 

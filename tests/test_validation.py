@@ -225,6 +225,8 @@ CONTRACT.update({
     "peak.imu.omega": ("output", "rad/s", None),
     "imu.saturated": ("output", None, None),
 })
+# The lean co-simulation (docs/fmpy.md): whether every internal step is observed.
+CONTRACT["peak.enable"] = ("parameter", None, None)
 
 
 def test_interface_matches_the_contract(fmu):
