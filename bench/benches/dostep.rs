@@ -16,12 +16,15 @@ const H: f64 = 1e-5;
 /// Steps per benchmark iteration: 20 ms, the z impact (0–13 ms) and its aftermath. Each
 /// iteration continues from the state the previous one left (a repeated impact).
 const STEPS: usize = 2000;
-/// The FMU's methods benchmarked: solver.method, name, goal of the interleaved ratio to the
-/// fair C loop (none for dopri45).
-const METHODS: [(i32, &str, f64); 3] = [
-    (1, "rk4", 1.0),
-    (2, "dopri45", f64::INFINITY),
-    (3, "exact", 0.6),
+/// The FMU's configurations benchmarked: solver.method, peak.enable, name, goal of the
+/// interleaved ratio to the fair C loop (none for dopri45). `_lean`: peak.enable = false, the
+/// lean co-simulation (outputs made when read, no running peaks).
+const METHODS: [(i32, bool, &str, f64); 5] = [
+    (1, true, "rk4", 1.0),
+    (2, true, "dopri45", f64::INFINITY),
+    (3, true, "exact", 0.6),
+    (1, false, "rk4_lean", 1.0),
+    (3, false, "exact_lean", 0.6),
 ];
 
 fn main() {
@@ -45,8 +48,8 @@ fn main() {
     let mut naive = vec![0.0; STEPS];
     dense.naive_rk4_run(&mut x, &a_z, H, &mut naive);
     assert_eq!(naive, reference, "the fair and the naive C loops disagree");
-    for (method, name) in [(1, "rk4"), (3, "exact")] {
-        let mut s = Slave::new(&lib, method, H);
+    for (method, peaks, name, _) in METHODS.into_iter().filter(|m| m.0 != 2) {
+        let mut s = Slave::observing(&lib, method, H, peaks);
         let worst = a_z
             .iter()
             .zip(&reference)
@@ -81,8 +84,8 @@ fn main() {
             black_box(out[STEPS - 1])
         })
     });
-    for (method, name, _) in METHODS {
-        let mut s = Slave::new(&lib, method, H);
+    for (method, peaks, name, _) in METHODS {
+        let mut s = Slave::observing(&lib, method, H, peaks);
         group.bench_function(format!("fmu_{name}"), |b| {
             b.iter(|| {
                 let mut last = 0.0;
@@ -119,8 +122,8 @@ fn main() {
         600,
     );
     report::print_interleaved("fair C RK4 loop / naive C RK4 loop", m, f64::INFINITY);
-    for (method, name, goal) in METHODS {
-        let mut s = Slave::new(&lib, method, H);
+    for (method, peaks, name, goal) in METHODS {
+        let mut s = Slave::observing(&lib, method, H, peaks);
         let m = report::interleaved(
             || {
                 for &a in black_box(&a_z) {
@@ -150,7 +153,7 @@ fn main() {
     }
     let ids: Vec<(String, String, f64)> = METHODS
         .iter()
-        .map(|&(_, name, goal)| {
+        .map(|&(_, _, name, goal)| {
             (
                 format!("doStep {name} / fair C RK4 loop"),
                 format!("dostep/fmu_{name}"),
