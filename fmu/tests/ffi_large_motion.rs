@@ -286,11 +286,14 @@ fn state_round_trips_in_contact() {
 
 #[test]
 fn a_runaway_state_is_discarded_and_the_last_good_one_kept() {
-    for api in APIS {
+    // Observing every internal step, and in the lean mode (peak.enable = false), whose
+    // peak.stroke the refused step must restore too.
+    for (api, observe) in APIS.into_iter().flat_map(|api| [(api, true), (api, false)]) {
         // A base acceleration no bumper survives (1e6 g down, held): the load leaves the
         // base and the struts lengthen without bound.
         let mut f = Fmu::initialized(api, |f| {
             assert_eq!(f.set_int(&[vr("massModel"), vr("kinematics")], &[2, 2]), OK);
+            assert_eq!(f.set_bool(&[vr("peak.enable")], &[observe]), OK);
         });
         let mut discarded = None;
         for k in 0..STEPS {
@@ -308,7 +311,10 @@ fn a_runaway_state_is_discarded_and_the_last_good_one_kept() {
             }
             assert_eq!(s, OK, "{:#?}", f.log.entries());
         }
-        assert!(discarded.is_some(), "{api:?}: the runaway is caught");
+        assert!(
+            discarded.is_some(),
+            "{api:?} peak.enable = {observe}: the runaway is caught"
+        );
         f.log
             .expect(DISCARD, &["ran away", "the step is not taken"]);
     }

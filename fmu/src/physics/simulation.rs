@@ -155,6 +155,17 @@ impl Peaks {
         self.base_moment = f64::NAN;
     }
 
+    /// What [`update_struts`](Self::update_struts) changes: the stroke and the end stops'
+    /// count and contacts, to restore after a refused step.
+    pub fn struts(&self) -> (f64, u64, Mode) {
+        (self.stroke, self.stop_contacts, self.in_stop)
+    }
+
+    /// Restores what [`struts`](Self::struts) gave.
+    pub fn restore_struts(&mut self, (stroke, contacts, in_stop): (f64, u64, Mode)) {
+        (self.stroke, self.stop_contacts, self.in_stop) = (stroke, contacts, in_stop);
+    }
+
     /// Takes the struts' part of the outputs `o` into the running peaks: the stroke and the
     /// end stops' entries (all that `peak.enable = false` tracks; the stops' part only where
     /// `o` holds every output, as on every plant with stops).

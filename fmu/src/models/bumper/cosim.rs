@@ -90,9 +90,12 @@ impl BumperFmu {
             Observed::Struts
         };
         let full = self.peak_enable;
-        // Stepped in place; restored from this when the step is refused.
+        // The state and what the observer tracks are changed in place; a refused step
+        // restores them from these (in the lean mode only the struts' peaks change).
         let before = self.plant_state;
-        let mut peaks = self.peaks;
+        let tracked_before = full.then_some((self.peaks, self.imu));
+        let struts_before = self.peaks.struts();
+        let peaks = &mut self.peaks;
         let mut exceeded = self.exceeded;
         let mut runaway = None;
         // The time of the internal step last observed (its outputs are in step_outputs).
@@ -107,7 +110,7 @@ impl BumperFmu {
         // The inertial unit reads every internal step; the base's Ω there is exact for the
         // angular input linear over the step (as integrate_base_omega and the nonlinear
         // state have it).
-        let mut imu = self.imu;
+        let imu = &mut self.imu;
         let mut saturated_at = None;
         let (gravity, omega0) = (self.large.gravity, self.base_omega);
         let base_omega_at = |t: f64| -> [f64; 3] {
@@ -162,6 +165,10 @@ impl BumperFmu {
         };
         if let Some(why) = refusal {
             self.plant_state = before;
+            match tracked_before {
+                Some((peaks, imu)) => (self.peaks, self.imu) = (peaks, imu),
+                None => self.peaks.restore_struts(struts_before),
+            }
             return Err(ModelFailure::Discard(why));
         }
         self.srs.advance_bank(time);
@@ -183,9 +190,7 @@ impl BumperFmu {
             _ => {}
         }
         self.mirror_hysteresis();
-        self.peaks = peaks;
         self.exceeded = exceeded;
-        self.imu = imu;
         match &self.plant_state {
             PlantState::Nonlinear(x) => self.base_omega = [x[13], x[14], x[15]],
             PlantState::NonlinearHysteretic(x) => self.base_omega = [x[13], x[14], x[15]],
