@@ -93,7 +93,7 @@ impl BumperFmu {
         // The state and what the observer tracks are changed in place; a refused step
         // restores them from these (in the lean mode only the struts' peaks change).
         let before = self.plant_state;
-        let tracked_before = full.then_some((self.peaks, self.imu));
+        let tracked_before = full.then(|| (self.peaks, self.imu));
         let struts_before = self.peaks.struts();
         let peaks = &mut self.peaks;
         let mut exceeded = self.exceeded;
