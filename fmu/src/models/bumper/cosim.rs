@@ -16,8 +16,9 @@ use super::{mirror, BumperFmu};
 use crate::fmi::model::{ModelFailure, StepOutcome};
 use crate::physics::large_motion::{Kinematics, Observed, Outputs, Plant, PlantState};
 use crate::physics::model::carry;
+use crate::physics::numerics::all_finite;
 use crate::physics::simulation::Sample;
-use crate::physics::solver::{all_finite, Input};
+use crate::physics::solver::Input;
 use nalgebra::{Vector3, Vector6};
 use std::cell::OnceCell;
 

@@ -404,7 +404,7 @@ impl Solver {
             };
             let (mut next, mut taken) = step(self, x, t, h, mode)?;
             system.project(&mut next);
-            if !all_finite(next.as_slice()) {
+            if !crate::physics::numerics::all_finite(next.as_slice()) {
                 return Err(SolverError::NonFinite { time: t + taken });
             }
             if events {
@@ -468,11 +468,4 @@ impl Solver {
         }
         (at_hi, hi)
     }
-}
-
-/// Whether every value is finite, in one pass without a branch per value (the checks of every
-/// internal step and every communication step).
-#[inline]
-pub fn all_finite(values: &[f64]) -> bool {
-    values.iter().fold(true, |finite, v| finite & v.is_finite())
 }
