@@ -59,6 +59,46 @@ impl Input for HeldInput {
     }
 }
 
+/// What every internal step of a communication step is checked for, in both modes, and what
+/// the checks found.
+struct Checks {
+    /// Linear kinematics: each strut's stroke limit [m] (validity.strokeLimit times its static
+    /// length); `None` for nonlinear kinematics, whose runs leave validity.exceeded false.
+    stroke_limits: Option<[f64; 6]>,
+    /// The plants that can run away (all but the paper's linear model without stops, which far
+    /// out stays the linear model, as validity.exceeded says): their static strut lengths.
+    runaway_lengths: Option<[f64; 6]>,
+    exceeded: bool,
+    runaway: Option<String>,
+    /// The time of the internal step last checked (its outputs are in step_outputs).
+    last: Option<f64>,
+}
+
+impl Checks {
+    fn new(plant: &Plant, lengths: [f64; 6], stroke_limit: f64, exceeded: bool) -> Checks {
+        let linear = plant.kinematics() == Kinematics::Linear;
+        Checks {
+            stroke_limits: linear.then(|| lengths.map(|l| stroke_limit * l)),
+            runaway_lengths: (!matches!(plant, Plant::Linear(_))).then_some(lengths),
+            exceeded,
+            runaway: None,
+            last: None,
+        }
+    }
+
+    /// Checks the outputs `o` of the internal step that ends at t.
+    #[inline]
+    fn check(&mut self, t: f64, o: &Outputs) {
+        if let (Some(lengths), None) = (&self.runaway_lengths, &self.runaway) {
+            self.runaway = runaway_cause(o, lengths).map(|cause| format!("t = {t} s: {cause}"));
+        }
+        if let (Some(limits), false) = (&self.stroke_limits, self.exceeded) {
+            self.exceeded = (0..6).any(|i| o.strut_elongation[i].abs() > limits[i]);
+        }
+        self.last = Some(t);
+    }
+}
+
 impl BumperFmu {
     /// One communication step from `time`: refused (the state kept) for an input that is not
     /// finite, a solver.step the time cannot resolve, a solver failure, or a large-motion
@@ -78,29 +118,24 @@ impl BumperFmu {
             slope: self.input_derivative,
             com: plant.parameters().load.com,
         };
-        let lengths = model.hexapod.lengths;
-        let limit = self.stroke_limit;
-        // validity.exceeded is the linear kinematics' flag: nonlinear runs leave it false.
-        let linear = plant.kinematics() == Kinematics::Linear;
-        // The paper's linear model without stops has no runaway to guard against: far out it
-        // stays the linear model, and validity.exceeded says so.
-        let guard = !matches!(plant, Plant::Linear(_));
-        let observed = if self.peak_enable {
+        let mut checks = Checks::new(
+            plant,
+            model.hexapod.lengths,
+            self.stroke_limit,
+            self.exceeded,
+        );
+        let full = self.peak_enable;
+        let observed = if full {
             Observed::Outputs
         } else {
             Observed::Struts
         };
-        let full = self.peak_enable;
         // The state and what the observer tracks are changed in place; a refused step
         // restores them from these (in the lean mode only the struts' peaks change).
         let before = self.plant_state;
         let tracked_before = full.then(|| (self.peaks, self.imu));
         let struts_before = self.peaks.struts();
         let peaks = &mut self.peaks;
-        let mut exceeded = self.exceeded;
-        let mut runaway = None;
-        // The time of the internal step last observed (its outputs are in step_outputs).
-        let mut last = None;
         // The input applied from the step's start counts towards the running peaks; the state
         // there is the last step's end, already observed.
         if full {
@@ -121,13 +156,7 @@ impl BumperFmu {
             })
         };
         let mut observe = |t: f64, o: &Outputs| {
-            if guard && runaway.is_none() {
-                runaway = runaway_cause(o, &lengths).map(|cause| format!("t = {t} s: {cause}"));
-            }
-            if linear && !exceeded {
-                exceeded = (0..6).any(|i| o.strut_elongation[i].abs() > limit * lengths[i]);
-            }
-            last = Some(t);
+            checks.check(t, o);
             if !full {
                 peaks.update_struts(o);
                 return;
@@ -157,7 +186,7 @@ impl BumperFmu {
             &mut self.step_outputs,
             &mut observe,
         );
-        let refusal = match (advanced, runaway) {
+        let refusal = match (advanced, checks.runaway) {
             (Err(e), _) => Some(e.to_string()),
             (Ok(()), Some(cause)) => Some(format!(
                 "{cause}; the step is not taken (the state before it is kept)"
@@ -173,25 +202,46 @@ impl BumperFmu {
             return Err(ModelFailure::Discard(why));
         }
         self.srs.advance_bank(time);
-        let newly_exceeded = exceeded && !self.exceeded;
-        match (last, &self.plant_state) {
-            (Some(t), _) if plant.observes_all(observed) => {
+        let newly_exceeded = checks.exceeded && !self.exceeded;
+        self.exceeded = checks.exceeded;
+        if let Some(t) = checks.last {
+            self.show_step_end(t, held.at_o(t), observed);
+        }
+        self.advance_clock(time, step);
+        Ok(StepOutcome {
+            warning: self.step_warning(newly_exceeded, saturated_at),
+        })
+    }
+
+    /// What the table shows after an accepted step whose last internal step ended at t under
+    /// the base acceleration `base` (at O): the outputs the plant wrote there, or, where it
+    /// wrote only the struts' elongation (the lean mode's linear model), the state alone, the
+    /// outputs then waiting for a reader.
+    fn show_step_end(&mut self, t: f64, base: Vector6<f64>, observed: Observed) {
+        let all = self
+            .plant
+            .as_ref()
+            .is_some_and(|p| p.observes_all(observed));
+        match &self.plant_state {
+            PlantState::Linear(x) if !all => {
+                self.state = *x;
+                self.shown_base = base;
+                self.outputs = OnceCell::new();
+            }
+            _ => {
                 let o = &self.step_outputs;
                 self.mode = o.mode;
-                let sample = Sample::new(t, o, held.at_o(t));
+                let sample = Sample::new(t, o, base);
                 mirror(&mut self.state, &sample);
                 self.outputs = OnceCell::from(sample);
             }
-            // The linear model's state is the table's; its outputs wait for a reader.
-            (Some(t), PlantState::Linear(x)) => {
-                self.state = *x;
-                self.shown_base = held.at_o(t);
-                self.outputs = OnceCell::new();
-            }
-            _ => {}
         }
         self.mirror_hysteresis();
-        self.exceeded = exceeded;
+    }
+
+    /// Ω and the time at the end of an accepted step of `step` from `time`; the input's
+    /// derivative is spent.
+    fn advance_clock(&mut self, time: f64, step: f64) {
         match &self.plant_state {
             PlantState::Nonlinear(x) => self.base_omega = [x[13], x[14], x[15]],
             PlantState::NonlinearHysteretic(x) => self.base_omega = [x[13], x[14], x[15]],
@@ -203,8 +253,12 @@ impl BumperFmu {
         // An input derivative is for the communication step that follows it (FMI 2 §4.2.1):
         // the next step holds the value last set unless the master gives a new derivative.
         self.input_derivative = Vector6::zeros();
-        // Built only when there is something to say: most steps have no warning.
-        let warning = match (newly_exceeded, saturated_at) {
+    }
+
+    /// The step's warning, built only when there is something to say (most steps have none):
+    /// a first exceedance of the stroke limit, a first saturation of the inertial unit at t.
+    fn step_warning(&self, newly_exceeded: bool, saturated_at: Option<f64>) -> Option<String> {
+        match (newly_exceeded, saturated_at) {
             (false, None) => None,
             (true, None) => Some(self.exceedance_warning()),
             (false, Some(t)) => Some(self.imu.warning(t)),
@@ -213,8 +267,7 @@ impl BumperFmu {
                 self.exceedance_warning(),
                 self.imu.warning(t)
             )),
-        };
-        Ok(StepOutcome { warning })
+        }
     }
 
     /// The refusals before a step is tried: not initialized, an input that is not finite, an
