@@ -4,8 +4,9 @@
 //! allocate (wrong token, a bad blob, an exitInitializationMode error, free with states
 //! outstanding), and a model-exchange cycle (states, derivatives, a directional derivative, an
 //! event, FMU state round trip). The co-simulation cycles go round four plants (cycle k mod 4:
-//! the paper's linear model with rk4 and the running SRS; the exact solver; nonlinear kinematics
-//! with end stops and gravity; nonlinear kinematics with dopri45), the model-exchange cycles
+//! the paper's linear model with rk4 and the running SRS; the exact solver in the lean mode
+//! (peak.enable = false, outputs made when read); nonlinear kinematics with end stops and
+//! gravity; nonlinear kinematics with dopri45, lean too), the model-exchange cycles
 //! round two (linear; nonlinear with end stops), and every other cycle frees with FMU states
 //! outstanding: so four cycles reach every path, and more only repeat them. Loads the cdylib next
 //! to this binary (`target/<profile>/`), or `STEWART_BUMPER_SO`.
@@ -55,7 +56,12 @@ fn configure_plant(f: &mut Fmu, k: usize) {
     let large_motion = [vr("massModel"), vr("kinematics")];
     match k % 4 {
         0 => {}
-        1 => assert_eq!(f.set_int(&[vr("solver.method")], &[3]), OK),
+        1 => {
+            assert_eq!(f.set_int(&[vr("solver.method")], &[3]), OK);
+            // The lean co-simulation: outputs made when read.
+            let flags = [vr("srs.enable"), vr("peak.enable")];
+            assert_eq!(f.set_bool(&flags, &[false, false]), OK);
+        }
         2 => {
             assert_eq!(f.set_int(&large_motion, &[2, 2]), OK);
             assert_eq!(
@@ -67,7 +73,8 @@ fn configure_plant(f: &mut Fmu, k: usize) {
         _ => {
             assert_eq!(f.set_int(&large_motion, &[2, 2]), OK);
             assert_eq!(f.set_int(&[vr("solver.method")], &[2]), OK);
-            assert_eq!(f.set_bool(&[vr("srs.enable")], &[false]), OK);
+            let flags = [vr("srs.enable"), vr("peak.enable")];
+            assert_eq!(f.set_bool(&flags, &[false, false]), OK);
         }
     }
 }
