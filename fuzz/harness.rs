@@ -18,6 +18,7 @@ use std::cell::Cell;
 use std::ffi::{c_char, c_int, c_void, CString};
 use std::sync::Once;
 
+use fmi_host::fmi3::LogMessageCallback as Fmi3Logger;
 use fmi_host::Callbacks as Fmi2Callbacks;
 
 #[cfg(not(any(feature = "shock-pulse", feature = "foundation")))]
@@ -29,8 +30,6 @@ use stewart_bumper::instance::{FmuModel, Instance};
 use stewart_bumper::shock_pulse_fmu::ShockPulseFmu as Model;
 
 type Ptr = *mut c_void;
-
-type Fmi3Logger = unsafe extern "C" fn(Ptr, i32, *const c_char, *const c_char);
 
 // The FMI functions the library exports (fmi2Functions.h, fmi3Functions.h), resolved by the
 // linker from the `stewart_bumper` rlib.

@@ -1,256 +1,29 @@
-//! The FMI 2 C API as a Rust host sees it (fmi2Functions.h, fmi2FunctionTypes.h), and one
-//! loader of it: the signatures of the functions a host calls, the callbacks it passes to
-//! fmi2Instantiate, and [`Fmi2`], every FMI 2 function resolved from a shared library by one
-//! [`Fmi2::load`]. Written once for the project's own hosts (the benches, `cargo xtask
-//! linearize`, the C-ABI tests; the fuzzer shares the C types but calls the FMU it links).
+//! The FMI 2 and FMI 3 C APIs as a Rust host sees them, and one loader of each: the C types a
+//! host passes and the signature of every function ([`fmi2`], after fmi2FunctionTypes.h;
+//! [`fmi3`], after fmi3FunctionTypes.h), and the structs of function pointers [`Fmi2`] (all 45
+//! FMI 2 functions) and [`Fmi3`] (all 75 FMI 3 functions), each resolved from a shared library
+//! by one `load(path)` from one list of (field, type, symbol), or by `from_library` from a
+//! library already loaded: a host that drives both APIs of one binary loads it once and takes
+//! both from it. The error ([`LoadError`]) names the library and the missing symbol.
 //!
-//! A crate of its own, not a module of the FMU: the FMU's cdylib exports this API and must not
-//! carry libloading, and the FMU's tests load the cdylib through it (see docs/dependencies.md).
-//! Nothing here depends on the FMU; the FMU's side of the same C types is `fmu/src/fmi/fmi2.rs`.
+//! Written once for the project's own hosts: the benches and `cargo xtask linearize` (FMI 2),
+//! the C-ABI tests (both APIs, `fmu/tests/ffi_common/`); the fuzzer shares the C types but
+//! calls the FMU it links. The FMI 2 names are at the crate's root too (`fmi_host::Fmi2`,
+//! `fmi_host::Callbacks`, ...), as the hosts have always named them.
+//!
+//! A crate of its own, not a module of the FMU: the FMU's cdylib exports these APIs and must
+//! not carry libloading, and the FMU's tests load the cdylib through it (see
+//! docs/dependencies.md). Nothing here depends on the FMU; the FMU's side of the same C types
+//! is `fmu/src/fmi/fmi2.rs` and `fmu/src/fmi/fmi3.rs`.
 
-use libloading::Library;
-use std::ffi::{c_char, c_int, c_void};
-use std::fmt;
-use std::path::{Path, PathBuf};
+mod load;
 
-/// fmi2Component.
-pub type Component = *mut c_void;
-/// fmi2FMUstate.
-pub type State = *mut c_void;
+pub mod fmi2;
+pub mod fmi3;
 
-/// fmi2CallbackLogger, non-variadic: a Rust host cannot define a variadic function, the FMU
-/// passes no variadic arguments (it removes `%` from its messages), and on x86-64 System V a
-/// non-variadic callee reads the fixed arguments as passed.
-pub type Logger =
-    unsafe extern "C" fn(Component, *const c_char, c_int, *const c_char, *const c_char);
+pub use fmi2::*;
+pub use fmi3::Fmi3;
+pub use load::LoadError;
 
-/// fmi2CallbackFunctions as a host fills it.
-#[repr(C)]
-pub struct Callbacks {
-    pub logger: Option<Logger>,
-    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    pub step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
-    pub component_environment: *mut c_void,
-}
-
-/// fmi2EventInfo.
-#[repr(C)]
-#[derive(Debug, Default)]
-pub struct EventInfo {
-    pub new_discrete_states_needed: c_int,
-    pub terminate_simulation: c_int,
-    pub nominals_of_continuous_states_changed: c_int,
-    pub values_of_continuous_states_changed: c_int,
-    pub next_event_time_defined: c_int,
-    pub next_event_time: f64,
-}
-
-/// fmi2GetTypesPlatform, fmi2GetVersion.
-pub type Version = unsafe extern "C" fn() -> *const c_char;
-/// fmi2Instantiate: name, fmi2Type, GUID, resource location, callbacks, visible, logging on.
-pub type Instantiate = unsafe extern "C" fn(
-    *const c_char,
-    c_int,
-    *const c_char,
-    *const c_char,
-    *const Callbacks,
-    c_int,
-    c_int,
-) -> Component;
-/// fmi2SetupExperiment: tolerance defined, tolerance, start, stop defined, stop.
-pub type SetupExperiment = unsafe extern "C" fn(Component, c_int, f64, f64, c_int, f64) -> c_int;
-/// The calls that take the instance alone (fmi2EnterInitializationMode, fmi2Terminate, ...).
-pub type Simple = unsafe extern "C" fn(Component) -> c_int;
-pub type FreeInstance = unsafe extern "C" fn(Component);
-/// fmi2SetDebugLogging: logging on, number of categories, categories.
-pub type SetDebugLogging =
-    unsafe extern "C" fn(Component, c_int, usize, *const *const c_char) -> c_int;
-pub type GetReal = unsafe extern "C" fn(Component, *const u32, usize, *mut f64) -> c_int;
-pub type SetReal = unsafe extern "C" fn(Component, *const u32, usize, *const f64) -> c_int;
-/// fmi2GetInteger, and fmi2GetBoolean (an fmi2Boolean is a C int).
-pub type GetInteger = unsafe extern "C" fn(Component, *const u32, usize, *mut c_int) -> c_int;
-/// fmi2SetInteger, and fmi2SetBoolean.
-pub type SetInteger = unsafe extern "C" fn(Component, *const u32, usize, *const c_int) -> c_int;
-pub type GetString =
-    unsafe extern "C" fn(Component, *const u32, usize, *mut *const c_char) -> c_int;
-pub type SetString =
-    unsafe extern "C" fn(Component, *const u32, usize, *const *const c_char) -> c_int;
-/// fmi2SetRealInputDerivatives: value references, orders, values.
-pub type SetRealInputDerivatives =
-    unsafe extern "C" fn(Component, *const u32, usize, *const c_int, *const f64) -> c_int;
-/// fmi2GetRealOutputDerivatives: value references, orders, values.
-pub type GetRealOutputDerivatives =
-    unsafe extern "C" fn(Component, *const u32, usize, *const c_int, *mut f64) -> c_int;
-/// fmi2DoStep: current communication point, step, no set FMU state prior.
-pub type DoStep = unsafe extern "C" fn(Component, f64, f64, c_int) -> c_int;
-/// fmi2GetRealStatus: fmi2StatusKind, value.
-pub type GetRealStatus = unsafe extern "C" fn(Component, c_int, *mut f64) -> c_int;
-/// fmi2GetStatus (an fmi2Status), fmi2GetIntegerStatus, fmi2GetBooleanStatus.
-pub type GetIntegerStatus = unsafe extern "C" fn(Component, c_int, *mut c_int) -> c_int;
-pub type GetStringStatus = unsafe extern "C" fn(Component, c_int, *mut *const c_char) -> c_int;
-/// fmi2GetFMUstate, and fmi2FreeFMUstate.
-pub type GetState = unsafe extern "C" fn(Component, *mut State) -> c_int;
-pub type SetState = unsafe extern "C" fn(Component, State) -> c_int;
-pub type SerializedSize = unsafe extern "C" fn(Component, State, *mut usize) -> c_int;
-pub type Serialize = unsafe extern "C" fn(Component, State, *mut u8, usize) -> c_int;
-pub type Deserialize = unsafe extern "C" fn(Component, *const u8, usize, *mut State) -> c_int;
-pub type NewDiscreteStates = unsafe extern "C" fn(Component, *mut EventInfo) -> c_int;
-/// fmi2CompletedIntegratorStep: no set FMU state prior, enter event mode, terminate.
-pub type CompletedIntegratorStep =
-    unsafe extern "C" fn(Component, c_int, *mut c_int, *mut c_int) -> c_int;
-pub type SetTime = unsafe extern "C" fn(Component, f64) -> c_int;
-/// fmi2SetContinuousStates.
-pub type SetVector = unsafe extern "C" fn(Component, *const f64, usize) -> c_int;
-/// fmi2GetDerivatives, fmi2GetEventIndicators, fmi2GetContinuousStates, fmi2GetNominals...
-pub type GetVector = unsafe extern "C" fn(Component, *mut f64, usize) -> c_int;
-/// fmi2GetDirectionalDerivative: unknowns, knowns, seed, sensitivity.
-pub type DirectionalDerivative = unsafe extern "C" fn(
-    Component,
-    *const u32,
-    usize,
-    *const u32,
-    usize,
-    *const f64,
-    *mut f64,
-) -> c_int;
-
-/// Why a library could not be loaded: the path, and the symbol that is missing if the
-/// library itself opened.
-#[derive(Debug)]
-pub struct LoadError {
-    pub path: PathBuf,
-    pub symbol: Option<&'static str>,
-    pub cause: libloading::Error,
-}
-
-impl fmt::Display for LoadError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.symbol {
-            Some(symbol) => write!(
-                f,
-                "{} has no FMI 2 function {symbol}: {}",
-                self.path.display(),
-                self.cause
-            ),
-            None => write!(f, "cannot load {}: {}", self.path.display(), self.cause),
-        }
-    }
-}
-
-impl std::error::Error for LoadError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        Some(&self.cause)
-    }
-}
-
-/// The function of `symbol` in `library`, as a `T`.
-///
-/// # Safety
-/// `T` must be the C signature of that function.
-unsafe fn resolve<T: Copy>(
-    library: &Library,
-    path: &Path,
-    symbol: &'static str,
-) -> Result<T, LoadError> {
-    let name = format!("{symbol}\0");
-    // SAFETY: the caller's contract: `T` is the function's signature.
-    unsafe { library.get::<T>(name.as_bytes()) }
-        .map(|f| *f)
-        .map_err(|cause| LoadError {
-            path: path.to_owned(),
-            symbol: Some(symbol),
-            cause,
-        })
-}
-
-/// The struct of the functions and its loader, from one list of (field, type, symbol).
-macro_rules! fmi2 {
-    ($($field:ident: $type:ty = $symbol:literal,)*) => {
-        /// Every FMI 2 function of a loaded shared library (both interface types), and the
-        /// library, held so that the pointers stay valid as long as this value lives.
-        pub struct Fmi2 {
-            $(#[doc = concat!("`", $symbol, "`")] pub $field: $type,)*
-            library: Library,
-        }
-
-        impl Fmi2 {
-            /// Loads the shared library at `path` and resolves every FMI 2 function; the error
-            /// names the library and the first missing symbol.
-            ///
-            /// # Safety
-            /// Loading runs the library's initialisers, and the functions are called through
-            /// the FMI 2 signatures above: `path` must be an FMI 2 FMU's binary (the project's
-            /// own cdylib, whose initialisers are Rust statics only).
-            pub unsafe fn load(path: &Path) -> Result<Fmi2, LoadError> {
-                // SAFETY: the caller's contract.
-                let library = unsafe { Library::new(path) }.map_err(|cause| LoadError {
-                    path: path.to_owned(),
-                    symbol: None,
-                    cause,
-                })?;
-                Ok(Fmi2 {
-                    // SAFETY: each field's type is the C signature of its symbol
-                    // (fmi2FunctionTypes.h).
-                    $($field: unsafe { resolve(&library, path, $symbol)? },)*
-                    library,
-                })
-            }
-        }
-    };
-}
-
-fmi2! {
-    get_types_platform: Version = "fmi2GetTypesPlatform",
-    get_version: Version = "fmi2GetVersion",
-    instantiate: Instantiate = "fmi2Instantiate",
-    free_instance: FreeInstance = "fmi2FreeInstance",
-    set_debug_logging: SetDebugLogging = "fmi2SetDebugLogging",
-    setup_experiment: SetupExperiment = "fmi2SetupExperiment",
-    enter_initialization_mode: Simple = "fmi2EnterInitializationMode",
-    exit_initialization_mode: Simple = "fmi2ExitInitializationMode",
-    terminate: Simple = "fmi2Terminate",
-    reset: Simple = "fmi2Reset",
-    get_real: GetReal = "fmi2GetReal",
-    set_real: SetReal = "fmi2SetReal",
-    get_integer: GetInteger = "fmi2GetInteger",
-    set_integer: SetInteger = "fmi2SetInteger",
-    get_boolean: GetInteger = "fmi2GetBoolean",
-    set_boolean: SetInteger = "fmi2SetBoolean",
-    get_string: GetString = "fmi2GetString",
-    set_string: SetString = "fmi2SetString",
-    get_fmu_state: GetState = "fmi2GetFMUstate",
-    set_fmu_state: SetState = "fmi2SetFMUstate",
-    free_fmu_state: GetState = "fmi2FreeFMUstate",
-    serialized_fmu_state_size: SerializedSize = "fmi2SerializedFMUstateSize",
-    serialize_fmu_state: Serialize = "fmi2SerializeFMUstate",
-    deserialize_fmu_state: Deserialize = "fmi2DeSerializeFMUstate",
-    get_directional_derivative: DirectionalDerivative = "fmi2GetDirectionalDerivative",
-    set_real_input_derivatives: SetRealInputDerivatives = "fmi2SetRealInputDerivatives",
-    get_real_output_derivatives: GetRealOutputDerivatives = "fmi2GetRealOutputDerivatives",
-    do_step: DoStep = "fmi2DoStep",
-    cancel_step: Simple = "fmi2CancelStep",
-    get_status: GetIntegerStatus = "fmi2GetStatus",
-    get_real_status: GetRealStatus = "fmi2GetRealStatus",
-    get_integer_status: GetIntegerStatus = "fmi2GetIntegerStatus",
-    get_boolean_status: GetIntegerStatus = "fmi2GetBooleanStatus",
-    get_string_status: GetStringStatus = "fmi2GetStringStatus",
-    enter_event_mode: Simple = "fmi2EnterEventMode",
-    new_discrete_states: NewDiscreteStates = "fmi2NewDiscreteStates",
-    enter_continuous_time_mode: Simple = "fmi2EnterContinuousTimeMode",
-    completed_integrator_step: CompletedIntegratorStep = "fmi2CompletedIntegratorStep",
-    set_time: SetTime = "fmi2SetTime",
-    set_continuous_states: SetVector = "fmi2SetContinuousStates",
-    get_derivatives: GetVector = "fmi2GetDerivatives",
-    get_event_indicators: GetVector = "fmi2GetEventIndicators",
-    get_continuous_states: GetVector = "fmi2GetContinuousStates",
-    get_nominals_of_continuous_states: GetVector = "fmi2GetNominalsOfContinuousStates",
-}
-
-impl Fmi2 {
-    /// The loaded library, for a host that resolves more than FMI 2 from it (the C-ABI tests
-    /// take the FMI 3 functions of the same binary).
-    pub fn library(&self) -> &Library {
-        &self.library
-    }
-}
+#[cfg(test)]
+mod tests;

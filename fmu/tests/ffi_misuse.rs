@@ -186,10 +186,10 @@ fn misuse_null_arrays() {
                     lib.fmi2.deserialize_fmu_state,
                 ),
                 Api::Fmi3 => (
-                    lib.fmi3_get_fmu_state,
-                    lib.fmi3_serialized_size,
-                    lib.fmi3_serialize,
-                    lib.fmi3_deserialize,
+                    lib.fmi3.get_fmu_state,
+                    lib.fmi3.serialized_fmu_state_size,
+                    lib.fmi3.serialize_fmu_state,
+                    lib.fmi3.deserialize_fmu_state,
                 ),
             };
             assert_eq!(get(f.c, std::ptr::null_mut()), ERROR);
@@ -645,7 +645,7 @@ fn misuse_wrong_token() {
     let env = std::sync::Arc::as_ptr(&sink) as *mut std::ffi::c_void;
     // SAFETY: valid strings; our logger with the sink as environment.
     let c = unsafe {
-        (lib.fmi3_instantiate_model_exchange)(
+        (lib.fmi3.instantiate_model_exchange)(
             c"me".as_ptr(),
             c"garbage".as_ptr(),
             std::ptr::null(),

@@ -345,12 +345,12 @@ fn me_derivatives_are_the_equations_of_motion() {
             assert_eq!(s, OK);
             assert!(z.iter().all(|&z| z == 1.0), "{z:?}");
             if api == Api::Fmi3 {
-                let me = ffi_common::me::me_lib();
+                let fmi3 = &lib().fmi3;
                 let (mut nx, mut nz) = (0usize, 7usize);
                 // SAFETY: a live handle and writable counts.
                 unsafe {
-                    assert_eq!((me.fmi3_get_number_of_continuous_states)(f.c, &mut nx), OK);
-                    assert_eq!((me.fmi3_get_number_of_event_indicators)(f.c, &mut nz), OK);
+                    assert_eq!((fmi3.get_number_of_continuous_states)(f.c, &mut nx), OK);
+                    assert_eq!((fmi3.get_number_of_event_indicators)(f.c, &mut nz), OK);
                 }
                 assert_eq!((nx, nz), (NX, 12));
             }
@@ -574,27 +574,11 @@ fn me_misuse_is_refused_with_a_message() {
 /// fmi3ActivateModelPartition fmi3Error, each with a message (fmpy resolves them all).
 #[test]
 fn scheduled_execution_is_refused_with_a_message() {
-    type InstantiateScheduled = unsafe extern "C" fn(
-        *const std::ffi::c_char,
-        *const std::ffi::c_char,
-        *const std::ffi::c_char,
-        u8,
-        u8,
-        *mut std::ffi::c_void,
-        Option<Fmi3Logger>,
-        *mut std::ffi::c_void,
-        *mut std::ffi::c_void,
-        *mut std::ffi::c_void,
-    ) -> *mut std::ffi::c_void;
-    type Activate = unsafe extern "C" fn(*mut std::ffi::c_void, u32, f64) -> i32;
-    let library = lib().fmi2.library();
-    // SAFETY: the symbols are the FMI 3 functions with these C signatures.
-    let (instantiate, activate): (InstantiateScheduled, Activate) = unsafe {
-        (
-            *library.get(b"fmi3InstantiateScheduledExecution\0").unwrap(),
-            *library.get(b"fmi3ActivateModelPartition\0").unwrap(),
-        )
-    };
+    let fmi3 = &lib().fmi3;
+    let (instantiate, activate) = (
+        fmi3.instantiate_scheduled_execution,
+        fmi3.activate_model_partition,
+    );
     let sink = LogSink::new();
     let token = std::ffi::CString::new(token()).unwrap();
     // SAFETY: valid strings, our logger with the sink as environment, no callbacks needed.
@@ -607,9 +591,9 @@ fn scheduled_execution_is_refused_with_a_message() {
             1,
             std::sync::Arc::as_ptr(&sink) as *mut std::ffi::c_void,
             Some(fmi3_logger),
-            std::ptr::null_mut(),
-            std::ptr::null_mut(),
-            std::ptr::null_mut(),
+            None,
+            None,
+            None,
         )
     };
     assert!(c.is_null());
@@ -625,26 +609,11 @@ fn scheduled_execution_is_refused_with_a_message() {
 /// dependencies (those of the modelDescription), and refuse what has none.
 #[test]
 fn fmi3_variable_dependencies_are_the_declared_ones() {
-    type Number = unsafe extern "C" fn(*mut std::ffi::c_void, u32, *mut usize) -> i32;
-    type List = unsafe extern "C" fn(
-        *mut std::ffi::c_void,
-        u32,
-        *mut usize,
-        *mut u32,
-        *mut usize,
-        *mut i32,
-        usize,
-    ) -> i32;
-    let library = lib().fmi2.library();
-    // SAFETY: the symbols are the FMI 3 functions with these C signatures.
-    let (number, list): (Number, List) = unsafe {
-        (
-            *library
-                .get(b"fmi3GetNumberOfVariableDependencies\0")
-                .unwrap(),
-            *library.get(b"fmi3GetVariableDependencies\0").unwrap(),
-        )
-    };
+    let fmi3 = &lib().fmi3;
+    let (number, list) = (
+        fmi3.get_number_of_variable_dependencies,
+        fmi3.get_variable_dependencies,
+    );
     let f = me_running(Api::Fmi3, |_| {});
     for name in [
         "der(load.v.x)",

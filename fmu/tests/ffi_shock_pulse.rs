@@ -11,14 +11,11 @@ mod ffi_common;
 
 use ffi_common::*;
 use std::f64::consts::PI;
-use std::ffi::{c_char, c_void, CString};
+use std::ffi::{c_void, CString};
 use std::path::{Path, PathBuf};
 
 const H: f64 = 1e-4;
 const G: f64 = 9.80665;
-
-type Fmi3SetString =
-    unsafe extern "C" fn(*mut c_void, *const u32, usize, *const *const c_char, usize) -> i32;
 
 /// fmi2SetString / fmi3SetString (the shared host's `Fmu` has no string setter: the bumper has
 /// no String variable).
@@ -26,15 +23,11 @@ fn set_string(f: &mut Fmu, name: &str, value: &str) -> i32 {
     let text = CString::new(value).unwrap();
     let ptrs = [text.as_ptr()];
     let vr = [vr(name)];
-    // SAFETY: the symbols have the C types declared above; arrays of one element.
+    // SAFETY: a live instance and arrays of one element.
     unsafe {
         match f.api {
             Api::Fmi2 => (lib().fmi2.set_string)(f.c, vr.as_ptr(), 1, ptrs.as_ptr()),
-            Api::Fmi3 => {
-                let s: libloading::Symbol<Fmi3SetString> =
-                    lib().fmi2.library().get(b"fmi3SetString\0").unwrap();
-                s(f.c, vr.as_ptr(), 1, ptrs.as_ptr(), 1)
-            }
+            Api::Fmi3 => (lib().fmi3.set_string)(f.c, vr.as_ptr(), 1, ptrs.as_ptr(), 1),
         }
     }
 }
@@ -398,7 +391,7 @@ fn two_threads_in_one_instance_never_race() {
                 let s = unsafe {
                     match api {
                         Api::Fmi2 => (lib().fmi2.get_real)(c, vr.as_ptr(), 1, v.as_mut_ptr()),
-                        Api::Fmi3 => (lib().fmi3_get_float64)(c, vr.as_ptr(), 1, v.as_mut_ptr(), 1),
+                        Api::Fmi3 => (lib().fmi3.get_float64)(c, vr.as_ptr(), 1, v.as_mut_ptr(), 1),
                     }
                 };
                 statuses[s as usize] += 1;

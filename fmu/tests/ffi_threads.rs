@@ -128,7 +128,7 @@ fn concurrent_calls_on_one_instance_are_refused_not_raced() {
                             match api {
                                 Api::Fmi2 => (lib().fmi2.get_real)(c as *mut _, &vr, 1, &mut v),
                                 Api::Fmi3 => {
-                                    (lib().fmi3_get_float64)(c as *mut _, &vr, 1, &mut v, 1)
+                                    (lib().fmi3.get_float64)(c as *mut _, &vr, 1, &mut v, 1)
                                 }
                             }
                         };

@@ -1,32 +1,15 @@
-//! The model-exchange part of the test host: the ME functions and fmi*GetDirectionalDerivative
-//! of both APIs, resolved from the shared library, and [`Fmu`] methods that call them the same
-//! way through FMI 2 and FMI 3 (an instance made with `Options { model_exchange: true, .. }`).
+//! The model-exchange part of the test host: [`Fmu`] methods that call the ME functions and
+//! fmi*GetDirectionalDerivative of both APIs (from `fmi_host::Fmi2` and `fmi_host::Fmi3`) the
+//! same way through FMI 2 and FMI 3 (an instance made with `Options { model_exchange: true, .. }`).
 
 use super::{lib, Api, Fmu, LogSink, Options, OK};
 use fmi_host::{GetVector, SetTime, SetVector, Simple};
-use std::ffi::{c_int, c_void};
+use std::ffi::c_int;
 use std::sync::OnceLock;
-
-type Ptr = *mut c_void;
-type Fmi3CompletedIntegratorStep = unsafe extern "C" fn(Ptr, u8, *mut u8, *mut u8) -> c_int;
-type Fmi3UpdateDiscreteStates =
-    unsafe extern "C" fn(Ptr, *mut u8, *mut u8, *mut u8, *mut u8, *mut u8, *mut f64) -> c_int;
-type Fmi3DirectionalDerivative = unsafe extern "C" fn(
-    Ptr,
-    *const u32,
-    usize,
-    *const u32,
-    usize,
-    *const f64,
-    usize,
-    *mut f64,
-    usize,
-) -> c_int;
-type CountFn = unsafe extern "C" fn(Ptr, *mut usize) -> c_int;
 
 pub use fmi_host::EventInfo as Fmi2EventInfo;
 
-/// One API's model-exchange functions.
+/// One API's model-exchange functions, of the signatures both APIs share.
 pub struct MeFns {
     pub set_time: SetTime,
     pub set_continuous_states: SetVector,
@@ -41,24 +24,9 @@ pub struct MeFns {
 pub struct MeLib {
     pub fmi2: MeFns,
     pub fmi3: MeFns,
-    pub fmi3_update_discrete_states: Fmi3UpdateDiscreteStates,
-    pub fmi3_completed_integrator_step: Fmi3CompletedIntegratorStep,
-    pub fmi3_get_directional_derivative: Fmi3DirectionalDerivative,
-    pub fmi3_get_number_of_continuous_states: CountFn,
-    pub fmi3_get_number_of_event_indicators: CountFn,
 }
 
-macro_rules! sym {
-    ($name:expr) => {{
-        let name = format!("{}\0", $name);
-        // SAFETY: the symbol is an FMI function of the library, and the field it is stored in
-        // has the C signature of that function (fmi2Functions.h / fmi3Functions.h).
-        *unsafe { lib().fmi2.library().get(name.as_bytes()) }
-            .unwrap_or_else(|e| panic!("symbol {} missing: {e}", $name))
-    }};
-}
-
-/// FMI 2's, as the shared loader resolved them.
+/// FMI 2's.
 fn fmi2_fns() -> MeFns {
     let fmi2 = &lib().fmi2;
     MeFns {
@@ -73,31 +41,27 @@ fn fmi2_fns() -> MeFns {
     }
 }
 
-/// FMI 3's, resolved from the same library.
+/// FMI 3's.
 fn fmi3_fns() -> MeFns {
+    let fmi3 = &lib().fmi3;
     MeFns {
-        set_time: sym!("fmi3SetTime"),
-        set_continuous_states: sym!("fmi3SetContinuousStates"),
-        get_derivatives: sym!("fmi3GetContinuousStateDerivatives"),
-        get_event_indicators: sym!("fmi3GetEventIndicators"),
-        get_continuous_states: sym!("fmi3GetContinuousStates"),
-        get_nominals: sym!("fmi3GetNominalsOfContinuousStates"),
-        enter_event_mode: sym!("fmi3EnterEventMode"),
-        enter_continuous_time_mode: sym!("fmi3EnterContinuousTimeMode"),
+        set_time: fmi3.set_time,
+        set_continuous_states: fmi3.set_continuous_states,
+        get_derivatives: fmi3.get_continuous_state_derivatives,
+        get_event_indicators: fmi3.get_event_indicators,
+        get_continuous_states: fmi3.get_continuous_states,
+        get_nominals: fmi3.get_nominals_of_continuous_states,
+        enter_event_mode: fmi3.enter_event_mode,
+        enter_continuous_time_mode: fmi3.enter_continuous_time_mode,
     }
 }
 
-/// The model-exchange functions, resolved once per process.
+/// The model-exchange functions of both APIs, gathered once per process.
 pub fn me_lib() -> &'static MeLib {
     static ME: OnceLock<MeLib> = OnceLock::new();
     ME.get_or_init(|| MeLib {
         fmi2: fmi2_fns(),
         fmi3: fmi3_fns(),
-        fmi3_update_discrete_states: sym!("fmi3UpdateDiscreteStates"),
-        fmi3_completed_integrator_step: sym!("fmi3CompletedIntegratorStep"),
-        fmi3_get_directional_derivative: sym!("fmi3GetDirectionalDerivative"),
-        fmi3_get_number_of_continuous_states: sym!("fmi3GetNumberOfContinuousStates"),
-        fmi3_get_number_of_event_indicators: sym!("fmi3GetNumberOfEventIndicators"),
     })
 }
 
@@ -187,7 +151,6 @@ impl Fmu {
     /// fmi2NewDiscreteStates / fmi3UpdateDiscreteStates: the status and whether the states'
     /// values changed; the other flags are checked false.
     pub fn update_discrete_states(&mut self) -> (i32, bool) {
-        let me = me_lib();
         // SAFETY: the outputs point to locals.
         unsafe {
             match self.api {
@@ -207,7 +170,7 @@ impl Fmu {
                     let (mut needs, mut term, mut nominals, mut values, mut defined) =
                         (7u8, 7u8, 7u8, 7u8, 7u8);
                     let mut next = f64::NAN;
-                    let s = (me.fmi3_update_discrete_states)(
+                    let s = (lib().fmi3.update_discrete_states)(
                         self.c,
                         &mut needs,
                         &mut term,
@@ -227,7 +190,6 @@ impl Fmu {
 
     /// fmi*CompletedIntegratorStep: the status and enterEventMode (terminate checked false).
     pub fn completed_integrator_step(&mut self) -> (i32, bool) {
-        let me = me_lib();
         // SAFETY: the outputs point to locals.
         unsafe {
             match self.api {
@@ -242,7 +204,8 @@ impl Fmu {
                 }
                 Api::Fmi3 => {
                     let (mut enter, mut term) = (7u8, 7u8);
-                    let s = (me.fmi3_completed_integrator_step)(self.c, 1, &mut enter, &mut term);
+                    let s =
+                        (lib().fmi3.completed_integrator_step)(self.c, 1, &mut enter, &mut term);
                     if s <= 1 {
                         assert_eq!(term, 0);
                     }
@@ -269,7 +232,6 @@ impl Fmu {
         sensitivity: *mut f64,
         n_sensitivity: usize,
     ) -> i32 {
-        let me = me_lib();
         // SAFETY: forwarded to the caller.
         unsafe {
             match self.api {
@@ -282,7 +244,7 @@ impl Fmu {
                     seed,
                     sensitivity,
                 ),
-                Api::Fmi3 => (me.fmi3_get_directional_derivative)(
+                Api::Fmi3 => (lib().fmi3.get_directional_derivative)(
                     self.c,
                     unknowns,
                     n_unknowns,

@@ -1,9 +1,9 @@
 //! A small typed host for the integration tests that drive the real shared library
-//! (`libstewart_bumper.so`) through its C ABI, the way an importer does: FMI 2 through the
-//! project's one loader (`fmi_host::Fmi2`), the function pointer types of fmi3Functions.h
-//! resolved from the same library with libloading, a logger that records
-//! every (status, category, message) the FMU sends, and [`Fmu`], one instance of either API
-//! behind one interface so that each test runs the same scenario through FMI 2 and FMI 3.
+//! (`libstewart_bumper.so`) through its C ABI, the way an importer does: both APIs through the
+//! project's loaders (`fmi_host::Fmi2`, and `fmi_host::Fmi3` from the same loaded library), a
+//! logger that records every (status, category, message) the FMU sends, and [`Fmu`], one
+//! instance of either API behind one interface so that each test runs the same scenario
+//! through FMI 2 and FMI 3.
 //!
 //! Not every test file uses every helper.
 #![allow(dead_code)]
@@ -112,126 +112,33 @@ pub fn library_path() -> PathBuf {
 // C types
 // ---------------------------------------------------------------------------------------
 
-// The FMI 2 types and loader the project's hosts share (`fmi-host`: fmi2CallbackFunctions with
-// the non-variadic logger, the function signatures), under the names these tests use (not
-// every file that includes this module uses every one). The FMI 3 functions of the same
-// signature shapes reuse them.
+// The types and loaders the project's hosts share (`fmi-host`: fmi2CallbackFunctions with the
+// non-variadic logger, the FMI 2 signatures, and `Fmi3`), under the names these tests use (not
+// every file that includes this module uses every one).
 #[allow(unused_imports)]
-pub use fmi_host::{
-    Callbacks as Fmi2Callbacks, Deserialize, DoStep as Fmi2DoStep, Fmi2, FreeInstance,
-    GetReal as Fmi2GetReal, GetState, Instantiate as Fmi2Instantiate, Logger as Fmi2Logger,
-    Serialize, SerializedSize, SetReal as Fmi2SetReal, SetState,
-    SetupExperiment as Fmi2SetupExperiment, Simple as Fmi2Simple,
-};
-
-/// fmi3LogMessageCallback.
-pub type Fmi3Logger = unsafe extern "C" fn(*mut c_void, i32, *const c_char, *const c_char);
-
-type Ptr = *mut c_void;
-pub type Fmi3SetDebugLogging = unsafe extern "C" fn(Ptr, u8, usize, *const *const c_char) -> i32;
-
-pub type Fmi3InstantiateCoSimulation = unsafe extern "C" fn(
-    *const c_char,
-    *const c_char,
-    *const c_char,
-    u8,
-    u8,
-    u8,
-    u8,
-    *const u32,
-    usize,
-    Ptr,
-    Option<Fmi3Logger>,
-    Ptr,
-) -> Ptr;
-pub type Fmi3InstantiateModelExchange = unsafe extern "C" fn(
-    *const c_char,
-    *const c_char,
-    *const c_char,
-    u8,
-    u8,
-    Ptr,
-    Option<Fmi3Logger>,
-) -> Ptr;
-pub type Fmi3EnterInitializationMode = unsafe extern "C" fn(Ptr, u8, f64, f64, u8, f64) -> i32;
-pub type Fmi3GetFloat64 = unsafe extern "C" fn(Ptr, *const u32, usize, *mut f64, usize) -> i32;
-pub type Fmi3SetFloat64 = unsafe extern "C" fn(Ptr, *const u32, usize, *const f64, usize) -> i32;
-pub type Fmi3GetInt32 = unsafe extern "C" fn(Ptr, *const u32, usize, *mut i32, usize) -> i32;
-pub type Fmi3SetInt32 = unsafe extern "C" fn(Ptr, *const u32, usize, *const i32, usize) -> i32;
-pub type Fmi3GetBoolean = unsafe extern "C" fn(Ptr, *const u32, usize, *mut u8, usize) -> i32;
-pub type Fmi3SetBoolean = unsafe extern "C" fn(Ptr, *const u32, usize, *const u8, usize) -> i32;
-pub type Fmi3DoStep =
-    unsafe extern "C" fn(Ptr, f64, f64, u8, *mut u8, *mut u8, *mut u8, *mut f64) -> i32;
+pub use fmi_host::{Callbacks as Fmi2Callbacks, Fmi2, Fmi3};
 
 /// The function pointers of both APIs, resolved once from the shared library.
 pub struct Lib {
-    /// Every FMI 2 function, and the library the FMI 3 ones below come from.
+    /// Every FMI 2 function.
     pub fmi2: Fmi2,
-
-    pub fmi3_instantiate_co_simulation: Fmi3InstantiateCoSimulation,
-    pub fmi3_instantiate_model_exchange: Fmi3InstantiateModelExchange,
-    pub fmi3_free_instance: FreeInstance,
-    pub fmi3_set_debug_logging: Fmi3SetDebugLogging,
-    pub fmi3_enter_initialization_mode: Fmi3EnterInitializationMode,
-    pub fmi3_exit_initialization_mode: Fmi2Simple,
-    pub fmi3_terminate: Fmi2Simple,
-    pub fmi3_reset: Fmi2Simple,
-    pub fmi3_get_float64: Fmi3GetFloat64,
-    pub fmi3_set_float64: Fmi3SetFloat64,
-    pub fmi3_get_int32: Fmi3GetInt32,
-    pub fmi3_set_int32: Fmi3SetInt32,
-    pub fmi3_get_boolean: Fmi3GetBoolean,
-    pub fmi3_set_boolean: Fmi3SetBoolean,
-    pub fmi3_do_step: Fmi3DoStep,
-    pub fmi3_get_fmu_state: GetState,
-    pub fmi3_set_fmu_state: SetState,
-    pub fmi3_free_fmu_state: GetState,
-    pub fmi3_serialized_size: SerializedSize,
-    pub fmi3_serialize: Serialize,
-    pub fmi3_deserialize: Deserialize,
-}
-
-macro_rules! sym {
-    ($lib:expr, $name:literal) => {{
-        let name = concat!($name, "\0");
-        // SAFETY: the symbol is an FMI function of the library, and the field it is stored in
-        // has the C signature of that function (fmi2Functions.h / fmi3Functions.h).
-        *unsafe { $lib.get(name.as_bytes()) }
-            .unwrap_or_else(|e| panic!("symbol {} missing: {e}", $name))
-    }};
+    /// Every FMI 3 function, from the library `fmi2` loaded.
+    pub fmi3: Fmi3,
 }
 
 impl Lib {
     fn load() -> Lib {
+        let path = library_path();
         // SAFETY: loading our own cdylib, whose initialisers (Rust std only) have no
-        // preconditions and whose FMI 2 functions have the signatures of `fmi_host`; it stays
-        // loaded for the life of the process (a static).
-        let fmi2 = unsafe { Fmi2::load(&library_path()) }.unwrap_or_else(|e| panic!("{e}"));
-        let library = fmi2.library();
-        Lib {
-            fmi3_instantiate_co_simulation: sym!(library, "fmi3InstantiateCoSimulation"),
-            fmi3_instantiate_model_exchange: sym!(library, "fmi3InstantiateModelExchange"),
-            fmi3_free_instance: sym!(library, "fmi3FreeInstance"),
-            fmi3_set_debug_logging: sym!(library, "fmi3SetDebugLogging"),
-            fmi3_enter_initialization_mode: sym!(library, "fmi3EnterInitializationMode"),
-            fmi3_exit_initialization_mode: sym!(library, "fmi3ExitInitializationMode"),
-            fmi3_terminate: sym!(library, "fmi3Terminate"),
-            fmi3_reset: sym!(library, "fmi3Reset"),
-            fmi3_get_float64: sym!(library, "fmi3GetFloat64"),
-            fmi3_set_float64: sym!(library, "fmi3SetFloat64"),
-            fmi3_get_int32: sym!(library, "fmi3GetInt32"),
-            fmi3_set_int32: sym!(library, "fmi3SetInt32"),
-            fmi3_get_boolean: sym!(library, "fmi3GetBoolean"),
-            fmi3_set_boolean: sym!(library, "fmi3SetBoolean"),
-            fmi3_do_step: sym!(library, "fmi3DoStep"),
-            fmi3_get_fmu_state: sym!(library, "fmi3GetFMUState"),
-            fmi3_set_fmu_state: sym!(library, "fmi3SetFMUState"),
-            fmi3_free_fmu_state: sym!(library, "fmi3FreeFMUState"),
-            fmi3_serialized_size: sym!(library, "fmi3SerializedFMUStateSize"),
-            fmi3_serialize: sym!(library, "fmi3SerializeFMUState"),
-            fmi3_deserialize: sym!(library, "fmi3DeserializeFMUState"),
-            fmi2,
-        }
+        // preconditions and whose FMI 2 and FMI 3 functions have the signatures of `fmi_host`;
+        // it stays loaded for the life of the process (a static).
+        let (fmi2, fmi3) = unsafe {
+            let fmi2 = Fmi2::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            let fmi3 =
+                Fmi3::from_library(fmi2.library().clone(), &path).unwrap_or_else(|e| panic!("{e}"));
+            (fmi2, fmi3)
+        };
+        Lib { fmi2, fmi3 }
     }
 
     /// Whether the library exports `name`.
@@ -463,7 +370,7 @@ pub fn try_instantiate(api: Api, options: &Options, sink: &Arc<LogSink>) -> Opti
         // SAFETY: valid strings (or NULL), our logger with the sink as environment (kept alive
         // by the returned `Fmu`).
         Api::Fmi3 if options.model_exchange => unsafe {
-            (lib.fmi3_instantiate_model_exchange)(
+            (lib.fmi3.instantiate_model_exchange)(
                 opt_ptr(&name),
                 token.as_ptr(),
                 opt_ptr(&resources),
@@ -474,9 +381,10 @@ pub fn try_instantiate(api: Api, options: &Options, sink: &Arc<LogSink>) -> Opti
             )
         },
         // SAFETY: valid strings (or NULL), no required intermediate variables, our logger
-        // with the sink as environment (kept alive by the returned `Fmu`).
+        // with the sink as environment (kept alive by the returned `Fmu`), no intermediate
+        // update callback.
         Api::Fmi3 => unsafe {
-            (lib.fmi3_instantiate_co_simulation)(
+            (lib.fmi3.instantiate_co_simulation)(
                 opt_ptr(&name),
                 token.as_ptr(),
                 opt_ptr(&resources),
@@ -488,7 +396,7 @@ pub fn try_instantiate(api: Api, options: &Options, sink: &Arc<LogSink>) -> Opti
                 0,
                 env,
                 Some(fmi3_logger),
-                std::ptr::null_mut(),
+                None,
             )
         },
     };
@@ -531,7 +439,7 @@ impl Fmu {
                     a.max(b)
                 }
                 Api::Fmi3 => {
-                    (lib.fmi3_enter_initialization_mode)(self.c, 0, 0.0, start, defined as u8, stop)
+                    (lib.fmi3.enter_initialization_mode)(self.c, 0, 0.0, start, defined as u8, stop)
                 }
             }
         }
@@ -542,7 +450,7 @@ impl Fmu {
         unsafe {
             match self.api {
                 Api::Fmi2 => (lib().fmi2.exit_initialization_mode)(self.c),
-                Api::Fmi3 => (lib().fmi3_exit_initialization_mode)(self.c),
+                Api::Fmi3 => (lib().fmi3.exit_initialization_mode)(self.c),
             }
         }
     }
@@ -552,7 +460,7 @@ impl Fmu {
         unsafe {
             match self.api {
                 Api::Fmi2 => (lib().fmi2.terminate)(self.c),
-                Api::Fmi3 => (lib().fmi3_terminate)(self.c),
+                Api::Fmi3 => (lib().fmi3.terminate)(self.c),
             }
         }
     }
@@ -562,7 +470,7 @@ impl Fmu {
         unsafe {
             match self.api {
                 Api::Fmi2 => (lib().fmi2.reset)(self.c),
-                Api::Fmi3 => (lib().fmi3_reset)(self.c),
+                Api::Fmi3 => (lib().fmi3.reset)(self.c),
             }
         }
     }
@@ -575,7 +483,7 @@ impl Fmu {
                 Api::Fmi2 => (lib().fmi2.do_step)(self.c, t, h, 1),
                 Api::Fmi3 => {
                     let (mut event, mut term, mut early, mut last) = (7u8, 7u8, 7u8, f64::NAN);
-                    let s = (lib().fmi3_do_step)(
+                    let s = (lib().fmi3.do_step)(
                         self.c, t, h, 0, &mut event, &mut term, &mut early, &mut last,
                     );
                     assert_eq!((event, term, early), (0, 0, 0), "fmi3DoStep flags");
@@ -597,7 +505,7 @@ impl Fmu {
         unsafe {
             match self.api {
                 Api::Fmi2 => (lib().fmi2.get_real)(self.c, vr, n, v),
-                Api::Fmi3 => (lib().fmi3_get_float64)(self.c, vr, n, v, n),
+                Api::Fmi3 => (lib().fmi3.get_float64)(self.c, vr, n, v, n),
             }
         }
     }
@@ -611,7 +519,7 @@ impl Fmu {
         unsafe {
             match self.api {
                 Api::Fmi2 => (lib().fmi2.set_real)(self.c, vr, n, v),
-                Api::Fmi3 => (lib().fmi3_set_float64)(self.c, vr, n, v, n),
+                Api::Fmi3 => (lib().fmi3.set_float64)(self.c, vr, n, v, n),
             }
         }
     }
@@ -659,7 +567,7 @@ impl Fmu {
                 Api::Fmi2 => {
                     (lib().fmi2.set_integer)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr())
                 }
-                Api::Fmi3 => (lib().fmi3_set_int32)(
+                Api::Fmi3 => (lib().fmi3.set_int32)(
                     self.c,
                     vrs.as_ptr(),
                     vrs.len(),
@@ -678,7 +586,7 @@ impl Fmu {
                 Api::Fmi2 => {
                     (lib().fmi2.get_integer)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
                 }
-                Api::Fmi3 => (lib().fmi3_get_int32)(
+                Api::Fmi3 => (lib().fmi3.get_int32)(
                     self.c,
                     vrs.as_ptr(),
                     vrs.len(),
@@ -702,7 +610,7 @@ impl Fmu {
                 }
                 Api::Fmi3 => {
                     let v: Vec<u8> = values.iter().map(|&b| u8::from(b)).collect();
-                    (lib().fmi3_set_boolean)(self.c, vrs.as_ptr(), n, v.as_ptr(), n)
+                    (lib().fmi3.set_boolean)(self.c, vrs.as_ptr(), n, v.as_ptr(), n)
                 }
             }
         }
@@ -720,7 +628,7 @@ impl Fmu {
                 }
                 Api::Fmi3 => {
                     let mut out = vec![7u8; n];
-                    let s = (lib().fmi3_get_boolean)(self.c, vrs.as_ptr(), n, out.as_mut_ptr(), n);
+                    let s = (lib().fmi3.get_boolean)(self.c, vrs.as_ptr(), n, out.as_mut_ptr(), n);
                     (s, out.iter().map(|&b| b != 0).collect())
                 }
             }
@@ -741,7 +649,7 @@ impl Fmu {
                     (lib().fmi2.set_debug_logging)(self.c, on as c_int, ptrs.len(), ptrs.as_ptr())
                 }
                 Api::Fmi3 => {
-                    (lib().fmi3_set_debug_logging)(self.c, on as u8, ptrs.len(), ptrs.as_ptr())
+                    (lib().fmi3.set_debug_logging)(self.c, on as u8, ptrs.len(), ptrs.as_ptr())
                 }
             }
         }
@@ -753,7 +661,7 @@ impl Fmu {
         unsafe {
             match self.api {
                 Api::Fmi2 => (lib().fmi2.get_fmu_state)(self.c, state),
-                Api::Fmi3 => (lib().fmi3_get_fmu_state)(self.c, state),
+                Api::Fmi3 => (lib().fmi3.get_fmu_state)(self.c, state),
             }
         }
     }
@@ -763,7 +671,7 @@ impl Fmu {
         unsafe {
             match self.api {
                 Api::Fmi2 => (lib().fmi2.set_fmu_state)(self.c, state),
-                Api::Fmi3 => (lib().fmi3_set_fmu_state)(self.c, state),
+                Api::Fmi3 => (lib().fmi3.set_fmu_state)(self.c, state),
             }
         }
     }
@@ -773,7 +681,7 @@ impl Fmu {
         unsafe {
             match self.api {
                 Api::Fmi2 => (lib().fmi2.free_fmu_state)(self.c, state),
-                Api::Fmi3 => (lib().fmi3_free_fmu_state)(self.c, state),
+                Api::Fmi3 => (lib().fmi3.free_fmu_state)(self.c, state),
             }
         }
     }
@@ -786,7 +694,7 @@ impl Fmu {
         unsafe {
             let s = match self.api {
                 Api::Fmi2 => (lib.fmi2.serialized_fmu_state_size)(self.c, state, &mut size),
-                Api::Fmi3 => (lib.fmi3_serialized_size)(self.c, state, &mut size),
+                Api::Fmi3 => (lib.fmi3.serialized_fmu_state_size)(self.c, state, &mut size),
             };
             if s != OK {
                 return (s, Vec::new());
@@ -796,7 +704,9 @@ impl Fmu {
                 Api::Fmi2 => {
                     (lib.fmi2.serialize_fmu_state)(self.c, state, buffer.as_mut_ptr(), size)
                 }
-                Api::Fmi3 => (lib.fmi3_serialize)(self.c, state, buffer.as_mut_ptr(), size),
+                Api::Fmi3 => {
+                    (lib.fmi3.serialize_fmu_state)(self.c, state, buffer.as_mut_ptr(), size)
+                }
             };
             if s != OK {
                 return (s, Vec::new());
@@ -812,7 +722,9 @@ impl Fmu {
                 Api::Fmi2 => {
                     (lib().fmi2.deserialize_fmu_state)(self.c, bytes.as_ptr(), bytes.len(), state)
                 }
-                Api::Fmi3 => (lib().fmi3_deserialize)(self.c, bytes.as_ptr(), bytes.len(), state),
+                Api::Fmi3 => {
+                    (lib().fmi3.deserialize_fmu_state)(self.c, bytes.as_ptr(), bytes.len(), state)
+                }
             }
         }
     }
@@ -850,7 +762,7 @@ impl Fmu {
         unsafe {
             match self.api {
                 Api::Fmi2 => (lib().fmi2.free_instance)(self.c),
-                Api::Fmi3 => (lib().fmi3_free_instance)(self.c),
+                Api::Fmi3 => (lib().fmi3.free_instance)(self.c),
             }
         }
         self.freed = true;
