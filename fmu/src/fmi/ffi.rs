@@ -101,7 +101,7 @@ fn state(word: u64) -> u64 {
     word & 3
 }
 
-fn pack(generation: u64, state: u64) -> u64 {
+const fn pack(generation: u64, state: u64) -> u64 {
     generation << 2 | state
 }
 
@@ -111,10 +111,11 @@ fn handle_of(index: usize, generation: u64) -> *mut c_void {
 }
 
 /// The entry index and generation (modulo [`GENERATIONS`]) a handle names, by arithmetic on
-/// its address only; `None` for an address outside [`HANDLE_SPACE`].
+/// its address only; `None` for an address outside [`HANDLE_SPACE`] (one unsigned comparison:
+/// an address below the space wraps around to a large offset).
+#[inline(always)]
 fn decode(ptr: *mut c_void) -> Option<(usize, u64)> {
-    let base = HANDLE_SPACE.as_ptr() as usize;
-    let offset = (ptr as usize).checked_sub(base)?;
+    let offset = (ptr as usize).wrapping_sub(HANDLE_SPACE.as_ptr() as usize);
     (offset < HANDLE_SPACE.len()).then_some((offset / GENERATIONS, (offset % GENERATIONS) as u64))
 }
 
@@ -179,14 +180,20 @@ impl<M: FmuModel> Slot<M> {
 /// An entry claimed by one call: released (back to `IDLE`) when dropped, also on unwinding.
 struct Claim {
     entry: &'static Entry,
-    generation: u64,
+    /// The entry's word when it was claimed: `IDLE` under the generation of the handle.
+    idle: u64,
+}
+
+impl Claim {
+    fn generation(&self) -> u64 {
+        generation(self.idle)
+    }
 }
 
 impl Drop for Claim {
+    #[inline(always)]
     fn drop(&mut self) {
-        self.entry
-            .word
-            .store(pack(self.generation, IDLE), Ordering::Release);
+        self.entry.word.store(self.idle, Ordering::Release);
     }
 }
 
@@ -216,29 +223,48 @@ fn refuse_handle(call: &str, ptr: *mut c_void, refusal: Refusal) {
     }
 }
 
-/// Claims the live entry a handle names, for one call.
-fn claim(ptr: *mut c_void) -> Result<Claim, Refusal> {
-    let (index, wanted) = decode(ptr).ok_or(Refusal::NotLive)?;
+/// Why [`claim`] failed, from the entry's word it saw (`None`: the handle is outside
+/// [`HANDLE_SPACE`]): `BUSY` under the handle's generation is another thread's call, anything
+/// else (free, another generation) a handle that is not live. Cold: only refusals come here.
+#[cold]
+#[inline(never)]
+fn refusal(wanted: u64, seen: Option<u64>) -> Refusal {
+    match seen {
+        Some(word)
+            if state(word) == BUSY && generation(word) % GENERATIONS as u64 == wanted =>
+        {
+            Refusal::Busy
+        }
+        _ => Refusal::NotLive,
+    }
+}
+
+/// The bits of an entry's word that a handle must match: the state and the generation modulo
+/// [`GENERATIONS`].
+const MATCHED: u64 = pack(GENERATIONS as u64 - 1, 3);
+
+/// Claims the live entry a handle names, for one call: decoded by [`decode`], the entry's
+/// word compared in one masked comparison with `IDLE` under the handle's generation, then
+/// swapped to `BUSY` by one compare-and-swap. On a refusal, the entry's word seen (or `None`)
+/// and the generation wanted, for [`refusal`].
+#[inline(always)]
+fn claim(ptr: *mut c_void) -> Result<Claim, (u64, Option<u64>)> {
+    let Some((index, wanted)) = decode(ptr) else {
+        return Err((0, None));
+    };
     let entry = &ENTRIES[index];
-    let word = entry.word.load(Ordering::Acquire);
-    if state(word) == FREE || generation(word) % GENERATIONS as u64 != wanted {
-        return Err(Refusal::NotLive);
+    let idle = entry.word.load(Ordering::Acquire);
+    if idle & MATCHED != pack(wanted, IDLE) {
+        return Err((wanted, Some(idle)));
     }
-    if state(word) == BUSY {
-        return Err(Refusal::Busy);
-    }
-    let busy = pack(generation(word), BUSY);
+    let busy = idle - IDLE + BUSY;
     match entry
         .word
-        .compare_exchange(word, busy, Ordering::Acquire, Ordering::Relaxed)
+        .compare_exchange(idle, busy, Ordering::Acquire, Ordering::Relaxed)
     {
-        Ok(_) => Ok(Claim {
-            entry,
-            generation: generation(word),
-        }),
+        Ok(_) => Ok(Claim { entry, idle }),
         // Another thread claimed or freed it between the load and the swap.
-        Err(now) if state(now) == BUSY && generation(now) == generation(word) => Err(Refusal::Busy),
-        Err(_) => Err(Refusal::NotLive),
+        Err(now) => Err((wanted, Some(now))),
     }
 }
 
@@ -281,6 +307,7 @@ pub fn register<M: FmuModel>(instance: Instance<M>) -> Result<*mut c_void, Insta
 }
 
 /// The handle of an entry this thread has claimed, if it holds an `M`.
+#[inline(always)]
 fn handle_mut<M: FmuModel>(claim: &mut Claim) -> Option<&mut Handle<M>> {
     let raw = claim.entry.handle.load(Ordering::Relaxed) as *mut Handle<M>;
     // SAFETY: a claimed live entry holds a pointer from `Box::into_raw` in `register`, not
@@ -307,7 +334,7 @@ pub fn unregister<M: FmuModel>(ptr: *mut c_void) -> bool {
         .handle
         .swap(std::ptr::null_mut(), Ordering::Relaxed) as *mut Handle<M>;
     // The entry is free for reuse under the next generation; this handle no longer matches.
-    let next = claim.generation + 1;
+    let next = claim.generation() + 1;
     claim.entry.word.store(pack(next, FREE), Ordering::Release);
     std::mem::forget(claim);
     // SAFETY: taken out of the entry while it was claimed by this thread, so this is the only
@@ -321,9 +348,15 @@ pub fn unregister<M: FmuModel>(ptr: *mut c_void) -> bool {
 }
 
 /// Runs `f` on the live instance behind `ptr`; `refused` is returned for a handle that is not
-/// a live instance, or when another thread is inside a call on the same instance. A panic
-/// inside `f` is logged through the host's logger, puts the instance in the error state and
-/// returns `panicked`.
+/// a live instance of `M`, or when another thread is inside a call on the same instance. A
+/// panic inside `f` is logged through the host's logger, puts the instance in the error state
+/// and returns `panicked`.
+///
+/// Inlined into every exported function, with its refusals and the panic's report out of
+/// line: an accepted call costs the claim (a subtraction and a comparison, one load and a
+/// masked comparison, one compare-and-swap), the model's check (one 16-byte comparison), the
+/// release (one store) and no more (`catch_unwind` costs nothing until a panic).
+#[inline(always)]
 pub fn with_slot<M: FmuModel, R>(
     ptr: *mut c_void,
     call: &str,
@@ -333,8 +366,8 @@ pub fn with_slot<M: FmuModel, R>(
 ) -> R {
     let mut claim = match claim(ptr) {
         Ok(claim) => claim,
-        Err(refusal) => {
-            refuse_handle(call, ptr, refusal);
+        Err((wanted, seen)) => {
+            refuse_handle(call, ptr, refusal(wanted, seen));
             return refused;
         }
     };
@@ -346,7 +379,7 @@ pub fn with_slot<M: FmuModel, R>(
     match catch_unwind(AssertUnwindSafe(|| f(slot))) {
         Ok(value) => value,
         Err(payload) => {
-            report_panic(&mut slot.instance, call, payload.as_ref());
+            report_panic(&mut slot.instance, call, payload);
             panicked
         }
     }
@@ -359,7 +392,7 @@ pub fn with_slot<M: FmuModel, R>(
 fn report_panic<M: FmuModel>(
     instance: &mut Instance<M>,
     call: &str,
-    payload: &(dyn std::any::Any + Send),
+    payload: Box<dyn std::any::Any + Send>,
 ) {
     let what = payload
         .downcast_ref::<&str>()
