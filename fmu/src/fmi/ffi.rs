@@ -405,17 +405,18 @@ fn report_panic<M: FmuModel>(
 }
 
 /// Logs why an array argument was refused (NULL with `n` > 0 announced, or misaligned).
-/// Out of line and cold, as [`refuse_handle`].
+/// Out of line and cold, as [`refuse_handle`]; it is given the address alone, so that the
+/// accepted path is two tests (NULL, then the alignment's low bits).
 #[cold]
 #[inline(never)]
 fn refuse_array<M: FmuModel>(
     instance: &Instance<M>,
     call: &str,
     what: &str,
-    null: bool,
+    addr: usize,
     n: usize,
 ) -> Status {
-    let why = if null {
+    let why = if addr == 0 {
         format!("{call}: {what} is NULL but {n} elements were announced")
     } else {
         format!("{call}: {what} is not aligned")
@@ -423,12 +424,18 @@ fn refuse_array<M: FmuModel>(
     instance.fail(Status::Error, &why)
 }
 
+/// Whether a C array's address can be viewed as elements of `T`: not NULL, and aligned.
+#[inline(always)]
+fn usable<T>(addr: usize) -> bool {
+    addr != 0 && addr % std::mem::align_of::<T>() == 0
+}
+
 /// Views a C array of `n` elements; `n = 0` needs no pointer. A NULL pointer with n > 0 is
 /// refused with a logged error naming the argument.
 ///
 /// # Safety
 /// If non-NULL, `ptr` must point to `n` valid, initialised elements that outlive the call.
-#[inline]
+#[inline(always)]
 pub unsafe fn array<'a, T, M: FmuModel>(
     instance: &Instance<M>,
     call: &str,
@@ -439,8 +446,8 @@ pub unsafe fn array<'a, T, M: FmuModel>(
     if n == 0 {
         return Ok(&[]);
     }
-    if ptr.is_null() || !ptr.is_aligned() {
-        return Err(refuse_array(instance, call, what, ptr.is_null(), n));
+    if !usable::<T>(ptr as usize) {
+        return Err(refuse_array(instance, call, what, ptr as usize, n));
     }
     // SAFETY: non-NULL and aligned (checked above); the caller guarantees n valid elements.
     Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
@@ -450,7 +457,7 @@ pub unsafe fn array<'a, T, M: FmuModel>(
 ///
 /// # Safety
 /// If non-NULL, `ptr` must point to `n` writable elements that outlive the call.
-#[inline]
+#[inline(always)]
 pub unsafe fn array_mut<'a, T, M: FmuModel>(
     instance: &Instance<M>,
     call: &str,
@@ -461,8 +468,8 @@ pub unsafe fn array_mut<'a, T, M: FmuModel>(
     if n == 0 {
         return Ok(&mut []);
     }
-    if ptr.is_null() || !ptr.is_aligned() {
-        return Err(refuse_array(instance, call, what, ptr.is_null(), n));
+    if !usable::<T>(ptr as usize) {
+        return Err(refuse_array(instance, call, what, ptr as usize, n));
     }
     // SAFETY: non-NULL and aligned (checked above); the caller guarantees n writable elements.
     Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
