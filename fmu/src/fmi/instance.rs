@@ -5,7 +5,7 @@
 //! everything that decides lives here or in the model.
 
 use super::state;
-use super::table::real_of;
+use super::table::{real_of, RealSlot};
 use crate::fmi::variables::{
     instantiation_token, Causality, Kind, Value, Variable, LOG_CATEGORIES,
 };
@@ -42,6 +42,9 @@ pub struct Instance<M: FmuModel> {
     resources: Option<std::path::PathBuf>,
     /// Per entry of [`LOG_CATEGORIES`]: whether messages of that category reach the logger.
     enabled: Vec<bool>,
+    /// The model's [`Table::reals`](super::table::Table::reals), held here so that GetReal
+    /// and SetReal index it without going through the table's lazy initialization.
+    reals: &'static [RealSlot<M>],
 }
 
 fn category_index(name: &str) -> Option<usize> {
@@ -60,7 +63,9 @@ fn status_category(status: Status) -> &'static str {
 
 /// Whether a variable of `causality` may be set in `phase` (FMI 2 §4.2.4, FMI 3 §4.2):
 /// parameters before initialization ends, inputs in every phase but Terminated and Error.
-fn may_set(causality: Causality, phase: Phase) -> bool {
+/// GetReal / SetReal apply it through the table's per-variable phase masks
+/// ([`RealSlot`]), built from it.
+pub(crate) fn may_set(causality: Causality, phase: Phase) -> bool {
     use Phase::*;
     match causality {
         Causality::Parameter => matches!(phase, Instantiated | InitializationMode),
@@ -81,8 +86,8 @@ fn settable_phases(causality: Causality) -> Vec<Phase> {
 }
 
 /// Whether a variable of `causality` has a value in `phase`: before initialization mode only
-/// parameters and inputs have one.
-fn readable(causality: Causality, phase: Phase) -> bool {
+/// parameters and inputs have one (applied as [`may_set`] is).
+pub(crate) fn readable(causality: Causality, phase: Phase) -> bool {
     phase != Phase::Instantiated || matches!(causality, Causality::Parameter | Causality::Input)
 }
 
@@ -136,6 +141,7 @@ impl<M: FmuModel> Instance<M> {
             logger,
             resources,
             enabled,
+            reals: M::table().reals(),
         })
     }
 
@@ -317,14 +323,29 @@ impl<M: FmuModel> Instance<M> {
     /// fmi*GetReal: the typed path of [`get`](Self::get) (no [`Value`] per variable). Any
     /// value reference it cannot serve (unknown, not real, no value yet) sends the whole call
     /// through `get`, so that a refusal is logged with the same message and the values before
-    /// it are written as they were.
+    /// it are written as they were. Inlined into the C entry point for one variable (the
+    /// usual call): a bounds check, one bit test of the table's mask for the phase, one
+    /// indirect call.
+    #[inline(always)]
     pub fn get_reals(&self, call: &str, vrs: &[u32], out: &mut [f64]) -> Status {
-        let table = M::table();
-        for (target, &vr) in out.iter_mut().zip(vrs) {
-            match table.real(vr) {
-                Some(slot) if readable(slot.causality(), self.phase) => {
-                    *target = slot.read(&self.model)
+        if let ([vr], [target]) = (vrs, &mut *out) {
+            return match self.reals.get(*vr as usize) {
+                Some(slot) if slot.readable_in(self.phase) => {
+                    *target = slot.read(&self.model);
+                    Status::Ok
                 }
+                _ => self.get_reals_generic(call, vrs, out),
+            };
+        }
+        self.get_reals_many(call, vrs, out)
+    }
+
+    /// [`get_reals`](Self::get_reals) of any number of variables.
+    #[inline(never)]
+    fn get_reals_many(&self, call: &str, vrs: &[u32], out: &mut [f64]) -> Status {
+        for (target, &vr) in out.iter_mut().zip(vrs) {
+            match self.reals.get(vr as usize) {
+                Some(slot) if slot.readable_in(self.phase) => *target = slot.read(&self.model),
                 _ => return self.get_reals_generic(call, vrs, out),
             }
         }
@@ -333,33 +354,40 @@ impl<M: FmuModel> Instance<M> {
 
     /// fmi*SetReal: the typed path of [`set`](Self::set). Every variable is checked before
     /// any is stored; a call with anything to refuse goes through `set`, which refuses it with
-    /// its message and changes nothing.
+    /// its message and changes nothing. Inlined into the C entry point for one variable (the
+    /// usual call): a bounds check, one bit test of the table's mask for the phase, the
+    /// finiteness, and one indirect call that checks the value against the variable's type
+    /// and stores it.
+    #[inline(always)]
     pub fn set_reals(&mut self, call: &str, vrs: &[u32], values: &[f64]) -> Status {
-        let table = M::table();
-        let phase = self.phase;
+        if let ([vr], [x]) = (vrs, values) {
+            if let Some(slot) = self.reals.get(*vr as usize) {
+                if slot.settable_in(self.phase) && x.is_finite() && slot.write(&mut self.model, *x)
+                {
+                    return Status::Ok;
+                }
+            }
+            return self.set_reals_generic(call, vrs, values);
+        }
+        self.set_reals_many(call, vrs, values)
+    }
+
+    /// [`set_reals`](Self::set_reals) of any number of variables: all checked, then all
+    /// stored.
+    #[inline(never)]
+    fn set_reals_many(&mut self, call: &str, vrs: &[u32], values: &[f64]) -> Status {
+        let (reals, phase) = (self.reals, self.phase);
         let accepted = |(&vr, &x): (&u32, &f64)| {
             x.is_finite()
-                && table
-                    .real(vr)
-                    .is_some_and(|slot| may_set(slot.causality(), phase) && slot.accepts(x))
+                && reals
+                    .get(vr as usize)
+                    .is_some_and(|slot| slot.settable_in(phase) && slot.accepts(x))
         };
-        // One variable (a master setting an input per call): one pass, checked then stored.
-        if let ([vr], [x]) = (vrs, values) {
-            return match table.real(*vr) {
-                Some(slot) if accepted((vr, x)) => {
-                    slot.write(&mut self.model, *x);
-                    Status::Ok
-                }
-                _ => self.set_reals_generic(call, vrs, values),
-            };
-        }
         if !vrs.iter().zip(values).all(accepted) {
             return self.set_reals_generic(call, vrs, values);
         }
         for (&vr, &x) in vrs.iter().zip(values) {
-            if let Some(slot) = table.real(vr) {
-                slot.write(&mut self.model, x);
-            }
+            reals[vr as usize].write(&mut self.model, x);
         }
         Status::Ok
     }

@@ -9,10 +9,14 @@ use super::variables::{
     Causality, DependencyKind, Initial, Kind, Scalar, Value, Variability, Variable,
 };
 
+use super::instance::{may_set, readable};
+use super::phase::Phase;
+
 type Getter<M> = Box<dyn Fn(&M) -> Value + Send + Sync>;
 type Putter<M> = Box<dyn Fn(&mut M, &Value) + Send + Sync>;
 type RealGetter<M> = Box<dyn Fn(&M) -> f64 + Send + Sync>;
-type RealPutter<M> = Box<dyn Fn(&mut M, f64) + Send + Sync>;
+/// Stores an `f64` if the variable's type accepts it; whether it did.
+type RealPutter<M> = Box<dyn Fn(&mut M, f64) -> bool + Send + Sync>;
 
 /// The typed path of a real variable, derived from the same closures as its [`Value`] path:
 /// fmi*GetReal / SetReal read and write an `f64` without building a [`Value`] (most of their
@@ -29,37 +33,73 @@ struct RealStore<M> {
     put: RealPutter<M>,
 }
 
-/// A real variable on the typed path, indexed by value reference in [`Table::real`]: what
-/// GetReal and SetReal need of its row, in one place.
+/// The phases (bit `p` for `Phase as u8 == p`) in which `holds` holds.
+fn phase_mask(holds: impl Fn(Phase) -> bool) -> u8 {
+    Phase::ALL
+        .into_iter()
+        .filter(|&phase| holds(phase))
+        .fold(0, |mask, phase| mask | 1 << phase as u8)
+}
+
+/// One variable on the typed path of fmi*GetReal / SetReal, at its value reference in
+/// [`Table::reals`] (every variable has one): what those calls need of its row, with the
+/// causality's rules for the phases already applied, so that a call checks a variable with
+/// one bit test. A variable of another type, or a derived one for setting, has no phase: its
+/// calls take the generic path, which refuses them with their messages.
 pub struct RealSlot<M> {
-    causality: Causality,
-    access: RealAccess<M>,
+    /// Bit `p`: a value may be stored in phase `p` (a stored real variable whose causality
+    /// may be set then, [`may_set`]).
+    settable: u8,
+    /// Bit `p`: the variable is real and has a value in phase `p` ([`readable`]).
+    readable: u8,
+    get: RealGetter<M>,
+    accepts: fn(f64) -> bool,
+    put: RealPutter<M>,
 }
 
 impl<M> RealSlot<M> {
-    pub fn causality(&self) -> Causality {
-        self.causality
-    }
-
-    /// The current value.
-    pub fn read(&self, model: &M) -> f64 {
-        (self.access.get)(model)
-    }
-
-    /// Whether `value` can be stored here (a stored variable that accepts it; the causality
-    /// and phase are the instance's to check).
-    pub fn accepts(&self, value: f64) -> bool {
-        self.access
-            .put
-            .as_ref()
-            .is_some_and(|store| (store.accepts)(value))
-    }
-
-    /// Stores a value that [`accepts`](Self::accepts) accepted.
-    pub fn write(&self, model: &mut M, value: f64) {
-        if let Some(store) = &self.access.put {
-            (store.put)(model, value)
+    /// The slot of a variable not on the typed path (another type): no phase, never read or
+    /// written.
+    fn none() -> Self {
+        RealSlot {
+            settable: 0,
+            readable: 0,
+            get: Box::new(|_| f64::NAN),
+            accepts: |_| false,
+            put: Box::new(|_, _| false),
         }
+    }
+
+    /// Whether a value may be stored in `phase` (the type's check, [`accepts`](Self::accepts),
+    /// comes on top).
+    #[inline(always)]
+    pub fn settable_in(&self, phase: Phase) -> bool {
+        self.settable >> phase as u8 & 1 != 0
+    }
+
+    /// Whether the variable is real and has a value in `phase`.
+    #[inline(always)]
+    pub fn readable_in(&self, phase: Phase) -> bool {
+        self.readable >> phase as u8 & 1 != 0
+    }
+
+    /// The current value (of a variable [`readable_in`](Self::readable_in) some phase).
+    #[inline(always)]
+    pub fn read(&self, model: &M) -> f64 {
+        (self.get)(model)
+    }
+
+    /// Whether the variable's type accepts `value` (a real that [`Scalar::from_value`] takes;
+    /// the finiteness, causality and phase are checked apart).
+    pub fn accepts(&self, value: f64) -> bool {
+        (self.accepts)(value)
+    }
+
+    /// Stores `value` if [`accepts`](Self::accepts) accepts it, and says whether it did;
+    /// nothing is stored otherwise.
+    #[inline(always)]
+    pub fn write(&self, model: &mut M, value: f64) -> bool {
+        (self.put)(model, value)
     }
 }
 
@@ -98,10 +138,12 @@ impl<M> Field<M> {
         let real = real_getter(get.clone()).map(|get| {
             let store = put.clone();
             let accepts: fn(f64) -> bool = |x| T::from_value(&Value::Real(x)).is_ok();
-            let put: RealPutter<M> = Box::new(move |m, x| {
-                if let Ok(v) = T::from_value(&Value::Real(x)) {
-                    store(m, v)
+            let put: RealPutter<M> = Box::new(move |m, x| match T::from_value(&Value::Real(x)) {
+                Ok(v) => {
+                    store(m, v);
+                    true
                 }
+                Err(_) => false,
             });
             RealAccess {
                 get,
@@ -167,8 +209,8 @@ pub struct Row<M> {
 pub struct Table<M> {
     rows: Vec<Row<M>>,
     variables: Vec<Variable>,
-    /// Per value reference, the typed path of a real variable (`None` for the others).
-    reals: Vec<Option<RealSlot<M>>>,
+    /// Per value reference, the typed path of fmi*GetReal / SetReal.
+    reals: Vec<RealSlot<M>>,
 }
 
 /// Builds a [`Table`]: one call per variable, in value-reference order.
@@ -324,9 +366,24 @@ impl<M> TableBuilder<M> {
             .rows
             .iter_mut()
             .map(|r| {
-                r.real.take().map(|access| RealSlot {
-                    causality: r.variable.causality,
-                    access,
+                let causality = r.variable.causality;
+                r.real.take().map_or_else(RealSlot::none, |access| {
+                    let readable = phase_mask(|phase| readable(causality, phase));
+                    match access.put {
+                        Some(store) => RealSlot {
+                            settable: phase_mask(|phase| may_set(causality, phase)),
+                            readable,
+                            get: access.get,
+                            accepts: store.accepts,
+                            put: store.put,
+                        },
+                        // Derived: read only.
+                        None => RealSlot {
+                            readable,
+                            get: access.get,
+                            ..RealSlot::none()
+                        },
+                    }
                 })
             })
             .collect();
@@ -401,11 +458,11 @@ impl<M> Table<M> {
         }
     }
 
-    /// The typed path of real variable `vr`; `None` for an unknown value reference or a
-    /// variable of another type (whose calls take the generic path and its messages).
-    #[inline]
-    pub fn real(&self, vr: u32) -> Option<&RealSlot<M>> {
-        self.reals.get(vr as usize)?.as_ref()
+    /// The typed path of fmi*GetReal / SetReal, indexed by value reference: one slot per
+    /// variable, one with no phase for a variable of another type (whose calls take the
+    /// generic path and its messages), none beyond the last value reference.
+    pub fn reals(&self) -> &[RealSlot<M>] {
+        &self.reals
     }
 
     /// Whether `value` can be stored in variable `index` (its kind and, for enumerations, its
@@ -517,30 +574,84 @@ mod tests {
             x: -2.0,
             n: 3,
         };
+        assert_eq!(table.reals().len(), 4, "one slot per value reference");
         for vr in [0, 1, 3] {
-            let slot = table.real(vr).expect("a real variable");
-            assert_eq!(
-                Value::Real(slot.read(&model)),
-                table.get(&model, vr as usize)
-            );
-            assert_eq!(slot.causality(), table.variables()[vr as usize].causality);
+            let slot = &table.reals()[vr];
+            assert_eq!(Value::Real(slot.read(&model)), table.get(&model, vr));
+            for phase in Phase::ALL {
+                let causality = table.variables()[vr].causality;
+                assert_eq!(slot.readable_in(phase), readable(causality, phase));
+            }
         }
+        let integer = &table.reals()[2];
         assert!(
-            table.real(2).is_none(),
+            Phase::ALL
+                .into_iter()
+                .all(|p| !integer.readable_in(p) && !integer.settable_in(p)),
             "an integer is not on the real path"
         );
-        assert!(table.real(4).is_none(), "an unknown value reference");
     }
 
     #[test]
     fn the_typed_real_path_writes_stored_variables_only() {
         let table = toy();
         let mut model = Toy::default();
-        let input = table.real(1).expect("x");
+        let input = &table.reals()[1];
+        for phase in Phase::ALL {
+            assert_eq!(input.settable_in(phase), may_set(Causality::Input, phase));
+        }
         assert!(input.accepts(4.0));
-        input.write(&mut model, 4.0);
+        assert!(input.write(&mut model, 4.0));
         assert_eq!(model.x, 4.0);
         assert_eq!(table.get(&model, 3), Value::Real(8.0));
-        assert!(!table.real(3).expect("twice").accepts(1.0), "derived");
+        let twice = &table.reals()[3];
+        assert!(!twice.accepts(1.0), "derived");
+        assert!(Phase::ALL.into_iter().all(|p| !twice.settable_in(p)));
+        assert!(!twice.write(&mut model, 1.0));
+        assert_eq!(model.x, 4.0, "nothing stored");
+    }
+
+    #[test]
+    fn a_type_that_refuses_a_real_stores_nothing() {
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        struct Positive(f64);
+        impl Scalar for Positive {
+            const KIND: Kind = Kind::Real;
+            fn to_value(&self) -> Value {
+                Value::Real(self.0)
+            }
+            fn from_value(value: &Value) -> Result<Self, String> {
+                match value {
+                    Value::Real(v) if *v > 0.0 => Ok(Positive(*v)),
+                    _ => Err("must be positive".into()),
+                }
+            }
+        }
+        #[derive(Clone)]
+        struct Model {
+            t: f64,
+            k: Positive,
+        }
+        let time = Field::new(|m: &Model| m.t, |m: &mut Model, v| m.t = v);
+        let mut builder = TableBuilder::new(
+            Model {
+                t: 0.0,
+                k: Positive(1.0),
+            },
+            time,
+        );
+        let k = Field::new(|m: &Model| m.k, |m: &mut Model, v| m.k = v);
+        builder.stored("k", Causality::Parameter, "a positive parameter", k);
+        let table = builder.build();
+        let mut model = Model {
+            t: 0.0,
+            k: Positive(1.0),
+        };
+        let slot = &table.reals()[1];
+        assert!(!slot.accepts(-1.0));
+        assert!(!slot.write(&mut model, -1.0));
+        assert_eq!(model.k, Positive(1.0));
+        assert!(slot.write(&mut model, 2.0));
+        assert_eq!(model.k, Positive(2.0));
     }
 }
