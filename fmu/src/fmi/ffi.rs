@@ -426,8 +426,8 @@ fn refuse_array<M: FmuModel>(
 
 /// Whether a C array's address can be viewed as elements of `T`: not NULL, and aligned.
 #[inline(always)]
-fn usable<T>(addr: usize) -> bool {
-    addr != 0 && addr % std::mem::align_of::<T>() == 0
+pub fn usable<T>(ptr: *const T) -> bool {
+    !ptr.is_null() && ptr.is_aligned()
 }
 
 /// Views a C array of `n` elements; `n = 0` needs no pointer. A NULL pointer with n > 0 is
@@ -446,7 +446,7 @@ pub unsafe fn array<'a, T, M: FmuModel>(
     if n == 0 {
         return Ok(&[]);
     }
-    if !usable::<T>(ptr as usize) {
+    if !usable(ptr) {
         return Err(refuse_array(instance, call, what, ptr as usize, n));
     }
     // SAFETY: non-NULL and aligned (checked above); the caller guarantees n valid elements.
@@ -468,7 +468,7 @@ pub unsafe fn array_mut<'a, T, M: FmuModel>(
     if n == 0 {
         return Ok(&mut []);
     }
-    if !usable::<T>(ptr as usize) {
+    if !usable(ptr) {
         return Err(refuse_array(instance, call, what, ptr as usize, n));
     }
     // SAFETY: non-NULL and aligned (checked above); the caller guarantees n writable elements.

@@ -175,10 +175,15 @@ pub unsafe fn set<M: FmuModel, T: Copy>(
     })
 }
 
-/// GetReal / GetFloat64: [`get`] on the typed path of [`Instance::get_reals`].
+/// GetReal / GetFloat64: [`get`] on the typed path of [`Instance::get_reals`]. The usual call,
+/// one variable, is served inline by [`Instance::get_real`]; any other call, and one that
+/// call cannot serve, goes through [`get_reals_checked`] (the arrays' checks, then
+/// `get_reals` with its messages), so that the panic boundary's closure stays small enough
+/// to be inlined.
 ///
 /// # Safety
 /// `vr` and `out` must hold `n` elements each.
+#[inline(always)]
 pub unsafe fn get_reals<M: FmuModel>(
     c: *mut c_void,
     name: &str,
@@ -186,23 +191,48 @@ pub unsafe fn get_reals<M: FmuModel>(
     n: usize,
     out: *mut f64,
 ) -> c_int {
-    call::<M>(c, name, |slot| {
-        let instance = &slot.instance;
-        // SAFETY: the host passes `n` value references and room for `n` values.
-        let (vrs, out) = unsafe {
-            (
-                array(instance, name, "vr", vr, n)?,
-                array_mut(instance, name, "value", out, n)?,
-            )
-        };
-        Ok(instance.get_reals(name, vrs, out))
+    ffi::with_slot::<M, c_int>(c, name, ERROR, FATAL, |slot| {
+        if n == 1 && ffi::usable(vr) && ffi::usable(out) {
+            // SAFETY: not NULL and aligned (checked), and the host passes one value reference.
+            if let Some(x) = slot.instance.get_real(unsafe { *vr }) {
+                // SAFETY: as above, and room for one value.
+                unsafe { *out = x };
+                return OK;
+            }
+        }
+        // SAFETY: the caller's guarantee.
+        unsafe { get_reals_checked(slot, name, vr, n, out) }
     })
 }
 
-/// SetReal / SetFloat64: [`set`] on the typed path of [`Instance::set_reals`].
+/// [`get_reals`] through the arrays' checks and [`Instance::get_reals`].
+///
+/// # Safety
+/// As [`get_reals`].
+#[inline(never)]
+unsafe fn get_reals_checked<M: FmuModel>(
+    slot: &mut ffi::Slot<M>,
+    name: &str,
+    vr: *const u32,
+    n: usize,
+    out: *mut f64,
+) -> c_int {
+    let instance = &slot.instance;
+    // SAFETY: the host passes `n` value references and room for `n` values.
+    let arrays = unsafe {
+        array(instance, name, "vr", vr, n)
+            .and_then(|vrs| Ok((vrs, array_mut(instance, name, "value", out, n)?)))
+    };
+    flatten(arrays.map(|(vrs, out)| instance.get_reals(name, vrs, out)))
+}
+
+/// SetReal / SetFloat64: [`set`] on the typed path of [`Instance::set_reals`]; one variable
+/// inline by [`Instance::set_real`], anything else through [`set_reals_checked`] (as
+/// [`get_reals`]).
 ///
 /// # Safety
 /// `vr` and `values` must hold `n` elements each.
+#[inline(always)]
 pub unsafe fn set_reals<M: FmuModel>(
     c: *mut c_void,
     name: &str,
@@ -210,16 +240,37 @@ pub unsafe fn set_reals<M: FmuModel>(
     n: usize,
     values: *const f64,
 ) -> c_int {
-    call::<M>(c, name, |slot| {
-        // SAFETY: the host passes `n` value references and `n` values.
-        let (vrs, values) = unsafe {
-            (
-                array(&slot.instance, name, "vr", vr, n)?,
-                array(&slot.instance, name, "value", values, n)?,
-            )
-        };
-        Ok(slot.instance.set_reals(name, vrs, values))
+    ffi::with_slot::<M, c_int>(c, name, ERROR, FATAL, |slot| {
+        if n == 1 && ffi::usable(vr) && ffi::usable(values) {
+            // SAFETY: not NULL and aligned (checked), and the host passes one of each.
+            if slot.instance.set_real(unsafe { *vr }, unsafe { *values }) {
+                return OK;
+            }
+        }
+        // SAFETY: the caller's guarantee.
+        unsafe { set_reals_checked(slot, name, vr, n, values) }
     })
+}
+
+/// [`set_reals`] through the arrays' checks and [`Instance::set_reals`].
+///
+/// # Safety
+/// As [`set_reals`].
+#[inline(never)]
+unsafe fn set_reals_checked<M: FmuModel>(
+    slot: &mut ffi::Slot<M>,
+    name: &str,
+    vr: *const u32,
+    n: usize,
+    values: *const f64,
+) -> c_int {
+    let instance = &mut slot.instance;
+    // SAFETY: the host passes `n` value references and `n` values.
+    let arrays = unsafe {
+        array(instance, name, "vr", vr, n)
+            .and_then(|vrs| Ok((vrs, array(instance, name, "value", values, n)?)))
+    };
+    flatten(arrays.map(|(vrs, values)| instance.set_reals(name, vrs, values)))
 }
 
 pub fn integer(v: Value) -> c_int {

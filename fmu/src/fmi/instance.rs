@@ -320,29 +320,38 @@ impl<M: FmuModel> Instance<M> {
         Status::Ok
     }
 
+    /// The value of real variable `vr` if it has one in the current phase: the whole of
+    /// fmi*GetReal of one variable (a bounds check, one bit test of the table's mask for the
+    /// phase, one indirect call); `None` sends the call to [`get_reals`](Self::get_reals),
+    /// which refuses it with its message.
+    #[inline(always)]
+    pub fn get_real(&self, vr: u32) -> Option<f64> {
+        match self.reals.get(vr as usize) {
+            Some(slot) if slot.readable_in(self.phase) => Some(slot.read(&self.model)),
+            _ => None,
+        }
+    }
+
+    /// Stores `x` in real variable `vr` if [`set_reals`](Self::set_reals) would: the whole of
+    /// fmi*SetReal of one variable (a bounds check, one bit test of the table's mask for the
+    /// phase, the finiteness, one indirect call that checks the value against the variable's
+    /// type and stores it). `false`: nothing was stored, and `set_reals` refuses the call with
+    /// its message.
+    #[inline(always)]
+    pub fn set_real(&mut self, vr: u32, x: f64) -> bool {
+        match self.reals.get(vr as usize) {
+            Some(slot) if slot.settable_in(self.phase) && x.is_finite() => {
+                slot.write(&mut self.model, x)
+            }
+            _ => false,
+        }
+    }
+
     /// fmi*GetReal: the typed path of [`get`](Self::get) (no [`Value`] per variable). Any
     /// value reference it cannot serve (unknown, not real, no value yet) sends the whole call
     /// through `get`, so that a refusal is logged with the same message and the values before
-    /// it are written as they were. Inlined into the C entry point for one variable (the
-    /// usual call): a bounds check, one bit test of the table's mask for the phase, one
-    /// indirect call.
-    #[inline(always)]
+    /// it are written as they were.
     pub fn get_reals(&self, call: &str, vrs: &[u32], out: &mut [f64]) -> Status {
-        if let ([vr], [target]) = (vrs, &mut *out) {
-            return match self.reals.get(*vr as usize) {
-                Some(slot) if slot.readable_in(self.phase) => {
-                    *target = slot.read(&self.model);
-                    Status::Ok
-                }
-                _ => self.get_reals_generic(call, vrs, out),
-            };
-        }
-        self.get_reals_many(call, vrs, out)
-    }
-
-    /// [`get_reals`](Self::get_reals) of any number of variables.
-    #[inline(never)]
-    fn get_reals_many(&self, call: &str, vrs: &[u32], out: &mut [f64]) -> Status {
         for (target, &vr) in out.iter_mut().zip(vrs) {
             match self.reals.get(vr as usize) {
                 Some(slot) if slot.readable_in(self.phase) => *target = slot.read(&self.model),
@@ -354,28 +363,8 @@ impl<M: FmuModel> Instance<M> {
 
     /// fmi*SetReal: the typed path of [`set`](Self::set). Every variable is checked before
     /// any is stored; a call with anything to refuse goes through `set`, which refuses it with
-    /// its message and changes nothing. Inlined into the C entry point for one variable (the
-    /// usual call): a bounds check, one bit test of the table's mask for the phase, the
-    /// finiteness, and one indirect call that checks the value against the variable's type
-    /// and stores it.
-    #[inline(always)]
+    /// its message and changes nothing.
     pub fn set_reals(&mut self, call: &str, vrs: &[u32], values: &[f64]) -> Status {
-        if let ([vr], [x]) = (vrs, values) {
-            if let Some(slot) = self.reals.get(*vr as usize) {
-                if slot.settable_in(self.phase) && x.is_finite() && slot.write(&mut self.model, *x)
-                {
-                    return Status::Ok;
-                }
-            }
-            return self.set_reals_generic(call, vrs, values);
-        }
-        self.set_reals_many(call, vrs, values)
-    }
-
-    /// [`set_reals`](Self::set_reals) of any number of variables: all checked, then all
-    /// stored.
-    #[inline(never)]
-    fn set_reals_many(&mut self, call: &str, vrs: &[u32], values: &[f64]) -> Status {
         let (reals, phase) = (self.reals, self.phase);
         let accepted = |(&vr, &x): (&u32, &f64)| {
             x.is_finite()
