@@ -511,8 +511,12 @@ pub unsafe fn deserialize<M: FmuModel>(
     })
 }
 
+/// DoStep, with [`Instance::do_step`] inlined into the entry point.
+#[inline(always)]
 pub fn do_step<M: FmuModel>(c: *mut c_void, name: &str, current: f64, step: f64) -> c_int {
-    call::<M>(c, name, |slot| Ok(slot.instance.do_step(current, step)))
+    ffi::with_slot::<M, c_int>(c, name, ERROR, FATAL, |slot| {
+        code(slot.instance.do_step(current, step))
+    })
 }
 
 /// A call this FMU does not offer (directional derivatives, output derivatives, asynchronous

@@ -91,6 +91,29 @@ pub(crate) fn readable(causality: Causality, phase: Phase) -> bool {
     phase != Phase::Instantiated || matches!(causality, Causality::Parameter | Causality::Input)
 }
 
+/// Whether a communication step size is positive and finite: its bits, read as an integer,
+/// are those of the positive finite doubles, 1 (the least subnormal) to 0x7FEF_FFFF_FFFF_FFFF
+/// (f64::MAX); zero, the negatives (sign bit set), infinity and NaN are outside. One
+/// subtraction and one comparison (`step > 0.0 && step.is_finite()` compiles to more).
+#[inline(always)]
+fn positive_finite(step: f64) -> bool {
+    step.to_bits().wrapping_sub(1) < f64::MAX.to_bits()
+}
+
+/// Whether a step from `current` continues the last one, which ended at `time`: `current`
+/// finite and within round-off of `time` (relative to the step and to the time).
+#[inline(always)]
+fn continues(current: f64, time: f64, step: f64) -> bool {
+    let slack = 1e-9 * step + 8.0 * f64::EPSILON * time.abs();
+    current.is_finite() && !((current - time).abs() > slack)
+}
+
+/// Whether a step from `current` by `step` ends past the stop time (beyond round-off).
+#[inline(always)]
+fn past_stop(current: f64, step: f64, stop: f64) -> bool {
+    current + step > stop * (1.0 + 1e-12) + 1e-12
+}
+
 impl<M: FmuModel> Instance<M> {
     /// The instantiation token (FMI 3) / GUID (FMI 2) of this build.
     pub fn token() -> String {
@@ -540,40 +563,74 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
-    /// Advances by `step` from `current`, which must be where the last step ended.
+    /// Advances by `step` from `current`, which must be where the last step ended. The
+    /// checks of an accepted step are one comparison each (interface, phase, step size,
+    /// continuity, stop time) and a step the model takes without a warning returns at once;
+    /// a refusal, and an outcome to log, are out of line ([`refuse_step`](Self::refuse_step),
+    /// [`step_outcome`](Self::step_outcome)), so that this inlines into the C entry point.
+    #[inline(always)]
     pub fn do_step(&mut self, current: f64, step: f64) -> Status {
+        let time = self.model.time();
+        let accepted = self.interface == Interface::CoSimulation
+            && self.phase == Phase::StepMode
+            && positive_finite(step)
+            && continues(current, time, step)
+            && self.stop_time.is_none_or(|stop| !past_stop(current, step, stop));
+        if !accepted {
+            return self.refuse_step(current, step);
+        }
+        match self.model.do_step(current, step) {
+            Ok(StepOutcome { warning: None }) => Status::Ok,
+            outcome => self.step_outcome(current, step, outcome),
+        }
+    }
+
+    /// Why [`do_step`](Self::do_step) refused a step, checked in order (the interface, the
+    /// phase, the step size, the continuity, the stop time) and logged.
+    #[cold]
+    #[inline(never)]
+    fn refuse_step(&self, current: f64, step: f64) -> Status {
         if let Err(s) = self
             .require_interface("DoStep", Interface::CoSimulation)
             .and_then(|()| self.require("DoStep", &[Phase::StepMode]))
         {
             return s;
         }
-        if !(step.is_finite() && step > 0.0) {
+        if !positive_finite(step) {
             return self.fail(
                 Status::Error,
                 &format!("DoStep: communication step size {step} must be positive and finite"),
             );
         }
         let time = self.model.time();
-        let slack = 1e-9 * step + 8.0 * f64::EPSILON * time.abs();
-        if !current.is_finite() || (current - time).abs() > slack {
+        if !continues(current, time, step) {
             return self.fail(
                 Status::Error,
                 &format!("DoStep: current communication point {current} does not continue the last step, which ended at {time}"),
             );
         }
-        if let Some(stop) = self.stop_time {
-            if current + step > stop * (1.0 + 1e-12) + 1e-12 {
-                return self.fail(
-                    Status::Error,
-                    &format!(
-                        "DoStep: step to {} goes past the stop time {stop} given at initialization",
-                        current + step
-                    ),
-                );
-            }
+        match self.stop_time {
+            Some(stop) if past_stop(current, step, stop) => self.fail(
+                Status::Error,
+                &format!(
+                    "DoStep: step to {} goes past the stop time {stop} given at initialization",
+                    current + step
+                ),
+            ),
+            _ => unreachable!("do_step refuses only a step that one of the checks refuses"),
         }
-        match self.model.do_step(current, step) {
+    }
+
+    /// The status of a step the model took with a warning, or could not take, logged.
+    #[cold]
+    #[inline(never)]
+    fn step_outcome(
+        &mut self,
+        current: f64,
+        step: f64,
+        outcome: Result<StepOutcome, ModelFailure>,
+    ) -> Status {
+        match outcome {
             Ok(StepOutcome { warning: None }) => Status::Ok,
             Ok(StepOutcome { warning: Some(w) }) => self.fail(Status::Warning, &w),
             Err(ModelFailure::Discard(m)) => self.fail(
