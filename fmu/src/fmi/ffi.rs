@@ -112,8 +112,8 @@ fn handle_of(index: usize, generation: u64) -> *mut c_void {
 
 /// The entry index and generation (modulo [`GENERATIONS`]) a handle names, by arithmetic on
 /// its address only; `None` for an address outside [`HANDLE_SPACE`] (one unsigned comparison:
-/// an address below the space wraps around to a large offset).
-#[inline(always)]
+/// an address below the space wraps around to a large offset). [`claim`] does the same
+/// inline.
 fn decode(ptr: *mut c_void) -> Option<(usize, u64)> {
     let offset = (ptr as usize).wrapping_sub(HANDLE_SPACE.as_ptr() as usize);
     (offset < HANDLE_SPACE.len()).then_some((offset / GENERATIONS, (offset % GENERATIONS) as u64))
@@ -223,15 +223,16 @@ fn refuse_handle(call: &str, ptr: *mut c_void, refusal: Refusal) {
     }
 }
 
-/// Why [`claim`] failed, from the entry's word it saw (`None`: the handle is outside
-/// [`HANDLE_SPACE`]): `BUSY` under the handle's generation is another thread's call, anything
-/// else (free, another generation) a handle that is not live. Cold: only refusals come here.
+/// Why [`claim`] refused `ptr`, from the entry's word it saw (meaningless for a handle outside
+/// [`HANDLE_SPACE`], which [`decode`] recognises again): `BUSY` under the handle's generation
+/// is another thread's call, anything else (free, another generation) a handle that is not
+/// live. Cold: only refusals come here.
 #[cold]
 #[inline(never)]
-fn refusal(wanted: u64, seen: Option<u64>) -> Refusal {
-    match seen {
-        Some(word)
-            if state(word) == BUSY && generation(word) % GENERATIONS as u64 == wanted =>
+fn refusal(ptr: *mut c_void, seen: u64) -> Refusal {
+    match decode(ptr) {
+        Some((_, wanted))
+            if state(seen) == BUSY && generation(seen) % GENERATIONS as u64 == wanted =>
         {
             Refusal::Busy
         }
@@ -244,18 +245,21 @@ fn refusal(wanted: u64, seen: Option<u64>) -> Refusal {
 const MATCHED: u64 = pack(GENERATIONS as u64 - 1, 3);
 
 /// Claims the live entry a handle names, for one call: decoded by [`decode`], the entry's
-/// word compared in one masked comparison with `IDLE` under the handle's generation, then
-/// swapped to `BUSY` by one compare-and-swap. On a refusal, the entry's word seen (or `None`)
-/// and the generation wanted, for [`refusal`].
+/// word compared with `IDLE` under the handle's generation, then swapped to `BUSY` by one
+/// compare-and-swap. The comparison is one exclusive-or and one masked test: the handle's
+/// offset in [`HANDLE_SPACE`] ends in the generation modulo [`GENERATIONS`], so `offset << 2
+/// | IDLE` has the bits of the word wanted where [`MATCHED`] looks (the entry's index lands
+/// above them). On a refusal, the entry's word seen, for [`refusal`].
 #[inline(always)]
-fn claim(ptr: *mut c_void) -> Result<Claim, (u64, Option<u64>)> {
-    let Some((index, wanted)) = decode(ptr) else {
-        return Err((0, None));
-    };
-    let entry = &ENTRIES[index];
+fn claim(ptr: *mut c_void) -> Result<Claim, u64> {
+    let offset = (ptr as usize).wrapping_sub(HANDLE_SPACE.as_ptr() as usize);
+    if offset >= HANDLE_SPACE.len() {
+        return Err(offset as u64); // no word seen: any value does (see `refusal`)
+    }
+    let entry = &ENTRIES[offset / GENERATIONS];
     let idle = entry.word.load(Ordering::Acquire);
-    if idle & MATCHED != pack(wanted, IDLE) {
-        return Err((wanted, Some(idle)));
+    if (idle ^ ((offset as u64) << 2 | IDLE)) & MATCHED != 0 {
+        return Err(idle);
     }
     let busy = idle - IDLE + BUSY;
     match entry
@@ -264,7 +268,7 @@ fn claim(ptr: *mut c_void) -> Result<Claim, (u64, Option<u64>)> {
     {
         Ok(_) => Ok(Claim { entry, idle }),
         // Another thread claimed or freed it between the load and the swap.
-        Err(now) => Err((wanted, Some(now))),
+        Err(now) => Err(now),
     }
 }
 
@@ -366,8 +370,8 @@ pub fn with_slot<M: FmuModel, R>(
 ) -> R {
     let mut claim = match claim(ptr) {
         Ok(claim) => claim,
-        Err((wanted, seen)) => {
-            refuse_handle(call, ptr, refusal(wanted, seen));
+        Err(seen) => {
+            refuse_handle(call, ptr, refusal(ptr, seen));
             return refused;
         }
     };
