@@ -91,6 +91,14 @@ pub(crate) fn readable(causality: Causality, phase: Phase) -> bool {
     phase != Phase::Instantiated || matches!(causality, Causality::Parameter | Causality::Input)
 }
 
+/// Whether `x` is finite, as [`f64::is_finite`]: its exponent bits, shifted to the top past
+/// the sign, are below all ones (one shift, one comparison; `is_finite` compiles to two
+/// 64-bit constants and a mask).
+#[inline(always)]
+fn finite(x: f64) -> bool {
+    x.to_bits() << 1 < f64::INFINITY.to_bits() << 1
+}
+
 /// Whether a communication step size is positive and finite: its bits, read as an integer,
 /// are those of the positive finite doubles, 1 (the least subnormal) to 0x7FEF_FFFF_FFFF_FFFF
 /// (f64::MAX); zero, the negatives (sign bit set), infinity and NaN are outside. One
@@ -363,7 +371,7 @@ impl<M: FmuModel> Instance<M> {
     #[inline(always)]
     pub fn set_real(&mut self, vr: u32, x: f64) -> bool {
         match self.reals.get(vr as usize) {
-            Some(slot) if slot.settable_in(self.phase) && x.is_finite() => {
+            Some(slot) if slot.settable_in(self.phase) && finite(x) => {
                 slot.write(&mut self.model, x)
             }
             _ => false,

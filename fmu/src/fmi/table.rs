@@ -33,25 +33,25 @@ struct RealStore<M> {
     put: RealPutter<M>,
 }
 
-/// The phases (bit `p` for `Phase as u8 == p`) in which `holds` holds.
-fn phase_mask(holds: impl Fn(Phase) -> bool) -> u8 {
-    Phase::ALL
-        .into_iter()
-        .filter(|&phase| holds(phase))
-        .fold(0, |mask, phase| mask | 1 << phase as u8)
+/// Per phase (at `Phase as usize`), whether `holds` holds in it.
+type PhaseSet = [bool; Phase::ALL.len()];
+
+/// The phases in which `holds` holds.
+fn phase_set(holds: impl Fn(Phase) -> bool) -> PhaseSet {
+    Phase::ALL.map(holds)
 }
 
 /// One variable on the typed path of fmi*GetReal / SetReal, at its value reference in
 /// [`Table::reals`] (every variable has one): what those calls need of its row, with the
 /// causality's rules for the phases already applied, so that a call checks a variable with
-/// one bit test. A variable of another type, or a derived one for setting, has no phase: its
+/// one load indexed by the phase. A variable of another type, or a derived one for setting, has no phase: its
 /// calls take the generic path, which refuses them with their messages.
 pub struct RealSlot<M> {
-    /// Bit `p`: a value may be stored in phase `p` (a stored real variable whose causality
+    /// Per phase: whether a value may be stored then (a stored real variable whose causality
     /// may be set then, [`may_set`]).
-    settable: u8,
-    /// Bit `p`: the variable is real and has a value in phase `p` ([`readable`]).
-    readable: u8,
+    settable: PhaseSet,
+    /// Per phase: whether the variable is real and has a value then ([`readable`]).
+    readable: PhaseSet,
     get: RealGetter<M>,
     accepts: fn(f64) -> bool,
     put: RealPutter<M>,
@@ -62,8 +62,8 @@ impl<M> RealSlot<M> {
     /// written.
     fn none() -> Self {
         RealSlot {
-            settable: 0,
-            readable: 0,
+            settable: PhaseSet::default(),
+            readable: PhaseSet::default(),
             get: Box::new(|_| f64::NAN),
             accepts: |_| false,
             put: Box::new(|_, _| false),
@@ -74,13 +74,13 @@ impl<M> RealSlot<M> {
     /// comes on top).
     #[inline(always)]
     pub fn settable_in(&self, phase: Phase) -> bool {
-        self.settable >> phase as u8 & 1 != 0
+        self.settable[phase as usize]
     }
 
     /// Whether the variable is real and has a value in `phase`.
     #[inline(always)]
     pub fn readable_in(&self, phase: Phase) -> bool {
-        self.readable >> phase as u8 & 1 != 0
+        self.readable[phase as usize]
     }
 
     /// The current value (of a variable [`readable_in`](Self::readable_in) some phase).
@@ -368,10 +368,10 @@ impl<M> TableBuilder<M> {
             .map(|r| {
                 let causality = r.variable.causality;
                 r.real.take().map_or_else(RealSlot::none, |access| {
-                    let readable = phase_mask(|phase| readable(causality, phase));
+                    let readable = phase_set(|phase| readable(causality, phase));
                     match access.put {
                         Some(store) => RealSlot {
-                            settable: phase_mask(|phase| may_set(causality, phase)),
+                            settable: phase_set(|phase| may_set(causality, phase)),
                             readable,
                             get: access.get,
                             accepts: store.accepts,
