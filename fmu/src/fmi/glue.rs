@@ -243,9 +243,11 @@ pub unsafe fn set_reals<M: FmuModel>(
     ffi::with_slot::<M, c_int>(c, name, ERROR, FATAL, |slot| {
         if n == 1 && ffi::usable(vr) && ffi::usable(values) {
             // SAFETY: not NULL and aligned (checked), and the host passes one of each.
-            if slot.instance.set_real(unsafe { *vr }, unsafe { *values }) {
-                return OK;
-            }
+            let (vr, x) = unsafe { (*vr, *values) };
+            return match slot.instance.set_real(vr, x) {
+                true => OK,
+                false => code(slot.instance.set_reals(name, &[vr], &[x])),
+            };
         }
         // SAFETY: the caller's guarantee.
         unsafe { set_reals_checked(slot, name, vr, n, values) }
