@@ -574,8 +574,9 @@ impl<M: FmuModel> Instance<M> {
     /// Advances by `step` from `current`, which must be where the last step ended. The
     /// checks of an accepted step are one comparison each (interface, phase, step size,
     /// continuity, stop time) and a step the model takes without a warning returns at once;
-    /// a refusal, and an outcome to log, are out of line ([`refuse_step`](Self::refuse_step),
-    /// [`step_outcome`](Self::step_outcome)), so that this inlines into the C entry point.
+    /// a step to refuse goes to [`do_step_checked`](Self::do_step_checked) and an outcome to
+    /// log to [`step_outcome`](Self::step_outcome), both out of line, so that this inlines
+    /// into the C entry point.
     #[inline(always)]
     pub fn do_step(&mut self, current: f64, step: f64) -> Status {
         let time = self.model.time();
@@ -585,7 +586,7 @@ impl<M: FmuModel> Instance<M> {
             && continues(current, time, step)
             && self.stop_time.is_none_or(|stop| !past_stop(current, step, stop));
         if !accepted {
-            return self.refuse_step(current, step);
+            return self.do_step_checked(current, step);
         }
         match self.model.do_step(current, step) {
             Ok(StepOutcome { warning: None }) => Status::Ok,
@@ -593,11 +594,14 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
-    /// Why [`do_step`](Self::do_step) refused a step, checked in order (the interface, the
-    /// phase, the step size, the continuity, the stop time) and logged.
+    /// [`do_step`](Self::do_step) with its checks in order (the interface, the phase, the step
+    /// size, the continuity, the stop time), each refusal logged: the path of any step that
+    /// `do_step`'s combined check does not accept at once. That check is these checks'
+    /// conjunction, so a step is taken or refused, with the same message, as it was before
+    /// the combined check existed.
     #[cold]
     #[inline(never)]
-    fn refuse_step(&self, current: f64, step: f64) -> Status {
+    fn do_step_checked(&mut self, current: f64, step: f64) -> Status {
         if let Err(s) = self
             .require_interface("DoStep", Interface::CoSimulation)
             .and_then(|()| self.require("DoStep", &[Phase::StepMode]))
@@ -617,16 +621,19 @@ impl<M: FmuModel> Instance<M> {
                 &format!("DoStep: current communication point {current} does not continue the last step, which ended at {time}"),
             );
         }
-        match self.stop_time {
-            Some(stop) if past_stop(current, step, stop) => self.fail(
-                Status::Error,
-                &format!(
-                    "DoStep: step to {} goes past the stop time {stop} given at initialization",
-                    current + step
-                ),
-            ),
-            _ => unreachable!("do_step refuses only a step that one of the checks refuses"),
+        if let Some(stop) = self.stop_time {
+            if past_stop(current, step, stop) {
+                return self.fail(
+                    Status::Error,
+                    &format!(
+                        "DoStep: step to {} goes past the stop time {stop} given at initialization",
+                        current + step
+                    ),
+                );
+            }
         }
+        let outcome = self.model.do_step(current, step);
+        self.step_outcome(current, step, outcome)
     }
 
     /// The status of a step the model took with a warning, or could not take, logged.

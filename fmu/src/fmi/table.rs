@@ -47,6 +47,9 @@ fn phase_set(holds: impl Fn(Phase) -> bool) -> PhaseSet {
 /// one load indexed by the phase. A variable of another type, or a derived one for setting, has no phase: its
 /// calls take the generic path, which refuses them with their messages.
 pub struct RealSlot<M> {
+    /// Whether the variable is real (on the typed path at all).
+    real: bool,
+    causality: Causality,
     /// Per phase: whether a value may be stored then (a stored real variable whose causality
     /// may be set then, [`may_set`]).
     settable: PhaseSet,
@@ -62,12 +65,19 @@ impl<M> RealSlot<M> {
     /// written.
     fn none() -> Self {
         RealSlot {
+            real: false,
+            causality: Causality::Local,
             settable: PhaseSet::default(),
             readable: PhaseSet::default(),
             get: Box::new(|_| f64::NAN),
             accepts: |_| false,
             put: Box::new(|_, _| false),
         }
+    }
+
+    /// The variable's causality.
+    pub fn causality(&self) -> Causality {
+        self.causality
     }
 
     /// Whether a value may be stored in `phase` (the type's check, [`accepts`](Self::accepts),
@@ -371,6 +381,8 @@ impl<M> TableBuilder<M> {
                     let readable = phase_set(|phase| readable(causality, phase));
                     match access.put {
                         Some(store) => RealSlot {
+                            real: true,
+                            causality,
                             settable: phase_set(|phase| may_set(causality, phase)),
                             readable,
                             get: access.get,
@@ -379,6 +391,8 @@ impl<M> TableBuilder<M> {
                         },
                         // Derived: read only.
                         None => RealSlot {
+                            real: true,
+                            causality,
                             readable,
                             get: access.get,
                             ..RealSlot::none()
@@ -463,6 +477,12 @@ impl<M> Table<M> {
     /// generic path and its messages), none beyond the last value reference.
     pub fn reals(&self) -> &[RealSlot<M>] {
         &self.reals
+    }
+
+    /// The typed path of real variable `vr`; `None` for an unknown value reference or a
+    /// variable of another type.
+    pub fn real(&self, vr: u32) -> Option<&RealSlot<M>> {
+        self.reals.get(vr as usize).filter(|slot| slot.real)
     }
 
     /// Whether `value` can be stored in variable `index` (its kind and, for enumerations, its
@@ -583,6 +603,9 @@ mod tests {
                 assert_eq!(slot.readable_in(phase), readable(causality, phase));
             }
         }
+        assert!(table.real(2).is_none(), "an integer is not on the real path");
+        assert!(table.real(4).is_none(), "an unknown value reference");
+        assert_eq!(table.real(1).map(RealSlot::causality), Some(Causality::Input));
         let integer = &table.reals()[2];
         assert!(
             Phase::ALL
