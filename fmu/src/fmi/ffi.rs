@@ -273,8 +273,8 @@ fn claim(ptr: *mut c_void) -> Result<Claim, u64> {
 }
 
 /// Boxes an instance into a free entry; returns its handle for the host, or gives the instance
-/// back when all [`CAPACITY`] entries are in use.
-pub fn register<M: FmuModel>(instance: Instance<M>) -> Result<*mut c_void, Instance<M>> {
+/// back (boxed) when all [`CAPACITY`] entries are in use.
+pub fn register<M: FmuModel>(instance: Instance<M>) -> Result<*mut c_void, Box<Instance<M>>> {
     let start = NEXT_ENTRY.fetch_add(1, Ordering::Relaxed);
     for k in 0..CAPACITY {
         let index = (start + k) % CAPACITY;
@@ -307,7 +307,7 @@ pub fn register<M: FmuModel>(instance: Instance<M>) -> Result<*mut c_void, Insta
             .store(pack(generation(word), IDLE), Ordering::Release);
         return Ok(handle_of(index, generation(word)));
     }
-    Err(instance)
+    Err(Box::new(instance))
 }
 
 /// The handle of an entry this thread has claimed, if it holds an `M`.

@@ -108,12 +108,12 @@ fn positive_finite(step: f64) -> bool {
     step.to_bits().wrapping_sub(1) < f64::MAX.to_bits()
 }
 
-/// Whether a step from `current` continues the last one, which ended at `time`: `current`
-/// finite and within round-off of `time` (relative to the step and to the time).
+/// Whether a step from `current` breaks off from the last one, which ended at `time`:
+/// `current` not finite, or beyond round-off of `time` (relative to the step and to the time).
 #[inline(always)]
-fn continues(current: f64, time: f64, step: f64) -> bool {
+fn breaks_off(current: f64, time: f64, step: f64) -> bool {
     let slack = 1e-9 * step + 8.0 * f64::EPSILON * time.abs();
-    current.is_finite() && !((current - time).abs() > slack)
+    !current.is_finite() || (current - time).abs() > slack
 }
 
 /// Whether a step from `current` by `step` ends past the stop time (beyond round-off).
@@ -583,8 +583,10 @@ impl<M: FmuModel> Instance<M> {
         let accepted = self.interface == Interface::CoSimulation
             && self.phase == Phase::StepMode
             && positive_finite(step)
-            && continues(current, time, step)
-            && self.stop_time.is_none_or(|stop| !past_stop(current, step, stop));
+            && !breaks_off(current, time, step)
+            && self
+                .stop_time
+                .is_none_or(|stop| !past_stop(current, step, stop));
         if !accepted {
             return self.do_step_checked(current, step);
         }
@@ -615,7 +617,7 @@ impl<M: FmuModel> Instance<M> {
             );
         }
         let time = self.model.time();
-        if !continues(current, time, step) {
+        if breaks_off(current, time, step) {
             return self.fail(
                 Status::Error,
                 &format!("DoStep: current communication point {current} does not continue the last step, which ended at {time}"),

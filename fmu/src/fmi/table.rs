@@ -603,9 +603,15 @@ mod tests {
                 assert_eq!(slot.readable_in(phase), readable(causality, phase));
             }
         }
-        assert!(table.real(2).is_none(), "an integer is not on the real path");
+        assert!(
+            table.real(2).is_none(),
+            "an integer is not on the real path"
+        );
         assert!(table.real(4).is_none(), "an unknown value reference");
-        assert_eq!(table.real(1).map(RealSlot::causality), Some(Causality::Input));
+        assert_eq!(
+            table.real(1).map(RealSlot::causality),
+            Some(Causality::Input)
+        );
         let integer = &table.reals()[2];
         assert!(
             Phase::ALL
