@@ -434,6 +434,14 @@ pub fn usable<T>(ptr: *const T) -> bool {
     !ptr.is_null() && ptr.is_aligned()
 }
 
+/// Whether two C arrays of one element each can be viewed as `T` and `U`: [`usable`] of both,
+/// with the two alignments tested together (one test of the low bits of both addresses).
+#[inline(always)]
+pub fn usable_pair<T, U>(a: *const T, b: *const U) -> bool {
+    let misaligned = (a as usize % std::mem::align_of::<T>()) | (b as usize % std::mem::align_of::<U>());
+    !a.is_null() && !b.is_null() && misaligned == 0
+}
+
 /// Views a C array of `n` elements; `n = 0` needs no pointer. A NULL pointer with n > 0 is
 /// refused with a logged error naming the argument.
 ///

@@ -192,7 +192,7 @@ pub unsafe fn get_reals<M: FmuModel>(
     out: *mut f64,
 ) -> c_int {
     ffi::with_slot::<M, c_int>(c, name, ERROR, FATAL, |slot| {
-        if n == 1 && ffi::usable(vr) && ffi::usable(out) {
+        if n == 1 && ffi::usable_pair(vr, out.cast_const()) {
             // SAFETY: not NULL and aligned (checked), and the host passes one value reference.
             if let Some(x) = slot.instance.get_real(unsafe { *vr }) {
                 // SAFETY: as above, and room for one value.
@@ -241,7 +241,7 @@ pub unsafe fn set_reals<M: FmuModel>(
     values: *const f64,
 ) -> c_int {
     ffi::with_slot::<M, c_int>(c, name, ERROR, FATAL, |slot| {
-        if n == 1 && ffi::usable(vr) && ffi::usable(values) {
+        if n == 1 && ffi::usable_pair(vr, values) {
             // SAFETY: not NULL and aligned (checked), and the host passes one of each.
             let (vr, x) = unsafe { (*vr, *values) };
             return match slot.instance.set_real(vr, x) {
