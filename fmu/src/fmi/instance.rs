@@ -113,7 +113,7 @@ fn positive_finite(step: f64) -> bool {
 #[inline(always)]
 fn breaks_off(current: f64, time: f64, step: f64) -> bool {
     let slack = 1e-9 * step + 8.0 * f64::EPSILON * time.abs();
-    !current.is_finite() || (current - time).abs() > slack
+    !finite(current) || (current - time).abs() > slack
 }
 
 /// Whether a step from `current` by `step` ends past the stop time (beyond round-off).
@@ -580,8 +580,7 @@ impl<M: FmuModel> Instance<M> {
     #[inline(always)]
     pub fn do_step(&mut self, current: f64, step: f64) -> Status {
         let time = self.model.time();
-        let accepted = self.interface == Interface::CoSimulation
-            && self.phase == Phase::StepMode
+        let accepted = (self.interface, self.phase) == (Interface::CoSimulation, Phase::StepMode)
             && positive_finite(step)
             && !breaks_off(current, time, step)
             && self
