@@ -244,7 +244,7 @@ fn refusal(ptr: *mut c_void, seen: u64) -> Refusal {
 /// [`GENERATIONS`].
 const MATCHED: u64 = pack(GENERATIONS as u64 - 1, 3);
 
-/// Claims the live entry a handle names, for one call: decoded by [`decode`], the entry's
+/// Claims the live entry a handle names, for one call: decoded as [`decode`] does, the entry's
 /// word compared with `IDLE` under the handle's generation, then swapped to `BUSY` by one
 /// compare-and-swap. The comparison is one exclusive-or and one masked test: the handle's
 /// offset in [`HANDLE_SPACE`] ends in the generation modulo [`GENERATIONS`], so `offset << 2
@@ -438,7 +438,8 @@ pub fn usable<T>(ptr: *const T) -> bool {
 /// with the two alignments tested together (one test of the low bits of both addresses).
 #[inline(always)]
 pub fn usable_pair<T, U>(a: *const T, b: *const U) -> bool {
-    let misaligned = (a as usize % std::mem::align_of::<T>()) | (b as usize % std::mem::align_of::<U>());
+    let misaligned =
+        (a as usize % std::mem::align_of::<T>()) | (b as usize % std::mem::align_of::<U>());
     !a.is_null() && !b.is_null() && misaligned == 0
 }
 

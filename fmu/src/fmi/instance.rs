@@ -63,8 +63,7 @@ fn status_category(status: Status) -> &'static str {
 
 /// Whether a variable of `causality` may be set in `phase` (FMI 2 §4.2.4, FMI 3 §4.2):
 /// parameters before initialization ends, inputs in every phase but Terminated and Error.
-/// GetReal / SetReal apply it through the table's per-variable phase masks
-/// ([`RealSlot`]), built from it.
+/// GetReal / SetReal apply it through the phases of each [`RealSlot`], built from it.
 pub(crate) fn may_set(causality: Causality, phase: Phase) -> bool {
     use Phase::*;
     match causality {
@@ -352,8 +351,8 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// The value of real variable `vr` if it has one in the current phase: the whole of
-    /// fmi*GetReal of one variable (a bounds check, one bit test of the table's mask for the
-    /// phase, one indirect call); `None` sends the call to [`get_reals`](Self::get_reals),
+    /// fmi*GetReal of one variable (a bounds check, the slot's flag for the phase, one
+    /// indirect call); `None` sends the call to [`get_reals`](Self::get_reals),
     /// which refuses it with its message.
     #[inline(always)]
     pub fn get_real(&self, vr: u32) -> Option<f64> {
@@ -364,8 +363,8 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// Stores `x` in real variable `vr` if [`set_reals`](Self::set_reals) would: the whole of
-    /// fmi*SetReal of one variable (a bounds check, one bit test of the table's mask for the
-    /// phase, the finiteness, one indirect call that checks the value against the variable's
+    /// fmi*SetReal of one variable (a bounds check, the slot's flag for the phase, the
+    /// finiteness, one indirect call that checks the value against the variable's
     /// type and stores it). `false`: nothing was stored, and `set_reals` refuses the call with
     /// its message.
     #[inline(always)]
@@ -953,5 +952,47 @@ impl<M: FmuModel> Instance<M> {
             ));
         }
         Ok(snapshot)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{finite, positive_finite};
+
+    /// The bit tests against the standard library's predicates, on the special values and
+    /// their neighbours and on a spread of bit patterns.
+    #[test]
+    fn the_bit_tests_agree_with_the_float_predicates() {
+        let mut values = vec![
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            f64::from_bits(1),
+            -f64::from_bits(1),
+            f64::MAX,
+            f64::MIN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            f64::from_bits(f64::INFINITY.to_bits() + 1),
+            f64::from_bits(u64::MAX),
+            1e-5,
+            -1e-5,
+        ];
+        let mut bits = 0x9E37_79B9_7F4A_7C15_u64;
+        for _ in 0..10_000 {
+            bits = bits.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            values.push(f64::from_bits(bits));
+        }
+        for x in values {
+            assert_eq!(finite(x), x.is_finite(), "{x:e} ({:#x})", x.to_bits());
+            assert_eq!(
+                positive_finite(x),
+                x > 0.0 && x.is_finite(),
+                "{x:e} ({:#x})",
+                x.to_bits()
+            );
+        }
     }
 }
