@@ -101,7 +101,7 @@ fn state(word: u64) -> u64 {
     word & 3
 }
 
-fn pack(generation: u64, state: u64) -> u64 {
+const fn pack(generation: u64, state: u64) -> u64 {
     generation << 2 | state
 }
 
@@ -111,10 +111,11 @@ fn handle_of(index: usize, generation: u64) -> *mut c_void {
 }
 
 /// The entry index and generation (modulo [`GENERATIONS`]) a handle names, by arithmetic on
-/// its address only; `None` for an address outside [`HANDLE_SPACE`].
+/// its address only; `None` for an address outside [`HANDLE_SPACE`] (one unsigned comparison:
+/// an address below the space wraps around to a large offset). [`claim`] does the same
+/// inline.
 fn decode(ptr: *mut c_void) -> Option<(usize, u64)> {
-    let base = HANDLE_SPACE.as_ptr() as usize;
-    let offset = (ptr as usize).checked_sub(base)?;
+    let offset = (ptr as usize).wrapping_sub(HANDLE_SPACE.as_ptr() as usize);
     (offset < HANDLE_SPACE.len()).then_some((offset / GENERATIONS, (offset % GENERATIONS) as u64))
 }
 
@@ -179,14 +180,20 @@ impl<M: FmuModel> Slot<M> {
 /// An entry claimed by one call: released (back to `IDLE`) when dropped, also on unwinding.
 struct Claim {
     entry: &'static Entry,
-    generation: u64,
+    /// The entry's word when it was claimed: `IDLE` under the generation of the handle.
+    idle: u64,
+}
+
+impl Claim {
+    fn generation(&self) -> u64 {
+        generation(self.idle)
+    }
 }
 
 impl Drop for Claim {
+    #[inline(always)]
     fn drop(&mut self) {
-        self.entry
-            .word
-            .store(pack(self.generation, IDLE), Ordering::Release);
+        self.entry.word.store(self.idle, Ordering::Release);
     }
 }
 
@@ -216,35 +223,58 @@ fn refuse_handle(call: &str, ptr: *mut c_void, refusal: Refusal) {
     }
 }
 
-/// Claims the live entry a handle names, for one call.
-fn claim(ptr: *mut c_void) -> Result<Claim, Refusal> {
-    let (index, wanted) = decode(ptr).ok_or(Refusal::NotLive)?;
-    let entry = &ENTRIES[index];
-    let word = entry.word.load(Ordering::Acquire);
-    if state(word) == FREE || generation(word) % GENERATIONS as u64 != wanted {
-        return Err(Refusal::NotLive);
+/// Why [`claim`] refused `ptr`, from the entry's word it saw (meaningless for a handle outside
+/// [`HANDLE_SPACE`], which [`decode`] recognises again): `BUSY` under the handle's generation
+/// is another thread's call, anything else (free, another generation) a handle that is not
+/// live. Cold: only refusals come here.
+#[cold]
+#[inline(never)]
+fn refusal(ptr: *mut c_void, seen: u64) -> Refusal {
+    match decode(ptr) {
+        Some((_, wanted))
+            if state(seen) == BUSY && generation(seen) % GENERATIONS as u64 == wanted =>
+        {
+            Refusal::Busy
+        }
+        _ => Refusal::NotLive,
     }
-    if state(word) == BUSY {
-        return Err(Refusal::Busy);
+}
+
+/// The bits of an entry's word that a handle must match: the state and the generation modulo
+/// [`GENERATIONS`].
+const MATCHED: u64 = pack(GENERATIONS as u64 - 1, 3);
+
+/// Claims the live entry a handle names, for one call: decoded as [`decode`] does, the entry's
+/// word compared with `IDLE` under the handle's generation, then swapped to `BUSY` by one
+/// compare-and-swap. The comparison is one exclusive-or and one masked test: the handle's
+/// offset in [`HANDLE_SPACE`] ends in the generation modulo [`GENERATIONS`], so `offset << 2
+/// | IDLE` has the bits of the word wanted where [`MATCHED`] looks (the entry's index lands
+/// above them). On a refusal, the entry's word seen, for [`refusal`].
+#[inline(always)]
+fn claim(ptr: *mut c_void) -> Result<Claim, u64> {
+    let offset = (ptr as usize).wrapping_sub(HANDLE_SPACE.as_ptr() as usize);
+    if offset >= HANDLE_SPACE.len() {
+        return Err(offset as u64); // no word seen: any value does (see `refusal`)
     }
-    let busy = pack(generation(word), BUSY);
+    let entry = &ENTRIES[offset / GENERATIONS];
+    let idle = entry.word.load(Ordering::Acquire);
+    if (idle ^ ((offset as u64) << 2 | IDLE)) & MATCHED != 0 {
+        return Err(idle);
+    }
+    let busy = idle - IDLE + BUSY;
     match entry
         .word
-        .compare_exchange(word, busy, Ordering::Acquire, Ordering::Relaxed)
+        .compare_exchange(idle, busy, Ordering::Acquire, Ordering::Relaxed)
     {
-        Ok(_) => Ok(Claim {
-            entry,
-            generation: generation(word),
-        }),
+        Ok(_) => Ok(Claim { entry, idle }),
         // Another thread claimed or freed it between the load and the swap.
-        Err(now) if state(now) == BUSY && generation(now) == generation(word) => Err(Refusal::Busy),
-        Err(_) => Err(Refusal::NotLive),
+        Err(now) => Err(now),
     }
 }
 
 /// Boxes an instance into a free entry; returns its handle for the host, or gives the instance
-/// back when all [`CAPACITY`] entries are in use.
-pub fn register<M: FmuModel>(instance: Instance<M>) -> Result<*mut c_void, Instance<M>> {
+/// back (boxed) when all [`CAPACITY`] entries are in use.
+pub fn register<M: FmuModel>(instance: Instance<M>) -> Result<*mut c_void, Box<Instance<M>>> {
     let start = NEXT_ENTRY.fetch_add(1, Ordering::Relaxed);
     for k in 0..CAPACITY {
         let index = (start + k) % CAPACITY;
@@ -277,10 +307,11 @@ pub fn register<M: FmuModel>(instance: Instance<M>) -> Result<*mut c_void, Insta
             .store(pack(generation(word), IDLE), Ordering::Release);
         return Ok(handle_of(index, generation(word)));
     }
-    Err(instance)
+    Err(Box::new(instance))
 }
 
 /// The handle of an entry this thread has claimed, if it holds an `M`.
+#[inline(always)]
 fn handle_mut<M: FmuModel>(claim: &mut Claim) -> Option<&mut Handle<M>> {
     let raw = claim.entry.handle.load(Ordering::Relaxed) as *mut Handle<M>;
     // SAFETY: a claimed live entry holds a pointer from `Box::into_raw` in `register`, not
@@ -307,7 +338,7 @@ pub fn unregister<M: FmuModel>(ptr: *mut c_void) -> bool {
         .handle
         .swap(std::ptr::null_mut(), Ordering::Relaxed) as *mut Handle<M>;
     // The entry is free for reuse under the next generation; this handle no longer matches.
-    let next = claim.generation + 1;
+    let next = claim.generation() + 1;
     claim.entry.word.store(pack(next, FREE), Ordering::Release);
     std::mem::forget(claim);
     // SAFETY: taken out of the entry while it was claimed by this thread, so this is the only
@@ -321,9 +352,15 @@ pub fn unregister<M: FmuModel>(ptr: *mut c_void) -> bool {
 }
 
 /// Runs `f` on the live instance behind `ptr`; `refused` is returned for a handle that is not
-/// a live instance, or when another thread is inside a call on the same instance. A panic
-/// inside `f` is logged through the host's logger, puts the instance in the error state and
-/// returns `panicked`.
+/// a live instance of `M`, or when another thread is inside a call on the same instance. A
+/// panic inside `f` is logged through the host's logger, puts the instance in the error state
+/// and returns `panicked`.
+///
+/// Inlined into every exported function, with its refusals and the panic's report out of
+/// line: an accepted call costs the claim (a subtraction and a comparison, one load and a
+/// masked comparison, one compare-and-swap), the model's check (one 16-byte comparison), the
+/// release (one store) and no more (`catch_unwind` costs nothing until a panic).
+#[inline(always)]
 pub fn with_slot<M: FmuModel, R>(
     ptr: *mut c_void,
     call: &str,
@@ -333,8 +370,8 @@ pub fn with_slot<M: FmuModel, R>(
 ) -> R {
     let mut claim = match claim(ptr) {
         Ok(claim) => claim,
-        Err(refusal) => {
-            refuse_handle(call, ptr, refusal);
+        Err(seen) => {
+            refuse_handle(call, ptr, refusal(ptr, seen));
             return refused;
         }
     };
@@ -346,7 +383,7 @@ pub fn with_slot<M: FmuModel, R>(
     match catch_unwind(AssertUnwindSafe(|| f(slot))) {
         Ok(value) => value,
         Err(payload) => {
-            report_panic(&mut slot.instance, call, payload.as_ref());
+            report_panic(&mut slot.instance, call, payload);
             panicked
         }
     }
@@ -359,7 +396,7 @@ pub fn with_slot<M: FmuModel, R>(
 fn report_panic<M: FmuModel>(
     instance: &mut Instance<M>,
     call: &str,
-    payload: &(dyn std::any::Any + Send),
+    payload: Box<dyn std::any::Any + Send>,
 ) {
     let what = payload
         .downcast_ref::<&str>()
@@ -372,17 +409,18 @@ fn report_panic<M: FmuModel>(
 }
 
 /// Logs why an array argument was refused (NULL with `n` > 0 announced, or misaligned).
-/// Out of line and cold, as [`refuse_handle`].
+/// Out of line and cold, as [`refuse_handle`]; it is given the address alone, so that the
+/// accepted path is two tests (NULL, then the alignment's low bits).
 #[cold]
 #[inline(never)]
 fn refuse_array<M: FmuModel>(
     instance: &Instance<M>,
     call: &str,
     what: &str,
-    null: bool,
+    addr: usize,
     n: usize,
 ) -> Status {
-    let why = if null {
+    let why = if addr == 0 {
         format!("{call}: {what} is NULL but {n} elements were announced")
     } else {
         format!("{call}: {what} is not aligned")
@@ -390,12 +428,27 @@ fn refuse_array<M: FmuModel>(
     instance.fail(Status::Error, &why)
 }
 
+/// Whether a C array's address can be viewed as elements of `T`: not NULL, and aligned.
+#[inline(always)]
+pub fn usable<T>(ptr: *const T) -> bool {
+    !ptr.is_null() && ptr.is_aligned()
+}
+
+/// Whether two C arrays of one element each can be viewed as `T` and `U`: [`usable`] of both,
+/// with the two alignments tested together (one test of the low bits of both addresses).
+#[inline(always)]
+pub fn usable_pair<T, U>(a: *const T, b: *const U) -> bool {
+    let misaligned =
+        (a as usize % std::mem::align_of::<T>()) | (b as usize % std::mem::align_of::<U>());
+    !a.is_null() && !b.is_null() && misaligned == 0
+}
+
 /// Views a C array of `n` elements; `n = 0` needs no pointer. A NULL pointer with n > 0 is
 /// refused with a logged error naming the argument.
 ///
 /// # Safety
 /// If non-NULL, `ptr` must point to `n` valid, initialised elements that outlive the call.
-#[inline]
+#[inline(always)]
 pub unsafe fn array<'a, T, M: FmuModel>(
     instance: &Instance<M>,
     call: &str,
@@ -406,8 +459,8 @@ pub unsafe fn array<'a, T, M: FmuModel>(
     if n == 0 {
         return Ok(&[]);
     }
-    if ptr.is_null() || !ptr.is_aligned() {
-        return Err(refuse_array(instance, call, what, ptr.is_null(), n));
+    if !usable(ptr) {
+        return Err(refuse_array(instance, call, what, ptr as usize, n));
     }
     // SAFETY: non-NULL and aligned (checked above); the caller guarantees n valid elements.
     Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
@@ -417,7 +470,7 @@ pub unsafe fn array<'a, T, M: FmuModel>(
 ///
 /// # Safety
 /// If non-NULL, `ptr` must point to `n` writable elements that outlive the call.
-#[inline]
+#[inline(always)]
 pub unsafe fn array_mut<'a, T, M: FmuModel>(
     instance: &Instance<M>,
     call: &str,
@@ -428,8 +481,8 @@ pub unsafe fn array_mut<'a, T, M: FmuModel>(
     if n == 0 {
         return Ok(&mut []);
     }
-    if ptr.is_null() || !ptr.is_aligned() {
-        return Err(refuse_array(instance, call, what, ptr.is_null(), n));
+    if !usable(ptr) {
+        return Err(refuse_array(instance, call, what, ptr as usize, n));
     }
     // SAFETY: non-NULL and aligned (checked above); the caller guarantees n writable elements.
     Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })

@@ -5,7 +5,7 @@
 //! everything that decides lives here or in the model.
 
 use super::state;
-use super::table::real_of;
+use super::table::{real_of, RealSlot};
 use crate::fmi::variables::{
     instantiation_token, Causality, Kind, Value, Variable, LOG_CATEGORIES,
 };
@@ -42,6 +42,9 @@ pub struct Instance<M: FmuModel> {
     resources: Option<std::path::PathBuf>,
     /// Per entry of [`LOG_CATEGORIES`]: whether messages of that category reach the logger.
     enabled: Vec<bool>,
+    /// The model's [`Table::reals`](super::table::Table::reals), held here so that GetReal
+    /// and SetReal index it without going through the table's lazy initialization.
+    reals: &'static [RealSlot<M>],
 }
 
 fn category_index(name: &str) -> Option<usize> {
@@ -60,7 +63,8 @@ fn status_category(status: Status) -> &'static str {
 
 /// Whether a variable of `causality` may be set in `phase` (FMI 2 §4.2.4, FMI 3 §4.2):
 /// parameters before initialization ends, inputs in every phase but Terminated and Error.
-fn may_set(causality: Causality, phase: Phase) -> bool {
+/// GetReal / SetReal apply it through the phases of each [`RealSlot`], built from it.
+pub(crate) fn may_set(causality: Causality, phase: Phase) -> bool {
     use Phase::*;
     match causality {
         Causality::Parameter => matches!(phase, Instantiated | InitializationMode),
@@ -81,9 +85,40 @@ fn settable_phases(causality: Causality) -> Vec<Phase> {
 }
 
 /// Whether a variable of `causality` has a value in `phase`: before initialization mode only
-/// parameters and inputs have one.
-fn readable(causality: Causality, phase: Phase) -> bool {
+/// parameters and inputs have one (applied as [`may_set`] is).
+pub(crate) fn readable(causality: Causality, phase: Phase) -> bool {
     phase != Phase::Instantiated || matches!(causality, Causality::Parameter | Causality::Input)
+}
+
+/// Whether `x` is finite, as [`f64::is_finite`]: its exponent bits, shifted to the top past
+/// the sign, are below all ones (one shift, one comparison; `is_finite` compiles to two
+/// 64-bit constants and a mask).
+#[inline(always)]
+fn finite(x: f64) -> bool {
+    x.to_bits() << 1 < f64::INFINITY.to_bits() << 1
+}
+
+/// Whether a communication step size is positive and finite: its bits, read as an integer,
+/// are those of the positive finite doubles, 1 (the least subnormal) to 0x7FEF_FFFF_FFFF_FFFF
+/// (f64::MAX); zero, the negatives (sign bit set), infinity and NaN are outside. One
+/// subtraction and one comparison (`step > 0.0 && step.is_finite()` compiles to more).
+#[inline(always)]
+fn positive_finite(step: f64) -> bool {
+    step.to_bits().wrapping_sub(1) < f64::MAX.to_bits()
+}
+
+/// Whether a step from `current` breaks off from the last one, which ended at `time`:
+/// `current` not finite, or beyond round-off of `time` (relative to the step and to the time).
+#[inline(always)]
+fn breaks_off(current: f64, time: f64, step: f64) -> bool {
+    let slack = 1e-9 * step + 8.0 * f64::EPSILON * time.abs();
+    !finite(current) || (current - time).abs() > slack
+}
+
+/// Whether a step from `current` by `step` ends past the stop time (beyond round-off).
+#[inline(always)]
+fn past_stop(current: f64, step: f64, stop: f64) -> bool {
+    current + step > stop * (1.0 + 1e-12) + 1e-12
 }
 
 impl<M: FmuModel> Instance<M> {
@@ -136,6 +171,7 @@ impl<M: FmuModel> Instance<M> {
             logger,
             resources,
             enabled,
+            reals: M::table().reals(),
         })
     }
 
@@ -314,17 +350,41 @@ impl<M: FmuModel> Instance<M> {
         Status::Ok
     }
 
+    /// The value of real variable `vr` if it has one in the current phase: the whole of
+    /// fmi*GetReal of one variable (a bounds check, the slot's flag for the phase, one
+    /// indirect call); `None` sends the call to [`get_reals`](Self::get_reals),
+    /// which refuses it with its message.
+    #[inline(always)]
+    pub fn get_real(&self, vr: u32) -> Option<f64> {
+        match self.reals.get(vr as usize) {
+            Some(slot) if slot.readable_in(self.phase) => Some(slot.read(&self.model)),
+            _ => None,
+        }
+    }
+
+    /// Stores `x` in real variable `vr` if [`set_reals`](Self::set_reals) would: the whole of
+    /// fmi*SetReal of one variable (a bounds check, the slot's flag for the phase, the
+    /// finiteness, one indirect call that checks the value against the variable's
+    /// type and stores it). `false`: nothing was stored, and `set_reals` refuses the call with
+    /// its message.
+    #[inline(always)]
+    pub fn set_real(&mut self, vr: u32, x: f64) -> bool {
+        match self.reals.get(vr as usize) {
+            Some(slot) if slot.settable_in(self.phase) && finite(x) => {
+                slot.write(&mut self.model, x)
+            }
+            _ => false,
+        }
+    }
+
     /// fmi*GetReal: the typed path of [`get`](Self::get) (no [`Value`] per variable). Any
     /// value reference it cannot serve (unknown, not real, no value yet) sends the whole call
     /// through `get`, so that a refusal is logged with the same message and the values before
     /// it are written as they were.
     pub fn get_reals(&self, call: &str, vrs: &[u32], out: &mut [f64]) -> Status {
-        let table = M::table();
         for (target, &vr) in out.iter_mut().zip(vrs) {
-            match table.real(vr) {
-                Some(slot) if readable(slot.causality(), self.phase) => {
-                    *target = slot.read(&self.model)
-                }
+            match self.reals.get(vr as usize) {
+                Some(slot) if slot.readable_in(self.phase) => *target = slot.read(&self.model),
                 _ => return self.get_reals_generic(call, vrs, out),
             }
         }
@@ -335,31 +395,18 @@ impl<M: FmuModel> Instance<M> {
     /// any is stored; a call with anything to refuse goes through `set`, which refuses it with
     /// its message and changes nothing.
     pub fn set_reals(&mut self, call: &str, vrs: &[u32], values: &[f64]) -> Status {
-        let table = M::table();
-        let phase = self.phase;
+        let (reals, phase) = (self.reals, self.phase);
         let accepted = |(&vr, &x): (&u32, &f64)| {
             x.is_finite()
-                && table
-                    .real(vr)
-                    .is_some_and(|slot| may_set(slot.causality(), phase) && slot.accepts(x))
+                && reals
+                    .get(vr as usize)
+                    .is_some_and(|slot| slot.settable_in(phase) && slot.accepts(x))
         };
-        // One variable (a master setting an input per call): one pass, checked then stored.
-        if let ([vr], [x]) = (vrs, values) {
-            return match table.real(*vr) {
-                Some(slot) if accepted((vr, x)) => {
-                    slot.write(&mut self.model, *x);
-                    Status::Ok
-                }
-                _ => self.set_reals_generic(call, vrs, values),
-            };
-        }
         if !vrs.iter().zip(values).all(accepted) {
             return self.set_reals_generic(call, vrs, values);
         }
         for (&vr, &x) in vrs.iter().zip(values) {
-            if let Some(slot) = table.real(vr) {
-                slot.write(&mut self.model, x);
-            }
+            reals[vr as usize].write(&mut self.model, x);
         }
         Status::Ok
     }
@@ -523,30 +570,59 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
-    /// Advances by `step` from `current`, which must be where the last step ended.
+    /// Advances by `step` from `current`, which must be where the last step ended. The
+    /// checks of an accepted step are one comparison each (interface, phase, step size,
+    /// continuity, stop time) and a step the model takes without a warning returns at once;
+    /// a step to refuse goes to [`do_step_checked`](Self::do_step_checked) and an outcome to
+    /// log to [`step_outcome`](Self::step_outcome), both out of line, so that this inlines
+    /// into the C entry point.
+    #[inline(always)]
     pub fn do_step(&mut self, current: f64, step: f64) -> Status {
+        let time = self.model.time();
+        let accepted = (self.interface, self.phase) == (Interface::CoSimulation, Phase::StepMode)
+            && positive_finite(step)
+            && !breaks_off(current, time, step)
+            && self
+                .stop_time
+                .is_none_or(|stop| !past_stop(current, step, stop));
+        if !accepted {
+            return self.do_step_checked(current, step);
+        }
+        match self.model.do_step(current, step) {
+            Ok(StepOutcome { warning: None }) => Status::Ok,
+            outcome => self.step_outcome(current, step, outcome),
+        }
+    }
+
+    /// [`do_step`](Self::do_step) with its checks in order (the interface, the phase, the step
+    /// size, the continuity, the stop time), each refusal logged: the path of any step that
+    /// `do_step`'s combined check does not accept at once. That check is these checks'
+    /// conjunction, so a step is taken or refused, with the same message, as it was before
+    /// the combined check existed.
+    #[cold]
+    #[inline(never)]
+    fn do_step_checked(&mut self, current: f64, step: f64) -> Status {
         if let Err(s) = self
             .require_interface("DoStep", Interface::CoSimulation)
             .and_then(|()| self.require("DoStep", &[Phase::StepMode]))
         {
             return s;
         }
-        if !(step.is_finite() && step > 0.0) {
+        if !positive_finite(step) {
             return self.fail(
                 Status::Error,
                 &format!("DoStep: communication step size {step} must be positive and finite"),
             );
         }
         let time = self.model.time();
-        let slack = 1e-9 * step + 8.0 * f64::EPSILON * time.abs();
-        if !current.is_finite() || (current - time).abs() > slack {
+        if breaks_off(current, time, step) {
             return self.fail(
                 Status::Error,
                 &format!("DoStep: current communication point {current} does not continue the last step, which ended at {time}"),
             );
         }
         if let Some(stop) = self.stop_time {
-            if current + step > stop * (1.0 + 1e-12) + 1e-12 {
+            if past_stop(current, step, stop) {
                 return self.fail(
                     Status::Error,
                     &format!(
@@ -556,7 +632,20 @@ impl<M: FmuModel> Instance<M> {
                 );
             }
         }
-        match self.model.do_step(current, step) {
+        let outcome = self.model.do_step(current, step);
+        self.step_outcome(current, step, outcome)
+    }
+
+    /// The status of a step the model took with a warning, or could not take, logged.
+    #[cold]
+    #[inline(never)]
+    fn step_outcome(
+        &mut self,
+        current: f64,
+        step: f64,
+        outcome: Result<StepOutcome, ModelFailure>,
+    ) -> Status {
+        match outcome {
             Ok(StepOutcome { warning: None }) => Status::Ok,
             Ok(StepOutcome { warning: Some(w) }) => self.fail(Status::Warning, &w),
             Err(ModelFailure::Discard(m)) => self.fail(
@@ -863,5 +952,47 @@ impl<M: FmuModel> Instance<M> {
             ));
         }
         Ok(snapshot)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{finite, positive_finite};
+
+    /// The bit tests against the standard library's predicates, on the special values and
+    /// their neighbours and on a spread of bit patterns.
+    #[test]
+    fn the_bit_tests_agree_with_the_float_predicates() {
+        let mut values = vec![
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            f64::from_bits(1),
+            -f64::from_bits(1),
+            f64::MAX,
+            f64::MIN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            f64::from_bits(f64::INFINITY.to_bits() + 1),
+            f64::from_bits(u64::MAX),
+            1e-5,
+            -1e-5,
+        ];
+        let mut bits = 0x9E37_79B9_7F4A_7C15_u64;
+        for _ in 0..10_000 {
+            bits = bits.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            values.push(f64::from_bits(bits));
+        }
+        for x in values {
+            assert_eq!(finite(x), x.is_finite(), "{x:e} ({:#x})", x.to_bits());
+            assert_eq!(
+                positive_finite(x),
+                x > 0.0 && x.is_finite(),
+                "{x:e} ({:#x})",
+                x.to_bits()
+            );
+        }
     }
 }
