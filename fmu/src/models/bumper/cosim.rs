@@ -133,7 +133,13 @@ impl BumperFmu {
         // The state and what the observer tracks are changed in place; a refused step
         // restores them from these (in the lean mode only the struts' peaks change).
         let before = self.plant_state;
-        let tracked_before = full.then(|| (self.peaks, self.imu));
+        // Copied only when the observer tracks them (an eager `then_some` would copy them in
+        // the lean mode too).
+        let tracked_before = if full {
+            Some((self.peaks, self.imu))
+        } else {
+            None
+        };
         let struts_before = self.peaks.struts();
         let peaks = &mut self.peaks;
         // The input applied from the step's start counts towards the running peaks; the state
