@@ -4,11 +4,11 @@
 //! The glue modules translate C calls into these methods and [`Status`] into the C enums;
 //! everything that decides lives here or in the model.
 
+use super::checks::{breaks_off, finite, past_stop, positive_finite};
+use super::phase::{may_set, readable, settable_phases};
 use super::state;
 use super::table::{real_of, RealSlot};
-use crate::fmi::variables::{
-    instantiation_token, Causality, Kind, Value, Variable, LOG_CATEGORIES,
-};
+use crate::fmi::variables::{instantiation_token, Kind, Value, Variable, LOG_CATEGORIES};
 
 // The model's contract, the phases and the state format, re-exported where the life cycle
 // that uses them is (the paths that tools and tests have always used).
@@ -59,66 +59,6 @@ fn status_category(status: Status) -> &'static str {
         Status::Error => "logStatusError",
         Status::Fatal => "logStatusFatal",
     }
-}
-
-/// Whether a variable of `causality` may be set in `phase` (FMI 2 §4.2.4, FMI 3 §4.2):
-/// parameters before initialization ends, inputs in every phase but Terminated and Error.
-/// GetReal / SetReal apply it through the phases of each [`RealSlot`], built from it.
-pub(crate) fn may_set(causality: Causality, phase: Phase) -> bool {
-    use Phase::*;
-    match causality {
-        Causality::Parameter => matches!(phase, Instantiated | InitializationMode),
-        Causality::Input => matches!(
-            phase,
-            Instantiated | InitializationMode | StepMode | EventMode | ContinuousTimeMode
-        ),
-        _ => false,
-    }
-}
-
-/// The phases in which a variable of `causality` may be set, in their order (for messages).
-fn settable_phases(causality: Causality) -> Vec<Phase> {
-    Phase::ALL
-        .into_iter()
-        .filter(|&phase| may_set(causality, phase))
-        .collect()
-}
-
-/// Whether a variable of `causality` has a value in `phase`: before initialization mode only
-/// parameters and inputs have one (applied as [`may_set`] is).
-pub(crate) fn readable(causality: Causality, phase: Phase) -> bool {
-    phase != Phase::Instantiated || matches!(causality, Causality::Parameter | Causality::Input)
-}
-
-/// Whether `x` is finite, as [`f64::is_finite`]: its exponent bits, shifted to the top past
-/// the sign, are below all ones (one shift, one comparison; `is_finite` compiles to two
-/// 64-bit constants and a mask).
-#[inline(always)]
-fn finite(x: f64) -> bool {
-    x.to_bits() << 1 < f64::INFINITY.to_bits() << 1
-}
-
-/// Whether a communication step size is positive and finite: its bits, read as an integer,
-/// are those of the positive finite doubles, 1 (the least subnormal) to 0x7FEF_FFFF_FFFF_FFFF
-/// (f64::MAX); zero, the negatives (sign bit set), infinity and NaN are outside. One
-/// subtraction and one comparison (`step > 0.0 && step.is_finite()` compiles to more).
-#[inline(always)]
-fn positive_finite(step: f64) -> bool {
-    step.to_bits().wrapping_sub(1) < f64::MAX.to_bits()
-}
-
-/// Whether a step from `current` breaks off from the last one, which ended at `time`:
-/// `current` not finite, or beyond round-off of `time` (relative to the step and to the time).
-#[inline(always)]
-fn breaks_off(current: f64, time: f64, step: f64) -> bool {
-    let slack = 1e-9 * step + 8.0 * f64::EPSILON * time.abs();
-    !finite(current) || (current - time).abs() > slack
-}
-
-/// Whether a step from `current` by `step` ends past the stop time (beyond round-off).
-#[inline(always)]
-fn past_stop(current: f64, step: f64, stop: f64) -> bool {
-    current + step > stop * (1.0 + 1e-12) + 1e-12
 }
 
 impl<M: FmuModel> Instance<M> {
@@ -952,47 +892,5 @@ impl<M: FmuModel> Instance<M> {
             ));
         }
         Ok(snapshot)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{finite, positive_finite};
-
-    /// The bit tests against the standard library's predicates, on the special values and
-    /// their neighbours and on a spread of bit patterns.
-    #[test]
-    fn the_bit_tests_agree_with_the_float_predicates() {
-        let mut values = vec![
-            0.0,
-            -0.0,
-            f64::MIN_POSITIVE,
-            f64::from_bits(1),
-            -f64::from_bits(1),
-            f64::MAX,
-            f64::MIN,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NAN,
-            -f64::NAN,
-            f64::from_bits(f64::INFINITY.to_bits() + 1),
-            f64::from_bits(u64::MAX),
-            1e-5,
-            -1e-5,
-        ];
-        let mut bits = 0x9E37_79B9_7F4A_7C15_u64;
-        for _ in 0..10_000 {
-            bits = bits.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
-            values.push(f64::from_bits(bits));
-        }
-        for x in values {
-            assert_eq!(finite(x), x.is_finite(), "{x:e} ({:#x})", x.to_bits());
-            assert_eq!(
-                positive_finite(x),
-                x > 0.0 && x.is_finite(),
-                "{x:e} ({:#x})",
-                x.to_bits()
-            );
-        }
     }
 }

@@ -1,6 +1,9 @@
 //! Where an instance stands: the interface it was instantiated for and the phase of that
-//! interface's state machine (a leaf: the model trait, the instance and the saved states use
-//! it).
+//! interface's state machine, and which variables may be set or read in each phase (the
+//! model trait, the instance, the table and the saved states use it; it uses only the
+//! variables' causality).
+
+use super::variables::Causality;
 
 /// Which FMI interface an instance was instantiated for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -57,4 +60,34 @@ impl Phase {
             _ => true,
         }
     }
+}
+
+/// Whether a variable of `causality` may be set in `phase` (FMI 2 §4.2.4, FMI 3 §4.2):
+/// parameters before initialization ends, inputs in every phase but Terminated and Error.
+/// GetReal / SetReal apply it through the phases of each real slot
+/// ([`RealSlot`](super::table::RealSlot)), built from it.
+pub fn may_set(causality: Causality, phase: Phase) -> bool {
+    use Phase::*;
+    match causality {
+        Causality::Parameter => matches!(phase, Instantiated | InitializationMode),
+        Causality::Input => matches!(
+            phase,
+            Instantiated | InitializationMode | StepMode | EventMode | ContinuousTimeMode
+        ),
+        _ => false,
+    }
+}
+
+/// The phases in which a variable of `causality` may be set, in their order (for messages).
+pub fn settable_phases(causality: Causality) -> Vec<Phase> {
+    Phase::ALL
+        .into_iter()
+        .filter(|&phase| may_set(causality, phase))
+        .collect()
+}
+
+/// Whether a variable of `causality` has a value in `phase`: before initialization mode only
+/// parameters and inputs have one (applied as [`may_set`] is).
+pub fn readable(causality: Causality, phase: Phase) -> bool {
+    phase != Phase::Instantiated || matches!(causality, Causality::Parameter | Causality::Input)
 }

@@ -9,8 +9,7 @@ use super::variables::{
     Causality, DependencyKind, Initial, Kind, Scalar, Value, Variability, Variable,
 };
 
-use super::instance::{may_set, readable};
-use super::phase::Phase;
+use super::phase::{may_set, readable, Phase};
 
 type Getter<M> = Box<dyn Fn(&M) -> Value + Send + Sync>;
 type Putter<M> = Box<dyn Fn(&mut M, &Value) + Send + Sync>;
