@@ -8,12 +8,15 @@
 //!   first (the load's acceleration alone, or everything);
 //! - the peaks it does not track and the SAR read NaN, never a number that looks like a peak;
 //! - an FMU state taken in the lean mode restores bit for bit;
+//! - model exchange does the same at the importer's accepted points (explicit Euler steps of
+//!   the FMU's own derivatives, the same in both modes);
 //! - what needs every internal step observed (the running SRS, an inertial-unit range) is
 //!   refused at initialization with a message naming both parameters.
 #![cfg(feature = "bumper")]
 
 mod ffi_common;
 
+use ffi_common::me::{me_running, Vector};
 use ffi_common::*;
 use stewart_bumper::fmi::variables::{Causality, Kind};
 
@@ -193,5 +196,45 @@ fn what_needs_every_step_observed_is_refused_with_the_lean_mode() {
             let message = f.log.expect(status, &["peak.enable = false", what]);
             eprintln!("{api:?} {what}: {message}");
         }
+    }
+}
+
+/// Model exchange: an importer's explicit Euler steps on the FMU's derivatives under a held
+/// base acceleration, each accepted (fmi*CompletedIntegratorStep). Both modes give the same
+/// states, outputs and peak.stroke; the untracked peaks read NaN in the lean mode.
+#[test]
+fn model_exchange_tracks_only_the_struts_in_the_lean_mode() {
+    let names = real_names();
+    for api in APIS {
+        let run = |lean: bool| {
+            let mut f = me_running(api, |f| {
+                assert_eq!(f.set_bool(&[vr("peak.enable")], &[!lean]), OK);
+            });
+            f.set_inputs(&[0.0, 0.0, -2000.0, 0.0, 0.0, 0.0]);
+            let h = 1e-5;
+            let (_, mut x) = f.get_vector(Vector::States, 21);
+            for k in 1..=200 {
+                let (s, dx) = f.get_vector(Vector::Derivatives, 21);
+                assert_eq!(s, OK);
+                x.iter_mut().zip(&dx).for_each(|(x, d)| *x += h * d);
+                assert_eq!(f.set_time(k as f64 * h), OK);
+                assert_eq!(f.set_states(&x), OK);
+                let (s, _) = f.completed_integrator_step();
+                assert!(s == OK || s == WARNING, "{api:?}: {s}");
+            }
+            f.snapshot()
+        };
+        let (full, lean) = (run(false), run(true));
+        for (i, name) in names.iter().enumerate() {
+            let (p, q) = (full[i], lean[i]);
+            if untracked(name) {
+                assert!(p.is_finite() && q.is_nan(), "{api:?}: {name} = {p} / {q}");
+            } else {
+                assert_eq!(p.to_bits(), q.to_bits(), "{api:?}: {name}");
+            }
+        }
+        let stroke = full[names.iter().position(|n| *n == "peak.stroke").unwrap()];
+        assert!(stroke > 0.0, "{api:?}: the struts moved");
+        eprintln!("{api:?} model exchange: peak.stroke {stroke:.4e} m in both modes");
     }
 }
