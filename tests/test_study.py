@@ -333,10 +333,23 @@ def test_worker_killed_mid_study_completes_each_case_once(tmp_path, client_dir, 
         cluster.close()
 
 
+def _popen_as_from_a_terminal(*args, **kwargs) -> subprocess.Popen:
+    """`subprocess.Popen` whose child gets SIGINT as a terminal gives it. A test command started
+    in the background by a shell without job control (`cmd &`, nohup) runs with SIGINT ignored,
+    which every child inherits and Python then keeps: Ctrl-C would do nothing. A handled signal
+    is reset to its default by exec, so the parent handles it while it starts the child."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        return subprocess.Popen(*args, **kwargs)
+    finally:
+        signal.signal(signal.SIGINT, before)
+
+
 def test_interrupted_study_resumes_with_only_the_missing_cases(cluster, client_dir, study_slow, serial_slow):
     out = client_dir / "out-resumed"
-    proc = subprocess.Popen(study_command(study_slow, out, scheduler=cluster.address), cwd=client_dir,
-                            env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = _popen_as_from_a_terminal(study_command(study_slow, out, scheduler=cluster.address),
+                                     cwd=client_dir, env=ENV, stdout=subprocess.PIPE,
+                                     stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     while parquet_rows(out) < 100:
         assert proc.poll() is None, proc.communicate()[1]
