@@ -138,7 +138,8 @@ pub struct BumperFmu {
     /// step's end (the master may have set the next one since).
     shown_base: Vector6<f64>,
     /// `peak.enable`: observe every internal step (the running peaks, the SAR, the inertial
-    /// unit, the running SRS); false checks only the stroke limit there (cosim.rs).
+    /// unit, the running SRS); false only checks it there (the stroke limit and peak.stroke,
+    /// the end stops' count, the runaway guard: cosim.rs).
     peak_enable: bool,
     /// Where the plant writes its outputs at each internal step of a co-simulation step (kept
     /// between steps so that no step clears a buffer); `outputs` is made from the last.
